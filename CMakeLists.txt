@@ -1,0 +1,44 @@
+# Vergence — active-vision robot: head-controller firmware, host application, headlink protocol
+# and hardware-in-the-loop emulators. See docs/ and ../shared/design/ARCHITECTURE.md.
+cmake_minimum_required(VERSION 3.25)
+project(vergence VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(VergenceWarnings)
+include(VergenceSanitizers)
+include(VergenceSubdirs)
+
+option(VERGENCE_FUZZ "Build only the libFuzzer targets (clang; the 'fuzz' preset)" OFF)
+set(VERGENCE_FUZZ_SECONDS 30 CACHE STRING "Seconds each libFuzzer target runs under ctest")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+if(CMAKE_CROSSCOMPILING)
+  # The 'firmware' preset: the head-controller image and bootloader, nothing else.
+  enable_language(ASM)
+  add_subdirectory(protocol)
+  add_subdirectory(firmware)
+  return()
+endif()
+
+include(VergenceDeps)
+include(VergenceTesting)
+enable_testing()
+
+add_subdirectory(protocol)
+add_subdirectory(firmware)
+add_subdirectory(hil)
+add_subdirectory(host)
+add_subdirectory(tests)

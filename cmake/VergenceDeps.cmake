@@ -1,0 +1,24 @@
+# Host dependencies, all from Debian packages (scripts/setup installs them). Found once here so
+# that every module links the same imported targets.
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+
+if(VERGENCE_FUZZ)
+  # The fuzz build needs only the decoders and parsers; keep its dependency set small.
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+  find_package(yaml-cpp REQUIRED)
+  return()
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d videoio highgui)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiodcxx)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+find_package(CycloneDDS QUIET)

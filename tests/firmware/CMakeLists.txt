@@ -1,0 +1,1 @@
+vergence_add_subdirectories(core boot board)

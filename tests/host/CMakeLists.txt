@@ -1,0 +1,1 @@
+vergence_add_subdirectories(link gpio vision slam grid nav coop app)
