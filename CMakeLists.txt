@@ -37,8 +37,17 @@ include(VergenceDeps)
 include(VergenceTesting)
 enable_testing()
 
-add_subdirectory(protocol)
-add_subdirectory(firmware)
-add_subdirectory(hil)
-add_subdirectory(host)
+set(_vergence_libs_all "")
+if(VERGENCE_FUZZ)
+  # The 'fuzz' preset: every library is instrumented for coverage and sanitized, but only the
+  # fuzz targets (and what they link) are built.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  set(_vergence_libs_all EXCLUDE_FROM_ALL)
+endif()
+
+add_subdirectory(protocol ${_vergence_libs_all})
+add_subdirectory(firmware ${_vergence_libs_all})
+add_subdirectory(hil ${_vergence_libs_all})
+add_subdirectory(host ${_vergence_libs_all})
 add_subdirectory(tests)

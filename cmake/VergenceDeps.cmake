@@ -3,13 +3,6 @@
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 
-if(VERGENCE_FUZZ)
-  # The fuzz build needs only the decoders and parsers; keep its dependency set small.
-  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-  find_package(yaml-cpp REQUIRED)
-  return()
-endif()
-
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d videoio highgui)
 find_package(yaml-cpp REQUIRED)

@@ -1,5 +1,1 @@
-if(VERGENCE_FUZZ)
-  vergence_add_subdirectories(plant world)
-  return()
-endif()
 vergence_add_subdirectories(plant world emulator)
