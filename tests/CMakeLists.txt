@@ -5,3 +5,11 @@ if(VERGENCE_FUZZ)
   return()
 endif()
 vergence_add_subdirectories(protocol firmware hil host pil vm system fuzz bench)
+
+# Formatting is part of the build's contract: every tracked source is clang-format clean.
+find_program(CLANG_FORMAT_PROGRAM clang-format)
+find_program(GIT_PROGRAM git)
+if(CLANG_FORMAT_PROGRAM AND GIT_PROGRAM AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
+  add_test(NAME lint.clang_format COMMAND "${PROJECT_SOURCE_DIR}/scripts/lint")
+  set_tests_properties(lint.clang_format PROPERTIES LABELS unit TIMEOUT 300)
+endif()
