@@ -1,7 +1,15 @@
 # vergence_fw_core: the portable head-controller core (fixed point, servo, trajectories, safety,
 # odometry, parameters, dispatch). Freestanding C++20: built natively for the host (tests, HIL
 # emulator, the host's saccade-cost model) and for Cortex-M4 (the board image).
-add_library(vergence_fw_core INTERFACE)
+add_library(vergence_fw_core STATIC
+  src/trajectory.cpp
+)
 add_library(vergence::fw_core ALIAS vergence_fw_core)
-target_include_directories(vergence_fw_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_features(vergence_fw_core INTERFACE cxx_std_20)
+target_include_directories(vergence_fw_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(vergence_fw_core PUBLIC cxx_std_20)
+vergence_warnings(vergence_fw_core)
+if(CMAKE_CROSSCOMPILING)
+  # The servo tick is size-optimised on the MCU like the rest of the image; hot helpers are
+  # marked always_inline in the headers instead of relying on -O2.
+  target_compile_options(vergence_fw_core PRIVATE -fno-exceptions -fno-rtti)
+endif()

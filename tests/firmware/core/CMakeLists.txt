@@ -1,0 +1,5 @@
+# Host unit tests of the firmware core, one file per module.
+vergence_add_gtest(fw_core_test
+  SOURCES
+    trajectory_test.cpp
+  LIBS vergence::fw_core)
