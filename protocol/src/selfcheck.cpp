@@ -1,0 +1,41 @@
+// Instantiates the whole of headlink once with the project's warnings (see CMakeLists.txt).
+// It links nothing in; a firmware that needs a symbol from here has a bug.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "headlink/crc.hpp"
+#include "headlink/messages.hpp"
+
+namespace headlink::selfcheck {
+
+namespace {
+
+template <class M>
+std::size_t round_trip(std::span<std::uint8_t> buf) {
+  const M m{};
+  const auto r = encode(m, buf);
+  M back{};
+  return r.ok() && decode(std::span<const std::uint8_t>(buf.data(), r.value), back) == Error::ok &&
+                 back == m
+             ? 1U
+             : 0U;
+}
+
+template <class... Ms>
+std::size_t round_trip_all(MessageList<Ms...> /*list*/, std::span<std::uint8_t> buf) {
+  return (round_trip<Ms>(buf) + ...);
+}
+
+}  // namespace
+
+std::size_t run(std::span<std::uint8_t> buf);
+std::size_t run(std::span<std::uint8_t> buf) {
+  std::size_t count = round_trip_all(Catalogue{}, buf);
+  count += static_cast<std::size_t>(
+      dispatch(MessageId::heartbeat, buf.first(4), [](const auto& /*m*/) {}) == Error::ok);
+  return count + crc32(buf);
+}
+
+}  // namespace headlink::selfcheck
