@@ -1,0 +1,2 @@
+# Fuzz targets of the HIL parsers: the robot config loader (yaml-cpp plus our checks).
+vergence_add_fuzzer(fuzz_hil_robot_config SOURCES fuzz_robot_config.cpp LIBS vergence::plant)
