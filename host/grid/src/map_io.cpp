@@ -1,0 +1,295 @@
+#include "vergence/grid/map_io.hpp"
+
+#include <yaml-cpp/yaml.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace vergence::grid {
+namespace {
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw MapFileError(source + ": " + what);
+}
+
+double read_number(const YAML::Node& doc, const char* key, const std::string& source) {
+  const YAML::Node n = doc[key];
+  if (!n) fail(source, std::string("missing key '") + key + "'");
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(source, std::string("key '") + key + "' must be a number");
+  }
+  if (!std::isfinite(v)) fail(source, std::string("key '") + key + "' must be finite");
+  return v;
+}
+
+}  // namespace
+
+MapMetadata parse_map_yaml(std::string_view yaml_text, const std::string& source) {
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::Exception& e) {
+    fail(source, std::string("not valid YAML (") + e.what() + ")");
+  }
+  if (!doc.IsMap())
+    fail(source, "expected a YAML mapping with keys image, resolution, origin, ...");
+  MapMetadata meta;
+  const YAML::Node image = doc["image"];
+  if (!image || !image.IsScalar() || image.Scalar().empty()) {
+    fail(source, "missing key 'image' (the PGM file name)");
+  }
+  meta.image = image.Scalar();
+  meta.resolution_m = read_number(doc, "resolution", source);
+  if (!(meta.resolution_m > 0.0)) fail(source, "key 'resolution' must be > 0 (metres per cell)");
+  const YAML::Node origin = doc["origin"];
+  if (!origin || !origin.IsSequence() || origin.size() != 3) {
+    fail(source, "key 'origin' must be a list [x, y, yaw]");
+  }
+  double o[3] = {};
+  for (std::size_t i = 0; i < 3; ++i) {
+    try {
+      o[i] = origin[i].as<double>();
+    } catch (const YAML::Exception&) {
+      fail(source, "key 'origin' must hold three numbers [x, y, yaw]");
+    }
+    if (!std::isfinite(o[i])) fail(source, "key 'origin' must hold finite numbers");
+  }
+  meta.origin = {o[0], o[1], o[2]};
+  meta.occupied_thresh = read_number(doc, "occupied_thresh", source);
+  meta.free_thresh = read_number(doc, "free_thresh", source);
+  if (!(meta.free_thresh >= 0.0 && meta.free_thresh <= meta.occupied_thresh &&
+        meta.occupied_thresh <= 1.0)) {
+    fail(source, "expected 0 <= free_thresh <= occupied_thresh <= 1");
+  }
+  const YAML::Node negate = doc["negate"];
+  if (!negate) fail(source, "missing key 'negate' (0 or 1)");
+  try {
+    meta.negate = negate.as<int>() != 0;
+  } catch (const YAML::Exception&) {
+    try {
+      meta.negate = negate.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(source, "key 'negate' must be 0, 1, true or false");
+    }
+  }
+  if (const YAML::Node mode = doc["mode"]) {
+    const std::string m = mode.IsScalar() ? mode.Scalar() : std::string{};
+    if (m == "trinary") {
+      meta.mode = MapMode::kTrinary;
+    } else if (m == "scale") {
+      meta.mode = MapMode::kScale;
+    } else if (m == "raw") {
+      meta.mode = MapMode::kRaw;
+    } else {
+      fail(source, "key 'mode' must be trinary, scale or raw, got '" + m + "'");
+    }
+  }
+  return meta;
+}
+
+GrayImage decode_pgm(std::span<const std::uint8_t> bytes, const std::string& source) {
+  std::size_t pos = 0;
+  auto skip_space_and_comments = [&] {
+    while (pos < bytes.size()) {
+      if (bytes[pos] == '#') {
+        while (pos < bytes.size() && bytes[pos] != '\n')
+          ++pos;
+      } else if (std::isspace(bytes[pos]) != 0) {
+        ++pos;
+      } else {
+        break;
+      }
+    }
+  };
+  auto read_uint = [&](const char* what) {
+    skip_space_and_comments();
+    if (pos >= bytes.size() || std::isdigit(bytes[pos]) == 0) {
+      fail(source, std::string("PGM header: expected the ") + what);
+    }
+    long v = 0;
+    while (pos < bytes.size() && std::isdigit(bytes[pos]) != 0) {
+      v = v * 10 + (bytes[pos] - '0');
+      if (v > 1000000) fail(source, std::string("PGM header: ") + what + " is too large");
+      ++pos;
+    }
+    return static_cast<int>(v);
+  };
+  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '2')) {
+    fail(source, "not a PGM image (expected the magic 'P5' or 'P2')");
+  }
+  const bool ascii = bytes[1] == '2';
+  pos = 2;
+  GrayImage img;
+  img.width = read_uint("width");
+  img.height = read_uint("height");
+  const int maxval = read_uint("maximum value");
+  if (img.width <= 0 || img.height <= 0 || img.width > kMaxMapDimension ||
+      img.height > kMaxMapDimension) {
+    fail(source, "PGM size " + std::to_string(img.width) + " x " + std::to_string(img.height) +
+                     " is outside 1.." + std::to_string(kMaxMapDimension));
+  }
+  if (maxval <= 0 || maxval > 65535) fail(source, "PGM maximum value must be in 1..65535");
+  const std::size_t n = static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height);
+  const std::size_t sample_bytes = maxval > 255 ? 2 : 1;
+  if (!ascii) {
+    // Exactly one whitespace byte separates the header from the samples.
+    if (pos >= bytes.size() || std::isspace(bytes[pos]) == 0) {
+      fail(source, "PGM header must end with one whitespace byte");
+    }
+    ++pos;
+    if (bytes.size() - pos < n * sample_bytes) {
+      fail(source, "PGM data is truncated: expected " + std::to_string(n * sample_bytes) +
+                       " bytes of pixels, found " + std::to_string(bytes.size() - pos));
+    }
+  } else if (bytes.size() - pos < 2 * n - 1) {
+    // Each ASCII sample needs at least a digit and a separator.
+    fail(source, "PGM data is truncated: expected " + std::to_string(n) + " ASCII samples");
+  }
+  img.pixels.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    int v = 0;
+    if (ascii) {
+      v = read_uint("pixel value");
+    } else if (sample_bytes == 2) {
+      v = (bytes[pos] << 8) | bytes[pos + 1];
+      pos += 2;
+    } else {
+      v = bytes[pos++];
+    }
+    if (v > maxval) fail(source, "PGM pixel value exceeds the maximum value");
+    img.pixels[i] = static_cast<std::uint8_t>(std::lround(255.0 * v / maxval));
+  }
+  return img;
+}
+
+std::vector<std::int8_t> image_to_cells(const GrayImage& image, const MapMetadata& meta) {
+  std::vector<std::int8_t> cells(image.pixels.size());
+  for (int r = 0; r < image.height; ++r) {
+    // map_server: the image's first row is the map's last (top) row.
+    const int iy = image.height - 1 - r;
+    for (int ix = 0; ix < image.width; ++ix) {
+      const std::size_t src = static_cast<std::size_t>(r) * static_cast<std::size_t>(image.width) +
+                              static_cast<std::size_t>(ix);
+      const std::size_t dst = static_cast<std::size_t>(iy) * static_cast<std::size_t>(image.width) +
+                              static_cast<std::size_t>(ix);
+      const int x = image.pixels[src];
+      if (meta.mode == MapMode::kRaw) {
+        cells[dst] = static_cast<std::int8_t>(x > 100 ? -1 : x);
+        continue;
+      }
+      const double p = meta.negate ? x / 255.0 : (255.0 - x) / 255.0;
+      std::int8_t v = -1;
+      if (p > meta.occupied_thresh) {
+        v = 100;
+      } else if (p < meta.free_thresh) {
+        v = 0;
+      } else if (meta.mode == MapMode::kScale && meta.occupied_thresh > meta.free_thresh) {
+        const double ratio = (p - meta.free_thresh) / (meta.occupied_thresh - meta.free_thresh);
+        v = static_cast<std::int8_t>(99.0 * ratio);
+      }
+      cells[dst] = v;
+    }
+  }
+  return cells;
+}
+
+OccupancyGrid grid_from_cells(const std::vector<std::int8_t>& cells, int width, int height,
+                              double resolution_m, const Pose2& origin) {
+  OccupancyGrid grid(width, height, resolution_m, origin);
+  for (int iy = 0; iy < height; ++iy) {
+    for (int ix = 0; ix < width; ++ix) {
+      const int v = cells[grid.index(ix, iy)];
+      if (v >= 0) grid.set_probability(ix, iy, std::min(v, 100) / 100.0);
+    }
+  }
+  return grid;
+}
+
+std::vector<std::int8_t> cells_from_grid(const OccupancyGrid& grid) {
+  std::vector<std::int8_t> cells(grid.log_odds_data().size(), -1);
+  for (int iy = 0; iy < grid.height(); ++iy) {
+    for (int ix = 0; ix < grid.width(); ++ix) {
+      if (!grid.is_known(ix, iy)) continue;
+      cells[grid.index(ix, iy)] =
+          static_cast<std::int8_t>(std::lround(100.0 * grid.probability(ix, iy)));
+    }
+  }
+  return cells;
+}
+
+OccupancyGrid load_map(const std::filesystem::path& yaml_path) {
+  const std::string src = yaml_path.string();
+  std::ifstream yin(yaml_path);
+  if (!yin) fail(src, "cannot open the map YAML file");
+  std::stringstream ss;
+  ss << yin.rdbuf();
+  const MapMetadata meta = parse_map_yaml(ss.str(), src);
+  std::filesystem::path image_path(meta.image);
+  if (image_path.is_relative()) image_path = yaml_path.parent_path() / image_path;
+  const std::string isrc = image_path.string();
+  std::ifstream iin(image_path, std::ios::binary);
+  if (!iin) fail(src, "key 'image': cannot open '" + isrc + "'");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(iin)),
+                                        std::istreambuf_iterator<char>());
+  GrayImage img;
+  if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')) {
+    img = decode_pgm(bytes, isrc);
+  } else {
+    // Other formats (PNG, BMP, ...) through OpenCV, averaged to grey as map_server does.
+    const cv::Mat m = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+    if (m.empty()) fail(isrc, "not an image that can be read (expected a PGM or PNG)");
+    if (m.cols > kMaxMapDimension || m.rows > kMaxMapDimension) fail(isrc, "image too large");
+    img.width = m.cols;
+    img.height = m.rows;
+    img.pixels.assign(m.datastart, m.dataend);
+  }
+  const auto cells = image_to_cells(img, meta);
+  return grid_from_cells(cells, img.width, img.height, meta.resolution_m, meta.origin);
+}
+
+void save_map(const OccupancyGrid& grid, const std::filesystem::path& yaml_path,
+              const SaveOptions& options) {
+  std::filesystem::path pgm_path = yaml_path;
+  pgm_path.replace_extension(".pgm");
+  const auto cells = cells_from_grid(grid);
+  std::ofstream pgm(pgm_path, std::ios::binary);
+  if (!pgm) throw MapFileError(pgm_path.string() + ": cannot open for writing");
+  pgm << "P5\n# CREATOR: vergence map_io " << grid.resolution_m() << " m/pix\n"
+      << grid.width() << ' ' << grid.height() << "\n255\n";
+  std::vector<char> row(static_cast<std::size_t>(grid.width()));
+  for (int iy = grid.height() - 1; iy >= 0; --iy) {
+    for (int ix = 0; ix < grid.width(); ++ix) {
+      const int v = cells[grid.index(ix, iy)];
+      int pixel = 205;
+      if (v >= 0 && options.mode == MapMode::kScale) {
+        pixel = 255 - static_cast<int>(std::lround(2.55 * v));
+      } else if (v >= 0 && v <= options.free_threshold) {
+        pixel = 254;
+      } else if (v >= options.occupied_threshold) {
+        pixel = 0;
+      }
+      row[static_cast<std::size_t>(ix)] = static_cast<char>(static_cast<unsigned char>(pixel));
+    }
+    pgm.write(row.data(), static_cast<std::streamsize>(row.size()));
+  }
+  if (!pgm) throw MapFileError(pgm_path.string() + ": write failed");
+  std::ofstream yaml(yaml_path);
+  if (!yaml) throw MapFileError(yaml_path.string() + ": cannot open for writing");
+  const Pose2& o = grid.origin();
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "origin: [%.6f, %.6f, %.6f]\n", o.x, o.y, o.theta);
+  yaml << "image: " << pgm_path.filename().string() << "\n"
+       << (options.mode == MapMode::kScale ? "mode: scale\n" : "")
+       << "resolution: " << std::to_string(grid.resolution_m()) << "\n"
+       << buf << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  if (!yaml) throw MapFileError(yaml_path.string() + ": write failed");
+}
+
+}  // namespace vergence::grid
