@@ -5,8 +5,10 @@
 #include <cstdint>
 #include <span>
 
+#include "headlink/can.hpp"
 #include "headlink/crc.hpp"
 #include "headlink/messages.hpp"
+#include "headlink/stream.hpp"
 
 namespace headlink::selfcheck {
 
@@ -35,6 +37,15 @@ std::size_t run(std::span<std::uint8_t> buf) {
   std::size_t count = round_trip_all(Catalogue{}, buf);
   count += static_cast<std::size_t>(
       dispatch(MessageId::heartbeat, buf.first(4), [](const auto& /*m*/) {}) == Error::ok);
+  can::Reassembler<4> rx;
+  can::TransferIds ids;
+  (void)can::send_message(Odometry{}, kDefaultHeadNodeId, kHostNodeId, ids, can::kClassicMtu,
+                          [&](const can::Frame& f) { count += rx.push(f, 0).complete ? 1U : 0U; });
+  stream::Deframer deframer;
+  std::array<std::uint8_t, stream::kMaxEncodedBytes> out{};
+  const auto enc = stream::encode_message(Heartbeat{}, kHostNodeId, kDefaultHeadNodeId, out);
+  count += deframer.push(std::span<const std::uint8_t>(out.data(), enc.value), 0,
+                         [](const Envelope& /*e*/) {});
   return count + crc32(buf);
 }
 
