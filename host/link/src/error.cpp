@@ -1,0 +1,17 @@
+#include "vergence/link/error.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+namespace vergence::link {
+
+std::string errno_text(const std::string& what) {
+  const int e = errno;
+  return what + ": " + std::strerror(e);
+}
+
+void throw_errno(const std::string& what) {
+  throw LinkError{errno_text(what)};
+}
+
+}  // namespace vergence::link

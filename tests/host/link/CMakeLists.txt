@@ -1,0 +1,3 @@
+vergence_add_gtest(link_test
+  SOURCES transport_test.cpp inprocess_test.cpp serial_test.cpp socketcan_test.cpp usb_test.cpp
+  LIBS vergence::link)

@@ -1,0 +1,32 @@
+# VM tests: a Debian kernel under QEMU, where SocketCAN (vcan, classic and FD), gpio-sim and a USB
+# gadget (dummy_hcd + FunctionFS) exist for real. The programs below run inside the VM (they are
+# not ctest entries of their own); `vm.kernel` builds the initramfs around them and boots it.
+# Harness: scripts/vm/ (the kernel is downloaded once into ~/.cache/vergence/vm).
+function(vergence_vm_program name)
+  add_executable(${name} ${ARGN})
+  vergence_warnings(${name})
+endfunction()
+
+vergence_vm_program(vm_can_test vm_can_test.cpp)
+target_link_libraries(vm_can_test PRIVATE vergence::link GTest::gtest GTest::gtest_main)
+vergence_vm_program(vm_usb_test vm_usb_test.cpp)
+target_link_libraries(vm_usb_test PRIVATE vergence::link GTest::gtest GTest::gtest_main)
+vergence_vm_program(vm_ffs_echo vm_ffs_echo.cpp)
+target_link_libraries(vm_ffs_echo PRIVATE vergence::link)
+
+set(_vm_programs vm_can_test vm_usb_test vm_ffs_echo)
+if(TARGET vergence_gpio)
+  vergence_vm_program(vm_gpio_test vm_gpio_test.cpp)
+  target_link_libraries(vm_gpio_test PRIVATE vergence::gpio GTest::gtest GTest::gtest_main)
+  list(APPEND _vm_programs vm_gpio_test)
+endif()
+
+set(_vm_binaries "")
+foreach(p IN LISTS _vm_programs)
+  list(APPEND _vm_binaries $<TARGET_FILE:${p}>)
+endforeach()
+add_test(NAME vm.kernel
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/vm/run-tests ${CMAKE_CURRENT_BINARY_DIR}/work
+          ${CMAKE_CURRENT_SOURCE_DIR}/cases ${_vm_binaries})
+# Cold (first download and module build) about a minute, warm well under one.
+set_tests_properties(vm.kernel PROPERTIES LABELS vm TIMEOUT 420 RUN_SERIAL TRUE)

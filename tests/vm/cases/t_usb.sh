@@ -1,0 +1,28 @@
+# USB: a configfs gadget on dummy_hcd whose one function is a FunctionFsDevice echo server;
+# UsbTransport (libusb) drives it from the host side of the same kernel.
+modprobe dummy_hcd
+modprobe usb_f_fs
+G=/sys/kernel/config/usb_gadget/vergence
+mkdir $G
+echo 0x1209 > $G/idVendor
+echo 0x0001 > $G/idProduct
+mkdir $G/strings/0x409
+echo Vergence > $G/strings/0x409/manufacturer
+echo "Vergence VM gadget" > $G/strings/0x409/product
+echo VMTEST01 > $G/strings/0x409/serialnumber
+mkdir $G/configs/c.1 $G/functions/ffs.headlink
+ln -s $G/functions/ffs.headlink $G/configs/c.1/
+mkdir -p /dev/ffs-headlink
+mount -t functionfs headlink /dev/ffs-headlink
+vm_ffs_echo /dev/ffs-headlink > /tmp/ffs.out &
+echo_pid=$!
+wait_for() { i=0; while [ ! -e "$1" ] && [ $((i += 1)) -lt 100 ]; do sleep 0.1; done; [ -e "$1" ]; }
+wait_for /dev/ffs-headlink/ep2
+udc=$(ls /sys/class/udc | head -n1)
+echo "$udc" > $G/UDC
+wait_for /sys/bus/usb/devices/1-1/serial
+rc=0
+VERGENCE_VM_USB=1209:0001:VMTEST01 VERGENCE_VM_USB_UDC=$G/UDC VERGENCE_VM_UDC=$udc vm_usb_test || rc=$?
+echo "" > $G/UDC || true
+kill $echo_pid 2>/dev/null || true
+exit $rc
