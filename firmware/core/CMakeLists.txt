@@ -2,7 +2,13 @@
 # odometry, parameters, dispatch). Freestanding C++20: built natively for the host (tests, HIL
 # emulator, the host's saccade-cost model) and for Cortex-M4 (the board image).
 add_library(vergence_fw_core STATIC
+  src/axis.cpp
+  src/axis_config.cpp
+  src/controller.cpp
+  src/faults.cpp
+  src/odometry.cpp
   src/trajectory.cpp
+  src/trajectory_runner.cpp
 )
 add_library(vergence::fw_core ALIAS vergence_fw_core)
 target_include_directories(vergence_fw_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,5 +1,7 @@
 # Host unit tests of the firmware core, one file per module.
 vergence_add_gtest(fw_core_test
   SOURCES
+    controller_test.cpp
+    fixed_test.cpp
     trajectory_test.cpp
   LIBS vergence::fw_core)

@@ -1,0 +1,301 @@
+// One axis of the servo core: encoder unwrapping, tracking observer, drive state machine,
+// homing, fault detection and the cascaded position → velocity loop. tick() is the per-axis
+// work of the servo interrupt: constant time, no division, no allocation.
+//
+// Drive states (CiA 402 in spirit; docs/firmware.md has the diagram):
+//   disabled --home--> homing --found--> ready --enable--> operating
+//   operating --quick_stop--> quick_stop --(at rest, holds)--enable--> operating
+//   any driving state --fault--> fault_reaction (controlled stop) or fault (bridge off at once)
+//   fault --clear (causes gone)--> ready (homed) / disabled (not homed)
+// Bridge (power stage) on in: homing, operating, quick_stop, fault_reaction.
+//
+// Threading: tick() runs in the servo interrupt; the main loop talks to it only through
+// post_request() and post_motion() (single-slot mailboxes with atomic flags) and reads state
+// under the controller's sequence lock.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+#include "vergence/fw/axis_config.hpp"
+#include "vergence/fw/faults.hpp"
+#include "vergence/fw/fixed.hpp"
+#include "vergence/fw/hal.hpp"
+#include "vergence/fw/trajectory_runner.hpp"
+
+namespace vergence::fw {
+
+enum class DriveState : std::uint8_t {
+  disabled = 0,        ///< bridge off, not homed
+  homing = 1,          ///< bridge on, searching the index or switch
+  ready = 2,           ///< bridge off, homed (position valid)
+  operating = 3,       ///< bridge on, following commands
+  quick_stop = 4,      ///< bridge on, stopping at the quick-stop deceleration, then holding
+  fault_reaction = 5,  ///< bridge on, controlled stop after a fault, then fault
+  fault = 6,           ///< bridge off, latched until cleared
+};
+const char* to_string(DriveState state);
+
+constexpr bool bridge_on(DriveState s) {
+  return s == DriveState::homing || s == DriveState::operating || s == DriveState::quick_stop ||
+         s == DriveState::fault_reaction;
+}
+
+/// Requests the main loop posts to an axis; the tick applies them (and ignores those that do
+/// not apply to the current state; the main loop checks first to answer the host).
+enum class AxisRequest : std::uint8_t {
+  none = 0,
+  enable = 1,
+  disable = 2,
+  home = 3,
+  quick_stop = 4,
+  clear_faults = 5,
+};
+
+/// Global conditions the controller evaluates once per tick for all axes.
+struct TickConditions {
+  std::uint32_t tick = 0;          ///< servo tick counter
+  bool heartbeat_expired = false;  ///< host heartbeat older than the timeout
+  bool emergency_stop = false;     ///< e-stop input active
+};
+
+/// A motion the main loop hands to the tick: a profile to start at a given tick, or a
+/// velocity ramp (velocity axes).
+struct PendingMotion {
+  FixedProfile profile{};
+  std::uint32_t start_tick = 0;
+  std::uint32_t plan_id = 0;
+  bool is_ramp = false;
+  std::int64_t ramp_velocity_q32 = 0;
+  std::int64_t ramp_accel_q32 = 0;
+};
+
+class Axis {
+ public:
+  /// Installs tuning (main loop, before the tick runs or while the axis is not driving) and
+  /// resets the state. `raw_counts` is the current hardware counter, taken as position 0.
+  void reset(const AxisTuning& tuning, std::uint16_t raw_counts, bool homed_at_boot,
+             std::uint32_t initial_faults);
+  /// Replaces the tuning without touching the state (parameter writes in the main loop).
+  void set_tuning(const AxisTuning& tuning) { t_ = tuning; }
+  const AxisTuning& tuning() const { return t_; }
+
+  // --- main loop side -------------------------------------------------------------------
+  /// Posts a request; false if the previous one has not been taken yet (retry next poll).
+  bool post_request(AxisRequest r) {
+    std::uint8_t expected = 0;
+    return request_.compare_exchange_strong(expected, static_cast<std::uint8_t>(r),
+                                            std::memory_order_acq_rel);
+  }
+  bool request_pending() const { return request_.load(std::memory_order_acquire) != 0; }
+  /// Motions go through a small queue (the tick applies each at its start tick). Fill
+  /// next_motion_slot(), then commit_motion(); only while !motion_queue_full().
+  bool motion_queue_full() const {
+    return q_tail_.load(std::memory_order_relaxed) - q_head_.load(std::memory_order_acquire) >=
+           kMotionQueueDepth;
+  }
+  bool motion_queue_empty() const {
+    return q_tail_.load(std::memory_order_relaxed) == q_head_.load(std::memory_order_acquire);
+  }
+  PendingMotion& next_motion_slot() {
+    return queue_[q_tail_.load(std::memory_order_relaxed) % kMotionQueueDepth];
+  }
+  void commit_motion() {
+    q_tail_.store(q_tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+  }
+  /// True (once) if the tick dropped the queue because a motion's start tick had passed.
+  bool take_motion_late() { return motion_late_.exchange(false, std::memory_order_acq_rel); }
+
+  // --- tick side -------------------------------------------------------------------------
+  /// Runs one tick of this axis; returns the signed PWM duty (Q15, direction applied).
+  VERGENCE_FW_HOT std::int16_t tick(std::uint16_t raw_counts, std::uint32_t gpio, std::size_t i,
+                                    const TickConditions& c);
+
+  // --- state (read under the controller's sequence lock) ---------------------------------
+  DriveState state() const { return state_; }
+  std::uint32_t faults() const { return faults_; }
+  bool homed() const { return homed_; }
+  std::int64_t position_counts() const { return position_counts_; }
+  std::int64_t position_estimate_q16() const { return pos_est_q16_; }
+  std::int32_t velocity_estimate_q16() const { return vel_est_q16_; }
+  std::int32_t delta_counts() const { return delta_counts_; }
+  std::int16_t duty_q15() const { return duty_q15_; }
+  std::int32_t integrator_q31() const { return integrator_q31_; }
+  const TrajectoryRunner& reference() const { return runner_; }
+  std::uint32_t plan_id() const { return active_plan_id_; }
+  bool at_rest() const { return runner_.at_rest(); }
+
+ private:
+  static constexpr std::uint32_t kMotionQueueDepth = 4;
+  enum class HomingPhase : std::uint8_t { search, stopping };
+
+  VERGENCE_FW_HOT void hold_here() { runner_.hold(pos_est_q16_ * kQ16One); }
+  void enter_idle() {
+    state_ = homed_ ? DriveState::ready : DriveState::disabled;
+    integrator_q31_ = 0;
+  }
+  void enter_fault() {
+    state_ = DriveState::fault;
+    integrator_q31_ = 0;
+  }
+  void start_controlled_stop(DriveState next) {
+    state_ = next;
+    stop_ticks_ = 0;
+    runner_.ramp(0, t_.quick_stop_decel_q32);
+  }
+  void raise(std::uint32_t bits);
+  void apply_request(AxisRequest r, const TickConditions& c);
+  void apply_motion(const TickConditions& c);
+  void homing_step(std::uint32_t gpio, std::size_t i);
+  VERGENCE_FW_HOT std::int32_t control(bool position_loop);
+
+  AxisTuning t_{};
+  DriveState state_ = DriveState::disabled;
+  std::uint32_t faults_ = 0;
+  bool homed_ = false;
+  // Encoder and observer.
+  std::uint16_t last_raw_ = 0;
+  std::int32_t delta_counts_ = 0;
+  std::int64_t position_counts_ = 0;
+  std::int64_t pos_est_q16_ = 0;
+  std::int32_t vel_est_q16_ = 0;
+  // Loop.
+  TrajectoryRunner runner_{};
+  std::int32_t integrator_q31_ = 0;
+  std::int16_t duty_q15_ = 0;
+  std::uint32_t effort_ticks_ = 0;
+  std::uint32_t stop_ticks_ = 0;
+  // Homing.
+  HomingPhase homing_phase_ = HomingPhase::search;
+  bool prev_index_ = false;
+  std::int64_t homing_start_counts_ = 0;
+  // Mailboxes.
+  std::atomic<std::uint8_t> request_{0};
+  std::array<PendingMotion, kMotionQueueDepth> queue_{};
+  std::atomic<std::uint32_t> q_head_{0};  // written by the tick
+  std::atomic<std::uint32_t> q_tail_{0};  // written by the main loop
+  std::atomic<bool> motion_late_{false};
+  std::uint32_t active_plan_id_ = 0;
+};
+
+// ------------------------------------------------------------------------------------------
+// The tick, inline so that the controller's loop over six axes is one straight function.
+
+VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
+  const std::int32_t v_ref_q16 = saturate_i32(runner_.velocity_q32() >> 16);
+  std::int32_t v_cmd = v_ref_q16;
+  if (position_loop) {
+    const std::int32_t pos_err_q16 = saturate_i32((runner_.position_q32() >> 16) - pos_est_q16_);
+    if (pos_err_q16 > t_.following_error_q16 || pos_err_q16 < -t_.following_error_q16) {
+      raise(fault::following_error);
+      return 0;
+    }
+    v_cmd = saturate_i32(std::int64_t{v_cmd} + t_.position_kp.apply(pos_err_q16));
+  }
+  v_cmd = clamp_symmetric(v_cmd, t_.velocity_command_limit_q16);
+  const std::int32_t v_err = sub_sat(v_cmd, vel_est_q16_);
+  const std::int64_t p_term = t_.velocity_kp.apply(v_err);
+  const std::int64_t ff = t_.velocity_ff.apply(v_ref_q16) +
+                          t_.accel_ff.apply(saturate_i32(runner_.acceleration_q32() >> 8));
+  const std::int64_t limit = t_.effort_limit_q31;
+  const std::int64_t unsaturated = p_term + integrator_q31_ + ff;
+  // Anti-windup: integrate only when the output is not saturated in the direction of the
+  // increment (conditional integration), and clamp the integrator itself.
+  const std::int64_t increment = t_.velocity_ki.apply(v_err);
+  if (!((unsaturated >= limit && increment > 0) || (unsaturated <= -limit && increment < 0))) {
+    integrator_q31_ = static_cast<std::int32_t>(
+        clamp_symmetric64(std::int64_t{integrator_q31_} + increment, t_.integrator_limit_q31));
+  }
+  const std::int64_t out = clamp_symmetric64(p_term + integrator_q31_ + ff, limit);
+  if (out >= limit || out <= -limit) {
+    if (++effort_ticks_ > t_.effort_timeout_ticks) raise(fault::effort_limit);
+  } else {
+    effort_ticks_ = 0;
+  }
+  return static_cast<std::int32_t>(out);
+}
+
+VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t gpio, std::size_t i,
+                                        const TickConditions& c) {
+  // Encoder: the signed 16-bit difference unwraps the hardware counter (valid while the axis
+  // moves less than 32768 counts per tick).
+  std::int32_t delta =
+      static_cast<std::int16_t>(static_cast<std::uint16_t>(raw_counts - last_raw_));
+  last_raw_ = raw_counts;
+  if (t_.direction < 0) delta = -delta;
+  delta_counts_ = delta;
+  position_counts_ += delta;
+  // Tracking observer (PLL): predict, then correct by the measured position.
+  pos_est_q16_ += vel_est_q16_;
+  const std::int32_t err = saturate_i32(position_counts_ * kQ16One - pos_est_q16_);
+  pos_est_q16_ += t_.observer_kp.apply(err);
+  vel_est_q16_ = saturate_i32(std::int64_t{vel_est_q16_} + t_.observer_ki.apply(err));
+
+  if (!t_.fitted) {
+    state_ = DriveState::disabled;
+    duty_q15_ = 0;
+    return 0;
+  }
+  if (delta > t_.encoder_jump_counts || delta < -t_.encoder_jump_counts) raise(fault::encoder_jump);
+  if (c.emergency_stop) raise(fault::emergency_stop);
+  if (c.heartbeat_expired && bridge_on(state_) && state_ != DriveState::fault_reaction) {
+    raise(fault::heartbeat_lost);
+  }
+  if (request_.load(std::memory_order_relaxed) != 0) {
+    apply_request(static_cast<AxisRequest>(request_.load(std::memory_order_acquire)), c);
+    request_.store(0, std::memory_order_release);
+  }
+  if (q_head_.load(std::memory_order_relaxed) != q_tail_.load(std::memory_order_acquire)) {
+    apply_motion(c);
+  }
+
+  std::int32_t out_q31 = 0;
+  const bool position_loop = t_.kind == AxisKind::position;
+  switch (state_) {
+    case DriveState::disabled:
+    case DriveState::ready:
+    case DriveState::fault:
+      hold_here();
+      integrator_q31_ = 0;
+      effort_ticks_ = 0;
+      break;
+    case DriveState::homing:
+      runner_.step();
+      homing_step(gpio, i);
+      if (state_ == DriveState::homing) out_q31 = control(true);
+      break;
+    case DriveState::operating: {
+      runner_.step();
+      const std::int64_t v = runner_.velocity_q32();
+      if (((gpio & gpio_in::limit_positive(i)) && v > 0) ||
+          ((gpio & gpio_in::limit_negative(i)) && v < 0)) {
+        raise(fault::limit_switch);
+        break;
+      }
+      out_q31 = control(position_loop);
+      break;
+    }
+    case DriveState::quick_stop:
+    case DriveState::fault_reaction:
+      runner_.step();
+      if (runner_.at_rest()) {
+        if (state_ == DriveState::fault_reaction) {
+          enter_fault();
+          break;
+        }
+      } else if (++stop_ticks_ > t_.stop_timeout_margin_ticks) {
+        raise(fault::stop_timeout);
+        break;
+      }
+      out_q31 = control(position_loop);
+      break;
+  }
+  if (!bridge_on(state_)) out_q31 = 0;
+  std::int32_t duty = static_cast<std::int32_t>(round_shift(out_q31, 16));
+  duty = clamp_symmetric(duty, kPwmDutyFullScale);
+  duty_q15_ = static_cast<std::int16_t>(duty);
+  return static_cast<std::int16_t>(t_.direction < 0 ? -duty : duty);
+}
+
+}  // namespace vergence::fw

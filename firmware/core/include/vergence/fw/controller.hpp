@@ -1,0 +1,179 @@
+// The head controller's core: six axes, odometry, camera-trigger latch and the host-heartbeat
+// watchdog, driven by two entry points:
+//   tick()    — the servo interrupt (10 kHz by default): bounded, constant-time work;
+//   the main loop — commands (physical units), planning, service(), status(), captures.
+// The board and the HIL emulator call tick() from their timer and the rest from their main
+// loop; the Dispatcher (dispatcher.hpp) turns headlink messages into these calls.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <span>
+
+#include "vergence/fw/axis.hpp"
+#include "vergence/fw/axis_config.hpp"
+#include "vergence/fw/hal.hpp"
+#include "vergence/fw/odometry.hpp"
+#include "vergence/fw/trajectory.hpp"
+
+namespace vergence::fw {
+
+/// Defaults of the six axes: a fast stereo head (pan, elevation, two vergence axes), the
+/// base's steering (position) and drive wheel (velocity). All home by "none" (the power-on
+/// position is zero), which suits the emulator; a real head sets its homing method.
+std::array<AxisConfig, kAxisCount> default_axis_configs();
+
+struct ControllerConfig {
+  double servo_hz = kDefaultServoRateHz;  ///< servo tick rate
+  std::array<AxisConfig, kAxisCount> axes = default_axis_configs();
+  OdometryConfig odometry{};
+  double heartbeat_timeout_s = 0.1;  ///< host silence that trips heartbeat_lost
+  /// Ticks between planning a move in the main loop and its start in the tick; must cover
+  /// the main loop's planning time (2 ms at 10 kHz by default).
+  std::uint32_t plan_latency_ticks = 20;
+};
+
+/// Outcome of a command, with a reason when refused.
+enum class CommandResult : std::uint8_t {
+  ok = 0,
+  invalid_axis,      ///< axis id out of range
+  not_fitted,        ///< axis configured as not fitted
+  not_operating,     ///< motion needs the operating state
+  not_homed,         ///< the axis must be homed first
+  faulted,           ///< a latched fault blocks it; clear faults first
+  out_of_limits,     ///< target outside the soft limits, or velocity above the maximum
+  wrong_axis_kind,   ///< position command to a velocity axis or the reverse
+  busy,              ///< the previous request was not taken yet; retry
+  invalid_argument,  ///< not finite, or otherwise malformed
+  invalid_state,     ///< the request does not apply in the current state
+};
+const char* to_string(CommandResult result);
+
+struct AxisStatus {
+  DriveState state = DriveState::disabled;
+  std::uint32_t faults = 0;
+  bool homed = false;
+  double position_rad = 0.0;    ///< observer estimate
+  double velocity_rad_s = 0.0;  ///< observer estimate
+  double effort = 0.0;          ///< PWM duty fraction, -1..1
+  double reference_rad = 0.0;   ///< trajectory reference
+  double reference_velocity_rad_s = 0.0;
+  std::int64_t position_counts = 0;  ///< measured, unwrapped
+};
+
+struct ControllerStatus {
+  std::uint32_t tick = 0;
+  std::uint64_t now_us = 0;  ///< time of the last tick's input sample
+  std::array<AxisStatus, kAxisCount> axes{};
+  OdometryState odometry{};
+  OdometryPose pose{};
+  std::uint32_t faults = 0;  ///< OR of every axis' fault bits
+};
+
+/// Positions of every axis at a camera-trigger edge.
+struct CaptureEvent {
+  std::uint32_t frame_counter = 0;  ///< trigger edges since boot (wraps)
+  std::uint32_t missed = 0;         ///< edges not delivered since the previous capture taken
+  std::uint64_t trigger_time_us = 0;
+  std::array<double, kAxisCount> position_rad{};  ///< interpolated to the edge time
+};
+
+struct SaccadeTarget {
+  AxisId axis = AxisId::pan;
+  double target_rad = 0.0;
+};
+
+class Controller {
+ public:
+  explicit Controller(Hal& hal) : hal_(hal) {}
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  /// Installs a configuration and resets every axis (reads the encoders once). initial_faults
+  /// is raised on every fitted axis (e.g. fault::parameter_store_corrupt from the loader).
+  void start(const ControllerConfig& config, std::uint32_t initial_faults = 0);
+  /// Applies changed axis parameters without resetting the axes (main loop).
+  void reconfigure(const ControllerConfig& config);
+
+  /// The servo tick.
+  void tick();
+  /// Main-loop upkeep: replans a motion the tick refused as late.
+  void service();
+
+  // Commands (main loop). Angles in rad, velocities rad/s (drive: wheel rad/s).
+  CommandResult enable(AxisId axis) { return request(axis, AxisRequest::enable); }
+  CommandResult disable(AxisId axis) { return request(axis, AxisRequest::disable); }
+  CommandResult home(AxisId axis) { return request(axis, AxisRequest::home); }
+  CommandResult quick_stop(AxisId axis) { return request(axis, AxisRequest::quick_stop); }
+  CommandResult clear_faults(AxisId axis) { return request(axis, AxisRequest::clear_faults); }
+  CommandResult request(AxisId axis, AxisRequest r);
+  /// Applies r to every fitted axis for which it is valid; ok if at least one took it.
+  CommandResult request_all(AxisRequest r);
+  /// Moves a position axis to target within its limits (or lower ones, when > 0).
+  CommandResult move_to(AxisId axis, double target_rad, double max_velocity_rad_s = 0.0,
+                        double max_accel_rad_s2 = 0.0, double* duration_s = nullptr);
+  /// Moves several position axes so that all arrive together; duration_s gets the duration.
+  CommandResult saccade(std::span<const SaccadeTarget> targets, double* duration_s = nullptr);
+  /// Velocity command: a ramp on a velocity axis, or a jog towards the soft limit (stopping
+  /// there) on a position axis. 0 stops.
+  CommandResult set_velocity(AxisId axis, double velocity_rad_s);
+  /// The host's heartbeat arrived now.
+  void heartbeat();
+
+  ControllerStatus status() const;
+  /// The latest capture, if one arrived since the last call.
+  bool take_capture(CaptureEvent& out);
+
+  const ControllerConfig& config() const { return config_; }
+  const Axis& axis(AxisId a) const { return axes_[axis_index(a)]; }
+  const Odometry& odometry() const { return odometry_; }
+  std::uint32_t tick_count() const { return tick_.load(std::memory_order_acquire); }
+
+ private:
+  struct MainAxis {
+    TickProfile profile{};  // latest posted profile (counts)
+    std::uint32_t start_tick = 0;
+    std::uint32_t plan_id = 0;
+    bool posted = false;
+    double target_counts = 0.0;
+    MotionLimits limits{};  // counts/s, counts/s²
+  };
+  struct Capture {
+    std::uint32_t frame = 0;
+    std::uint64_t trigger_us = 0;
+    std::uint64_t tick_us = 0;
+    std::array<std::int64_t, kAxisCount> pos_q16{};
+    std::array<std::int32_t, kAxisCount> vel_q16{};
+  };
+
+  CommandResult check_axis(AxisId axis) const;
+  CommandResult check_motion(AxisId axis, const AxisStatus& s) const;
+  MotionState predict_counts(std::size_t i, std::uint32_t at_tick) const;  // counts, counts/tick
+  void post_profile(std::size_t i, const TickProfile& p, std::uint32_t start_tick,
+                    double target_counts, MotionLimits limits);
+  MotionLimits command_limits(std::size_t i, double v_rad_s, double a_rad_s2) const;
+  template <typename F>
+  void read_consistent(F&& f) const;
+
+  Hal& hal_;
+  ControllerConfig config_{};
+  std::array<Axis, kAxisCount> axes_{};
+  std::array<MainAxis, kAxisCount> main_{};
+  std::array<double, kAxisCount> counts_per_rad_{};
+  Odometry odometry_{};
+  ServoInputs in_{};
+  ServoOutputs out_{};
+  std::uint32_t heartbeat_timeout_us_ = 100000;
+  std::atomic<std::uint32_t> last_heartbeat_us_{0};
+  std::atomic<std::uint32_t> tick_{0};
+  std::atomic<std::uint32_t> seq_{0};
+  std::uint64_t now_us_ = 0;
+  std::uint32_t last_edges_ = 0;
+  std::atomic<std::uint32_t> capture_seq_{0};
+  Capture capture_{};
+  std::uint32_t last_frame_taken_ = 0;
+  std::uint32_t next_plan_id_ = 1;
+};
+
+}  // namespace vergence::fw

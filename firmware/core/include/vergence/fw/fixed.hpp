@@ -1,0 +1,235 @@
+// Fixed-point arithmetic for the servo tick: Q16.16 and Q1.31 (int32), Q32.32 (int64), binary
+// angles, rounding shifts, saturation, division, sin/cos and a reciprocal.
+//
+// Conventions
+//   * QM.N: a signed value x stored as round(x · 2^N). Q16.16 spans ±32768 with 1.5e-5
+//     resolution; Q1.31 spans [-1, 1) with 4.7e-10 resolution; Q32.32 (int64) spans ±2^31.
+//   * Binary angle (BAM32): a uint32 where 2^32 is one full turn; wraps for free.
+//   * Rounding shifts round half up (add 2^(s-1), then shift arithmetically): the error of one
+//     rounding is in [-1/2, +1/2) LSB, unbiased except for exact ties.
+//   * Saturating operations clamp to the int32 range instead of wrapping.
+//
+// Error bounds (checked against double in tests/firmware/core/fixed_test.cpp):
+//   mul_q16, mul_q31, div_q16:  ≤ 0.5 LSB of the result (exact rounding).
+//   sin_cos_bam:                ≤ 2e-9 absolute (about 4 LSB of Q1.31) over the whole circle.
+//   reciprocal_q30 (x in [0.5, 1]): ≤ 2e-9 relative.
+//
+// Everything used by the servo tick is `always_inline`: at -Os GCC would otherwise keep these
+// helpers out of line and pay a call per use.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#define VERGENCE_FW_HOT inline __attribute__((always_inline))
+
+namespace vergence::fw {
+
+inline constexpr std::int32_t kQ16One = 1 << 16;
+inline constexpr std::int32_t kQ31Max = std::numeric_limits<std::int32_t>::max();
+inline constexpr std::int32_t kQ31Min = std::numeric_limits<std::int32_t>::min();
+
+/// Clamps a 64-bit value to the int32 range.
+VERGENCE_FW_HOT constexpr std::int32_t saturate_i32(std::int64_t x) {
+  if (x > kQ31Max) return kQ31Max;
+  if (x < kQ31Min) return kQ31Min;
+  return static_cast<std::int32_t>(x);
+}
+
+/// Clamps x to [-limit, +limit] (limit >= 0).
+VERGENCE_FW_HOT constexpr std::int32_t clamp_symmetric(std::int32_t x, std::int32_t limit) {
+  if (x > limit) return limit;
+  if (x < -limit) return -limit;
+  return x;
+}
+VERGENCE_FW_HOT constexpr std::int64_t clamp_symmetric64(std::int64_t x, std::int64_t limit) {
+  if (x > limit) return limit;
+  if (x < -limit) return -limit;
+  return x;
+}
+
+/// x / 2^shift rounded half up, for shift in [1, 62].
+VERGENCE_FW_HOT constexpr std::int64_t round_shift(std::int64_t x, unsigned shift) {
+  return (x + (std::int64_t{1} << (shift - 1))) >> shift;
+}
+
+/// Saturating int32 addition.
+VERGENCE_FW_HOT constexpr std::int32_t add_sat(std::int32_t a, std::int32_t b) {
+  return saturate_i32(std::int64_t{a} + b);
+}
+
+/// Saturating int32 subtraction.
+VERGENCE_FW_HOT constexpr std::int32_t sub_sat(std::int32_t a, std::int32_t b) {
+  return saturate_i32(std::int64_t{a} - b);
+}
+
+/// Q16.16 × Q16.16 → Q16.16, rounded and saturated.
+VERGENCE_FW_HOT constexpr std::int32_t mul_q16(std::int32_t a, std::int32_t b) {
+  return saturate_i32(round_shift(std::int64_t{a} * b, 16));
+}
+
+/// Q1.31 × Q1.31 → Q1.31, rounded and saturated (-1 × -1 saturates to just below 1).
+VERGENCE_FW_HOT constexpr std::int32_t mul_q31(std::int32_t a, std::int32_t b) {
+  return saturate_i32(round_shift(std::int64_t{a} * b, 31));
+}
+
+/// Any fixed-point value × Q1.31 (a scale factor in [-1, 1)) → same format as x, rounded.
+VERGENCE_FW_HOT constexpr std::int64_t scale_q31(std::int64_t x, std::int32_t factor_q31) {
+  // Split x so the 64×32 product cannot overflow: x = hi·2^32 + lo.
+  const std::int64_t hi = x >> 32;
+  const auto lo = static_cast<std::uint32_t>(x & 0xffffffff);
+  return hi * factor_q31 * 2 + round_shift(static_cast<std::int64_t>(lo) * factor_q31, 31);
+}
+
+/// Q16.16 / Q16.16 → Q16.16, rounded to nearest and saturated; division by zero saturates
+/// towards the sign of a (0/0 = 0). Uses a 64-bit division: main loop only, not the tick.
+constexpr std::int32_t div_q16(std::int32_t a, std::int32_t b) {
+  if (b == 0) return a > 0 ? kQ31Max : (a < 0 ? kQ31Min : 0);
+  std::int64_t num = std::int64_t{a} * kQ16One;
+  const std::int64_t den = b;
+  // Round half away from zero: C++ division truncates towards zero, so move the dividend
+  // half a divisor away from zero first.
+  const std::int64_t half = (den < 0 ? -den : den) / 2;
+  num += num < 0 ? -half : half;
+  return saturate_i32(num / den);
+}
+
+/// A gain as a 32-bit mantissa and a right shift: y = round(x · mantissa / 2^shift). Built in
+/// the main loop from a double (from_double picks the largest shift that keeps the mantissa
+/// in int32, so the relative precision is about 2^-30); applied in the tick.
+struct Gain {
+  std::int32_t mantissa = 0;
+  std::uint8_t shift = 1;
+
+  static Gain from_double(double value) {
+    Gain g;
+    if (!(value == value) || value == 0.0) return g;  // NaN or zero -> zero gain
+    const double magnitude = value < 0.0 ? -value : value;
+    int shift = 62;
+    // Largest shift for which |value|·2^shift still fits in 2^30 (headroom for rounding).
+    while (shift > 1 && magnitude * static_cast<double>(std::int64_t{1} << shift) > 1073741823.0) {
+      --shift;
+    }
+    const double scaled = value * static_cast<double>(std::int64_t{1} << shift);
+    const double rounded = scaled < 0.0 ? scaled - 0.5 : scaled + 0.5;
+    if (rounded > 2147483647.0 || rounded < -2147483647.0) {
+      g.mantissa = value < 0.0 ? -kQ31Max : kQ31Max;  // beyond the representable range
+    } else {
+      g.mantissa = static_cast<std::int32_t>(rounded);
+    }
+    g.shift = static_cast<std::uint8_t>(shift);
+    return g;
+  }
+  double to_double() const {
+    return static_cast<double>(mantissa) / static_cast<double>(std::int64_t{1} << shift);
+  }
+  /// x · gain, rounded; x must be an int32 value (the product then fits int64).
+  VERGENCE_FW_HOT std::int64_t apply(std::int32_t x) const {
+    return round_shift(std::int64_t{x} * mantissa, shift);
+  }
+};
+
+/// Result of sin_cos_bam: both in Q1.31 (saturated to ±(2^31 - 1)).
+struct SinCos {
+  std::int32_t sin_q31 = 0;
+  std::int32_t cos_q31 = 0;
+};
+
+namespace detail {
+// Q31 product of two non-negative values in [0, 1] (1.0 = 2^31 fits a uint32), rounded: one
+// UMULL on Cortex-M4.
+VERGENCE_FW_HOT constexpr std::uint32_t mulq31_u(std::uint32_t a, std::uint32_t b) {
+  return static_cast<std::uint32_t>((std::uint64_t{a} * b + (1ull << 30)) >> 31);
+}
+// round(2^31 / n): the Taylor coefficients' divisions become multiplications (a 64-bit
+// division by a constant would be a library call on a 32-bit core).
+constexpr std::uint32_t inv_q31(std::uint32_t n) {
+  return static_cast<std::uint32_t>(((1ull << 31) + n / 2) / n);
+}
+inline constexpr std::uint32_t kOneQ31u = 1u << 31;
+// One Horner step: 1 - x2/n · t.
+VERGENCE_FW_HOT constexpr std::uint32_t horner(std::uint32_t x2, std::uint32_t t,
+                                               std::uint32_t inv_n) {
+  return kOneQ31u - mulq31_u(mulq31_u(x2, inv_n), t);
+}
+// sin and cos of x in [0, π/4], x in Q31, results in Q31 (cos(0) = 2^31 fits a uint32).
+// Taylor series to x^11 (sin) and x^10 (cos): truncation < 1e-11 and < 1.2e-10 on [0, π/4].
+VERGENCE_FW_HOT constexpr void sin_cos_octant(std::uint32_t x, std::uint32_t& s, std::uint32_t& c) {
+  const std::uint32_t x2 = mulq31_u(x, x);
+  // sin x = x(1 - x²/6(1 - x²/20(1 - x²/42(1 - x²/72(1 - x²/110))))).
+  std::uint32_t t = kOneQ31u - mulq31_u(x2, inv_q31(110));
+  t = horner(x2, t, inv_q31(72));
+  t = horner(x2, t, inv_q31(42));
+  t = horner(x2, t, inv_q31(20));
+  t = horner(x2, t, inv_q31(6));
+  s = mulq31_u(x, t);
+  // cos x = 1 - x²/2(1 - x²/12(1 - x²/30(1 - x²/56(1 - x²/90)))).
+  std::uint32_t u = kOneQ31u - mulq31_u(x2, inv_q31(90));
+  u = horner(x2, u, inv_q31(56));
+  u = horner(x2, u, inv_q31(30));
+  u = horner(x2, u, inv_q31(12));
+  c = horner(x2, u, inv_q31(2));
+}
+VERGENCE_FW_HOT constexpr std::int32_t to_q31_sat(std::uint32_t x) {
+  return x >= kOneQ31u ? kQ31Max : static_cast<std::int32_t>(x);
+}
+}  // namespace detail
+
+/// sin and cos of a binary angle (2^32 = 2π), in Q1.31. Constant time: octant reduction and
+/// two short polynomials, about twenty 32×32→64 multiplications.
+VERGENCE_FW_HOT constexpr SinCos sin_cos_bam(std::uint32_t angle) {
+  const std::uint32_t octant = angle >> 29;
+  std::uint32_t f = angle & ((1u << 29) - 1);  // angle within the octant, 2^29 = π/4
+  if (octant & 1u) f = (1u << 29) - f;         // odd octants run backwards
+  // x (Q31 radians) = f · 2π / 2^32 · 2^31 = f · π; π in Q30 is 3373259426.
+  const auto x =
+      static_cast<std::uint32_t>((std::uint64_t{f} * 3373259426ull + (1ull << 29)) >> 30);
+  std::uint32_t s = 0, c = 0;
+  detail::sin_cos_octant(x, s, c);
+  const std::int32_t sq = detail::to_q31_sat(s), cq = detail::to_q31_sat(c);
+  switch (octant) {
+    case 0:
+      return {sq, cq};
+    case 1:
+      return {cq, sq};
+    case 2:
+      return {cq, -sq};
+    case 3:
+      return {sq, -cq};
+    case 4:
+      return {-sq, -cq};
+    case 5:
+      return {-cq, -sq};
+    case 6:
+      return {-cq, sq};
+    default:
+      return {-sq, cq};
+  }
+}
+
+/// Radians (double) to a binary angle; for configuration and tests, not the tick.
+inline std::uint32_t bam_from_rad(double rad) {
+  constexpr double kTurn = 6.283185307179586476925286766559;
+  double turns = rad / kTurn;
+  turns -= static_cast<double>(static_cast<std::int64_t>(turns));  // keep the fraction
+  if (turns < 0.0) turns += 1.0;
+  const double scaled = turns * 4294967296.0 + 0.5;
+  return static_cast<std::uint32_t>(static_cast<std::uint64_t>(scaled) & 0xffffffffull);
+}
+
+/// 1/x for x in Q1.31 within [0.5, 1] (i.e. 2^30..2^31-1), result in Q2.30 within [1, 2].
+/// Newton-Raphson from the linear minimax start 48/17 - 32/17·x (error ≤ 1/17), three
+/// iterations y ← y(2 - x·y): relative error ≤ (1/17)^8 plus rounding, ≤ 2e-9.
+VERGENCE_FW_HOT constexpr std::uint32_t reciprocal_q30(std::uint32_t x_q31) {
+  const std::uint64_t x = x_q31;
+  // 48/17 in Q30 = 3031741621, 32/17 in Q31 = 4042322161 (the product with x is Q62 → Q30).
+  std::uint64_t y = 3031741621ull - ((4042322161ull * x) >> 32);
+  for (int i = 0; i < 3; ++i) {
+    const std::uint64_t xy = (x * y) >> 31;  // Q30
+    const std::uint64_t two_minus = (std::uint64_t{2} << 30) - xy;
+    y = (y * two_minus + (1ull << 29)) >> 30;
+  }
+  return static_cast<std::uint32_t>(y);
+}
+
+}  // namespace vergence::fw

@@ -1,0 +1,199 @@
+// The parts of an axis that run rarely (requests, faults, homing events); the per-tick path is
+// inline in axis.hpp.
+#include "vergence/fw/axis.hpp"
+
+namespace vergence::fw {
+
+const char* to_string(DriveState state) {
+  switch (state) {
+    case DriveState::disabled:
+      return "disabled";
+    case DriveState::homing:
+      return "homing";
+    case DriveState::ready:
+      return "ready";
+    case DriveState::operating:
+      return "operating";
+    case DriveState::quick_stop:
+      return "quick_stop";
+    case DriveState::fault_reaction:
+      return "fault_reaction";
+    case DriveState::fault:
+      return "fault";
+  }
+  return "unknown";
+}
+
+void Axis::reset(const AxisTuning& tuning, std::uint16_t raw_counts, bool homed_at_boot,
+                 std::uint32_t initial_faults) {
+  t_ = tuning;
+  last_raw_ = raw_counts;
+  delta_counts_ = 0;
+  homed_ = homed_at_boot || tuning.homing_method == HomingMethod::none ||
+           tuning.kind == AxisKind::velocity;
+  position_counts_ =
+      homed_ && tuning.homing_method == HomingMethod::none ? tuning.homing_offset_counts : 0;
+  pos_est_q16_ = position_counts_ * kQ16One;
+  vel_est_q16_ = 0;
+  integrator_q31_ = 0;
+  duty_q15_ = 0;
+  effort_ticks_ = 0;
+  stop_ticks_ = 0;
+  faults_ = 0;
+  hold_here();
+  enter_idle();
+  request_.store(0, std::memory_order_relaxed);
+  q_head_.store(q_tail_.load(std::memory_order_relaxed), std::memory_order_relaxed);
+  motion_late_.store(false, std::memory_order_relaxed);
+  if (initial_faults != 0) raise(initial_faults);
+}
+
+void Axis::raise(std::uint32_t bits) {
+  const std::uint32_t fresh = bits & ~faults_;
+  faults_ |= bits;
+  if (bits & fault::encoder_jump) homed_ = false;
+  if (fresh == 0 && state_ == DriveState::fault) return;
+  constexpr std::uint32_t kControlledStop = fault::heartbeat_lost | fault::homing_failed;
+  const bool immediate = (bits & ~kControlledStop) != 0;
+  if (immediate || !bridge_on(state_)) {
+    enter_fault();
+    hold_here();
+  } else if (state_ != DriveState::fault_reaction) {
+    start_controlled_stop(DriveState::fault_reaction);
+  }
+}
+
+void Axis::apply_request(AxisRequest r, const TickConditions& c) {
+  switch (r) {
+    case AxisRequest::none:
+      return;
+    case AxisRequest::enable:
+      if (homed_ && faults_ == 0 &&
+          (state_ == DriveState::ready || state_ == DriveState::quick_stop)) {
+        if (state_ == DriveState::ready) {
+          hold_here();
+          integrator_q31_ = 0;
+        } else {
+          // From a quick stop: keep the reference where the stop left it.
+          runner_.hold(runner_.position_q32());
+        }
+        effort_ticks_ = 0;
+        state_ = DriveState::operating;
+      }
+      return;
+    case AxisRequest::disable:
+      if (state_ == DriveState::homing || state_ == DriveState::operating ||
+          state_ == DriveState::quick_stop) {
+        if (state_ == DriveState::homing) homed_ = false;
+        enter_idle();
+      }
+      return;
+    case AxisRequest::home:
+      if (faults_ != 0 || !(state_ == DriveState::disabled || state_ == DriveState::ready)) return;
+      if (t_.homing_method == HomingMethod::none) {
+        const std::int64_t offset = t_.homing_offset_counts - position_counts_;
+        position_counts_ += offset;
+        pos_est_q16_ += offset * kQ16One;
+        homed_ = true;
+        hold_here();
+        enter_idle();
+        return;
+      }
+      homed_ = false;
+      hold_here();
+      integrator_q31_ = 0;
+      homing_phase_ = HomingPhase::search;
+      homing_start_counts_ = position_counts_;
+      prev_index_ = true;  // an index already high at the start is not an edge
+      runner_.ramp(t_.homing_velocity_q32, t_.ramp_accel_q32);
+      state_ = DriveState::homing;
+      return;
+    case AxisRequest::quick_stop:
+      if (state_ == DriveState::operating || state_ == DriveState::homing) {
+        if (state_ == DriveState::homing) homed_ = false;
+        start_controlled_stop(DriveState::quick_stop);
+      }
+      return;
+    case AxisRequest::clear_faults: {
+      if (state_ != DriveState::fault) return;
+      std::uint32_t keep = 0;
+      if (c.heartbeat_expired) keep |= faults_ & fault::heartbeat_lost;
+      if (c.emergency_stop) keep |= faults_ & fault::emergency_stop;
+      faults_ = keep;
+      if (faults_ == 0) enter_idle();
+      return;
+    }
+  }
+}
+
+void Axis::apply_motion(const TickConditions& c) {
+  const std::uint32_t head = q_head_.load(std::memory_order_relaxed);
+  const std::uint32_t tail = q_tail_.load(std::memory_order_acquire);
+  if (state_ != DriveState::operating) {
+    q_head_.store(tail, std::memory_order_release);  // dropped: no longer operating
+    return;
+  }
+  const PendingMotion& m = queue_[head % kMotionQueueDepth];
+  if (m.is_ramp) {
+    runner_.ramp(m.ramp_velocity_q32, m.ramp_accel_q32);
+    active_plan_id_ = m.plan_id;
+    q_head_.store(head + 1, std::memory_order_release);
+    return;
+  }
+  const auto ahead = static_cast<std::int32_t>(m.start_tick - c.tick);
+  if (ahead > 0) return;  // not yet: the old reference runs until the planned start tick
+  if (ahead < 0) {
+    // Too late to start without a jump; the main loop replans from the current state.
+    motion_late_.store(true, std::memory_order_release);
+    q_head_.store(tail, std::memory_order_release);
+    return;
+  }
+  runner_.start(m.profile);
+  active_plan_id_ = m.plan_id;
+  q_head_.store(head + 1, std::memory_order_release);
+}
+
+void Axis::homing_step(std::uint32_t gpio, std::size_t i) {
+  if (homing_phase_ == HomingPhase::stopping) {
+    if (runner_.at_rest()) {
+      homed_ = true;
+      enter_idle();
+    }
+    return;
+  }
+  bool found = false;
+  switch (t_.homing_method) {
+    case HomingMethod::index_pulse: {
+      const bool index = (gpio & gpio_in::index_pulse(i)) != 0;
+      found = index && !prev_index_;
+      prev_index_ = index;
+      break;
+    }
+    case HomingMethod::limit_negative:
+      found = (gpio & gpio_in::limit_negative(i)) != 0;
+      break;
+    case HomingMethod::limit_positive:
+      found = (gpio & gpio_in::limit_positive(i)) != 0;
+      break;
+    case HomingMethod::none:
+      found = true;
+      break;
+  }
+  if (found) {
+    // Re-zero without moving: the event position becomes homing_offset; the reference, the
+    // observer and the measured position shift together so the loop sees no step.
+    const std::int64_t offset = t_.homing_offset_counts - position_counts_;
+    position_counts_ += offset;
+    pos_est_q16_ += offset * kQ16One;
+    runner_.shift(offset * (std::int64_t{1} << 32));
+    runner_.ramp(0, t_.ramp_accel_q32);
+    homing_phase_ = HomingPhase::stopping;
+    return;
+  }
+  const std::int64_t travelled = position_counts_ - homing_start_counts_;
+  if (travelled > t_.homing_max_travel_counts || travelled < -t_.homing_max_travel_counts) {
+    raise(fault::homing_failed);
+  }
+}
+
+}  // namespace vergence::fw

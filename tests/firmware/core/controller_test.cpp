@@ -1,0 +1,286 @@
+// The controller closed-loop against the DC-motor model: settling and overshoot, synchronised
+// saccades, replanning continuity, velocity axes, quick stop, camera latch, encoder unwrap.
+#include "vergence/fw/controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "rig.hpp"
+
+namespace vergence::fw {
+namespace {
+
+using test::Rig;
+
+TEST(Controller, StartsReadyWithHomingNone) {
+  Rig r;
+  r.start();
+  for (std::size_t i = 0; i < kAxisCount; ++i) {
+    const AxisStatus a = r.c.status().axes[i];
+    EXPECT_EQ(a.state, DriveState::ready) << i;
+    EXPECT_TRUE(a.homed);
+    EXPECT_EQ(a.faults, 0u);
+  }
+  EXPECT_EQ(r.sim.last_out.gpio_out, 0u);
+}
+
+// Closed loop: a 0.5 rad move of the pan axis settles at the target within 1 mrad by 50 ms
+// after the planned duration, never overshooting by more than 2 mrad (0.4 % of the move).
+TEST(Controller, PositionMoveSettlesWithoutOvershoot) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  EXPECT_EQ(r.axis(AxisId::pan).state, DriveState::operating);
+  double duration = 0.0;
+  ASSERT_EQ(r.c.move_to(AxisId::pan, 0.5, 0.0, 0.0, &duration), CommandResult::ok);
+  EXPECT_GT(duration, 0.1);
+  double peak = -1.0, worst_following = 0.0;
+  r.run(duration + 0.05, [&] {
+    const AxisStatus a = r.axis(AxisId::pan);
+    peak = std::max(peak, a.position_rad);
+    worst_following = std::max(worst_following, std::fabs(a.reference_rad - a.position_rad));
+  });
+  const AxisStatus a = r.axis(AxisId::pan);
+  EXPECT_EQ(a.state, DriveState::operating);
+  EXPECT_EQ(a.faults, 0u);
+  EXPECT_NEAR(a.position_rad, 0.5, 1e-3);
+  EXPECT_NEAR(a.reference_rad, 0.5, 1e-9);
+  EXPECT_LE(peak, 0.5 + 2e-3);
+  EXPECT_LE(worst_following, 0.01);  // well inside the 0.05 rad following-error limit
+  EXPECT_NEAR(r.sim.motors[0].joint_rad(), 0.5, 1e-3);  // the plant agrees
+}
+
+TEST(Controller, ReversedDirectionAxisMovesTheRightWay) {
+  Rig r;
+  r.cfg.axes[1].direction = -1;
+  r.start();
+  r.enable_all();
+  ASSERT_EQ(r.c.move_to(AxisId::elevation, -0.3), CommandResult::ok);
+  r.run(0.5);
+  EXPECT_NEAR(r.sim.motors[1].joint_rad(), -0.3, 1e-3);
+  EXPECT_NEAR(r.axis(AxisId::elevation).position_rad, -0.3, 1e-3);
+}
+
+TEST(Controller, SaccadeAxesArriveTogetherAtThePlannedDuration) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  const std::array<SaccadeTarget, 4> targets{{{AxisId::pan, 0.6},
+                                              {AxisId::elevation, -0.2},
+                                              {AxisId::vergence_left, 0.1},
+                                              {AxisId::vergence_right, 0.15}}};
+  double duration = 0.0;
+  ASSERT_EQ(r.c.saccade(targets, &duration), CommandResult::ok);
+  // The pure function predicts the same duration from the same start and limits.
+  std::array<double, 4> start{}, target{};
+  std::array<MotionLimits, 4> limits{};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const AxisConfig& a = r.cfg.axes[axis_index(targets[k].axis)];
+    target[k] = targets[k].target_rad;
+    limits[k] = {a.max_velocity_rad_s, a.max_accel_rad_s2};
+  }
+  const auto predicted = saccade_duration_s(start, target, limits, r.cfg.servo_hz);
+  ASSERT_TRUE(predicted.ok());
+  EXPECT_NEAR(duration, *predicted.value, 1e-9);
+  // Reference arrival: every axis' reference reaches its target on the same tick.
+  std::array<int, 4> arrival{-1, -1, -1, -1};
+  int tick = 0;
+  r.run(duration + 0.1, [&] {
+    ++tick;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const AxisStatus a = r.axis(targets[k].axis);
+      if (arrival[k] < 0 && std::fabs(a.reference_rad - targets[k].target_rad) < 1e-9 &&
+          a.reference_velocity_rad_s == 0.0) {
+        arrival[k] = tick;
+      }
+    }
+  });
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_GE(arrival[k], 0) << k;
+    EXPECT_EQ(arrival[k], arrival[0]) << k;
+    EXPECT_NEAR(r.axis(targets[k].axis).position_rad, targets[k].target_rad, 1e-3) << k;
+  }
+  // Start latency (plan_latency_ticks) plus the planned ticks.
+  EXPECT_EQ(arrival[0], static_cast<int>(std::lround(duration * r.cfg.servo_hz)) +
+                            static_cast<int>(r.cfg.plan_latency_ticks) - 1 + 1);
+}
+
+TEST(Controller, ReplanningMidMoveHasNoVelocityJump) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  ASSERT_EQ(r.c.move_to(AxisId::pan, 1.0), CommandResult::ok);
+  const double a_max = r.cfg.axes[0].max_accel_rad_s2;
+  const double dv_bound = a_max / r.cfg.servo_hz * 1.0001;
+  double prev_v = 0.0, prev_p = 0.0, worst_dv = 0.0, worst_dp = 0.0;
+  bool first = true;
+  int k = 0;
+  r.run(1.2, [&] {
+    ++k;
+    // New targets while moving: back, ahead, back again.
+    if (k == 1000) {
+      EXPECT_EQ(r.c.move_to(AxisId::pan, -0.4), CommandResult::ok);
+    }
+    if (k == 2500) {
+      EXPECT_EQ(r.c.move_to(AxisId::pan, 0.8), CommandResult::ok);
+    }
+    if (k == 2600) {
+      EXPECT_EQ(r.c.move_to(AxisId::pan, 0.2), CommandResult::ok);
+    }
+    const AxisStatus a = r.axis(AxisId::pan);
+    if (!first) {
+      worst_dv = std::max(worst_dv, std::fabs(a.reference_velocity_rad_s - prev_v));
+      worst_dp = std::max(worst_dp, std::fabs(a.reference_rad - prev_p));
+    }
+    first = false;
+    prev_v = a.reference_velocity_rad_s;
+    prev_p = a.reference_rad;
+  });
+  EXPECT_LE(worst_dv, dv_bound);
+  EXPECT_LE(worst_dp, r.cfg.axes[0].max_velocity_rad_s / r.cfg.servo_hz * 1.0001);
+  r.run(1.0);
+  EXPECT_NEAR(r.axis(AxisId::pan).position_rad, 0.2, 1e-3);
+  EXPECT_EQ(r.axis(AxisId::pan).faults, 0u);
+}
+
+TEST(Controller, RefusesMotionWithReasons) {
+  Rig r;
+  r.start();
+  EXPECT_EQ(r.c.move_to(AxisId::pan, 0.1), CommandResult::not_operating);
+  r.enable_all();
+  EXPECT_EQ(r.c.move_to(AxisId::pan, 10.0), CommandResult::out_of_limits);
+  EXPECT_EQ(r.c.move_to(AxisId::pan, NAN), CommandResult::invalid_argument);
+  EXPECT_EQ(r.c.move_to(AxisId::drive, 0.1), CommandResult::wrong_axis_kind);
+  EXPECT_EQ(r.c.move_to(static_cast<AxisId>(9), 0.1), CommandResult::invalid_axis);
+  EXPECT_EQ(r.c.set_velocity(AxisId::drive, 1000.0), CommandResult::out_of_limits);
+  const std::array<SaccadeTarget, 2> twice{{{AxisId::pan, 0.1}, {AxisId::pan, 0.2}}};
+  EXPECT_EQ(r.c.saccade(twice), CommandResult::invalid_argument);
+  EXPECT_STREQ(to_string(CommandResult::not_homed), "axis not homed: home it first");
+}
+
+TEST(Controller, NotFittedAxisStaysDisabled) {
+  Rig r;
+  r.cfg.axes[3].fitted = false;
+  r.start();
+  EXPECT_EQ(r.c.enable(AxisId::vergence_right), CommandResult::not_fitted);
+  r.enable_all();
+  EXPECT_EQ(r.axis(AxisId::vergence_right).state, DriveState::disabled);
+  EXPECT_EQ(r.sim.last_out.gpio_out & gpio_out::axis_enable(3), 0u);
+  EXPECT_EQ(r.sim.last_out.pwm_duty[3], 0);
+}
+
+TEST(Controller, DriveVelocityRampIsAccelerationLimited) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  ASSERT_EQ(r.c.set_velocity(AxisId::drive, 10.0), CommandResult::ok);
+  const double a_max = r.cfg.axes[5].max_accel_rad_s2;
+  double prev = 0.0, worst = 0.0;
+  r.run(1.0, [&] {
+    const double v = r.axis(AxisId::drive).reference_velocity_rad_s;
+    worst = std::max(worst, std::fabs(v - prev));
+    prev = v;
+  });
+  EXPECT_LE(worst, a_max / r.cfg.servo_hz * 1.0001);
+  EXPECT_NEAR(r.axis(AxisId::drive).reference_velocity_rad_s, 10.0, 1e-9);
+  EXPECT_NEAR(r.axis(AxisId::drive).velocity_rad_s, 10.0, 0.05);
+  // The odometry integrates the wheel: 0.1 m radius, straight ahead.
+  const OdometryPose pose = r.c.status().pose;
+  EXPECT_GT(pose.z_m, 0.1);
+  EXPECT_NEAR(pose.x_m, 0.0, 1e-6);
+  EXPECT_NEAR(pose.z_m, pose.distance_m, 1e-9);
+}
+
+TEST(Controller, PositionAxisJogStopsAtTheSoftLimit) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  ASSERT_EQ(r.c.set_velocity(AxisId::steering, 1.0), CommandResult::ok);
+  r.run(2.0);
+  EXPECT_NEAR(r.axis(AxisId::steering).position_rad, r.cfg.axes[4].soft_max_rad, 2e-3);
+  ASSERT_EQ(r.c.set_velocity(AxisId::steering, -1.0), CommandResult::ok);
+  r.run(0.3);
+  ASSERT_EQ(r.c.set_velocity(AxisId::steering, 0.0), CommandResult::ok);
+  r.run(0.5);
+  const double held = r.axis(AxisId::steering).reference_rad;
+  r.run(0.2);
+  EXPECT_EQ(r.axis(AxisId::steering).reference_rad, held);
+  EXPECT_GT(held, r.cfg.axes[4].soft_min_rad);
+}
+
+TEST(Controller, QuickStopDeceleratesThenHoldsAndResumes) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  ASSERT_EQ(r.c.move_to(AxisId::pan, 2.5), CommandResult::ok);
+  r.run(0.2);
+  const double v0 = r.axis(AxisId::pan).reference_velocity_rad_s;
+  ASSERT_GT(v0, 5.0);
+  ASSERT_EQ(r.c.quick_stop(AxisId::pan), CommandResult::ok);
+  const double decel = r.cfg.axes[0].quick_stop_decel_rad_s2;
+  r.run(v0 / decel + 0.01);
+  AxisStatus a = r.axis(AxisId::pan);
+  EXPECT_EQ(a.state, DriveState::quick_stop);
+  EXPECT_EQ(a.reference_velocity_rad_s, 0.0);
+  EXPECT_NE(r.sim.last_out.gpio_out & gpio_out::axis_enable(0), 0u);  // holding
+  EXPECT_EQ(r.c.move_to(AxisId::pan, 0.0), CommandResult::not_operating);
+  ASSERT_EQ(r.c.enable(AxisId::pan), CommandResult::ok);
+  r.run(0.001);
+  ASSERT_EQ(r.c.move_to(AxisId::pan, 0.0), CommandResult::ok);
+  r.run(1.0);
+  EXPECT_NEAR(r.axis(AxisId::pan).position_rad, 0.0, 1e-3);
+}
+
+TEST(Controller, CameraTriggerLatchesEveryAxisAtTheEdge) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  ASSERT_EQ(r.c.move_to(AxisId::pan, 1.0), CommandResult::ok);
+  CaptureEvent ev;
+  EXPECT_FALSE(r.c.take_capture(ev));
+  r.run(0.2);
+  // An edge 30 µs before the next tick's sample.
+  const double pan_before = r.sim.motors[0].joint_rad();
+  r.sim.trigger_time_us = r.sim.now_us() - 30;
+  r.sim.trigger_edges = 1;
+  r.run(0.0001);
+  ASSERT_TRUE(r.c.take_capture(ev));
+  EXPECT_EQ(ev.frame_counter, 1u);
+  EXPECT_EQ(ev.missed, 0u);
+  EXPECT_EQ(ev.trigger_time_us, r.sim.trigger_time_us);
+  EXPECT_NEAR(ev.position_rad[0], pan_before, 2e-4);
+  EXPECT_FALSE(r.c.take_capture(ev));  // delivered once
+  // Three edges before the main loop looks: one capture, two missed.
+  r.sim.trigger_edges = 2;
+  r.run(0.0001);
+  r.sim.trigger_edges = 4;
+  r.run(0.0001);
+  ASSERT_TRUE(r.c.take_capture(ev));
+  EXPECT_EQ(ev.frame_counter, 4u);
+  EXPECT_EQ(ev.missed, 2u);
+}
+
+TEST(Controller, EncoderUnwrapsAcrossManyCounterWraps) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  // 2.5 rad on the pan axis is 2.5·8192·20/2π ≈ 65 000 counts: the 16-bit counter wraps.
+  ASSERT_EQ(r.c.move_to(AxisId::pan, 2.5), CommandResult::ok);
+  r.run(1.0);
+  ASSERT_EQ(r.c.move_to(AxisId::pan, -2.5), CommandResult::ok);
+  r.run(1.5);
+  EXPECT_NEAR(r.axis(AxisId::pan).position_rad, -2.5, 1e-3);
+  EXPECT_NEAR(r.sim.motors[0].joint_rad(), -2.5, 1e-3);
+  // The drive wheel at 20 rad/s for 3 s wraps the counter about 50 times.
+  ASSERT_EQ(r.c.set_velocity(AxisId::drive, 20.0), CommandResult::ok);
+  r.run(3.0);
+  const double wheel_counts = static_cast<double>(r.axis(AxisId::drive).position_counts);
+  // The plant has run one period (2 mrad at 20 rad/s) past the last sample.
+  EXPECT_NEAR(wheel_counts / r.cfg.axes[5].counts_per_rad(),
+              r.sim.motors[5].joint_rad() - 20.0 / r.cfg.servo_hz, 1e-3);
+  EXPECT_GT(wheel_counts, 10 * 65536.0);
+}
+
+}  // namespace
+}  // namespace vergence::fw
