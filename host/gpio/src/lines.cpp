@@ -1,0 +1,258 @@
+#include "vergence/gpio/lines.hpp"
+
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <gpiod.hpp>
+
+namespace vergence::gpio {
+namespace {
+
+constexpr const char* kConsumer = "vergence";
+
+std::string describe(const LineConfig& c) {
+  return c.chip + ":" + (c.offset ? std::to_string(*c.offset) : c.line_name);
+}
+
+gpiod::line find(const LineConfig& config) {
+  try {
+    gpiod::chip chip{config.chip, gpiod::chip::OPEN_LOOKUP};
+    if (!chip) throw GpioError{"no GPIO chip '" + config.chip + "' (see `gpiodetect`)"};
+    gpiod::line line;
+    if (config.offset) {
+      if (*config.offset >= chip.num_lines())
+        throw GpioError{"GPIO chip " + config.chip + " has " + std::to_string(chip.num_lines()) +
+                        " lines; there is no line " + std::to_string(*config.offset)};
+      line = chip.get_line(*config.offset);
+    } else {
+      line = chip.find_line(config.line_name);
+      if (!line)
+        throw GpioError{"GPIO chip " + config.chip + " has no line named '" + config.line_name +
+                        "' (see `gpioinfo " + config.chip + "`)"};
+    }
+    return line;
+  } catch (const std::system_error& e) {
+    throw GpioError{"cannot open GPIO " + describe(config) + ": " + e.what()};
+  }
+}
+
+std::bitset<32> flags_for(const LineConfig& c) {
+  return c.active_low ? gpiod::line_request::FLAG_ACTIVE_LOW : std::bitset<32>{};
+}
+
+LineConfig parse_line(const YAML::Node& node, const std::string& source, const std::string& key) {
+  const std::string where = source + ": gpio." + key;
+  if (!node.IsMap())
+    throw GpioError{where + ": expected a mapping {chip: ..., line: ..., active_low: ...}"};
+  for (const auto& kv : node) {
+    const auto k = kv.first.as<std::string>();
+    if (k != "chip" && k != "line" && k != "active_low")
+      throw GpioError{where + ": unknown key '" + k + "' (expected chip, line, active_low)"};
+  }
+  LineConfig c;
+  if (!node["chip"] || !node["chip"].IsScalar() || node["chip"].as<std::string>().empty())
+    throw GpioError{where + ".chip: expected a chip name such as gpiochip0"};
+  c.chip = node["chip"].as<std::string>();
+  if (!node["line"] || !node["line"].IsScalar())
+    throw GpioError{where + ".line: expected a line offset (0, 1, ...) or a line name"};
+  const auto text = node["line"].as<std::string>();
+  if (!text.empty() && text.find_first_not_of("0123456789") == std::string::npos) {
+    if (text.size() > 4) throw GpioError{where + ".line: offset " + text + " is out of range"};
+    c.offset = static_cast<unsigned>(std::stoul(text));
+  } else if (!text.empty()) {
+    c.line_name = text;
+  } else {
+    throw GpioError{where + ".line: expected a line offset or name, got an empty value"};
+  }
+  if (node["active_low"]) {
+    try {
+      c.active_low = node["active_low"].as<bool>();
+    } catch (const YAML::Exception&) {
+      throw GpioError{where + ".active_low: expected true or false"};
+    }
+  }
+  return c;
+}
+
+template <class T>
+T parse_positive(const YAML::Node& node, const std::string& where) {
+  try {
+    const auto v = node.as<long long>();
+    if (v <= 0 || v > 10'000'000)
+      throw GpioError{where + ": expected a positive number, got " + std::to_string(v)};
+    return T{v};
+  } catch (const YAML::Exception&) {
+    throw GpioError{where + ": expected a positive whole number"};
+  }
+}
+
+}  // namespace
+
+GpioConfig parse_gpio_config(const YAML::Node& gpio, const std::string& source) {
+  GpioConfig config;
+  if (!gpio || gpio.IsNull()) return config;
+  if (!gpio.IsMap()) throw GpioError{source + ": gpio: expected a mapping of named lines"};
+  for (const auto& kv : gpio) {
+    const auto key = kv.first.as<std::string>();
+    if (key == "camera_trigger")
+      config.camera_trigger = parse_line(kv.second, source, key);
+    else if (key == "estop")
+      config.estop = parse_line(kv.second, source, key);
+    else if (key == "head_reset")
+      config.head_reset = parse_line(kv.second, source, key);
+    else if (key == "head_boot0")
+      config.head_boot0 = parse_line(kv.second, source, key);
+    else if (key == "trigger_pulse_us")
+      config.trigger_pulse =
+          parse_positive<std::chrono::microseconds>(kv.second, source + ": gpio." + key);
+    else if (key == "reset_hold_ms")
+      config.reset_hold =
+          parse_positive<std::chrono::milliseconds>(kv.second, source + ": gpio." + key);
+    else
+      throw GpioError{source + ": gpio: unknown key '" + key +
+                      "' (expected camera_trigger, trigger_pulse_us, estop, head_reset, "
+                      "head_boot0, reset_hold_ms)"};
+  }
+  if (config.head_boot0 && !config.head_reset)
+    throw GpioError{source + ": gpio.head_boot0 needs gpio.head_reset (BOOT0 is sampled at reset)"};
+  return config;
+}
+
+GpioConfig load_gpio_config(const std::string& yaml_file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(yaml_file);
+  } catch (const YAML::Exception& e) {
+    throw GpioError{yaml_file + ": " + e.what()};
+  }
+  return parse_gpio_config(root["gpio"], yaml_file);
+}
+
+struct OutputLine::Impl {
+  gpiod::line line;
+};
+
+OutputLine::OutputLine(const LineConfig& config, const std::string& consumer, bool initial_active)
+    : impl_{std::make_unique<Impl>()}, description_{describe(config)} {
+  impl_->line = find(config);
+  try {
+    impl_->line.request({consumer, gpiod::line_request::DIRECTION_OUTPUT, flags_for(config)},
+                        initial_active ? 1 : 0);
+  } catch (const std::system_error& e) {
+    throw GpioError{"cannot request GPIO " + description_ + " as an output (is it used by " +
+                    impl_->line.consumer() + "?): " + e.what()};
+  }
+}
+
+OutputLine::~OutputLine() = default;
+
+void OutputLine::set(bool active) {
+  impl_->line.set_value(active ? 1 : 0);
+}
+bool OutputLine::get() const {
+  return impl_->line.get_value() != 0;
+}
+
+CameraTrigger::CameraTrigger(const LineConfig& config, std::chrono::microseconds pulse_width)
+    : line_{config, std::string{kConsumer} + "-trigger", false}, width_{pulse_width} {}
+
+std::uint64_t CameraTrigger::begin_pulse() {
+  line_.set(true);
+  return ++pulses_;
+}
+
+void CameraTrigger::end_pulse() {
+  line_.set(false);
+}
+
+std::uint64_t CameraTrigger::pulse() {
+  const auto n = begin_pulse();
+  std::this_thread::sleep_for(width_);
+  end_pulse();
+  return n;
+}
+
+struct EstopMonitor::Impl {
+  gpiod::line line;
+  int stop_fd = -1;
+  std::atomic<bool> engaged{false};
+  ~Impl() {
+    if (stop_fd >= 0) ::close(stop_fd);
+  }
+};
+
+EstopMonitor::EstopMonitor(const LineConfig& config, Callback on_edge)
+    : impl_{std::make_unique<Impl>()} {
+  impl_->line = find(config);
+  try {
+    impl_->line.request({std::string{kConsumer} + "-estop", gpiod::line_request::EVENT_BOTH_EDGES,
+                         flags_for(config)});
+  } catch (const std::system_error& e) {
+    throw GpioError{"cannot request GPIO " + describe(config) + " for e-stop edges: " + e.what()};
+  }
+  impl_->engaged = impl_->line.get_value() != 0;
+  impl_->stop_fd = eventfd(0, EFD_CLOEXEC);
+  if (impl_->stop_fd < 0) throw GpioError{"eventfd for the e-stop monitor failed"};
+  thread_ = std::thread{[this, on_edge = std::move(on_edge)] {
+    std::array<pollfd, 2> fds{
+        {{impl_->line.event_get_fd(), POLLIN, 0}, {impl_->stop_fd, POLLIN, 0}}};
+    for (;;) {
+      if (::poll(fds.data(), fds.size(), -1) < 0) continue;
+      if ((fds[1].revents & POLLIN) != 0) return;
+      if ((fds[0].revents & POLLIN) == 0) continue;
+      const auto event = impl_->line.event_read();
+      // With FLAG_ACTIVE_LOW libgpiod reports edges of the logical value: rising = engaged.
+      const EstopEvent e{event.event_type == gpiod::line_event::RISING_EDGE, event.timestamp};
+      impl_->engaged = e.engaged;
+      edges_.fetch_add(1);
+      if (on_edge) on_edge(e);
+    }
+  }};
+}
+
+EstopMonitor::~EstopMonitor() {
+  const std::uint64_t one = 1;
+  [[maybe_unused]] auto r = ::write(impl_->stop_fd, &one, sizeof one);
+  if (thread_.joinable()) thread_.join();
+}
+
+bool EstopMonitor::engaged() const {
+  return impl_->engaged.load();
+}
+
+HeadRecovery::HeadRecovery(const LineConfig& reset, const std::optional<LineConfig>& boot0,
+                           std::chrono::milliseconds reset_hold)
+    : reset_{reset, std::string{kConsumer} + "-head-reset", false}, hold_{reset_hold} {
+  if (boot0) boot0_.emplace(*boot0, std::string{kConsumer} + "-head-boot0", false);
+}
+
+void HeadRecovery::pulse_reset() {
+  reset_.set(true);
+  std::this_thread::sleep_for(hold_);  // NRST must be held for a minimum time: a timed output
+  reset_.set(false);
+}
+
+void HeadRecovery::reset_to_application() {
+  if (boot0_) boot0_->set(false);
+  pulse_reset();
+}
+
+void HeadRecovery::reset_to_rom_bootloader() {
+  if (!boot0_)
+    throw GpioError{"no head_boot0 line is configured: the ROM bootloader cannot be selected"};
+  boot0_->set(true);
+  pulse_reset();
+}
+
+void HeadRecovery::release_boot0() {
+  if (boot0_) boot0_->set(false);
+}
+
+bool HeadRecovery::boot0_active() const {
+  return boot0_ && boot0_->get();
+}
+
+}  // namespace vergence::gpio
