@@ -45,13 +45,12 @@ Eigen::Matrix<double, 3, 2> BicycleModel::jacobian_input(const Eigen::Vector3d& 
 }
 
 BicycleInput BicycleModel::input_from_increment(const Pose2& inc, double dt_s) const {
+  // The discrete model moves the vehicle by v·dt along the chord at the mid-step heading and
+  // turns it by ω·dt, so the chord and the heading change invert it exactly.
   const double chord = std::hypot(inc.x, inc.y);
   const double dtheta = inc.theta;
-  // Arc length from the chord: chord = 2 R sin(dθ/2), arc = R dθ.
-  const double half = 0.5 * dtheta;
-  const double arc = std::abs(half) > 1e-9 ? chord * half / std::sin(half) : chord;
   const double dir = inc.x >= 0.0 ? 1.0 : -1.0;  // reversing
-  const double distance = dir * arc;
+  const double distance = dir * chord;
   BicycleInput u;
   u.speed_mps = dt_s > 0.0 ? distance / dt_s : 0.0;
   u.steering_rad = std::abs(distance) > 1e-9 ? std::atan(wheelbase_m * dtheta / distance) : 0.0;

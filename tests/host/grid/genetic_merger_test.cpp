@@ -42,3 +42,68 @@ TEST(GeneticMerger, RecoversKnownTransformFromThirtyMetreError) {
 
 }  // namespace
 }  // namespace vergence::grid
+
+namespace vergence::grid {
+namespace {
+
+TEST(GeneticMerger, ToleratesMovingObjectsAndPartialOverlap) {
+  MergeCaseOptions o;
+  o.partial_overlap = true;
+  o.movers = 6;
+  const MergeCase c = make_merge_case(21, o);
+  std::mt19937_64 rng(5);
+  const Pose2 prior = perturbed(c.truth_b_in_a, rng, 20.0, 20.0 * kDeg);
+  const GeneticResult r = merge_maps(c.a, c.b, prior);
+  EXPECT_LE(std::hypot(r.b_in_a.x - c.truth_b_in_a.x, r.b_in_a.y - c.truth_b_in_a.y), 0.5);
+  EXPECT_LE(std::abs(wrap_angle(r.b_in_a.theta - c.truth_b_in_a.theta)), 1.0 * kDeg);
+}
+
+// Dynamic scheme: after convergence, the maps' frames move; the carried-over population, moved
+// by the frame change, is right again after a few generations — and right at once, before any.
+TEST(GeneticMerger, DynamicSchemeCarriesThePopulationAcrossFrameChanges) {
+  const MergeCase c = make_merge_case(8);
+  GeneticMerger ga;
+  ga.initialise(c.truth_b_in_a.compose({12.0, -9.0, 0.2}));
+  const MergeObjective f(c.a, c.b);
+  ga.run(f);
+  // B's local map is re-anchored 5 m ahead and 0.3 rad turned; A's 2 m to the side.
+  const Pose2 delta_a{0.0, 2.0, 0.0};
+  const Pose2 delta_b{5.0, 0.0, 0.3};
+  auto reanchor = [](const OccupancyGrid& g, const Pose2& delta) {
+    OccupancyGrid moved = g;
+    moved.set_origin(delta.inverse().compose(g.origin()));
+    return moved;
+  };
+  const OccupancyGrid a2 = reanchor(c.a, delta_a);
+  const OccupancyGrid b2 = reanchor(c.b, delta_b);
+  const Pose2 truth2 = delta_a.inverse().compose(c.truth_b_in_a).compose(delta_b);
+  ga.move_population(delta_a, delta_b);
+  EXPECT_NEAR(ga.best().pose.x, truth2.x, 0.5);
+  EXPECT_NEAR(ga.best().pose.y, truth2.y, 0.5);
+  const MergeObjective f2(a2, b2);
+  const GeneticResult r = ga.run(f2, 5);
+  EXPECT_EQ(r.generations, 5);
+  EXPECT_LE(std::hypot(r.b_in_a.x - truth2.x, r.b_in_a.y - truth2.y), 2 * c.a.resolution_m());
+  EXPECT_LE(std::abs(wrap_angle(r.b_in_a.theta - truth2.theta)), 1.0 * kDeg);
+}
+
+TEST(GeneticMerger, InitialPopulationSpansThePriorSpread) {
+  GeneticMergerOptions o;
+  o.population = 200;
+  GeneticMerger ga(o);
+  ga.initialise({10.0, -5.0, 0.5});
+  double max_dx = 0.0;
+  double max_dth = 0.0;
+  for (const auto& ind : ga.population()) {
+    EXPECT_LE(std::abs(ind.pose.x - 10.0), 30.0);
+    EXPECT_LE(std::abs(wrap_angle(ind.pose.theta - 0.5)), 30.0 * kDeg + 1e-9);
+    max_dx = std::max(max_dx, std::abs(ind.pose.x - 10.0));
+    max_dth = std::max(max_dth, std::abs(wrap_angle(ind.pose.theta - 0.5)));
+  }
+  EXPECT_GT(max_dx, 25.0);
+  EXPECT_GT(max_dth, 25.0 * kDeg);
+  EXPECT_EQ(ga.population().size(), 200U);
+}
+
+}  // namespace
+}  // namespace vergence::grid

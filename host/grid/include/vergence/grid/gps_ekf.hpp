@@ -6,6 +6,7 @@
 // frames): θ' = v tan(s) / L, X' = v cos θ, Y' = v sin θ. Discretised with the heading at the
 // middle of the step (θm = θ + ω dt / 2), which is exact for straight lines and second-order
 // accurate on arcs.
+// input_from_increment inverts this discrete model exactly.
 #pragma once
 
 #include "vergence/grid/pose2.hpp"
