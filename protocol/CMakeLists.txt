@@ -10,3 +10,7 @@ target_compile_features(headlink INTERFACE cxx_std_20)
 add_library(headlink_selfcheck STATIC src/selfcheck.cpp)
 target_link_libraries(headlink_selfcheck PRIVATE headlink)
 vergence_warnings(headlink_selfcheck)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(tools)
+endif()

@@ -2,3 +2,8 @@
 vergence_add_gtest(headlink_messages_test SOURCES messages_test.cpp LIBS vergence::headlink)
 vergence_add_gtest(headlink_can_test SOURCES can_test.cpp LIBS vergence::headlink)
 vergence_add_gtest(headlink_stream_test SOURCES stream_test.cpp LIBS vergence::headlink)
+vergence_add_gtest(headlink_busload_test SOURCES busload_test.cpp
+  LIBS vergence::headlink nlohmann_json::nlohmann_json)
+target_compile_definitions(headlink_busload_test PRIVATE
+  HEADLINK_BUSLOAD="$<TARGET_FILE:headlink-busload>")
+add_dependencies(headlink_busload_test headlink-busload)

@@ -38,7 +38,7 @@ inline constexpr std::uint8_t kNodeBroadcast = 127;
 inline constexpr std::uint8_t kMaxNodeId = 127;
 
 /// Timing defaults (see docs/protocol.md, "Timing").
-inline constexpr std::uint32_t kHeartbeatPeriodUs = 20'000;      ///< host sends at 50 Hz
+inline constexpr std::uint32_t kHeartbeatPeriodUs = 25'000;      ///< host sends at 40 Hz
 inline constexpr std::uint32_t kWatchdogTimeoutUs = 100'000;     ///< node quick-stops after
 inline constexpr std::uint32_t kNodeStatusPeriodUs = 100'000;    ///< node sends at 10 Hz
 inline constexpr std::uint32_t kNodeOfflineAfterUs = 500'000;    ///< host declares node lost
