@@ -53,7 +53,8 @@ void Axis::raise(std::uint32_t bits) {
   faults_ |= bits;
   if (bits & fault::encoder_jump) homed_ = false;
   if (fresh == 0 && state_ == DriveState::fault) return;
-  constexpr std::uint32_t kControlledStop = fault::heartbeat_lost | fault::homing_failed;
+  constexpr std::uint32_t kControlledStop =
+      fault::heartbeat_lost | fault::homing_failed | fault::limit_switch;
   const bool immediate = (bits & ~kControlledStop) != 0;
   if (immediate || !bridge_on(state_)) {
     enter_fault();

@@ -36,7 +36,7 @@ const char* fault_description(std::uint32_t bit) {
     case fault::encoder_jump:
       return "implausible encoder jump: disabled, homing lost; clear, then home again";
     case fault::limit_switch:
-      return "limit switch hit while moving into it: disabled; clear, then move away";
+      return "limit switch hit while moving into it: stopped, disabled; clear, then move away";
     case fault::effort_limit:
       return "effort at its limit for too long (jam or stall): disabled; clear any time";
     case fault::parameter_store_corrupt:
@@ -56,6 +56,7 @@ FaultReaction fault_reaction(std::uint32_t bit) {
   switch (bit) {
     case fault::heartbeat_lost:
     case fault::homing_failed:
+    case fault::limit_switch:
       return FaultReaction::controlled_stop;
     default:
       return FaultReaction::disable_now;

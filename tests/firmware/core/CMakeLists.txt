@@ -1,6 +1,7 @@
 # Host unit tests of the firmware core, one file per module.
 vergence_add_gtest(fw_core_test
   SOURCES
+    axis_test.cpp
     controller_test.cpp
     fixed_test.cpp
     trajectory_test.cpp

@@ -25,7 +25,8 @@ inline constexpr std::uint32_t following_error = 1u << 1;
 /// axis must be homed again.
 inline constexpr std::uint32_t encoder_jump = 1u << 2;
 /// A limit switch active while the reference moves into it (outside homing).
-/// Reaction: disable now. Clear: any time; afterwards only motion away from the switch.
+/// Reaction: controlled stop (braking is shorter than coasting into the end stop), then
+/// disable. Clear: any time; afterwards only motion away from the switch is allowed.
 inline constexpr std::uint32_t limit_switch = 1u << 3;
 /// PWM duty at the effort limit for longer than effort_timeout (jam, stall, missing supply).
 /// Reaction: disable now. Clear: any time.
