@@ -1,0 +1,142 @@
+// vergence merge A.yaml B.yaml [--init X,Y,THETA] [--out merged.yaml] [--json]
+// Aligns map B to map A with the genetic algorithm of Li & Nashashibi (§III) and prints the pose
+// of B's map frame in A's map frame (p_A = R(theta) p_B + (x, y)), the score and the time.
+#include "vergence/app/command.hpp"
+#include "vergence/grid/genetic_merger.hpp"
+#include "vergence/grid/map_io.hpp"
+#include "vergence/grid/map_merge.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using vergence::app::CommandError;
+namespace grid = vergence::grid;
+
+struct MergeArgs {
+  std::string map_a;
+  std::string map_b;
+  std::string init;
+  std::string out;
+  std::string overlay;
+  bool json = false;
+  std::uint64_t seed = 1;
+};
+
+grid::Pose2 parse_init(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw CommandError{"--init: '" + item +
+                         "' is not a number (expected X,Y,THETA in m, m, rad)"};
+    }
+  }
+  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
+    throw CommandError{"--init expects three finite numbers X,Y,THETA (m, m, rad), got '" + text +
+                       "'"};
+  }
+  return {v[0], v[1], v[2]};
+}
+
+grid::OccupancyGrid load(const std::string& path) {
+  try {
+    return grid::load_map(path);
+  } catch (const grid::MapFileError& e) {
+    throw CommandError{e.what()};
+  }
+}
+
+void run_merge(const MergeArgs& args) {
+  const grid::OccupancyGrid a = load(args.map_a);
+  const grid::OccupancyGrid b = load(args.map_b);
+  const grid::Pose2 prior = args.init.empty() ? grid::Pose2{} : parse_init(args.init);
+  grid::GeneticMergerOptions ga;
+  ga.seed = args.seed;
+  const auto t0 = std::chrono::steady_clock::now();
+  const grid::MergeObjective objective(a, b);
+  if (objective.point_count() == 0) {
+    throw CommandError{args.map_b + ": no occupied cells above 0.6 to align"};
+  }
+  grid::GeneticMerger merger(ga);
+  merger.initialise(prior);
+  const grid::GeneticResult r = merger.run(objective);
+  const double time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (args.json) {
+    const nlohmann::json j = {{"x", r.b_in_a.x},
+                              {"y", r.b_in_a.y},
+                              {"theta", r.b_in_a.theta},
+                              {"score", r.score},
+                              {"time_s", time_s},
+                              {"generations", r.generations},
+                              {"evaluations", r.evaluations}};
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("pose of B in A: x = %.3f m, y = %.3f m, theta = %.4f rad (%.2f deg)\n", r.b_in_a.x,
+                r.b_in_a.y, r.b_in_a.theta, r.b_in_a.theta * 180.0 / 3.141592653589793);
+    std::printf(
+        "score %.4f (mean occupancy of A at B's %zu occupied cells), %d generations, "
+        "%.3f s\n",
+        r.score, objective.point_count(), r.generations, time_s);
+  }
+  if (!args.out.empty()) {
+    try {
+      grid::save_map(grid::merge_grids(a, b, r.b_in_a), args.out);
+    } catch (const grid::MapFileError& e) {
+      throw CommandError{e.what()};
+    }
+  }
+  std::string overlay = args.overlay;
+  if (overlay.empty() && !args.out.empty()) {
+    std::filesystem::path p(args.out);
+    overlay = (p.parent_path() / (p.stem().string() + "_overlay.png")).string();
+  }
+  if (!overlay.empty() &&
+      !cv::imwrite(overlay, grid::overlay_before_after(a, b, prior, r.b_in_a))) {
+    throw CommandError{overlay + ": cannot write the overlay PNG"};
+  }
+}
+
+const vergence::app::CommandRegistration reg{
+    "merge", [](CLI::App& top) {
+      auto args = std::make_shared<MergeArgs>();
+      auto* c = top.add_subcommand(
+          "merge",
+          "Merge two map_server maps (Li & Nashashibi's genetic algorithm): prints the pose of map "
+          "B's frame in map A's frame, p_A = R(theta) p_B + (x, y)");
+      c->add_option("A", args->map_a, "map A (map_server YAML)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      c->add_option("B", args->map_b, "map B (map_server YAML)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      c->add_option("--init", args->init,
+                    "prior pose of B in A, X,Y,THETA (m, m, rad), e.g. from GPS; searched ±30 m, "
+                    "±30° around it (default 0,0,0)");
+      c->add_option(
+          "--out", args->out,
+          "write the merged map here (map_server YAML + PGM) and the before/after overlay "
+          "as <name>_overlay.png beside it");
+      c->add_option("--overlay", args->overlay, "write the before/after overlay PNG here");
+      c->add_option("--seed", args->seed, "random seed of the genetic algorithm (default 1)");
+      c->add_flag("--json", args->json, "print one JSON object {x, y, theta, score, time_s, ...}");
+      c->callback([args] { run_merge(*args); });
+    }};
+
+}  // namespace
