@@ -1,0 +1,45 @@
+# The default indoor world: a 2 m wide, 2.5 m high corridor running 20 m along +z, the robot
+# starting at the origin facing +z (world frame W: x left, y up, z forward). Walls carry
+# procedural noise with posters (real photographs from Debian's mrpt-common and opencv-doc,
+# read from /usr/share at run time), doors, two benches, small checker targets, and labelled
+# landmarks. Schema: docs/vision.md.
+name: corridor
+background: 20
+textures:
+  plaster: {type: noise, tile_m: 2.0, texels_per_m: 400, feature_m: 0.08, mean: 150, contrast: 30, seed: 11}
+  ceiling: {type: noise, tile_m: 2.0, texels_per_m: 100, feature_m: 0.5, mean: 200, contrast: 10, seed: 12}
+  floor: {type: checker, tile_m: 1.0, texels_per_m: 64, mean: 110, contrast: 30}
+  door: {type: noise, tile_m: 1.0, texels_per_m: 256, feature_m: 0.2, mean: 90, contrast: 20, seed: 13}
+  wood: {type: bricks, tile_m: 0.8, texels_per_m: 256, mean: 120, contrast: 45, seed: 14}
+  poster_corners: {type: image, path: /usr/share/doc/opencv-doc/examples/data/home.jpg, tile_m: 1.2}
+  poster_terrain: {type: image, path: /usr/share/mrpt/datasets/sample-texture-terrain.jpg, tile_m: 1.2}
+  poster_graffiti: {type: image, path: /usr/share/doc/opencv-doc/examples/data/graf1.png, tile_m: 1.2}
+  poster_building: {type: image, path: /usr/share/doc/opencv-doc/examples/data/building.jpg, tile_m: 1.0}
+planes:
+  - {name: floor, texture: floor, origin: [1.0, 0.0, -2.0], u: [-2.0, 0.0, 0.0], v: [0.0, 0.0, 20.0]}
+  - {name: ceiling, texture: ceiling, origin: [1.0, 2.5, -2.0], u: [-2.0, 0.0, 0.0], v: [0.0, 0.0, 20.0]}
+  - {name: left_wall, texture: plaster, origin: [1.0, 0.0, -2.0], u: [0.0, 0.0, 20.0], v: [0.0, 2.5, 0.0], brightness: 0.95}
+  - {name: right_wall, texture: plaster, origin: [-1.0, 0.0, 18.0], u: [0.0, 0.0, -20.0], v: [0.0, 2.5, 0.0], brightness: 0.85}
+  - {name: end_wall, texture: plaster, origin: [1.0, 0.0, 18.0], u: [-2.0, 0.0, 0.0], v: [0.0, 2.5, 0.0]}
+  - {name: back_wall, texture: plaster, origin: [-1.0, 0.0, -2.0], u: [2.0, 0.0, 0.0], v: [0.0, 2.5, 0.0], brightness: 0.9}
+  # Posters, 1 cm proud of the walls.
+  - {name: poster_1, texture: poster_corners, origin: [0.99, 0.9, 2.5], u: [0.0, 0.0, 1.2], v: [0.0, 0.9, 0.0]}
+  - {name: poster_2, texture: poster_graffiti, origin: [-0.99, 0.9, 6.2], u: [0.0, 0.0, -1.2], v: [0.0, 0.95, 0.0]}
+  - {name: poster_3, texture: poster_terrain, origin: [0.99, 1.0, 9.0], u: [0.0, 0.0, 1.2], v: [0.0, 0.9, 0.0]}
+  - {name: poster_4, texture: poster_building, origin: [0.5, 0.8, 17.99], u: [-1.0, 0.0, 0.0], v: [0.0, 0.75, 0.0]}
+  # Doors, 2 cm proud of the walls.
+  - {name: door_left, texture: door, origin: [0.98, 0.0, 5.0], u: [0.0, 0.0, 0.9], v: [0.0, 2.0, 0.0]}
+  - {name: door_right, texture: door, origin: [-0.98, 0.0, 12.9], u: [0.0, 0.0, -0.9], v: [0.0, 2.0, 0.0]}
+boxes:
+  - {name: bench_1, texture: wood, base: [0.7, 0.0, 7.5], size: [0.4, 0.45, 1.5]}
+  - {name: bench_2, texture: wood, base: [-0.7, 0.0, 14.0], size: [0.4, 0.45, 1.5]}
+targets:
+  - {name: target_a, centre: [0.98, 1.3, 4.0], facing: [-1.0, 0.0, 0.0], size_m: 0.08}
+  - {name: target_b, centre: [-0.98, 1.5, 8.0], facing: [1.0, 0.0, 0.0], size_m: 0.08}
+  - {name: target_c, centre: [0.0, 1.3, 17.98], facing: [0.0, 0.0, -1.0], size_m: 0.08}
+landmarks:
+  - {label: target_a, position: [0.98, 1.3, 4.0], kind: known}
+  - {label: target_b, position: [-0.98, 1.5, 8.0], kind: known}
+  - {label: target_c, position: [0.0, 1.3, 17.98], kind: known}
+  - {label: bench_1, position: [0.7, 0.45, 7.5], kind: obstacle, radius_m: 0.8}
+  - {label: bench_2, position: [-0.7, 0.45, 14.0], kind: obstacle, radius_m: 0.8}
