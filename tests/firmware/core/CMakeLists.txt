@@ -4,5 +4,7 @@ vergence_add_gtest(fw_core_test
     axis_test.cpp
     controller_test.cpp
     fixed_test.cpp
+    odometry_test.cpp
+    trajectory_runner_test.cpp
     trajectory_test.cpp
   LIBS vergence::fw_core)

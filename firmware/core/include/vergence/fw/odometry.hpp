@@ -4,10 +4,12 @@
 //
 // No drift from rounding: the position increments are the exact products of the integer wheel
 // count delta and a Q1.31 sine/cosine, accumulated in int64 (Q31 wheel counts); the heading is
-// a uint64 binary angle (2^64 = one turn) accumulated exactly from integer increments. The only
-// per-tick errors are the sine/cosine (≤ 2e-9) and the curvature's 30-bit precision, which
-// scale with the distance travelled; tests/firmware/core/odometry_test.cpp bounds them against
-// a double-precision integration of the same counts over a long run.
+// a uint64 binary angle (2^64 = one turn) accumulated exactly from integer increments. What
+// remains is not drift but scale: the sine/cosine (≤ 2e-9) and the 32-bit curvature constants
+// (about 1e-9 relative, a wheelbase wrong by a nanometre). Bound, checked against a
+// double-precision integration of the same counts over half an hour of driving
+// (tests/firmware/core/odometry_test.cpp): heading ≤ 2e-9·(radians turned) + 1e-9 rad,
+// position ≤ 2e-8·(distance travelled) + 1 µm.
 //
 // Range: |x|, |z| < 2^32 wheel counts (e.g. 33 km at 130 000 counts/m).
 #pragma once
