@@ -7,8 +7,11 @@ add_library(vergence_link
   src/serial.cpp
   src/socketcan.cpp
   src/usb.cpp
-  src/functionfs.cpp)
+  src/functionfs.cpp
+  src/channel.cpp
+  src/clock_sync.cpp
+  src/client.cpp)
 add_library(vergence::link ALIAS vergence_link)
 target_include_directories(vergence_link PUBLIC include)
-target_link_libraries(vergence_link PUBLIC Threads::Threads PRIVATE PkgConfig::LIBUSB)
+target_link_libraries(vergence_link PUBLIC vergence::headlink Threads::Threads PRIVATE PkgConfig::LIBUSB)
 vergence_warnings(vergence_link)
