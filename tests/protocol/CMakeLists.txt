@@ -7,3 +7,5 @@ vergence_add_gtest(headlink_busload_test SOURCES busload_test.cpp
 target_compile_definitions(headlink_busload_test PRIVATE
   HEADLINK_BUSLOAD="$<TARGET_FILE:headlink-busload>")
 add_dependencies(headlink_busload_test headlink-busload)
+vergence_add_gtest(headlink_vectors_test SOURCES vectors_test.cpp LIBS headlink_tools)
+vergence_add_gtest(headlink_compat_test SOURCES compat_test.cpp LIBS vergence::headlink)
