@@ -7,12 +7,14 @@ add_library(vergence_fw_core STATIC
   src/controller.cpp
   src/faults.cpp
   src/odometry.cpp
+  src/params.cpp
   src/trajectory.cpp
   src/trajectory_runner.cpp
 )
 add_library(vergence::fw_core ALIAS vergence_fw_core)
 target_include_directories(vergence_fw_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(vergence_fw_core PUBLIC cxx_std_20)
+target_link_libraries(vergence_fw_core PUBLIC vergence::headlink)
 vergence_warnings(vergence_fw_core)
 if(CMAKE_CROSSCOMPILING)
   # The servo tick is size-optimised on the MCU like the rest of the image; hot helpers are

@@ -5,6 +5,7 @@ vergence_add_gtest(fw_core_test
     controller_test.cpp
     fixed_test.cpp
     odometry_test.cpp
+    params_test.cpp
     trajectory_runner_test.cpp
     trajectory_test.cpp
   LIBS vergence::fw_core)
