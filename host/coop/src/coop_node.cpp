@@ -1,0 +1,188 @@
+#include "vergence/coop/coop_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <array>
+
+namespace vergence::coop {
+namespace {
+
+dds_entity_t check(dds_entity_t e, const std::string& what) {
+  if (e < 0) throw DdsError("DDS: " + what + " failed: " + dds_strretcode(e));
+  return e;
+}
+
+struct Qos {
+  dds_qos_t* q = dds_create_qos();
+  ~Qos() { dds_delete_qos(q); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  Qos() = default;
+};
+
+// ROS 2 profiles: maps like map_server's (reliable, transient local, keep last 1), odometry the
+// default (reliable, volatile, keep last 10), objects sensor data (best effort, keep last 5).
+void map_qos(dds_qos_t* q) {
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+}
+void pose_qos(dds_qos_t* q) {
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+}
+void objects_qos(dds_qos_t* q) {
+  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 5);
+}
+
+dds_entity_t make_topic(dds_entity_t participant, const dds_topic_descriptor_t* desc,
+                        const std::string& name) {
+  return check(dds_create_topic(participant, desc, name.c_str(), nullptr, nullptr),
+               "create_topic " + name);
+}
+
+// Takes every sample of `reader`, converting each valid one with `convert` into `out`.
+template <typename Msg, typename Out>
+void take_all(dds_entity_t reader, std::vector<Out>& out, std::uint64_t& dropped,
+              const ValidationLimits& limits, const char* what) {
+  constexpr std::size_t kBatch = 16;
+  std::array<void*, kBatch> samples{};
+  std::array<dds_sample_info_t, kBatch> infos{};
+  for (;;) {
+    samples.fill(nullptr);
+    const dds_return_t n =
+        dds_take(reader, samples.data(), infos.data(), kBatch, static_cast<std::uint32_t>(kBatch));
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (!infos[k].valid_data) continue;
+      auto result = from_message(*static_cast<const Msg*>(samples[k]), limits);
+      if (auto* v = std::get_if<Out>(&result)) {
+        out.push_back(std::move(*v));
+      } else {
+        ++dropped;
+        spdlog::warn("coop: dropped an invalid {} sample: {}", what,
+                     std::get<Rejected>(result).reason);
+      }
+    }
+    dds_return_loan(reader, samples.data(), n);
+    if (static_cast<std::size_t>(n) < kBatch) break;
+  }
+}
+
+}  // namespace
+
+CoopNode::CoopNode(CoopNodeOptions options) : options_(std::move(options)) {
+  participant_ = check(dds_create_participant(options_.domain_id, nullptr, nullptr),
+                       "create_participant (check CYCLONEDDS_URI)");
+  try {
+    map_topic_ = make_topic(participant_, &nav_msgs_msg_dds__OccupancyGrid__desc,
+                            topic(options_.robot, "map"));
+    pose_topic_ =
+        make_topic(participant_, &nav_msgs_msg_dds__Odometry__desc, topic(options_.robot, "odom"));
+    objects_topic_ = make_topic(participant_, &vergence_msgs_msg_dds__MovingObjects__desc,
+                                topic(options_.robot, "moving_objects"));
+    Qos mq;
+    map_qos(mq.q);
+    map_writer_ = check(dds_create_writer(participant_, map_topic_, mq.q, nullptr), "map writer");
+    Qos pq;
+    pose_qos(pq.q);
+    pose_writer_ =
+        check(dds_create_writer(participant_, pose_topic_, pq.q, nullptr), "odometry writer");
+    Qos oq;
+    objects_qos(oq.q);
+    objects_writer_ =
+        check(dds_create_writer(participant_, objects_topic_, oq.q, nullptr), "objects writer");
+  } catch (...) {
+    dds_delete(participant_);
+    throw;
+  }
+}
+
+CoopNode::~CoopNode() {
+  dds_delete(participant_);
+}
+
+void CoopNode::publish_map(const grid::OccupancyGrid& map, double stamp_s) {
+  OccupancyGridMessage m;
+  to_message(map, stamp_s, options_.robot + "/map", m);
+  check(dds_write(map_writer_, &m.msg), "write map");
+}
+
+void CoopNode::publish_pose(const grid::Pose2& pose, const Eigen::Matrix3d& covariance,
+                            double stamp_s) {
+  OdometryMessage m;
+  to_message(pose, covariance, stamp_s, "map", options_.robot + "/base_link", m);
+  check(dds_write(pose_writer_, &m.msg), "write odometry");
+}
+
+void CoopNode::publish_objects(const std::vector<grid::MovingObject>& objects, double stamp_s) {
+  MovingObjectsMessage m;
+  to_message(objects, stamp_s, options_.robot + "/map", m);
+  check(dds_write(objects_writer_, &m.msg), "write moving objects");
+}
+
+void CoopNode::subscribe(const std::string& other) {
+  const dds_entity_t mt =
+      make_topic(participant_, &nav_msgs_msg_dds__OccupancyGrid__desc, topic(other, "map"));
+  const dds_entity_t pt =
+      make_topic(participant_, &nav_msgs_msg_dds__Odometry__desc, topic(other, "odom"));
+  const dds_entity_t ot = make_topic(participant_, &vergence_msgs_msg_dds__MovingObjects__desc,
+                                     topic(other, "moving_objects"));
+  Qos mq;
+  map_qos(mq.q);
+  map_readers_.push_back(check(dds_create_reader(participant_, mt, mq.q, nullptr), "map reader"));
+  Qos pq;
+  pose_qos(pq.q);
+  pose_readers_.push_back(
+      check(dds_create_reader(participant_, pt, pq.q, nullptr), "odometry reader"));
+  Qos oq;
+  objects_qos(oq.q);
+  objects_readers_.push_back(
+      check(dds_create_reader(participant_, ot, oq.q, nullptr), "objects reader"));
+}
+
+std::vector<StampedMap> CoopNode::take_maps() {
+  std::vector<StampedMap> out;
+  for (auto r : map_readers_) {
+    take_all<nav_msgs_msg_dds__OccupancyGrid_>(r, out, drops_.maps, options_.limits, "map");
+  }
+  return out;
+}
+
+std::vector<StampedPose> CoopNode::take_poses() {
+  std::vector<StampedPose> out;
+  for (auto r : pose_readers_) {
+    take_all<nav_msgs_msg_dds__Odometry_>(r, out, drops_.poses, options_.limits, "odometry");
+  }
+  return out;
+}
+
+std::vector<StampedObjects> CoopNode::take_objects() {
+  std::vector<StampedObjects> out;
+  for (auto r : objects_readers_) {
+    take_all<vergence_msgs_msg_dds__MovingObjects_>(r, out, drops_.objects, options_.limits,
+                                                    "moving objects");
+  }
+  return out;
+}
+
+std::uint32_t CoopNode::map_subscribers() const {
+  dds_publication_matched_status_t s{};
+  return dds_get_publication_matched_status(map_writer_, &s) == DDS_RETCODE_OK ? s.current_count
+                                                                               : 0;
+}
+
+std::uint32_t CoopNode::map_publishers() const {
+  std::uint32_t n = 0;
+  for (auto r : map_readers_) {
+    dds_subscription_matched_status_t s{};
+    if (dds_get_subscription_matched_status(r, &s) == DDS_RETCODE_OK) n += s.current_count;
+  }
+  return n;
+}
+
+}  // namespace vergence::coop

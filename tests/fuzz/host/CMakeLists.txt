@@ -1,0 +1,7 @@
+# libFuzzer targets of the host libraries. Seeds: tests/fuzz/corpus/<target>/.
+# grid (issue #10): the map_server loader and the validation of incoming DDS messages.
+vergence_add_fuzzer(fuzz_grid_map_file SOURCES fuzz_grid_map_file.cpp LIBS vergence::grid)
+if(TARGET vergence_coop)
+  vergence_add_fuzzer(fuzz_grid_dds_messages SOURCES fuzz_grid_dds_messages.cpp
+    LIBS vergence::coop)
+endif()
