@@ -15,8 +15,10 @@ function(vergence_add_image name)
   vergence_warnings(${name})
   target_compile_options(${name} PRIVATE ${VERGENCE_BOARD_OPT})
   target_link_options(${name} PRIVATE -L${VERGENCE_BOARD_LD_DIR} -T${I_LINKER_SCRIPT}
-    -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map -Wl,--cref)
-  set(out ${CMAKE_CURRENT_BINARY_DIR}/${name})
+    -Wl,-Map=${CMAKE_BINARY_DIR}/${name}.map -Wl,--cref)
+  # Images and their by-products go to the top of the build tree (build/firmware/...).
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  set(out ${CMAKE_BINARY_DIR}/${name})
   set(version ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}.${PROJECT_VERSION_PATCH})
   if(I_STAMP)
     add_dependencies(${name} vergence_image_tool)

@@ -69,6 +69,15 @@ bool Link::receive_can(LinkMessage& out) {
   return false;
 }
 
+void Link::flush() {
+  // 2048 bytes at 1 Mbit/s take 20 ms; USB and CAN are given as long by the loop count.
+  for (std::uint32_t i = 0; i < 4'000'000u && !uart_.tx_idle(); ++i) {
+    asm volatile("nop");
+  }
+  for (std::uint32_t i = 0; i < 2'000'000u; ++i)
+    asm volatile("nop");
+}
+
 bool Link::send(std::uint8_t message_id, std::span<const std::uint8_t> payload) {
   bool ok = false;
   switch (active_) {

@@ -66,6 +66,9 @@ class Link {
                 std::span<const std::uint8_t>(buf.data(), enc.value));
   }
 
+  /// Waits (bounded) until the UART has sent what is queued: before a reset.
+  void flush();
+
   [[nodiscard]] LinkPort active_port() const { return active_; }
   [[nodiscard]] const LinkCounters& counters() const { return counters_; }
   [[nodiscard]] std::uint8_t node_id() const { return node_id_; }

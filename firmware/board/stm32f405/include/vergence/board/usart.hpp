@@ -61,7 +61,14 @@ class Usart {
     counters_.tx_dropped += static_cast<std::uint32_t>(bytes.size() - n);
     if (n > 0) {
       const CriticalSection cs;
-      reg::set_bits(reg::usart(base_).CR1, reg::usart_bits::kCr1Txeie);
+      // Fill DR while it is free, then let the TXE interrupt continue. On silicon this moves a
+      // byte or two; QEMU's USART sends synchronously, keeps TXE set and raises no TXE
+      // interrupt, so there this loop sends everything.
+      auto& u = reg::usart(base_);
+      std::uint8_t b = 0;
+      while ((u.SR & reg::usart_bits::kSrTxe) != 0 && tx_.pop(b))
+        u.DR = b;
+      if (!tx_.empty()) reg::set_bits(u.CR1, reg::usart_bits::kCr1Txeie);
     }
     return n;
   }

@@ -1,0 +1,99 @@
+/* TCG plugin for the PIL test: counts the guest instructions executed between two marker
+ * addresses, once per pass, and writes one count per line to a file.
+ *
+ *   -plugin libvergence_insn_counter.so,begin=0xADDR,end=0xADDR,out=/path/counts.txt
+ *
+ * Every instruction adds one to a counter (inline, exact); the first instruction of the
+ * `begin` marker snapshots it, the first of the `end` marker writes the difference. The head
+ * controller's PIL image calls pil_tick_begin() and pil_tick_end() around the core's servo
+ * tick, so each line is the cost of one tick (plus the two calls). Single vCPU. */
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "qemu_plugin_v1.h"
+
+VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_version = 1;
+
+static uint64_t executed;
+static uint64_t begin_addr, end_addr;
+static uint64_t at_begin;
+static int inside;
+static uint64_t passes;
+static FILE *out;
+
+static void on_begin(unsigned int vcpu, void *udata) {
+  (void)vcpu;
+  (void)udata;
+  at_begin = executed;
+  inside = 1;
+}
+
+static void on_end(unsigned int vcpu, void *udata) {
+  (void)vcpu;
+  (void)udata;
+  if (!inside) return;
+  inside = 0;
+  ++passes;
+  fprintf(out, "%" PRIu64 "\n", executed - at_begin);
+  if (passes % 1024 == 0) fflush(out);
+}
+
+static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb *tb) {
+  (void)id;
+  const size_t n = qemu_plugin_tb_n_insns(tb);
+  for (size_t i = 0; i < n; ++i) {
+    struct qemu_plugin_insn *insn = qemu_plugin_tb_get_insn(tb, i);
+    const uint64_t pc = qemu_plugin_insn_vaddr(insn);
+    if (pc == begin_addr) {
+      qemu_plugin_register_vcpu_insn_exec_cb(insn, on_begin, QEMU_PLUGIN_CB_NO_REGS, NULL);
+    }
+    if (pc == end_addr) {
+      qemu_plugin_register_vcpu_insn_exec_cb(insn, on_end, QEMU_PLUGIN_CB_NO_REGS, NULL);
+    }
+    qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64, &executed, 1);
+  }
+}
+
+static void on_exit_cb(qemu_plugin_id_t id, void *udata) {
+  (void)id;
+  (void)udata;
+  char line[128];
+  snprintf(line, sizeof line, "insn_counter: %" PRIu64 " passes, %" PRIu64 " instructions\n",
+           passes, executed);
+  qemu_plugin_outs(line);
+  if (out) fclose(out);
+  out = NULL;
+}
+
+VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info,
+                                                    int argc, char **argv) {
+  (void)info;
+  const char *path = NULL;
+  for (int i = 0; i < argc; ++i) {
+    if (strncmp(argv[i], "begin=", 6) == 0) {
+      begin_addr = strtoull(argv[i] + 6, NULL, 0);
+    } else if (strncmp(argv[i], "end=", 4) == 0) {
+      end_addr = strtoull(argv[i] + 4, NULL, 0);
+    } else if (strncmp(argv[i], "out=", 4) == 0) {
+      path = argv[i] + 4;
+    } else {
+      fprintf(stderr, "insn_counter: unknown argument '%s' (expected begin=, end=, out=)\n",
+              argv[i]);
+      return -1;
+    }
+  }
+  if (begin_addr == 0 || end_addr == 0 || path == NULL) {
+    fprintf(stderr, "insn_counter: needs begin=ADDR,end=ADDR,out=FILE\n");
+    return -1;
+  }
+  out = fopen(path, "w");
+  if (!out) {
+    fprintf(stderr, "insn_counter: cannot open %s\n", path);
+    return -1;
+  }
+  qemu_plugin_register_vcpu_tb_trans_cb(id, on_translate);
+  qemu_plugin_register_atexit_cb(id, on_exit_cb, NULL);
+  return 0;
+}

@@ -1,0 +1,294 @@
+// Processor-in-the-loop: the real head-controller image (bootloader + head-controller-pil) in
+// QEMU's netduinoplus2, its headlink stream on USART1, its servo I/O on USART2 in lockstep with
+// a plant on this side, and the insn_counter plugin counting guest instructions per servo tick.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "headlink/messages.hpp"
+#include "headlink/stream.hpp"
+#include "qemu_target.hpp"
+#include "vergence/fw/controller.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using vergence::pil::QemuTarget;
+
+constexpr std::size_t kAxes = 6;
+constexpr double kDt = 1e-4;  // one servo tick at 10 kHz
+constexpr std::uint64_t kInstructionBudget = 1500;
+
+// One joint per axis: J θ'' = k·duty − b·θ' (a DC motor at the joint, time constant J/b).
+struct Joint {
+  double position_rad = 0.0;
+  double velocity_rad_s = 0.0;
+  double accel_per_duty = 750.0;  // rad/s² at full duty (k/J)
+  double damping_per_s = 50.0;    // b/J: full duty settles at 15 rad/s
+  void step(double duty) {
+    velocity_rad_s += (accel_per_duty * duty - damping_per_s * velocity_rad_s) * kDt;
+    position_rad += velocity_rad_s * kDt;
+  }
+};
+
+struct Plant {
+  std::array<Joint, kAxes> joints{};
+  std::array<double, kAxes> counts_per_rad{};
+  std::array<std::int16_t, kAxes> duty{};
+  std::uint32_t gpio_out = 0;
+
+  Plant() {
+    const auto cfg = vergence::fw::default_axis_configs();
+    for (std::size_t i = 0; i < kAxes; ++i)
+      counts_per_rad[i] = cfg[i].counts_per_rad();
+    joints[5].damping_per_s = 20.0;  // the drive wheel: 37 rad/s at full duty
+  }
+  std::array<std::uint16_t, kAxes> counts() const {
+    std::array<std::uint16_t, kAxes> c{};
+    for (std::size_t i = 0; i < kAxes; ++i) {
+      const auto n =
+          static_cast<std::int64_t>(std::llround(joints[i].position_rad * counts_per_rad[i]));
+      c[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(n) & 0xFFFFu);
+    }
+    return c;
+  }
+  void step() {
+    for (std::size_t i = 0; i < kAxes; ++i) {
+      const bool enabled = (gpio_out & (1u << i)) != 0;
+      joints[i].step(enabled ? duty[i] / 32767.0 : 0.0);
+    }
+  }
+};
+
+std::string firmware_dir() {
+  return VERGENCE_FIRMWARE_DIR;
+}
+
+std::uint64_t symbol_address(const std::string& elf, const std::string& name) {
+  const std::string cmd = "arm-none-eabi-nm " + elf;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return 0;
+  char line[512];
+  std::uint64_t addr = 0;
+  while (std::fgets(line, sizeof line, p) != nullptr) {
+    char sym[400] = {};
+    unsigned long long a = 0;
+    char type = 0;
+    if (std::sscanf(line, "%llx %c %399s", &a, &type, sym) == 3 && name == sym) addr = a & ~1ull;
+  }
+  ::pclose(p);
+  return addr;
+}
+
+class Pil : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string dir = firmware_dir();
+    boot_elf_ = dir + "/bootloader.elf";
+    app_elf_ = dir + "/head-controller-pil.elf";
+    app_bin_ = dir + "/head-controller-pil.bin";
+    for (const auto& f : {boot_elf_, app_elf_, app_bin_}) {
+      ASSERT_TRUE(fs::exists(f)) << f << " is missing: build the firmware preset first "
+                                 << "(cmake --preset firmware && cmake --build --preset firmware),"
+                                 << " or point VERGENCE_FIRMWARE_DIR at its build directory";
+    }
+    work_ = fs::temp_directory_path() / ("vergence-pil-" + std::to_string(::getpid()));
+    fs::create_directories(work_);
+    counts_path_ = (work_ / "insns.txt").string();
+  }
+  void TearDown() override {
+    qemu_.reset();
+    std::error_code ec;
+    fs::remove_all(work_, ec);
+  }
+
+  void start(bool count_instructions) {
+    vergence::pil::QemuOptions o;
+    o.kernel_elf = boot_elf_;
+    o.app_bin = app_bin_;
+    o.work_dir = work_.string();
+    if (count_instructions) {
+      const auto begin = symbol_address(app_elf_, "pil_tick_begin");
+      const auto end = symbol_address(app_elf_, "pil_tick_end");
+      ASSERT_NE(begin, 0u) << "pil_tick_begin not found in " << app_elf_;
+      ASSERT_NE(end, 0u);
+      char arg[512];
+      std::snprintf(arg, sizeof arg, "%s,begin=0x%llx,end=0x%llx,out=%s", VERGENCE_PIL_PLUGIN,
+                    static_cast<unsigned long long>(begin), static_cast<unsigned long long>(end),
+                    counts_path_.c_str());
+      o.plugin = arg;
+    }
+    qemu_ = std::make_unique<QemuTarget>(o);
+    const std::string err = qemu_->start();
+    ASSERT_TRUE(err.empty()) << err;
+  }
+
+  template <headlink::Message M>
+  void send(const M& m) {
+    std::array<std::uint8_t, headlink::stream::kMaxEncodedBytes> buf{};
+    const auto r = headlink::stream::encode_message(m, headlink::kHostNodeId,
+                                                    headlink::kDefaultHeadNodeId, buf);
+    ASSERT_TRUE(r.ok());
+    ASSERT_TRUE(qemu_->send_host(std::span<const std::uint8_t>(buf.data(), r.value)));
+  }
+
+  // Takes whatever the node sent and decodes Hello/NodeStatus into the fixture.
+  void drain_host(std::chrono::milliseconds wait = std::chrono::milliseconds(0)) {
+    const auto bytes = qemu_->receive_host(wait);
+    deframer_.push(bytes, 0, [&](const headlink::Envelope& e) {
+      ++messages_;
+      if (e.message_id == static_cast<std::uint8_t>(headlink::MessageId::hello)) {
+        headlink::Hello h;
+        if (headlink::decode(e.payload, h) == headlink::Error::ok) {
+          node_hello_ = h;
+          ++hellos_;
+        }
+      }
+    });
+  }
+
+  // One lockstep servo tick: counts out, duties back, plant integrated.
+  void tick() {
+    std::array<std::uint8_t, 19> f{};
+    f[0] = 0xA5;
+    f[1] = seq_;
+    const auto c = plant_.counts();
+    for (std::size_t i = 0; i < kAxes; ++i) {
+      f[2 + 2 * i] = static_cast<std::uint8_t>(c[i]);
+      f[3 + 2 * i] = static_cast<std::uint8_t>(c[i] >> 8);
+    }
+    std::uint8_t sum = 0;
+    for (std::size_t i = 1; i < 18; ++i)
+      sum = static_cast<std::uint8_t>(sum + f[i]);
+    f[18] = sum;
+    ASSERT_TRUE(qemu_->send_plant(f));
+    const auto r = qemu_->receive_plant(19, std::chrono::seconds(10));
+    ASSERT_EQ(r.size(), 19u) << "no plant reply for tick " << ticks_ << " (see "
+                             << qemu_->log_path() << ")";
+    ASSERT_EQ(r[0], 0x5A);
+    ASSERT_EQ(r[1], seq_);
+    std::uint8_t rsum = 0;
+    for (std::size_t i = 1; i < 18; ++i)
+      rsum = static_cast<std::uint8_t>(rsum + r[i]);
+    ASSERT_EQ(rsum, r[18]);
+    for (std::size_t i = 0; i < kAxes; ++i) {
+      plant_.duty[i] = static_cast<std::int16_t>(r[2 + 2 * i] | (r[3 + 2 * i] << 8));
+    }
+    plant_.gpio_out = std::uint32_t{r[14]} | (std::uint32_t{r[15]} << 8) |
+                      (std::uint32_t{r[16]} << 16) | (std::uint32_t{r[17]} << 24);
+    plant_.step();
+    ++seq_;
+    ++ticks_;
+  }
+
+  // n ticks; a heartbeat every 20 ms of firmware time when `heartbeats`.
+  void run(int n, bool heartbeats, std::vector<std::size_t>* moving_ticks = nullptr) {
+    for (int k = 0; k < n; ++k) {
+      if (heartbeats && ticks_ % 200 == 0) {
+        headlink::Heartbeat hb;
+        hb.seq = heartbeat_seq_++;
+        send(hb);
+      }
+      tick();
+      if (::testing::Test::HasFatalFailure()) return;
+      if (moving_ticks != nullptr) {
+        bool moving = false;
+        for (std::size_t i = 0; i < 5; ++i)
+          moving = moving || std::abs(plant_.joints[i].velocity_rad_s) > 0.05;
+        if (moving) moving_ticks->push_back(ticks_);
+      }
+      if (ticks_ % 100 == 0) drain_host();
+    }
+  }
+
+  std::string boot_elf_, app_elf_, app_bin_, counts_path_;
+  fs::path work_;
+  std::unique_ptr<QemuTarget> qemu_;
+  headlink::stream::Deframer deframer_;
+  headlink::Hello node_hello_{};
+  int hellos_ = 0;
+  int messages_ = 0;
+  Plant plant_;
+  std::uint8_t seq_ = 0;
+  std::size_t ticks_ = 0;
+  std::uint32_t heartbeat_seq_ = 0;
+};
+
+TEST_F(Pil, HelloSaccadeBaseMoveWatchdogAndInstructionsPerTick) {
+  start(/*count_instructions=*/true);
+  ASSERT_FALSE(HasFatalFailure());
+
+  // The bootloader checked the image and started it: the application greets first.
+  for (int i = 0; i < 50 && hellos_ == 0; ++i)
+    drain_host(std::chrono::milliseconds(100));
+  ASSERT_GE(hellos_, 1) << "no Hello from the node (see " << qemu_->log_path() << ")";
+  headlink::Hello host_hello;
+  host_hello.node_id = headlink::kHostNodeId;
+  host_hello.schema_hash = headlink::kSchemaHash;
+  send(host_hello);
+  run(20, true);
+  ASSERT_FALSE(HasFatalFailure());
+  drain_host(std::chrono::milliseconds(200));
+  ASSERT_GE(hellos_, 2) << "the node did not answer the host's Hello";
+  EXPECT_EQ(
+      headlink::check_compatible(headlink::local_version(), headlink::version_of(node_hello_)),
+      headlink::Error::ok)
+      << headlink::describe_mismatch(headlink::local_version(), headlink::version_of(node_hello_))
+             .view();
+  EXPECT_EQ(node_hello_.board_id, 1);
+  EXPECT_EQ(node_hello_.node_id, headlink::kDefaultHeadNodeId);
+  EXPECT_EQ(node_hello_.firmware_major, VERGENCE_VERSION_MAJOR);
+  EXPECT_EQ(node_hello_.firmware_minor, VERGENCE_VERSION_MINOR);
+
+  // The saccade (four head axes) and the base move (steering, drive) run with heartbeats.
+  std::vector<std::size_t> moving;
+  const std::size_t motion_start = ticks_;
+  run(8000, true, &moving);
+  ASSERT_FALSE(HasFatalFailure());
+  const std::array<double, 5> targets{0.5, -0.3, 0.2, 0.2, 0.3};
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    EXPECT_NEAR(plant_.joints[i].position_rad, targets[i], 0.01) << "axis " << i;
+    EXPECT_NEAR(plant_.joints[i].velocity_rad_s, 0.0, 0.05) << "axis " << i;
+  }
+  EXPECT_NEAR(plant_.joints[5].velocity_rad_s, 10.0, 0.5) << "drive wheel velocity";
+
+  // The host goes silent: within the watchdog's 100 ms and the quick stop the wheel stops.
+  run(5000, false);
+  ASSERT_FALSE(HasFatalFailure());
+  EXPECT_NEAR(plant_.joints[5].velocity_rad_s, 0.0, 0.2) << "drive still turning without heartbeat";
+  for (std::size_t i = 0; i < kAxes; ++i) {
+    EXPECT_NEAR(plant_.joints[i].velocity_rad_s, 0.0, 0.2) << "axis " << i;
+  }
+
+  qemu_->stop();
+  std::ifstream in(counts_path_);
+  std::vector<std::uint64_t> per_tick;
+  for (std::uint64_t v = 0; in >> v;)
+    per_tick.push_back(v);
+  ASSERT_GE(per_tick.size(), ticks_) << "the plugin saw fewer ticks than were run";
+  ASSERT_FALSE(moving.empty());
+  // Ticks while trajectories run on the head axes and the base (index = tick number - 1).
+  std::uint64_t max = 0, sum = 0;
+  std::size_t n = 0;
+  for (const std::size_t t : moving) {
+    if (t < motion_start || t - 1 >= per_tick.size()) continue;
+    max = std::max(max, per_tick[t - 1]);
+    sum += per_tick[t - 1];
+    ++n;
+  }
+  ASSERT_GT(n, 1000u);
+  std::printf(
+      "instructions_per_tick=%llu (max over %zu ticks with 6 axes and trajectories "
+      "running; mean %.1f)\n",
+      static_cast<unsigned long long>(max), n, static_cast<double>(sum) / static_cast<double>(n));
+  EXPECT_LE(max, kInstructionBudget) << "servo tick over its instruction budget";
+}
+
+}  // namespace
