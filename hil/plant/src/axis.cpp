@@ -105,7 +105,7 @@ Axis::Axis(const AxisParams& params, double substep_s, std::uint64_t seed)
   for (const auto& ls : params_.limit_switches) {
     limits_.emplace_back(ls, params_.initial_position_rad);
   }
-  sample_sensors();
+  sample_sensors(0.0);
 }
 
 void Axis::set_duty(double duty) {
@@ -122,6 +122,13 @@ void Axis::set_bridge_enabled(bool enabled) {
     motor_.current_a = 0.0;
     state_.current_a = 0.0;
   }
+}
+
+void Axis::controller_power_cycle() {
+  set_duty(0.0);
+  set_bridge_enabled(false);
+  encoder_.power_cycle(params_.encoder.mount == EncoderMount::kMotor ? state_.motor_angle_rad
+                                                                     : state_.output_angle_rad);
 }
 
 void Axis::step_locked_current(Body& body) const {
@@ -299,20 +306,14 @@ void Axis::substep() {
     apply_end_stops();
     sync_state();
   }
-  update_sensors_substep();
 }
 
-void Axis::update_sensors_substep() {
+void Axis::sample_sensors(double elapsed_s) {
   const double shaft = params_.encoder.mount == EncoderMount::kMotor ? state_.motor_angle_rad
                                                                      : state_.output_angle_rad;
-  encoder_.update(shaft, dt_s_);
+  if (elapsed_s > 0.0) encoder_.update(shaft, elapsed_s);
   for (auto& ls : limits_)
     ls.update(state_.output_angle_rad);
-}
-
-void Axis::sample_sensors() {
-  const double shaft = params_.encoder.mount == EncoderMount::kMotor ? state_.motor_angle_rad
-                                                                     : state_.output_angle_rad;
   encoder_.sample(shaft);
   const auto& cs = params_.current_sense;
   double sensed = state_.current_a + cs.offset_a;

@@ -17,6 +17,14 @@ Encoder::Encoder(const EncoderParams& params, double power_on_angle_rad, std::ui
   sampled_count_ = 0;
 }
 
+void Encoder::power_cycle(double shaft_angle_rad) {
+  zero_count_ = 0;
+  zero_count_ = quantise(shaft_angle_rad);
+  glitch_offset_ = 0;
+  index_latched_ = false;
+  sampled_count_ = 0;
+}
+
 std::int64_t Encoder::quantise(double shaft_angle_rad) const {
   return static_cast<std::int64_t>(std::floor(shaft_angle_rad * counts_per_rad_)) - zero_count_;
 }

@@ -53,12 +53,17 @@ class Axis {
   void set_bridge_enabled(bool enabled);
 
   // --- Time ---
-  void substep();         // advance one integration step
-  void sample_sensors();  // latch what the firmware reads this tick (draws sensor noise)
+  // Advance the mechanics and electrics by one integration step.
+  void substep();
+  // Bring the sensors up to date after `elapsed_s` of motion and latch what the firmware reads
+  // this tick (draws the sensor noise). The encoder's index mark is detected from the change of
+  // revolution, so it is never missed however far the shaft turned; limit switches follow the
+  // angle at the sample (10 kHz, far finer than any switch's hysteresis).
+  void sample_sensors(double elapsed_s);
   void advance(std::uint32_t substeps) {
     for (std::uint32_t k = 0; k < substeps; ++k)
       substep();
-    sample_sensors();
+    sample_sensors(dt_s_ * static_cast<double>(substeps));
   }
 
   // --- Sensors, as the firmware reads them ---
@@ -69,6 +74,10 @@ class Axis {
   std::size_t limit_switch_count() const { return limits_.size(); }
   bool limit_active(std::size_t index) const { return limits_.at(index).active(); }
   LimitSwitch& limit_switch(std::size_t index) { return limits_.at(index); }
+
+  // The controller was reset: bridge off, duty 0, encoder counter restarted at 0. The
+  // mechanics keep their state (a moving axis coasts on).
+  void controller_power_cycle();
 
   // --- Faults ---
   // A jammed load cannot move (a seized bearing, a cable caught); the motor stalls against it.
@@ -106,7 +115,6 @@ class Axis {
   void close_gap(int side);
   void apply_end_stops();
   void sync_state();
-  void update_sensors_substep();
 
   AxisParams params_;
   double dt_s_;

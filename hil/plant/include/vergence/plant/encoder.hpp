@@ -30,6 +30,10 @@ class Encoder {
   std::int64_t index_count() const { return index_count_; }
   void clear_index() { index_latched_ = false; }
 
+  // The controller lost power: its counter restarts from 0 at the present shaft angle (a dead
+  // encoder stays dead; that is a fault of the encoder, not of the controller).
+  void power_cycle(double shaft_angle_rad);
+
   // Faults.
   void set_dead(bool dead) { dead_ = dead; }
   bool dead() const { return dead_; }

@@ -1,0 +1,16 @@
+# vergence_emulator: a head controller without hardware — the firmware core's HAL bound to the
+# plant, simulated flash, fault injection, the in-process link and the ground-truth log.
+add_library(vergence_emulator
+  src/core_firmware.cpp
+  src/emulator.cpp
+  src/faults.cpp
+  src/flash.cpp
+  src/ground_truth.cpp
+  src/link.cpp
+  src/plant_hal.cpp)
+add_library(vergence::emulator ALIAS vergence_emulator)
+target_include_directories(vergence_emulator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vergence_emulator
+  PUBLIC vergence::plant vergence::fw_core vergence::headlink
+  PRIVATE yaml-cpp)
+vergence_warnings(vergence_emulator)

@@ -1,0 +1,95 @@
+// A head controller without hardware: the firmware core with its HAL bound to the plant, run in
+// simulated lockstep time. One step() is one servo period:
+//   1. faults due now start or end (plant faults act on the plant, link faults on the link);
+//   2. the firmware's main loop runs once (poll), then its servo interrupt (servo_tick), which
+//      samples the sensors as they are now and latches the PWM duties;
+//   3. the plant advances one tick (its substeps) with those duties held;
+//   4. a ground-truth row is written when one is due.
+// Nothing waits on the wall clock except run_realtime(), which paces the same steps to it.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "vergence/emulator/faults.hpp"
+#include "vergence/emulator/firmware.hpp"
+#include "vergence/emulator/flash.hpp"
+#include "vergence/emulator/ground_truth.hpp"
+#include "vergence/emulator/link.hpp"
+#include "vergence/emulator/plant_hal.hpp"
+#include "vergence/plant/plant.hpp"
+
+namespace vergence::emulator {
+
+struct EmulatorOptions {
+  std::optional<std::uint64_t> seed;  // overrides the robot file's simulation.seed
+  std::filesystem::path log_path;     // ground-truth CSV; empty: no log
+  double log_rate_hz = 1000.0;        // rows per simulated second (≤ the servo rate)
+  std::vector<FaultSpec> faults;
+  double boot_time_s = 0.0;                   // after power-on/reset, time until the firmware runs
+  std::size_t link_capacity = 256;            // frames in flight per direction
+  std::size_t param_flash_bytes = 16 * 1024;  // one 16 KiB sector of the STM32F405
+  std::filesystem::path param_flash_file;     // keeps the parameter sector between runs
+};
+
+class Emulator {
+ public:
+  // Throws std::invalid_argument (or plant::ConfigError for faults naming unknown axes).
+  Emulator(plant::RobotParams robot, EmulatorOptions options, FirmwareFactory firmware);
+  ~Emulator();
+  Emulator(const Emulator&) = delete;
+  Emulator& operator=(const Emulator&) = delete;
+
+  void step();
+  void run_ticks(std::uint64_t ticks);
+  void run_for_s(double seconds);
+  // Paces steps to the steady clock for `seconds` (≤ 0: until `stop` becomes true); calls
+  // `between` after every step (bridges to external transports pump there).
+  void run_realtime(double seconds, const std::atomic<bool>& stop,
+                    const std::function<void()>& between = {});
+
+  // Power cycle now: the firmware instance is discarded, outputs go off, frames in flight are
+  // lost; the firmware boots again after boot_time_s. The flash keeps its contents.
+  void power_cycle();
+
+  std::uint64_t now_us() const { return plant_.time_us(); }
+  std::uint64_t ticks() const { return plant_.ticks(); }
+  bool firmware_running() const { return firmware_ != nullptr; }
+  std::uint32_t power_ons() const { return power_ons_; }
+
+  plant::Plant& plant() { return plant_; }
+  PlantHal& hal() { return hal_; }
+  InProcessLink& link() { return link_; }
+  SimulatedFlash& flash() { return flash_; }
+  GroundTruthLog& log() { return log_; }
+  const EmulatorOptions& options() const { return options_; }
+
+ private:
+  void apply_faults(double t_s);
+  void set_fault(const FaultSpec& fault, bool active);
+  void boot();
+
+  EmulatorOptions options_;
+  plant::Plant plant_;
+  PlantHal hal_;
+  InProcessLink link_;
+  SimulatedFlash flash_;
+  fw::Hal fw_hal_;  // handed to every firmware instance
+  FirmwareFactory factory_;
+  std::unique_ptr<Firmware> firmware_;
+  GroundTruthLog log_;
+  std::vector<bool> fault_active_;
+  std::optional<std::uint64_t> boot_at_us_;  // pending boot after a power-on
+  std::uint64_t log_every_ticks_ = 1;
+  std::uint32_t power_ons_ = 0;
+};
+
+// The robot parameters with the seed override applied (what the Emulator runs).
+plant::RobotParams with_seed(plant::RobotParams robot, const std::optional<std::uint64_t>& seed);
+
+}  // namespace vergence::emulator

@@ -1,0 +1,91 @@
+#include "vergence/emulator/core_firmware.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "vergence/emulator/plant_hal.hpp"
+
+namespace vergence::emulator {
+
+namespace {
+
+// Soft limits this far inside the limit switches, so that normal motion never trips them.
+constexpr double kSwitchMarginRad = 0.02;
+
+}  // namespace
+
+fw::ControllerConfig controller_config_for(const plant::RobotParams& robot) {
+  fw::ControllerConfig config;
+  config.servo_hz = robot.simulation.servo_rate_hz;
+  for (std::size_t i = 0; i < fw::kAxisCount; ++i) {
+    fw::AxisConfig& a = config.axes[i];
+    const plant::AxisParams* p = nullptr;
+    for (const auto& candidate : robot.axes) {
+      if (candidate.name == kAxisNames[i]) p = &candidate;
+    }
+    if (p == nullptr) {
+      a.fitted = false;
+      continue;
+    }
+    a.fitted = true;
+    a.counts_per_rev = static_cast<double>(p->encoder.counts_per_rev);
+    a.gear_ratio = p->encoder.mount == plant::EncoderMount::kMotor ? p->gearbox.ratio : 1.0;
+    a.direction = 1;
+    for (const auto& s : p->limit_switches) {
+      if (s.side == plant::LimitSide::kBelow) {
+        a.soft_min_rad = std::max(a.soft_min_rad, s.position_rad + kSwitchMarginRad);
+      } else {
+        a.soft_max_rad = std::min(a.soft_max_rad, s.position_rad - kSwitchMarginRad);
+      }
+    }
+    // Feed-forward from the motor model, as commissioning would identify it: the duty that
+    // holds a speed against back-EMF and viscous friction, and the duty that gives an
+    // acceleration to the reflected inertia (both per output-side unit).
+    const double n = p->gearbox.ratio;
+    const double reflect = 1.0 / (p->gearbox.efficiency * n * n);
+    const double r = p->motor.resistance_ohm + p->bridge.on_resistance_ohm;
+    const double kt = p->motor.torque_constant_nm_per_a;
+    const double viscous = p->motor.viscous_nm_s_per_rad + p->load.viscous_nm_s_per_rad * reflect;
+    const double inertia = p->motor.rotor_inertia_kg_m2 + p->load.inertia_kg_m2 * reflect;
+    a.velocity_ff = (p->motor.back_emf_v_s_per_rad + r * viscous / kt) * n / p->bridge.supply_v;
+    a.accel_ff = r * inertia * n / (kt * p->bridge.supply_v);
+    // Decelerations the drive can really deliver: at most half of what the stalled motor's
+    // torque gives the reflected inertia at the effort limit (the other half is the margin for
+    // back-EMF and friction). The firmware's defaults suit a light head axis; a heavy vehicle
+    // cannot stop at them.
+    const double stall_torque_out =
+        p->gearbox.efficiency * n * kt * (p->bridge.supply_v * a.effort_limit) / r;
+    const double accel_capability = stall_torque_out / (inertia * n * n * p->gearbox.efficiency);
+    a.quick_stop_decel_rad_s2 = std::min(a.quick_stop_decel_rad_s2, 0.5 * accel_capability);
+    a.max_accel_rad_s2 = std::min(a.max_accel_rad_s2, 0.5 * accel_capability);
+    if (p->hard_stop.enabled) {
+      a.soft_min_rad = std::max(a.soft_min_rad, p->hard_stop.min_rad + kSwitchMarginRad);
+      a.soft_max_rad = std::min(a.soft_max_rad, p->hard_stop.max_rad - kSwitchMarginRad);
+    }
+  }
+  if (robot.vehicle.enabled) {
+    config.odometry.wheelbase_m = robot.vehicle.wheelbase_m;
+    config.odometry.wheel_radius_m = robot.vehicle.wheel_radius_m;
+    const auto& steer = config.axes[fw::axis_index(fw::AxisId::steering)];
+    config.odometry.max_steering_rad =
+        std::min(config.odometry.max_steering_rad,
+                 std::max(std::abs(steer.soft_min_rad), std::abs(steer.soft_max_rad)));
+  }
+  return config;
+}
+
+CoreFirmware::CoreFirmware(fw::Hal& hal, const fw::ControllerConfig& config)
+    : hal_(hal), controller_(hal_) {
+  controller_.start(config);
+}
+
+FirmwareFactory core_firmware(fw::ControllerConfig config, CoreFirmware** last) {
+  return [config, last](fw::Hal& hal) -> std::unique_ptr<Firmware> {
+    auto fw = std::make_unique<CoreFirmware>(hal, config);
+    if (last != nullptr) *last = fw.get();
+    return fw;
+  };
+}
+
+}  // namespace vergence::emulator

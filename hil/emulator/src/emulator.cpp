@@ -1,0 +1,225 @@
+#include "vergence/emulator/emulator.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+#include <utility>
+
+namespace vergence::emulator {
+
+plant::RobotParams with_seed(plant::RobotParams robot, const std::optional<std::uint64_t>& seed) {
+  if (seed) robot.simulation.seed = *seed;
+  return robot;
+}
+
+namespace {
+
+std::vector<AxisNames> axis_names(const plant::Plant& plant) {
+  std::vector<AxisNames> out;
+  for (std::size_t i = 0; i < plant.axis_count(); ++i) {
+    AxisNames n{plant.axis(i).params().name, {}};
+    for (const auto& s : plant.axis(i).params().limit_switches)
+      n.switches.push_back(s.name);
+    out.push_back(std::move(n));
+  }
+  return out;
+}
+
+std::string fault_label(const FaultSpec& f) {
+  std::string s = to_string(f.kind);
+  if (!f.axis.empty()) s += ":" + f.axis;
+  if (!f.limit_switch.empty()) s += ":" + f.limit_switch;
+  return s;
+}
+
+}  // namespace
+
+Emulator::Emulator(plant::RobotParams robot, EmulatorOptions options, FirmwareFactory firmware)
+    : options_(std::move(options)),
+      plant_(with_seed(std::move(robot), options_.seed)),
+      hal_(plant_),
+      link_(options_.link_capacity, plant::Rng::derive_seed(plant_.params().simulation.seed, 7)),
+      flash_(options_.param_flash_bytes, options_.param_flash_file),
+      fw_hal_{hal_, hal_, link_, flash_},
+      factory_(std::move(firmware)),
+      fault_active_(options_.faults.size(), false) {
+  if (!factory_) throw std::invalid_argument("emulator: no firmware to run");
+  check_fault_targets(options_.faults, axis_names(plant_), "faults");
+  const double rate = plant_.params().simulation.servo_rate_hz;
+  if (!(options_.log_rate_hz > 0.0) || options_.log_rate_hz > rate) {
+    throw std::invalid_argument("emulator: log_rate_hz must be in (0, servo_rate_hz]");
+  }
+  log_every_ticks_ = static_cast<std::uint64_t>(std::llround(rate / options_.log_rate_hz));
+  if (!options_.log_path.empty()) {
+    log_.open(options_.log_path, plant_, rate / static_cast<double>(log_every_ticks_));
+  }
+  boot_at_us_ = static_cast<std::uint64_t>(std::llround(options_.boot_time_s * 1e6));
+  if (*boot_at_us_ == 0) {
+    boot_at_us_.reset();
+    boot();
+  }
+  log_.write_row(plant_);
+}
+
+Emulator::~Emulator() {
+  firmware_.reset();
+  log_.flush();
+}
+
+void Emulator::boot() {
+  firmware_ = factory_(fw_hal_);
+  ++power_ons_;
+  log_.note_event("boot");
+}
+
+void Emulator::power_cycle() {
+  firmware_.reset();
+  hal_.outputs_off();
+  link_.reset();
+  log_.note_event("reset");
+  boot_at_us_ =
+      plant_.time_us() + static_cast<std::uint64_t>(std::llround(options_.boot_time_s * 1e6));
+  if (*boot_at_us_ == plant_.time_us()) {
+    boot_at_us_.reset();
+    boot();
+  }
+}
+
+void Emulator::set_fault(const FaultSpec& f, bool active) {
+  std::optional<std::size_t> axis;
+  if (!f.axis.empty()) axis = plant_.find_axis(f.axis);
+  switch (f.kind) {
+    case FaultKind::encoder_glitch:
+      if (active) plant_.axis(*axis).encoder().inject_glitch(f.counts);
+      break;
+    case FaultKind::encoder_dead:
+      plant_.axis(*axis).encoder().set_dead(active);
+      break;
+    case FaultKind::motor_jam:
+      plant_.axis(*axis).set_jammed(active);
+      break;
+    case FaultKind::limit_stuck: {
+      auto& a = plant_.axis(*axis);
+      for (std::size_t s = 0; s < a.limit_switch_count(); ++s) {
+        if (a.limit_switch(s).params().name != f.limit_switch) continue;
+        a.limit_switch(s).set_fault(!active          ? plant::SwitchFault::kNone
+                                    : f.stuck_active ? plant::SwitchFault::kStuckActive
+                                                     : plant::SwitchFault::kStuckInactive);
+      }
+      break;
+    }
+    case FaultKind::reset:
+      if (active) power_cycle();
+      break;
+    default:
+      break;  // link faults are summed in apply_faults
+  }
+  log_.note_event((active ? "start:" : "end:") + fault_label(f));
+}
+
+void Emulator::apply_faults(double t_s) {
+  if (options_.faults.empty()) return;
+  bool link_changed = false;
+  for (std::size_t i = 0; i < options_.faults.size(); ++i) {
+    const FaultSpec& f = options_.faults[i];
+    const bool now = f.is_instant() ? t_s >= f.start_s : f.active_at(t_s);
+    if (now == fault_active_[i]) continue;
+    if (f.is_instant() && !now) continue;
+    fault_active_[i] = now;
+    link_changed = link_changed || f.is_link_fault();
+    set_fault(f, now);
+  }
+  if (!link_changed) return;
+  LinkConditions to_node, to_host;
+  for (std::size_t i = 0; i < options_.faults.size(); ++i) {
+    const FaultSpec& f = options_.faults[i];
+    if (!fault_active_[i] || !f.is_link_fault()) continue;
+    for (int d = 0; d < 2; ++d) {
+      const bool host_to_node = d == 0;
+      if (f.direction == LinkDirection::host_to_node && !host_to_node) continue;
+      if (f.direction == LinkDirection::node_to_host && host_to_node) continue;
+      LinkConditions& c = host_to_node ? to_node : to_host;
+      // Independent faults of one kind combine as independent events.
+      auto combine = [](double& p, double q) { p = 1.0 - (1.0 - p) * (1.0 - q); };
+      switch (f.kind) {
+        case FaultKind::frame_loss:
+          combine(c.loss_probability, f.probability);
+          break;
+        case FaultKind::corruption:
+          combine(c.corruption_probability, f.probability);
+          c.corruption_bits = std::max(c.corruption_bits, f.bits);
+          break;
+        case FaultKind::delay:
+          c.delay_s += f.delay_s;
+          c.jitter_s += f.jitter_s;
+          break;
+        case FaultKind::duplication:
+          combine(c.duplication_probability, f.probability);
+          break;
+        case FaultKind::reorder:
+          combine(c.reorder_probability, f.probability);
+          break;
+        case FaultKind::bus_off:
+          c.bus_off = true;
+          break;
+        case FaultKind::host_silence:
+          if (host_to_node) c.silenced = true;
+          break;
+        default:
+          break;
+      }
+    }
+  }
+  link_.set_conditions(to_node, to_host);
+}
+
+void Emulator::step() {
+  const std::uint64_t t_us = plant_.time_us();
+  apply_faults(static_cast<double>(plant_.time_ns()) * 1e-9);
+  link_.set_time_us(t_us);
+  if (!firmware_ && boot_at_us_ && t_us >= *boot_at_us_) {
+    boot_at_us_.reset();
+    boot();
+  }
+  if (firmware_) {
+    firmware_->poll();
+    firmware_->servo_tick();
+  }
+  plant_.advance_tick();
+  if (plant_.ticks() % log_every_ticks_ == 0) log_.write_row(plant_);
+}
+
+void Emulator::run_ticks(std::uint64_t ticks) {
+  for (std::uint64_t k = 0; k < ticks; ++k)
+    step();
+}
+
+void Emulator::run_for_s(double seconds) {
+  const auto ticks = static_cast<std::uint64_t>(
+      std::llround(seconds * 1e9 / static_cast<double>(plant_.tick_period_ns())));
+  run_ticks(ticks);
+}
+
+void Emulator::run_realtime(double seconds, const std::atomic<bool>& stop,
+                            const std::function<void()>& between) {
+  using clock = std::chrono::steady_clock;
+  const auto start_wall = clock::now();
+  const std::uint64_t start_ns = plant_.time_ns();
+  const std::uint64_t end_ns =
+      seconds > 0.0 ? start_ns + static_cast<std::uint64_t>(std::llround(seconds * 1e9))
+                    : UINT64_MAX;
+  while (!stop.load(std::memory_order_relaxed) && plant_.time_ns() < end_ns) {
+    // Run every tick whose time has come, then give the wall clock a millisecond.
+    const auto wall_ns = static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - start_wall).count());
+    while (plant_.time_ns() - start_ns <= wall_ns && plant_.time_ns() < end_ns) {
+      step();
+      if (between) between();
+    }
+    log_.flush();
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+}
+
+}  // namespace vergence::emulator

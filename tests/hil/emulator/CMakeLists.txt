@@ -1,0 +1,7 @@
+# Closed-loop tests of the emulator: the firmware core against the plant (label hil), and unit
+# tests of the emulator's parts (label unit).
+vergence_add_gtest(hil_emulator_closed_loop_test
+  SOURCES closed_loop_test.cpp
+  LIBS vergence::emulator
+  LABELS hil)
+vergence_add_gtest(hil_emulator_watchdog_test SOURCES watchdog_test.cpp LIBS vergence::emulator LABELS hil)
