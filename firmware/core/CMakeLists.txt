@@ -5,6 +5,7 @@ add_library(vergence_fw_core STATIC
   src/axis.cpp
   src/axis_config.cpp
   src/controller.cpp
+  src/dispatcher.cpp
   src/faults.cpp
   src/odometry.cpp
   src/params.cpp

@@ -416,8 +416,9 @@ CommandResult Controller::saccade(std::span<const SaccadeTarget> targets, double
   return CommandResult::ok;
 }
 
-CommandResult Controller::set_velocity(AxisId axis, double velocity_rad_s) {
-  if (!finite(velocity_rad_s)) return CommandResult::invalid_argument;
+CommandResult Controller::set_velocity(AxisId axis, double velocity_rad_s,
+                                       double max_accel_rad_s2) {
+  if (!finite(velocity_rad_s) || !finite(max_accel_rad_s2)) return CommandResult::invalid_argument;
   const ControllerStatus s = status();
   const std::size_t i = axis_index(axis);
   if (i >= kAxisCount) return CommandResult::invalid_axis;
@@ -430,7 +431,12 @@ CommandResult Controller::set_velocity(AxisId axis, double velocity_rad_s) {
     PendingMotion& slot = a.next_motion_slot();
     slot.is_ramp = true;
     slot.ramp_velocity_q32 = std::llround(velocity_rad_s * k / config_.servo_hz * kQ32);
+    // A lower acceleration than the axis limit may be asked for, never a higher one.
     slot.ramp_accel_q32 = a.tuning().ramp_accel_q32;
+    if (max_accel_rad_s2 > 0.0 && max_accel_rad_s2 < cfg.max_accel_rad_s2) {
+      slot.ramp_accel_q32 = std::max<std::int64_t>(
+          1, std::llround(max_accel_rad_s2 * k / (config_.servo_hz * config_.servo_hz) * kQ32));
+    }
     slot.plan_id = next_plan_id_++;
     a.commit_motion();
     main_[i].posted = false;
@@ -440,7 +446,7 @@ CommandResult Controller::set_velocity(AxisId axis, double velocity_rad_s) {
   // stop as soon as the limits allow.
   const std::uint32_t start_tick = s.tick + config_.plan_latency_ticks;
   const MotionState from = predict_counts(i, start_tick);
-  const MotionLimits lim = command_limits(i, std::fabs(velocity_rad_s), 0.0);
+  const MotionLimits lim = command_limits(i, std::fabs(velocity_rad_s), max_accel_rad_s2);
   double target = 0.0;
   if (velocity_rad_s > 0.0) {
     target = cfg.soft_max_rad * k;

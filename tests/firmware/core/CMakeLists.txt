@@ -3,6 +3,7 @@ vergence_add_gtest(fw_core_test
   SOURCES
     axis_test.cpp
     controller_test.cpp
+    dispatcher_test.cpp
     fixed_test.cpp
     odometry_test.cpp
     params_test.cpp

@@ -117,7 +117,7 @@ class Controller {
   CommandResult saccade(std::span<const SaccadeTarget> targets, double* duration_s = nullptr);
   /// Velocity command: a ramp on a velocity axis, or a jog towards the soft limit (stopping
   /// there) on a position axis. 0 stops.
-  CommandResult set_velocity(AxisId axis, double velocity_rad_s);
+  CommandResult set_velocity(AxisId axis, double velocity_rad_s, double max_accel_rad_s2 = 0.0);
   /// The host's heartbeat arrived now.
   void heartbeat();
 
