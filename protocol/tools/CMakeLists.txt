@@ -11,3 +11,7 @@ target_link_libraries(headlink_tools INTERFACE headlink)
 add_executable(headlink-vectors vectors_main.cpp)
 target_link_libraries(headlink-vectors PRIVATE headlink_tools CLI11::CLI11)
 vergence_warnings(headlink-vectors)
+
+add_executable(headlink-spec spec_main.cpp)
+target_link_libraries(headlink-spec PRIVATE headlink_tools CLI11::CLI11 fmt::fmt)
+vergence_warnings(headlink-spec)

@@ -9,3 +9,4 @@ target_compile_definitions(headlink_busload_test PRIVATE
 add_dependencies(headlink_busload_test headlink-busload)
 vergence_add_gtest(headlink_vectors_test SOURCES vectors_test.cpp LIBS headlink_tools)
 vergence_add_gtest(headlink_compat_test SOURCES compat_test.cpp LIBS vergence::headlink)
+vergence_add_gtest(headlink_spec_test SOURCES spec_test.cpp LIBS headlink_tools fmt::fmt)
