@@ -5,3 +5,7 @@ vergence_add_gtest(hil_emulator_closed_loop_test
   LIBS vergence::emulator
   LABELS hil)
 vergence_add_gtest(hil_emulator_watchdog_test SOURCES watchdog_test.cpp LIBS vergence::emulator LABELS hil)
+vergence_add_gtest(hil_emulator_odometry_test SOURCES odometry_test.cpp LIBS vergence::emulator LABELS hil TIMEOUT 300)
+vergence_add_gtest(hil_emulator_faults_test SOURCES faults_test.cpp LIBS vergence::emulator LABELS hil)
+vergence_add_gtest(hil_emulator_determinism_test SOURCES determinism_test.cpp LIBS vergence::emulator LABELS hil)
+vergence_add_gtest(hil_emulator_parts_test SOURCES parts_test.cpp LIBS vergence::emulator LABELS unit)
