@@ -10,8 +10,8 @@ if(NOT VERGENCE_QEMU_SYSTEM_ARM)
   return()
 endif()
 
-if(NOT EXISTS ${PROJECT_SOURCE_DIR}/firmware/core/include/vergence/fw/controller.hpp)
-  message(STATUS "tests/pil: the firmware core's controller is not there yet; PIL tests not registered")
+if(NOT EXISTS ${PROJECT_SOURCE_DIR}/firmware/core/include/vergence/fw/dispatcher.hpp)
+  message(STATUS "tests/pil: the firmware core dispatcher is not there yet; PIL tests not registered")
   return()
 endif()
 

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <numeric>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "headlink/messages.hpp"
@@ -30,8 +31,8 @@ constexpr std::uint64_t kInstructionBudget = 1500;
 struct Joint {
   double position_rad = 0.0;
   double velocity_rad_s = 0.0;
-  double accel_per_duty = 750.0;  // rad/s² at full duty (k/J)
-  double damping_per_s = 50.0;    // b/J: full duty settles at 15 rad/s
+  double accel_per_duty = 3000.0;  // rad/s² at full duty (k/J)
+  double damping_per_s = 100.0;    // b/J: full duty settles at 30 rad/s
   void step(double duty) {
     velocity_rad_s += (accel_per_duty * duty - damping_per_s * velocity_rad_s) * kDt;
     position_rad += velocity_rad_s * kDt;
@@ -48,7 +49,7 @@ struct Plant {
     const auto cfg = vergence::fw::default_axis_configs();
     for (std::size_t i = 0; i < kAxes; ++i)
       counts_per_rad[i] = cfg[i].counts_per_rad();
-    joints[5].damping_per_s = 20.0;  // the drive wheel: 37 rad/s at full duty
+    joints[5].damping_per_s = 40.0;  // the drive wheel: 75 rad/s at full duty
   }
   std::array<std::uint16_t, kAxes> counts() const {
     std::array<std::uint16_t, kAxes> c{};
@@ -105,6 +106,10 @@ class Pil : public ::testing::Test {
   }
   void TearDown() override {
     qemu_.reset();
+    if (HasFailure()) {
+      std::printf("PIL work directory kept for inspection: %s\n", work_.c_str());
+      return;
+    }
     std::error_code ec;
     fs::remove_all(work_, ec);
   }
@@ -144,13 +149,22 @@ class Pil : public ::testing::Test {
     const auto bytes = qemu_->receive_host(wait);
     deframer_.push(bytes, 0, [&](const headlink::Envelope& e) {
       ++messages_;
-      if (e.message_id == static_cast<std::uint8_t>(headlink::MessageId::hello)) {
-        headlink::Hello h;
-        if (headlink::decode(e.payload, h) == headlink::Error::ok) {
-          node_hello_ = h;
+      headlink::dispatch(e.message_id, e.payload, [&](const auto& m) {
+        using M = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<M, headlink::Hello>) {
+          node_hello_ = m;
           ++hellos_;
+        } else if constexpr (std::is_same_v<M, headlink::Ack>) {
+          acks_.push_back(m);
+        } else if constexpr (std::is_same_v<M, headlink::SaccadePlanned>) {
+          planned_.push_back(m);
+        } else if constexpr (std::is_same_v<M, headlink::AxisStates>) {
+          last_states_ = m;
+          ++states_;
+        } else if constexpr (std::is_same_v<M, headlink::NodeStatus>) {
+          last_status_ = m;
         }
-      }
+      });
     });
   }
 
@@ -169,7 +183,15 @@ class Pil : public ::testing::Test {
       sum = static_cast<std::uint8_t>(sum + f[i]);
     f[18] = sum;
     ASSERT_TRUE(qemu_->send_plant(f));
-    const auto r = qemu_->receive_plant(19, std::chrono::seconds(10));
+    // Keep reading the headlink side while waiting: QEMU's USART writes are synchronous, so a
+    // host socket left full would stall the guest, and with it the plant reply.
+    std::vector<std::uint8_t> r;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (r.size() < 19 && std::chrono::steady_clock::now() < deadline) {
+      const auto more = qemu_->receive_plant(19 - r.size(), std::chrono::milliseconds(2));
+      r.insert(r.end(), more.begin(), more.end());
+      drain_host();
+    }
     ASSERT_EQ(r.size(), 19u) << "no plant reply for tick " << ticks_ << " (see "
                              << qemu_->log_path() << ")";
     ASSERT_EQ(r[0], 0x5A);
@@ -204,7 +226,6 @@ class Pil : public ::testing::Test {
           moving = moving || std::abs(plant_.joints[i].velocity_rad_s) > 0.05;
         if (moving) moving_ticks->push_back(ticks_);
       }
-      if (ticks_ % 100 == 0) drain_host();
     }
   }
 
@@ -215,6 +236,19 @@ class Pil : public ::testing::Test {
   headlink::Hello node_hello_{};
   int hellos_ = 0;
   int messages_ = 0;
+  std::vector<headlink::Ack> acks_;
+  std::vector<headlink::SaccadePlanned> planned_;
+  headlink::AxisStates last_states_{};
+  int states_ = 0;
+  headlink::NodeStatus last_status_{};
+
+  // The Ack of the command with this tag, if it arrived.
+  const headlink::Ack* ack_for(std::uint16_t tag) const {
+    for (const auto& a : acks_) {
+      if (a.tag == tag) return &a;
+    }
+    return nullptr;
+  }
   Plant plant_;
   std::uint8_t seq_ = 0;
   std::size_t ticks_ = 0;
@@ -247,22 +281,67 @@ TEST_F(Pil, HelloSaccadeBaseMoveWatchdogAndInstructionsPerTick) {
   EXPECT_EQ(node_hello_.firmware_major, VERGENCE_VERSION_MAJOR);
   EXPECT_EQ(node_hello_.firmware_minor, VERGENCE_VERSION_MINOR);
 
-  // The saccade (four head axes) and the base move (steering, drive) run with heartbeats.
+  // Enable every axis, then a saccade of the four head axes and a base move (steering to a
+  // position, drive wheel at a velocity), all through headlink, with heartbeats throughout.
+  headlink::EnableAxes enable;
+  enable.tag = 1;
+  enable.axis_mask = headlink::kAllAxes;
+  enable.enable = true;
+  send(enable);
+  run(300, true);
+  ASSERT_FALSE(HasFatalFailure());
+  drain_host(std::chrono::milliseconds(100));
+  ASSERT_NE(ack_for(1), nullptr) << "no Ack for EnableAxes";
+  EXPECT_EQ(ack_for(1)->code, headlink::AckCode::ok);
+
+  headlink::Saccade saccade;
+  saccade.tag = 2;
+  saccade.axis_mask = headlink::kHeadAxes;
+  saccade.target = {500'000, -300'000, 200'000, 200'000};  // µrad
+  send(saccade);
+  headlink::MoveAxis steer;
+  steer.tag = 3;
+  steer.axis = headlink::AxisId::steering;
+  steer.target = 300'000;
+  send(steer);
+  const double wheel_radius_m = vergence::fw::OdometryConfig{}.wheel_radius_m;
+  headlink::SetVelocity drive;
+  drive.tag = 4;
+  drive.axis = headlink::AxisId::drive;
+  drive.velocity = static_cast<std::int32_t>(std::lround(10.0 * wheel_radius_m * 1e6));  // µm/s
+  send(drive);
+
   std::vector<std::size_t> moving;
   const std::size_t motion_start = ticks_;
   run(8000, true, &moving);
   ASSERT_FALSE(HasFatalFailure());
+  drain_host(std::chrono::milliseconds(100));
+  ASSERT_FALSE(planned_.empty()) << "no SaccadePlanned";
+  EXPECT_EQ(planned_.back().code, headlink::AckCode::ok);
+  EXPECT_GT(planned_.back().duration_us, 0u);
+  ASSERT_NE(ack_for(3), nullptr);
+  EXPECT_EQ(ack_for(3)->code, headlink::AckCode::ok);
+  ASSERT_NE(ack_for(4), nullptr);
+  EXPECT_EQ(ack_for(4)->code, headlink::AckCode::ok);
   const std::array<double, 5> targets{0.5, -0.3, 0.2, 0.2, 0.3};
   for (std::size_t i = 0; i < targets.size(); ++i) {
     EXPECT_NEAR(plant_.joints[i].position_rad, targets[i], 0.01) << "axis " << i;
     EXPECT_NEAR(plant_.joints[i].velocity_rad_s, 0.0, 0.05) << "axis " << i;
   }
   EXPECT_NEAR(plant_.joints[5].velocity_rad_s, 10.0, 0.5) << "drive wheel velocity";
+  // Telemetry says the same: AxisStates positions in µrad.
+  ASSERT_GT(states_, 10) << "no AxisStates telemetry";
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(last_states_.position[i] * 1e-6, targets[i], 0.01) << "telemetry, axis " << i;
+  }
 
   // The host goes silent: within the watchdog's 100 ms and the quick stop the wheel stops.
   run(5000, false);
   ASSERT_FALSE(HasFatalFailure());
   EXPECT_NEAR(plant_.joints[5].velocity_rad_s, 0.0, 0.2) << "drive still turning without heartbeat";
+  drain_host(std::chrono::milliseconds(100));
+  EXPECT_EQ(last_status_.mode, headlink::NodeMode::safe_stop)
+      << "the node does not report safe stop";
   for (std::size_t i = 0; i < kAxes; ++i) {
     EXPECT_NEAR(plant_.joints[i].velocity_rad_s, 0.0, 0.2) << "axis " << i;
   }

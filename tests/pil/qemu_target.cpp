@@ -53,32 +53,49 @@ std::string QemuTarget::start() {
   const std::string plant_sock = options_.work_dir + "/plant.sock";
   ::unlink(host_sock.c_str());
   ::unlink(plant_sock.c_str());
-  std::vector<std::string> args = {"qemu-system-arm",
-                                   "-M",
-                                   "netduinoplus2",
-                                   "-kernel",
-                                   options_.kernel_elf,
-                                   "-display",
-                                   "none",
-                                   "-monitor",
-                                   "none",
-                                   "-icount",
-                                   "shift=0,sleep=off",
-                                   "-chardev",
-                                   "socket,id=host,path=" + host_sock + ",server=on,wait=on",
-                                   "-serial",
-                                   "chardev:host",
-                                   "-chardev",
-                                   "socket,id=plant,path=" + plant_sock + ",server=on,wait=on",
-                                   "-serial",
-                                   "chardev:plant"};
+  std::vector<std::string> args = {
+      "qemu-system-arm",
+      "-M",
+      "netduinoplus2",
+      "-kernel",
+      options_.kernel_elf,
+      "-display",
+      "none",
+      "-monitor",
+      "none",
+      "-icount",
+      "shift=0,sleep=off",
+      "-chardev",
+      "socket,id=host,path=" + host_sock + ",server=on,wait=on",
+      "-serial",
+      "chardev:host",
+      "-chardev",
+      "socket,id=plant,path=" + plant_sock + ",server=on,wait=on",
+      "-serial",
+      "chardev:plant",
+      "-d",
+      options_.plugin.empty() ? "guest_errors" : "plugin,guest_errors"};
+  // QEMU's flash reads 0x00 where nothing was loaded; a real part's is erased (0xFF). The
+  // parameter sectors are loaded erased so the core starts from its defaults, as on a new board.
+  const std::string erased = options_.work_dir + "/erased-params.bin";
+  {
+    const int fd = ::open(erased.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) return "cannot write " + erased;
+    const std::vector<std::uint8_t> ff(32 * 1024, 0xFF);
+    const bool ok = ::write(fd, ff.data(), ff.size()) == static_cast<ssize_t>(ff.size());
+    ::close(fd);
+    if (!ok) return "cannot write " + erased;
+  }
+  args.push_back("-device");
+  args.push_back("loader,file=" + erased + ",addr=" + std::to_string(0x0800'8000u) +
+                 ",force-raw=on");
   if (!options_.app_bin.empty()) {
     args.push_back("-device");
     args.push_back("loader,file=" + options_.app_bin +
                    ",addr=" + std::to_string(options_.app_address) + ",force-raw=on");
   }
   if (!options_.plugin.empty()) {
-    args.insert(args.end(), {"-plugin", options_.plugin, "-d", "plugin"});
+    args.insert(args.end(), {"-plugin", options_.plugin});
   }
   const std::string log = log_path();
   pid_ = ::fork();

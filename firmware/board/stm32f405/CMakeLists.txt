@@ -50,7 +50,7 @@ add_custom_target(vergence_image_tool DEPENDS ${VERGENCE_IMAGE_TOOL})
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/image.cmake)
 
-if(TARGET vergence::fw_core AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/core/include/vergence/fw/controller.hpp)
+if(TARGET vergence::fw_core AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/core/include/vergence/fw/dispatcher.hpp)
   set(app_sources src/main.cpp src/board_hal.cpp src/image_header.cpp)
   vergence_add_image(head-controller
     SOURCES ${app_sources}
@@ -65,5 +65,5 @@ if(TARGET vergence::fw_core AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/core/inclu
     LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/ld/app.ld
     STAMP)
 else()
-  message(STATUS "board: the firmware core controller is not there yet: only the bootloader is built")
+  message(STATUS "board: the firmware core dispatcher is not there yet: only the bootloader is built")
 endif()

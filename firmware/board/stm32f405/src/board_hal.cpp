@@ -8,7 +8,6 @@
 #include "vergence/board/irq.hpp"
 #include "vergence/board/pins.hpp"
 #include "vergence/board/regs.hpp"
-#include "vergence/board/system.hpp"
 #include "vergence/board/systick.hpp"
 
 namespace vergence::board {
@@ -134,42 +133,12 @@ void HardwareServoIo::on_camera_trigger() {
 
 bool LinkTransport::receive(fw::ReceivedMessage& out) {
   LinkMessage m;
-  while (link_.receive(m)) {
-    if (m.message_id == static_cast<std::uint8_t>(headlink::MessageId::boot_enter)) {
-      headlink::BootEnter enter;
-      headlink::BootAck ack;
-      ack.request = headlink::MessageId::boot_enter;
-      if (headlink::decode(m.payload, enter) == headlink::Error::ok &&
-          enter.magic == headlink::kBootEnterMagic) {
-        ack.tag = enter.tag;
-        link_.send_message(ack);
-        link_.flush();
-        reset_into_bootloader(BootReason::update_requested);
-      }
-      ack.tag = enter.tag;
-      ack.error = headlink::BootError::bad_magic;
-      link_.send_message(ack);
-      continue;
-    }
-    const auto id = static_cast<headlink::MessageId>(m.message_id);
-    if (id == headlink::MessageId::boot_erase || id == headlink::MessageId::boot_write ||
-        id == headlink::MessageId::boot_verify || id == headlink::MessageId::boot_jump) {
-      headlink::BootAck ack;
-      ack.request = id;
-      ack.error = headlink::BootError::not_in_bootloader;
-      if (m.payload.size() >= 2) {
-        ack.tag = static_cast<std::uint16_t>(m.payload[0] | (m.payload[1] << 8));
-      }
-      link_.send_message(ack);
-      continue;
-    }
-    out.message_id = m.message_id;
-    out.payload = m.payload;
-    out.source_node = m.source;
-    out.received_us = m.received_us;
-    return true;
-  }
-  return false;
+  if (!link_.receive(m)) return false;
+  out.message_id = m.message_id;
+  out.payload = m.payload;
+  out.source_node = m.source;
+  out.received_us = m.received_us;
+  return true;
 }
 
 bool LinkTransport::send(std::uint16_t message_id, std::span<const std::uint8_t> payload) {

@@ -1,5 +1,6 @@
 // The head-controller application: brings up the board, runs the firmware core's servo tick
-// from SysTick (10 kHz) and serves headlink on USART1, USB and CAN from the main loop.
+// from SysTick (10 kHz) and serves headlink on USART1, USB and CAN from the main loop through
+// the core's Dispatcher.
 //
 // The PIL variant (VERGENCE_BOARD_PIL, head-controller-pil.elf) takes its tick and servo I/O
 // from the host's plant over USART2 instead (pil_plant.hpp).
@@ -20,6 +21,9 @@
 #include "vergence/board/usb_device.hpp"
 #include "vergence/board/vectors.hpp"
 #include "vergence/fw/controller.hpp"
+#include "vergence/fw/dispatcher.hpp"
+#include "vergence/fw/faults.hpp"
+#include "vergence/fw/params.hpp"
 #if defined(VERGENCE_BOARD_PIL)
 #include "vergence/board/pil_plant.hpp"
 #endif
@@ -77,72 +81,39 @@ void servo_tick() {
 }
 #endif
 
-headlink::Hello make_hello() {
-  headlink::Hello h;
-  h.firmware_major = VERGENCE_VERSION_MAJOR;
-  h.firmware_minor = VERGENCE_VERSION_MINOR;
-  h.firmware_patch = VERGENCE_VERSION_PATCH;
-  h.schema_hash = headlink::kSchemaHash;
-  h.board_id = static_cast<std::uint16_t>(headlink::image::BoardId::stm32f405_head_controller);
-  h.node_id = headlink::kDefaultHeadNodeId;
-  h.capabilities = headlink::capability::kStream | headlink::capability::kCanClassic |
-                   headlink::capability::kCaptureTrigger | headlink::capability::kOdometry |
-                   headlink::capability::kParamStore | headlink::capability::kBootloader;
-  return h;
+fw::NodeIdentity identity() {
+  fw::NodeIdentity id;
+  id.node_id = headlink::kDefaultHeadNodeId;
+  id.board_id = static_cast<std::uint16_t>(headlink::image::BoardId::stm32f405_head_controller);
+  id.firmware_major = VERGENCE_VERSION_MAJOR;
+  id.firmware_minor = VERGENCE_VERSION_MINOR;
+  id.firmware_patch = VERGENCE_VERSION_PATCH;
+  id.capabilities |= headlink::capability::kStream | headlink::capability::kCanClassic |
+                     headlink::capability::kBootloader;
+  return id;
 }
 
-#if defined(VERGENCE_BOARD_PIL)
-// The PIL scenario, until the core's headlink dispatcher is wired in here: after the host's
-// Hello, every axis is enabled; a saccade of the four head axes, a steering move and a drive
-// velocity follow; the host feeds the watchdog with Heartbeat. Targets are fixed (the test
-// knows them): pan 0.5, elevation -0.3, vergence 0.2 / 0.2 rad, steering 0.3 rad, drive
-// 10 rad/s.
-struct PilScenario {
-  enum class Step : std::uint8_t { wait_hello, enable, move, running } step = Step::wait_hello;
-  std::uint64_t at_us = 0;
-
-  void on_message(const fw::ReceivedMessage& m) {
-    if (m.message_id == static_cast<std::uint8_t>(headlink::MessageId::heartbeat)) {
-      g_controller.heartbeat();
-    } else if (m.message_id == static_cast<std::uint8_t>(headlink::MessageId::hello)) {
-      headlink::Hello peer;
-      if (headlink::decode(m.payload, peer) != headlink::Error::ok) return;
-      g_link.send_message(make_hello());
-      if (headlink::check_compatible(headlink::local_version(), headlink::version_of(peer)) ==
-              headlink::Error::ok &&
-          step == Step::wait_hello) {
-        step = Step::enable;
-      }
+// BootEnter: the dispatcher acks first, so the reset into the bootloader waits a little for the
+// ack to leave on whichever transport carried the request.
+class BoardServices final : public fw::BoardServices {
+ public:
+  bool enter_bootloader() override {
+    reset_at_us_ = g_clock.now_us() + 20'000;
+    return true;
+  }
+  void poll() {
+    if (reset_at_us_ != 0 && g_clock.now_us() >= reset_at_us_) {
+      g_link.flush();
+      board::reset_into_bootloader(board::BootReason::update_requested);
     }
   }
 
-  void poll(std::uint64_t now_us) {
-    switch (step) {
-      case Step::wait_hello:
-      case Step::running:
-        return;
-      case Step::enable:
-        g_controller.heartbeat();
-        g_controller.request_all(fw::AxisRequest::enable);
-        step = Step::move;
-        at_us = now_us + 20'000;
-        return;
-      case Step::move: {
-        if (now_us < at_us) return;
-        const fw::SaccadeTarget targets[] = {{fw::AxisId::pan, 0.5},
-                                             {fw::AxisId::elevation, -0.3},
-                                             {fw::AxisId::vergence_left, 0.2},
-                                             {fw::AxisId::vergence_right, 0.2}};
-        g_controller.saccade(targets);
-        g_controller.move_to(fw::AxisId::steering, 0.3);
-        g_controller.set_velocity(fw::AxisId::drive, 10.0);
-        step = Step::running;
-        return;
-      }
-    }
-  }
-} g_scenario;
-#endif
+ private:
+  std::uint64_t reset_at_us_ = 0;
+};
+BoardServices g_board_services;
+fw::ControllerConfig g_config;
+fw::Dispatcher g_dispatcher(g_controller, g_hal, g_config, &g_board_services);
 
 void start_transports(const board::ClockStatus& clocks) {
   using namespace board::reg::rcc_bits;
@@ -225,26 +196,18 @@ int main() {
 #endif
   start_transports(clocks);
 
-  fw::ControllerConfig config;
-  config.servo_hz = kServoHz;
-  g_controller.start(config);
-
-  g_link.send_message(make_hello());
+  // Parameters from the store; a damaged store leaves the defaults and a latched fault.
+  const fw::ParamLoadResult params = fw::load_params(g_params, g_config);
+  g_config.servo_hz = kServoHz;
+  g_controller.start(g_config, params.fault() ? fw::fault::parameter_store_corrupt : 0u);
+  g_dispatcher.begin(identity(), params.boot_counter);
 #if !defined(VERGENCE_BOARD_PIL)
   board::systick_start(clocks.sysclk_hz, kServoHz);
 #endif
 
   for (;;) {
-    fw::ReceivedMessage msg;
-    while (g_transport.receive(msg)) {
-#if defined(VERGENCE_BOARD_PIL)
-      g_scenario.on_message(msg);
-#endif
-    }
-    g_controller.service();
-#if defined(VERGENCE_BOARD_PIL)
-    g_scenario.poll(g_clock.now_us());
-#endif
+    g_dispatcher.poll();
+    g_board_services.poll();
     board::wait_for_interrupt();
   }
 }

@@ -74,7 +74,14 @@ void PilServoIo::write_servo_outputs(const fw::ServoOutputs& out) {
 
 void PilServoIo::on_irq() {
   auto& u = reg::usart(reg::kUsart2);
-  while ((u.SR & reg::usart_bits::kSrRxne) != 0) {
+  for (;;) {
+    const std::uint32_t sr = u.SR;
+    if ((sr & reg::usart_bits::kSrRxne) == 0) {
+      // An overrun (or any flag that raised the interrupt without data) is cleared by the
+      // SR-then-DR read; otherwise the interrupt would fire again at once, forever.
+      if ((sr & reg::usart_bits::kSrOre) != 0) (void)u.DR;
+      break;
+    }
     if (!parser_.push(static_cast<std::uint8_t>(u.DR))) continue;
     clock_.advance();
     tick_();

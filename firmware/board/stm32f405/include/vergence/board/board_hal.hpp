@@ -58,9 +58,7 @@ class HardwareServoIo final : public fw::ServoIo {
   volatile std::uint64_t trigger_us_ = 0;
 };
 
-/// headlink messages between Link and the core, framing-agnostic. BootEnter is answered here
-/// (the core need not know how this board reaches its bootloader): it acks and resets into the
-/// bootloader once the ack has left.
+/// headlink messages between Link and the core's dispatcher, framing-agnostic.
 class LinkTransport final : public fw::Transport {
  public:
   explicit LinkTransport(Link& link) : link_(link) {}

@@ -30,7 +30,7 @@ constexpr std::optional<CanBitTiming> solve_can_timing(std::uint32_t pclk_hz, st
                                                        std::uint32_t sample_point_permille = 875) {
   std::optional<CanBitTiming> best;
   std::uint32_t best_error = ~0u;
-  if (bitrate == 0) return best;
+  if (bitrate == 0 || bitrate > 1'000'000) return best;  // classic CAN tops out at 1 Mbit/s
   for (std::uint32_t tq = 25; tq >= 8; --tq) {
     const std::uint64_t tq_hz = std::uint64_t{bitrate} * tq;
     if (pclk_hz % tq_hz != 0) continue;
