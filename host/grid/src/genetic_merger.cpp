@@ -26,6 +26,17 @@ void GeneticMerger::initialise(const Pose2& prior) {
   level_ = -1;
 }
 
+Pose2 GeneticMerger::clamp_to_window(const Pose2& p) const {
+  // The search stays inside the prior's window: outside it every pose of B lands on A's unknown
+  // space, whose flat objective would otherwise draw the population away.
+  const double dth = std::clamp(wrap_angle(p.theta - prior_.theta), -options_.init_spread_theta_rad,
+                                options_.init_spread_theta_rad);
+  return {
+      std::clamp(p.x, prior_.x - options_.init_spread_xy_m, prior_.x + options_.init_spread_xy_m),
+      std::clamp(p.y, prior_.y - options_.init_spread_xy_m, prior_.y + options_.init_spread_xy_m),
+      wrap_angle(prior_.theta + dth)};
+}
+
 Pose2 GeneticMerger::mutate(const Pose2& p, double scale) {
   const double t =
       std::min(1.0, static_cast<double>(age_) / std::max(1, options_.anneal_generations));
@@ -35,8 +46,8 @@ Pose2 GeneticMerger::mutate(const Pose2& p, double scale) {
       options_.mutation_theta_start_rad *
       std::pow(options_.mutation_theta_end_rad / options_.mutation_theta_start_rad, t);
   std::normal_distribution<double> n(0.0, 1.0);
-  return {p.x + scale * sxy * n(rng_), p.y + scale * sxy * n(rng_),
-          wrap_angle(p.theta + scale * sth * n(rng_))};
+  return clamp_to_window({p.x + scale * sxy * n(rng_), p.y + scale * sxy * n(rng_),
+                          wrap_angle(p.theta + scale * sth * n(rng_))});
 }
 
 int GeneticMerger::level_for_age(const MergeObjective& objective) const {
@@ -134,7 +145,20 @@ GeneticResult GeneticMerger::run(const MergeObjective& objective, int generation
       const double b = population_.front().fitness;
       stall = b > last_best + options_.stall_tolerance ? 0 : stall + 1;
       last_best = std::max(last_best, b);
-      if (stall >= options_.stall_generations) break;
+      if (stall >= options_.stall_generations) {
+        if (b > objective.plateau() + options_.plateau_margin ||
+            result.restarts >= options_.restarts) {
+          break;
+        }
+        // Stuck on the plateau: re-initialise around the prior, keep the best.
+        const Individual keep = population_.front();
+        initialise(prior_);
+        population_.back() = keep;
+        ++result.restarts;
+        stall = 0;
+        last_best = -1.0;
+        g = -1;  // a fresh budget of generations
+      }
     }
   }
   result.b_in_a = population_.front().pose;

@@ -35,16 +35,20 @@ MergeObjective::MergeObjective(const OccupancyGrid& a, const OccupancyGrid& b,
       a_origin_inv_(a.origin().inverse()),
       a_inv_res_(1.0 / a.resolution_m()) {
   if (a.empty() || b.empty()) throw std::invalid_argument("MergeObjective: empty map");
-  cv::Mat base(a.height(), a.width(), CV_32F);
-  for (int iy = 0; iy < a.height(); ++iy) {
-    float* row = base.ptr<float>(iy);
-    for (int ix = 0; ix < a.width(); ++ix) {
-      row[ix] = a.is_known(ix, iy) ? static_cast<float>(a.probability(ix, iy))
-                                   : static_cast<float>(options_.unknown_value);
+  auto occupancy_of_a = [&](double unknown) {
+    cv::Mat m(a.height(), a.width(), CV_32F);
+    for (int iy = 0; iy < a.height(); ++iy) {
+      float* row = m.ptr<float>(iy);
+      for (int ix = 0; ix < a.width(); ++ix) {
+        row[ix] = static_cast<float>(a.is_known(ix, iy) ? a.probability(ix, iy) : unknown);
+      }
     }
-  }
-  fields_.push_back(base);
-  // Finest coarse level first in fields_ (index 1), so iterate the radii from the smallest.
+    return m;
+  };
+  fields_.push_back(occupancy_of_a(options_.unknown_value));
+  outside_.push_back(options_.unknown_value);
+  const cv::Mat coarse_base = occupancy_of_a(options_.coarse_unknown_value);
+  // fields_[1] is the finest coarse level: iterate the radii from the smallest.
   std::vector<int> radii = options_.level_radii_cells;
   std::sort(radii.begin(), radii.end());
   for (int r : radii) {
@@ -52,11 +56,12 @@ MergeObjective::MergeObjective(const OccupancyGrid& a, const OccupancyGrid& b,
     cv::Mat dilated;
     const cv::Mat kernel =
         cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
-    cv::dilate(base, dilated, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
-               cv::Scalar(options_.unknown_value));
+    cv::dilate(coarse_base, dilated, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
+               cv::Scalar(options_.coarse_unknown_value));
     cv::Mat smooth;
     cv::GaussianBlur(dilated, smooth, cv::Size(0, 0), 0.5 * r, 0.5 * r, cv::BORDER_REPLICATE);
     fields_.push_back(smooth);
+    outside_.push_back(options_.coarse_unknown_value);
   }
   points_ = local_maximum_cells(b, options_.occupied_threshold);
   // B's points in B's map frame: cell centres are in the map frame already.
@@ -77,7 +82,7 @@ double MergeObjective::sum_points(const Pose2& b_in_a, int level,
   const double ty = t.y * a_inv_res_;
   const double w = f.cols;
   const double h = f.rows;
-  const auto outside = static_cast<double>(options_.unknown_value);
+  const double outside = outside_[static_cast<std::size_t>(level)];
   double sum = 0.0;
   for (const auto& p : pts) {
     const double gx = c * p.x() - s * p.y() + tx;

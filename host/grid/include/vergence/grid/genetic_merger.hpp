@@ -10,6 +10,8 @@
 //      combination) — and mutated;
 //   6. re-initialisation: a fraction of the inferior slots is drawn afresh around the prior, to
 //      keep diversity.
+// Every individual stays inside the prior's window (± init_spread): beyond it B lies on A's
+// unknown space, a plateau of the objective that would otherwise attract the population.
 // Dynamic scheme: between periods the population is kept and moved by the change of the local
 // map frames (move_population), so a few generations per period keep it converged.
 #pragma once
@@ -38,6 +40,11 @@ struct GeneticMergerOptions {
   int anneal_generations = 80;  // ... over this many generations, then held
   int stall_generations = 20;   // stop after this many without improvement (finest)
   double stall_tolerance = 1e-5;
+  // Re-initialisation when stuck: a run (until stall) that ends within plateau_margin of the
+  // objective's plateau (B on A's unknown space) starts again from a fresh population, keeping
+  // its best individual, up to this many times.
+  int restarts = 3;
+  double plateau_margin = 0.05;
   std::uint64_t seed = 1;
 };
 
@@ -50,6 +57,7 @@ struct GeneticResult {
   Pose2 b_in_a;          // best pose of B's frame in A's frame
   double score = 0.0;    // objective (mean occupancy, level 0) of the best
   int generations = 0;   // run in this call
+  int restarts = 0;      // re-initialisations because the run was stuck on the plateau
   long evaluations = 0;  // objective evaluations in this call
 };
 
@@ -75,6 +83,7 @@ class GeneticMerger {
  private:
   int level_for_age(const MergeObjective& objective) const;
   Pose2 mutate(const Pose2& p, double scale);
+  Pose2 clamp_to_window(const Pose2& p) const;
   Pose2 random_around_prior();
   void evaluate_all(const MergeObjective& objective, int level, long& evaluations);
 

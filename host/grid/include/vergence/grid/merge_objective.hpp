@@ -21,6 +21,9 @@ namespace vergence::grid {
 struct MergeObjectiveOptions {
   double occupied_threshold = 0.6;  // B cells above this (and local maxima) are the points
   double unknown_value = 0.5;       // A's occupancy taken for its unknown cells and outside it
+  // The same at the coarse levels only: lower, so that the flat unknown plateau (B moved off A)
+  // does not out-score a near miss while the GA is still looking for the basin.
+  double coarse_unknown_value = 0.2;
   std::vector<int> level_radii_cells = {8, 4, 2};  // coarser levels, coarsest first
   int coarse_max_points = 600;  // points used at coarse levels (evenly sub-sampled)
 };
@@ -40,6 +43,8 @@ class MergeObjective {
   // The paper's sum at level 0.
   double sum(const Pose2& b_in_a) const;
   std::size_t point_count() const { return points_.size(); }
+  // The score of B lying wholly on A's unknown space or beyond A (level 0).
+  double plateau() const { return options_.unknown_value; }
   const std::vector<Eigen::Vector2d>& points_b() const { return points_; }
 
  private:
@@ -49,6 +54,7 @@ class MergeObjective {
   Pose2 a_origin_inv_;
   double a_inv_res_ = 1.0;
   std::vector<cv::Mat> fields_;  // CV_32F occupancy of A per level (0 = finest)
+  std::vector<double> outside_;  // value beyond A per level
   std::vector<Eigen::Vector2d> points_;
   std::vector<Eigen::Vector2d> coarse_points_;
 };
