@@ -21,16 +21,16 @@ static uint64_t begin_addr, end_addr;
 static uint64_t at_begin;
 static int inside;
 static uint64_t passes;
-static FILE *out;
+static FILE* out;
 
-static void on_begin(unsigned int vcpu, void *udata) {
+static void on_begin(unsigned int vcpu, void* udata) {
   (void)vcpu;
   (void)udata;
   at_begin = executed;
   inside = 1;
 }
 
-static void on_end(unsigned int vcpu, void *udata) {
+static void on_end(unsigned int vcpu, void* udata) {
   (void)vcpu;
   (void)udata;
   if (!inside) return;
@@ -40,11 +40,11 @@ static void on_end(unsigned int vcpu, void *udata) {
   if (passes % 1024 == 0) fflush(out);
 }
 
-static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb *tb) {
+static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb* tb) {
   (void)id;
   const size_t n = qemu_plugin_tb_n_insns(tb);
   for (size_t i = 0; i < n; ++i) {
-    struct qemu_plugin_insn *insn = qemu_plugin_tb_get_insn(tb, i);
+    struct qemu_plugin_insn* insn = qemu_plugin_tb_get_insn(tb, i);
     const uint64_t pc = qemu_plugin_insn_vaddr(insn);
     if (pc == begin_addr) {
       qemu_plugin_register_vcpu_insn_exec_cb(insn, on_begin, QEMU_PLUGIN_CB_NO_REGS, NULL);
@@ -56,7 +56,7 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb *tb) {
   }
 }
 
-static void on_exit_cb(qemu_plugin_id_t id, void *udata) {
+static void on_exit_cb(qemu_plugin_id_t id, void* udata) {
   (void)id;
   (void)udata;
   char line[128];
@@ -67,10 +67,10 @@ static void on_exit_cb(qemu_plugin_id_t id, void *udata) {
   out = NULL;
 }
 
-VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info,
-                                                    int argc, char **argv) {
+VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t* info,
+                                                    int argc, char** argv) {
   (void)info;
-  const char *path = NULL;
+  const char* path = NULL;
   for (int i = 0; i < argc; ++i) {
     if (strncmp(argv[i], "begin=", 6) == 0) {
       begin_addr = strtoull(argv[i] + 6, NULL, 0);
