@@ -8,11 +8,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numeric>
 #include <string>
 #include <type_traits>
 #include <vector>
 
+#include "headlink/image.hpp"
 #include "headlink/messages.hpp"
 #include "headlink/stream.hpp"
 #include "qemu_target.hpp"
@@ -114,10 +116,10 @@ class Pil : public ::testing::Test {
     fs::remove_all(work_, ec);
   }
 
-  void start(bool count_instructions) {
+  void start(bool count_instructions, const std::string& app_bin) {
     vergence::pil::QemuOptions o;
     o.kernel_elf = boot_elf_;
-    o.app_bin = app_bin_;
+    o.app_bin = app_bin;
     o.work_dir = work_.string();
     if (count_instructions) {
       const auto begin = symbol_address(app_elf_, "pil_tick_begin");
@@ -163,6 +165,9 @@ class Pil : public ::testing::Test {
           ++states_;
         } else if constexpr (std::is_same_v<M, headlink::NodeStatus>) {
           last_status_ = m;
+          ++statuses_;
+        } else if constexpr (std::is_same_v<M, headlink::BootAck>) {
+          boot_acks_.push_back(m);
         }
       });
     });
@@ -241,6 +246,16 @@ class Pil : public ::testing::Test {
   headlink::AxisStates last_states_{};
   int states_ = 0;
   headlink::NodeStatus last_status_{};
+  int statuses_ = 0;
+  std::vector<headlink::BootAck> boot_acks_;
+
+  // Drains the headlink side (no plant ticks) until pred() or ~5 s of wall time.
+  template <class Pred>
+  bool wait_for(Pred pred) {
+    for (int i = 0; i < 100 && !pred(); ++i)
+      drain_host(std::chrono::milliseconds(50));
+    return pred();
+  }
 
   // The Ack of the command with this tag, if it arrived.
   const headlink::Ack* ack_for(std::uint16_t tag) const {
@@ -256,7 +271,7 @@ class Pil : public ::testing::Test {
 };
 
 TEST_F(Pil, HelloSaccadeBaseMoveWatchdogAndInstructionsPerTick) {
-  start(/*count_instructions=*/true);
+  start(/*count_instructions=*/true, app_bin_);
   ASSERT_FALSE(HasFatalFailure());
 
   // The bootloader checked the image and started it: the application greets first.
@@ -368,6 +383,93 @@ TEST_F(Pil, HelloSaccadeBaseMoveWatchdogAndInstructionsPerTick) {
       "running; mean %.1f)\n",
       static_cast<unsigned long long>(max), n, static_cast<double>(sum) / static_cast<double>(n));
   EXPECT_LE(max, kInstructionBudget) << "servo tick over its instruction budget";
+}
+
+// The bootloader checks the slot before it jumps: a damaged application is not started, and
+// the bootloader stays reachable over headlink.
+TEST_F(Pil, BootloaderRefusesADamagedImageAndStaysReachable) {
+  std::vector<std::uint8_t> img;
+  {
+    std::ifstream in(app_bin_, std::ios::binary);
+    img.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  ASSERT_GT(img.size(), 8192u);
+  img[5000] ^= 0x01;  // one bit in the code
+  const std::string damaged = (work_ / "damaged.bin").string();
+  {
+    std::ofstream out(damaged, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(img.data()), static_cast<std::streamsize>(img.size()));
+  }
+  start(false, damaged);
+  ASSERT_FALSE(HasFatalFailure());
+  ASSERT_TRUE(wait_for([&] { return statuses_ > 0 && hellos_ > 0; }))
+      << "no Hello/NodeStatus from the bootloader (see " << qemu_->log_path() << ")";
+  EXPECT_EQ(last_status_.mode, headlink::NodeMode::bootloader);
+  EXPECT_NE(node_hello_.capabilities & headlink::capability::kBootloader, 0u);
+  headlink::BootJump jump;
+  jump.tag = 9;
+  send(jump);
+  ASSERT_TRUE(wait_for([&] { return !boot_acks_.empty(); })) << "no BootAck for BootJump";
+  EXPECT_EQ(boot_acks_.back().tag, 9);
+  EXPECT_EQ(boot_acks_.back().error, headlink::BootError::bad_image);
+  EXPECT_EQ(boot_acks_.back().detail, static_cast<std::uint32_t>(headlink::image::Check::bad_crc));
+}
+
+TEST_F(Pil, BootloaderStaysWhenTheSlotIsEmpty) {
+  start(false, "");
+  ASSERT_FALSE(HasFatalFailure());
+  ASSERT_TRUE(wait_for([&] { return statuses_ > 0; })) << "no NodeStatus from the bootloader";
+  EXPECT_EQ(last_status_.mode, headlink::NodeMode::bootloader);
+  headlink::BootJump jump;
+  jump.tag = 3;
+  send(jump);
+  ASSERT_TRUE(wait_for([&] { return !boot_acks_.empty(); }));
+  EXPECT_EQ(boot_acks_.back().error, headlink::BootError::bad_image);
+  EXPECT_EQ(boot_acks_.back().detail,
+            static_cast<std::uint32_t>(headlink::image::Check::bad_magic));
+}
+
+// BootEnter to the running application: it acks, resets, and the bootloader takes over even
+// though the image is valid (the boot request survives the reset).
+TEST_F(Pil, ApplicationEntersTheBootloaderOnRequest) {
+  start(false, app_bin_);
+  ASSERT_FALSE(HasFatalFailure());
+  ASSERT_TRUE(wait_for([&] { return hellos_ > 0; })) << "no Hello from the application";
+  headlink::BootEnter enter;
+  enter.tag = 21;
+  send(enter);
+  // The application's clock is the plant's: tick until the ack and the reset.
+  for (int i = 0; i < 400 && boot_acks_.empty(); ++i) {
+    tick();
+    ASSERT_FALSE(HasFatalFailure());
+    drain_host();
+  }
+  ASSERT_FALSE(boot_acks_.empty()) << "no BootAck for BootEnter";
+  EXPECT_EQ(boot_acks_.back().tag, 21);
+  EXPECT_EQ(boot_acks_.back().error, headlink::BootError::ok);
+  // 20 ms of firmware time later the application resets into the bootloader. The plant frames
+  // that are not answered any more are expected: the bootloader does not serve the plant.
+  auto in_bootloader = [&] {
+    return statuses_ > 0 && last_status_.mode == headlink::NodeMode::bootloader;
+  };
+  statuses_ = 0;
+  for (int i = 0; i < 400 && !in_bootloader(); ++i) {
+    std::array<std::uint8_t, 19> f{};
+    f[0] = 0xA5;
+    f[1] = seq_++;
+    std::uint8_t sum = 0;
+    for (std::size_t k = 1; k < 18; ++k)
+      sum = static_cast<std::uint8_t>(sum + f[k]);
+    f[18] = sum;
+    qemu_->send_plant(f);
+    qemu_->receive_plant(19, std::chrono::milliseconds(5));
+    drain_host();
+  }
+  ASSERT_TRUE(wait_for([&] {
+    return statuses_ > 0 && last_status_.mode == headlink::NodeMode::bootloader;
+  })) << "the bootloader did not take over after BootEnter: "
+      << statuses_ << " NodeStatus, last mode " << static_cast<int>(last_status_.mode) << ", "
+      << hellos_ << " Hello, last capabilities " << node_hello_.capabilities;
 }
 
 }  // namespace
