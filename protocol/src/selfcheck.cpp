@@ -7,6 +7,7 @@
 
 #include "headlink/can.hpp"
 #include "headlink/crc.hpp"
+#include "headlink/link.hpp"
 #include "headlink/messages.hpp"
 #include "headlink/stream.hpp"
 
@@ -30,6 +31,18 @@ std::size_t round_trip_all(MessageList<Ms...> /*list*/, std::span<std::uint8_t> 
   return (round_trip<Ms>(buf) + ...);
 }
 
+class CountingFrames final : public can::FrameSink {
+ public:
+  bool send_frame(const can::Frame& f) override {
+    bytes_ += f.size;
+    return true;
+  }
+  [[nodiscard]] std::size_t bytes() const { return bytes_; }
+
+ private:
+  std::size_t bytes_ = 0;
+};
+
 }  // namespace
 
 std::size_t run(std::span<std::uint8_t> buf);
@@ -46,7 +59,10 @@ std::size_t run(std::span<std::uint8_t> buf) {
   const auto enc = stream::encode_message(Heartbeat{}, kHostNodeId, kDefaultHeadNodeId, out);
   count += deframer.push(std::span<const std::uint8_t>(out.data(), enc.value), 0,
                          [](const Envelope& /*e*/) {});
-  return count + crc32(buf);
+  CountingFrames frames;
+  can::Transmitter tx(frames, kDefaultHeadNodeId);
+  (void)send(tx, AxisStates{}, kHostNodeId);
+  return count + frames.bytes() + crc32(buf);
 }
 
 }  // namespace headlink::selfcheck
