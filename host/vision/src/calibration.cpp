@@ -76,7 +76,8 @@ bool find_corners(const cv::Mat& gray, const ChessboardSpec& board,
 
 StereoCalibrationResult calibrate_stereo(const std::vector<std::string>& left_images,
                                          const std::vector<std::string>& right_images,
-                                         const ChessboardSpec& board, int min_pairs) {
+                                         const ChessboardSpec& board, int min_pairs,
+                                         CalibrationModel model) {
   if (left_images.size() != right_images.size()) {
     throw VisionError(std::to_string(left_images.size()) + " left images but " +
                       std::to_string(right_images.size()) +
@@ -124,30 +125,41 @@ StereoCalibrationResult calibrate_stereo(const std::vector<std::string>& left_im
     }
   }
   const std::vector<std::vector<cv::Point3f>> object(left_pts.size(), grid);
-  // Each camera alone first (k1 k2 p1 p2 k3), then the joint refinement of everything.
   cv::Mat K1;
   cv::Mat D1;
   cv::Mat K2;
   cv::Mat D2;
-  std::vector<cv::Mat> rv;
-  std::vector<cv::Mat> tv;
-  out.left_rms_px = cv::calibrateCamera(object, left_pts, image_size, K1, D1, rv, tv);
-  out.right_rms_px = cv::calibrateCamera(object, right_pts, image_size, K2, D2, rv, tv);
   cv::Mat R;
   cv::Mat T;
   cv::Mat E;
   cv::Mat F;
-  const double rms = cv::stereoCalibrate(
-      object, left_pts, right_pts, K1, D1, K2, D2, image_size, R, T, E, F,
-      cv::CALIB_USE_INTRINSIC_GUESS,
-      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6));
+  double rms = 0.0;
+  if (model == CalibrationModel::kPerCameraThenJoint) {
+    std::vector<cv::Mat> rv;
+    std::vector<cv::Mat> tv;
+    out.left_rms_px = cv::calibrateCamera(object, left_pts, image_size, K1, D1, rv, tv);
+    out.right_rms_px = cv::calibrateCamera(object, right_pts, image_size, K2, D2, rv, tv);
+    rms = cv::stereoCalibrate(
+        object, left_pts, right_pts, K1, D1, K2, D2, image_size, R, T, E, F,
+        cv::CALIB_USE_INTRINSIC_GUESS,
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6));
+  } else {
+    K1 = cv::initCameraMatrix2D(object, left_pts, image_size, 0);
+    K2 = cv::initCameraMatrix2D(object, right_pts, image_size, 0);
+    rms = cv::stereoCalibrate(
+        object, left_pts, right_pts, K1, D1, K2, D2, image_size, R, T, E, F,
+        cv::CALIB_FIX_ASPECT_RATIO | cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_USE_INTRINSIC_GUESS |
+            cv::CALIB_SAME_FOCAL_LENGTH | cv::CALIB_RATIONAL_MODEL | cv::CALIB_FIX_K3 |
+            cv::CALIB_FIX_K4 | cv::CALIB_FIX_K5,
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-5));
+  }
   out.model.left = camera_from_opencv(K1, D1, image_size, "calibration: left camera");
   out.model.right = camera_from_opencv(K2, D2, image_size, "calibration: right camera");
   out.model.R = cv::Matx33d(R);
   out.model.T = cv::Vec3d(T.at<double>(0), T.at<double>(1), T.at<double>(2));
   out.model.rms_px = rms;
-  // Mean distance of each corner from the epipolar line of its partner (undistorted), as in
-  // OpenCV's stereo_calib sample.
+  // Distances of each corner pair from each other's epipolar lines (undistorted), summed per
+  // pair and averaged, as OpenCV's stereo_calib sample reports it.
   double err = 0.0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < left_pts.size(); ++i) {
@@ -166,7 +178,7 @@ StereoCalibrationResult calibrate_stereo(const std::vector<std::string>& left_im
       ++count;
     }
   }
-  out.mean_epipolar_error_px = count > 0 ? err / static_cast<double>(2 * count) : 0.0;
+  out.mean_epipolar_error_px = count > 0 ? err / static_cast<double>(count) : 0.0;
   return out;
 }
 

@@ -166,10 +166,14 @@ CameraModel camera_from_opencv(const cv::Mat& camera_matrix, const cv::Mat& dist
     cv::Mat d;
     dist_coeffs.convertTo(d, CV_64F);
     d = d.reshape(1, 1);
-    const int n = d.cols;
+    int n = d.cols;
+    // OpenCV returns 12 or 14 coefficients when asked for the rational model; the thin-prism
+    // and tilt terms are accepted only when they are zero (we do not model them).
+    if ((n == 12 || n == 14) && cv::countNonZero(d.colRange(8, n)) == 0) n = 8;
     if (n != 4 && n != 5 && n != 8) {
       throw VisionError(what + ": " + std::to_string(n) +
-                        " distortion coefficients (expected 4, 5 or 8)");
+                        " distortion coefficients (expected 4, 5 or 8; 12 or 14 only with the "
+                        "thin-prism and tilt terms zero)");
     }
     for (int i = 0; i < n; ++i) {
       const double v = d.at<double>(0, i);
@@ -200,7 +204,9 @@ void save_stereo_model(const std::string& path, const StereoModel& model) {
   fs.release();
 }
 
-StereoModel parse_stereo_model(const std::string& text, const std::string& source) {
+namespace {
+
+StereoModel parse_stereo_model_unchecked(const std::string& text, const std::string& source) {
   cv::FileStorage fs;
   try {
     // FileStorage needs the YAML header to recognise text in memory.
@@ -239,6 +245,18 @@ StereoModel parse_stereo_model(const std::string& text, const std::string& sourc
     m.rms_px = static_cast<double>(rms);
   }
   return m;
+}
+
+}  // namespace
+
+StereoModel parse_stereo_model(const std::string& text, const std::string& source) {
+  // OpenCV's FileStorage reports malformed content by throwing cv::Exception from reads as well
+  // as from open(): every one of them becomes a VisionError naming the file.
+  try {
+    return parse_stereo_model_unchecked(text, source);
+  } catch (const cv::Exception& e) {
+    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.err + ")");
+  }
 }
 
 StereoModel load_stereo_model(const std::string& path) {

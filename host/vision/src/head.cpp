@@ -273,7 +273,9 @@ Eigen::Vector3d read_vec3(const cv::FileStorage& fs, const std::string& source,
 
 }  // namespace
 
-HeadModel parse_head_model(const std::string& text, const std::string& source) {
+namespace {
+
+HeadModel parse_head_model_unchecked(const std::string& text, const std::string& source) {
   cv::FileStorage fs;
   try {
     const bool has_header = text.rfind("%YAML", 0) == 0;
@@ -330,6 +332,18 @@ HeadModel parse_head_model(const std::string& text, const std::string& source) {
   h.left = sm.left;
   h.right = sm.right;
   return h;
+}
+
+}  // namespace
+
+HeadModel parse_head_model(const std::string& text, const std::string& source) {
+  // OpenCV's FileStorage reports malformed content by throwing cv::Exception from reads as well
+  // as from open(): every one of them becomes a VisionError naming the file.
+  try {
+    return parse_head_model_unchecked(text, source);
+  } catch (const cv::Exception& e) {
+    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.err + ")");
+  }
 }
 
 HeadModel load_head_model(const std::string& path) {

@@ -140,23 +140,29 @@ std::vector<PatchCandidate> find_best_patches(const cv::Mat& gray, const cv::Rec
   cv::Mat valid =
       eig(cv::Rect(centres.x - roi.x, centres.y - roi.y, centres.width, centres.height));
   cv::Mat scores = valid.clone();
+  // Patches flatter than min_patch_sd are never candidates (SceneLib rejects them): the SD of
+  // every window from box filters of I and I^2.
+  cv::Mat f;
+  gray(roi).convertTo(f, CV_32F);
+  cv::Mat mean;
+  cv::Mat mean2;
+  cv::boxFilter(f, mean, CV_32F, cv::Size(size, size));
+  cv::boxFilter(f.mul(f), mean2, CV_32F, cv::Size(size, size));
+  const cv::Rect inner(centres.x - roi.x, centres.y - roi.y, centres.width, centres.height);
+  cv::Mat var = mean2(inner) - mean(inner).mul(mean(inner));
+  const float min_var = static_cast<float>(opts.min_patch_sd * opts.min_patch_sd);
+  scores.setTo(0.0f, var < min_var);
   while (static_cast<int>(out.size()) < count) {
     double best = 0.0;
     cv::Point at;
     cv::minMaxLoc(scores, nullptr, &best, nullptr, &at);
     if (!(best > opts.min_eigenvalue) || best <= 0.0) break;
-    const Eigen::Vector2d c{centres.x + at.x, centres.y + at.y};
-    const cv::Mat p = extract_patch(gray, c, size);
+    out.push_back({{centres.x + at.x, centres.y + at.y}, best});
     // Non-overlapping: no two centres closer than one patch in both directions.
     const cv::Rect suppress =
         cv::Rect(at.x - size + 1, at.y - size + 1, 2 * size - 1, 2 * size - 1) &
         cv::Rect(0, 0, scores.cols, scores.rows);
-    if (!p.empty() && patch_sd(p) >= opts.min_patch_sd) {
-      out.push_back({c, best});
-      scores(suppress).setTo(0.0f);
-    } else {
-      scores.at<float>(at) = 0.0f;
-    }
+    scores(suppress).setTo(0.0f);
   }
   return out;
 }

@@ -1,0 +1,2 @@
+planes:
+  - {texture: missing, origin: [0, 0], u: [1, 0, 0]}

@@ -1,0 +1,1 @@
+textures: {a: {type: image, path: /nonexistent.png}}
