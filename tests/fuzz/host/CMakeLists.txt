@@ -5,3 +5,6 @@ if(TARGET vergence_coop)
   vergence_add_fuzzer(fuzz_grid_dds_messages SOURCES fuzz_grid_dds_messages.cpp
     LIBS vergence::coop)
 endif()
+# vision (issue #8): the stereo calibration and head geometry files (OpenCV FileStorage).
+vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp
+  LIBS vergence::vision)
