@@ -10,8 +10,11 @@ add_library(vergence_link
   src/functionfs.cpp
   src/channel.cpp
   src/clock_sync.cpp
-  src/client.cpp)
+  src/client.cpp
+  src/decode.cpp
+  src/connection.cpp
+  src/params.cpp)
 add_library(vergence::link ALIAS vergence_link)
 target_include_directories(vergence_link PUBLIC include)
-target_link_libraries(vergence_link PUBLIC vergence::headlink Threads::Threads PRIVATE PkgConfig::LIBUSB)
+target_link_libraries(vergence_link PUBLIC vergence::headlink nlohmann_json::nlohmann_json Threads::Threads PRIVATE PkgConfig::LIBUSB yaml-cpp)
 vergence_warnings(vergence_link)

@@ -14,7 +14,15 @@ target_link_libraries(vm_usb_test PRIVATE vergence::link GTest::gtest GTest::gte
 vergence_vm_program(vm_ffs_echo vm_ffs_echo.cpp)
 target_link_libraries(vm_ffs_echo PRIVATE vergence::link)
 
-set(_vm_programs vm_can_test vm_usb_test vm_ffs_echo)
+# The `vergence` executable links every library of the project (OpenCV among them: ~180 MB of
+# shared libraries); the VM gets a lean build of the same main and `head` command instead.
+add_executable(vergence_head_vm ${PROJECT_SOURCE_DIR}/host/app/src/main.cpp
+                                ${PROJECT_SOURCE_DIR}/host/app/src/cmd_head.cpp)
+target_include_directories(vergence_head_vm PRIVATE ${PROJECT_SOURCE_DIR}/host/app/include)
+target_link_libraries(vergence_head_vm PRIVATE vergence::link CLI11::CLI11 nlohmann_json::nlohmann_json)
+vergence_warnings(vergence_head_vm)
+
+set(_vm_programs vm_can_test vm_usb_test vm_ffs_echo vergence_head_vm fake_head)
 if(TARGET vergence_gpio)
   vergence_vm_program(vm_gpio_test vm_gpio_test.cpp)
   target_link_libraries(vm_gpio_test PRIVATE vergence::gpio GTest::gtest GTest::gtest_main)

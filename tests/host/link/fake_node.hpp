@@ -24,6 +24,8 @@ class FakeNode {
     double clock_drift_ppm = 40;
     headlink::AckCode move_reply = headlink::AckCode::ok;
     bool answer_hello = true;
+    // When nonzero, NodeStatus and AxisStates are sent at this period (as a node streams them).
+    Duration telemetry_period{0};
   };
 
   FakeNode(MessageChannel& channel, Config config) : channel_{channel}, config_{config} {
@@ -66,7 +68,9 @@ class FakeNode {
     s.timestamp_us = static_cast<std::uint32_t>(static_cast<std::uint64_t>(node_clock_us()));
     s.seq = seq;
     s.position[0] = seq * 10;
-    channel_.send_message(s, headlink::kHostNodeId, std::chrono::seconds{1});
+    for (std::size_t i = 0; i < headlink::kHeadAxisCount; ++i)
+      s.status[i] = headlink::pack_axis_status(headlink::AxisMode::holding, 0);
+    channel_.send_message(s, headlink::kHostNodeId, std::chrono::milliseconds{100});
   }
 
   std::uint32_t heartbeats() const { return heartbeats_.load(); }
@@ -84,8 +88,28 @@ class FakeNode {
 
   void run() {
     ReceivedMessage m;
+    auto next_telemetry = SteadyClock::now();
+    std::uint16_t seq = 0;
     while (!stop_) {
-      if (channel_.receive(m, std::chrono::milliseconds{20}) != IoStatus::ok) continue;
+      if (config_.telemetry_period > Duration::zero() && SteadyClock::now() >= next_telemetry) {
+        next_telemetry += config_.telemetry_period;
+        headlink::NodeStatus st;
+        st.timestamp_us = static_cast<std::uint32_t>(static_cast<std::uint64_t>(node_clock_us()));
+        st.seq = seq;
+        st.mode = headlink::NodeMode::operational;
+        st.supply_mv = 24'000;
+        st.uptime_s = 12;
+        reply(st);
+        send_axis_states(seq++);
+      }
+      const auto wait =
+          config_.telemetry_period > Duration::zero()
+              ? std::max(Duration::zero(),
+                         std::chrono::duration_cast<Duration>(next_telemetry - SteadyClock::now()))
+              : std::chrono::duration_cast<Duration>(std::chrono::milliseconds{20});
+      if (channel_.receive(m, std::min(wait, std::chrono::duration_cast<Duration>(
+                                                 std::chrono::milliseconds{20}))) != IoStatus::ok)
+        continue;
       const auto rx_node = static_cast<std::uint64_t>(node_clock_us(m.host_time));
       headlink::dispatch(m.message_id, m.payload, [&](const auto& msg) { on(msg, rx_node); });
     }

@@ -8,3 +8,31 @@ ip link add dev vcan1 type vcan
 ip link set vcan1 mtu 16
 ip link set vcan1 up
 vm_can_test
+
+# `vergence head` over SocketCAN against a stand-in head controller, with can-utils as peers.
+fake_head --can vcan0 > /tmp/fake_head.out &
+fake_pid=$!
+i=0; while ! grep -q ready /tmp/fake_head.out && [ $((i += 1)) -lt 100 ]; do sleep 0.05; done
+candump -L vcan0 > /tmp/vcan0.log &
+dump_pid=$!
+vergence_head_vm head status --can vcan0 | tee /tmp/status.out
+grep -q "firmware 1.2.3" /tmp/status.out
+grep -q "mode operational" /tmp/status.out
+vergence_head_vm head move pan 0.25 --can vcan0
+vergence_head_vm head saccade --pan 0.1 --elevation -0.05 --can vcan0 | grep -q "123.5 ms"
+# A Hello sent with cansend is answered by a Hello from node 10. One FD frame: the 28-byte
+# payload (major 1, minor 0, the rest zero), 3 padding bytes (so the frame is a valid FD
+# length, 32), the tail byte E0 (start, end, toggle, transfer 0). Identifier: priority 5,
+# message 0x01, destination, source, padding 3.
+hello_id=$(printf '%08X' $(( (5 << 26) | (1 << 18) | (10 << 11) | (1 << 4) | 3 )))
+reply_id=$(printf '%08X' $(( (5 << 26) | (1 << 18) | (1 << 11) | (10 << 4) | 3 )))
+zeros=$(printf '%058d' 0)
+cansend vcan0 "${hello_id}##10100${zeros}E0"
+i=0; while ! grep -q "vcan0 ${reply_id}##" /tmp/vcan0.log && [ $((i += 1)) -lt 50 ]; do sleep 0.1; done
+kill $dump_pid
+grep -q "vcan0 ${reply_id}##" /tmp/vcan0.log
+vergence_head_vm head decode /tmp/vcan0.log | tee /tmp/decoded.out | tail -n 5
+grep -q "10->1 Hello" /tmp/decoded.out
+grep -q "10->1 AxisStates" /tmp/decoded.out
+grep -q "1->10 MoveAxis" /tmp/decoded.out
+kill $fake_pid

@@ -25,4 +25,19 @@ rc=0
 VERGENCE_VM_USB=1209:0001:VMTEST01 VERGENCE_VM_USB_UDC=$G/UDC VERGENCE_VM_UDC=$udc vm_usb_test || rc=$?
 echo "" > $G/UDC || true
 kill $echo_pid 2>/dev/null || true
-exit $rc
+wait $echo_pid 2>/dev/null || true
+[ $rc -eq 0 ] || exit $rc
+
+# `vergence head status --usb` (libusb) against a stand-in head controller served through the
+# same FunctionFS function.
+fake_head --ffs /dev/ffs-headlink > /tmp/fake_head_usb.out &
+fake_pid=$!
+i=0; while ! grep -q ready /tmp/fake_head_usb.out && [ $((i += 1)) -lt 100 ]; do sleep 0.05; done
+echo "$udc" > $G/UDC
+wait_for /sys/bus/usb/devices/1-1/serial
+vergence_head_vm head status --usb 1209:0001:VMTEST01 | tee /tmp/usb_status.out
+grep -q "firmware 1.2.3" /tmp/usb_status.out
+grep -q "on usb:1209:0001:VMTEST01" /tmp/usb_status.out
+vergence_head_vm head list --usb 1209:0001 | grep -q "usb:1209:0001:VMTEST01"
+echo "" > $G/UDC || true
+kill $fake_pid 2>/dev/null || true

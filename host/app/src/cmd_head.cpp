@@ -1,0 +1,613 @@
+// `vergence head ...` — the head controller from the command line. Every command talks over
+// `--can IFACE`, `--usb [VID:PID[:SERIAL]]` or `--serial DEV`; the logic is in vergence::link.
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "headlink/messages.hpp"
+#include "vergence/app/command.hpp"
+#include "vergence/link/client.hpp"
+#include "vergence/link/connection.hpp"
+#include "vergence/link/decode.hpp"
+#include "vergence/link/error.hpp"
+#include "vergence/link/params.hpp"
+#include "vergence/link/socketcan.hpp"
+#include "vergence/link/usb.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using vergence::app::CommandError;
+namespace link = vergence::link;
+
+struct LinkOptions {
+  std::string can;
+  std::string usb;
+  bool usb_given = false;
+  std::string serial;
+  int baud = 1'000'000;
+  int node = headlink::kDefaultHeadNodeId;
+  double timeout_s = 1.0;
+};
+
+void add_link_options(CLI::App* c, LinkOptions& o) {
+  auto* can = c->add_option("--can", o.can, "CAN interface (SocketCAN), e.g. can0 or vcan0");
+  auto* usb = c->add_option_function<std::string>(
+                   "--usb",
+                   [&o](const std::string& s) {
+                     o.usb = s;
+                     o.usb_given = true;
+                   },
+                   "USB device VID:PID[:SERIAL] (default 1209:0001)")
+                  ->expected(0, 1);
+  usb->each([&o](const std::string&) { o.usb_given = true; });
+  auto* serial = c->add_option("--serial", o.serial, "serial device, e.g. /dev/ttyACM0");
+  can->excludes(usb)->excludes(serial);
+  usb->excludes(serial);
+  c->add_option("--baud", o.baud, "serial baud rate")->capture_default_str();
+  c->add_option("--node", o.node, "head controller node id")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 126));
+  c->add_option("--timeout", o.timeout_s, "seconds to wait for replies")->capture_default_str();
+}
+
+link::LinkSpec spec_of(const LinkOptions& o, bool promiscuous = false) {
+  link::LinkSpec s;
+  s.baud = o.baud;
+  s.promiscuous = promiscuous;
+  if (!o.can.empty()) {
+    s.kind = link::LinkSpec::Kind::can;
+    s.target = o.can;
+  } else if (o.usb_given) {
+    s.kind = link::LinkSpec::Kind::usb;
+    s.target = o.usb;
+  } else if (!o.serial.empty()) {
+    s.kind = link::LinkSpec::Kind::serial;
+    s.target = o.serial;
+  } else {
+    throw CommandError{
+        "say how to reach the head controller: --can IFACE, --usb [VID:PID[:SERIAL]] "
+        "or --serial DEV"};
+  }
+  return s;
+}
+
+// An open link and a connected client.
+struct Session {
+  link::Connection connection;
+  std::unique_ptr<link::Client> client;
+};
+
+std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat = true) {
+  auto s = std::make_unique<Session>();
+  try {
+    s->connection = link::open_connection(spec_of(o));
+  } catch (const link::LinkError& e) {
+    throw CommandError{e.what()};
+  }
+  link::ClientOptions co;
+  co.node_id = static_cast<std::uint8_t>(o.node);
+  co.hello_timeout =
+      std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o.timeout_s});
+  co.command_timeout = co.hello_timeout;
+  co.heartbeat = heartbeat;
+  s->client = std::make_unique<link::Client>(*s->connection.channel, co);
+  try {
+    s->client->connect();
+  } catch (const link::ClientError& e) {
+    throw CommandError{e.what(), e.kind() == link::ClientError::Kind::timeout ? 3 : 2};
+  }
+  return s;
+}
+
+template <class F>
+void run(F&& f) {
+  try {
+    f();
+  } catch (const link::ClientError& e) {
+    throw CommandError{e.what()};
+  } catch (const link::LinkError& e) {
+    throw CommandError{e.what()};
+  }
+}
+
+std::optional<headlink::AxisId> axis_of(const std::string& name) {
+  const auto& names = headlink::EnumTraits<headlink::AxisId>::kNames;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<headlink::AxisId>(i);
+  return std::nullopt;
+}
+
+headlink::AxisId axis_or_throw(const std::string& name) {
+  if (auto a = axis_of(name)) return *a;
+  throw CommandError{"unknown axis '" + name +
+                     "' (expected pan, elevation, vergence_left, vergence_right, steering, drive)"};
+}
+
+std::uint8_t mask_of(const std::vector<std::string>& names, std::uint8_t all) {
+  if (names.empty()) return all;
+  std::uint8_t mask = 0;
+  for (const auto& n : names)
+    mask = static_cast<std::uint8_t>(mask | headlink::axis_bit(axis_or_throw(n)));
+  return mask;
+}
+
+std::int32_t micro(double value) {
+  const double scaled = std::round(value * 1e6);
+  if (!std::isfinite(scaled) || std::fabs(scaled) > 2.1e9)
+    throw CommandError{"value " + std::to_string(value) + " is out of range"};
+  return static_cast<std::int32_t>(scaled);
+}
+
+template <class E>
+std::string name_of(E e) {
+  const auto i = static_cast<std::size_t>(e);
+  const auto& names = headlink::EnumTraits<E>::kNames;
+  return i < names.size() ? std::string{names[i]} : std::to_string(i);
+}
+
+std::string fault_list(std::uint32_t bits) {
+  std::string out;
+  for (std::size_t i = 1; i < 32; ++i) {
+    if ((bits & (1U << i)) == 0) continue;
+    if (!out.empty()) out += ", ";
+    out += name_of(static_cast<headlink::FaultCode>(i));
+  }
+  return out.empty() ? "none" : out;
+}
+
+// Waits (bounded) for the first message of type M from the node.
+template <class M>
+std::optional<M> first(link::Client& client, link::Duration timeout) {
+  std::mutex m;
+  std::condition_variable cv;
+  std::optional<M> got;
+  const int id = client.subscribe<M>([&](const M& msg, const link::TelemetryMeta&) {
+    std::lock_guard lock{m};
+    if (!got) got = msg;
+    cv.notify_all();
+  });
+  {
+    std::unique_lock lock{m};
+    cv.wait_for(lock, timeout, [&] { return got.has_value(); });
+  }
+  client.unsubscribe(id);
+  std::lock_guard lock{m};
+  return got;
+}
+
+void print_hello(const headlink::Hello& h, const std::string& where) {
+  std::printf("head controller node %u on %s\n", h.node_id, where.c_str());
+  std::printf("  firmware %u.%u.%u, board %u, headlink %u.%u (schema %08x), boot #%u\n",
+              h.firmware_major, h.firmware_minor, h.firmware_patch, h.board_id, h.protocol_major,
+              h.protocol_minor, h.schema_hash, h.boot_counter);
+}
+
+volatile std::sig_atomic_t g_interrupted = 0;
+
+void setup_head(CLI::App& top) {
+  auto* head =
+      top.add_subcommand("head", "Inspect, drive, configure and update the head controller");
+  head->require_subcommand(1);
+
+  // ---- list -------------------------------------------------------------------------------
+  {
+    auto* c = head->add_subcommand("list", "Head controllers on CAN interfaces and on USB");
+    auto ifaces = std::make_shared<std::vector<std::string>>();
+    auto usb = std::make_shared<std::string>();
+    c->add_option("--can", *ifaces, "CAN interfaces to probe (default: every CAN interface)");
+    c->add_option("--usb", *usb, "USB VID:PID to look for")->default_str("1209:0001");
+    c->callback([ifaces, usb] {
+      run([&] {
+        auto names = ifaces->empty() ? link::list_can_interfaces() : *ifaces;
+        for (const auto& iface : names) {
+          auto can = link::SocketCanTransport::open(iface);
+          auto channel = link::make_can_channel(*can);
+          headlink::Hello hello;
+          hello.schema_hash = headlink::kSchemaHash;
+          hello.node_id = headlink::kHostNodeId;
+          channel->send_message(hello, headlink::kNodeBroadcast, 100ms);
+          const link::Deadline deadline{300ms};
+          link::ReceivedMessage m;
+          while (!deadline.expired() &&
+                 channel->receive(m, deadline.remaining()) == link::IoStatus::ok) {
+            headlink::Hello h{};
+            if (m.message_id == static_cast<std::uint8_t>(headlink::MessageId::hello) &&
+                headlink::decode(m.payload, h) == headlink::Error::ok)
+              std::printf("can:%s node %u firmware %u.%u.%u headlink %u.%u\n", iface.c_str(),
+                          h.node_id, h.firmware_major, h.firmware_minor, h.firmware_patch,
+                          h.protocol_major, h.protocol_minor);
+          }
+        }
+        for (const auto& d : link::list_usb_devices(link::parse_usb_selector(*usb)))
+          std::printf("usb:%04x:%04x:%s bus %u address %u \"%s\"\n", d.vendor_id, d.product_id,
+                      d.serial.c_str(), d.bus, d.address, d.product.c_str());
+      });
+    });
+  }
+
+  // ---- status -----------------------------------------------------------------------------
+  {
+    auto* c = head->add_subcommand("status", "Identity, mode, faults and axis states");
+    auto o = std::make_shared<LinkOptions>();
+    add_link_options(c, *o);
+    c->callback([o] {
+      run([&] {
+        auto s = open_session(*o);
+        print_hello(s->client->node_hello(), s->connection.transport->name());
+        const auto wait =
+            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s});
+        if (auto st = first<headlink::NodeStatus>(*s->client, wait)) {
+          std::printf("  mode %s, health %s, faults: %s\n", name_of(st->mode).c_str(),
+                      name_of(st->health).c_str(), fault_list(st->active_faults).c_str());
+          std::printf("  supply %.2f V, temperature %.1f °C, up %u s\n", st->supply_mv / 1000.0,
+                      st->temperature_cdeg / 100.0, st->uptime_s);
+        } else {
+          std::printf("  no NodeStatus within %.1f s\n", o->timeout_s);
+        }
+        if (auto a = first<headlink::AxisStates>(*s->client, wait)) {
+          for (std::size_t i = 0; i < headlink::kAxisCount; ++i) {
+            const auto mode = headlink::status_mode(a->status[i]);
+            if (mode == headlink::AxisMode::absent) continue;
+            std::printf("  %-15s %-10s %12.6f %10.3f\n",
+                        name_of(static_cast<headlink::AxisId>(i)).c_str(), name_of(mode).c_str(),
+                        a->position[i] * 1e-6, a->velocity[i] * 1e-3);
+          }
+        }
+        const auto sync = s->client->clock_sync();
+        if (sync.valid())
+          std::printf("  clock: node - host = %.0f µs, drift %.1f ppm, delay %.0f µs\n",
+                      sync.offset_us(static_cast<double>(link::steady_us())), sync.drift_ppm(),
+                      sync.last_delay_us());
+      });
+    });
+  }
+
+  // ---- monitor ----------------------------------------------------------------------------
+  {
+    auto* c = head->add_subcommand("monitor", "Live axes, modes, faults and link statistics");
+    auto o = std::make_shared<LinkOptions>();
+    auto json = std::make_shared<bool>(false);
+    auto duration = std::make_shared<double>(0);
+    add_link_options(c, *o);
+    c->add_flag("--json", *json, "one JSON object per message on stdout");
+    c->add_option("--duration", *duration, "stop after this many seconds (0: until Ctrl-C)");
+    c->callback([o, json, duration] {
+      run([&] {
+        auto s = open_session(*o);
+        std::mutex out;
+        headlink::AxisStates latest{};
+        headlink::NodeStatus status{};
+        const auto emit = [&](std::uint8_t id, const auto& msg, const link::TelemetryMeta& meta) {
+          std::array<std::uint8_t, headlink::kMaxPayloadBytes> buf{};
+          const auto enc = headlink::encode(msg, buf);
+          auto j = link::message_json(id, {buf.data(), enc.value});
+          j["host_time_s"] =
+              std::chrono::duration<double>(meta.host_time.time_since_epoch()).count();
+          if (meta.lost_before != 0) j["lost_before"] = meta.lost_before;
+          std::lock_guard lock{out};
+          std::cout << j.dump() << "\n" << std::flush;
+        };
+        s->client->subscribe<headlink::AxisStates>(
+            [&](const headlink::AxisStates& m, const link::TelemetryMeta& meta) {
+              if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
+              std::lock_guard lock{out};
+              latest = m;
+            });
+        s->client->subscribe<headlink::NodeStatus>(
+            [&](const headlink::NodeStatus& m, const link::TelemetryMeta& meta) {
+              if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
+              std::lock_guard lock{out};
+              status = m;
+            });
+        s->client->subscribe<headlink::FaultReport>(
+            [&](const headlink::FaultReport& m, const link::TelemetryMeta& meta) {
+              if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
+            });
+        std::signal(SIGINT, [](int) { g_interrupted = 1; });
+        const auto end = link::SteadyClock::now() + std::chrono::duration_cast<link::Duration>(
+                                                        std::chrono::duration<double>{*duration});
+        while (g_interrupted == 0 && (*duration <= 0 || link::SteadyClock::now() < end)) {
+          std::this_thread::sleep_for(200ms);  // the refresh period of a table a person reads
+          if (*json) continue;
+          std::lock_guard lock{out};
+          const auto stats = s->client->stream_stats(headlink::MessageId::axis_states);
+          const auto link_stats = s->connection.transport->stats();
+          std::printf("\033[H\033[2Jnode %u  mode %s  health %s  faults: %s\n", o->node,
+                      name_of(status.mode).c_str(), name_of(status.health).c_str(),
+                      fault_list(status.active_faults).c_str());
+          std::printf("%-15s %-10s %14s %12s %6s\n", "axis", "mode", "position", "velocity",
+                      "effort");
+          for (std::size_t i = 0; i < headlink::kAxisCount; ++i)
+            std::printf("%-15s %-10s %14.6f %12.3f %5d%%\n",
+                        name_of(static_cast<headlink::AxisId>(i)).c_str(),
+                        name_of(headlink::status_mode(latest.status[i])).c_str(),
+                        latest.position[i] * 1e-6, latest.velocity[i] * 1e-3, latest.effort_pct[i]);
+          std::printf(
+              "axis states: %llu received, %llu lost in %llu gaps; link: %llu frames/%llu bytes "
+              "in, "
+              "%llu error frames, %llu bus-off\n",
+              static_cast<unsigned long long>(stats.received),
+              static_cast<unsigned long long>(stats.lost),
+              static_cast<unsigned long long>(stats.gaps),
+              static_cast<unsigned long long>(link_stats.frames_received),
+              static_cast<unsigned long long>(link_stats.bytes_received),
+              static_cast<unsigned long long>(link_stats.error_frames),
+              static_cast<unsigned long long>(link_stats.bus_off_count));
+        }
+      });
+    });
+  }
+
+  // ---- move / saccade / home / stop -------------------------------------------------------
+  {
+    auto* c = head->add_subcommand("move", "Move one axis to a position (rad, or m for drive)");
+    auto o = std::make_shared<LinkOptions>();
+    auto axis = std::make_shared<std::string>();
+    auto target = std::make_shared<double>(0);
+    auto velocity = std::make_shared<double>(0);
+    auto accel = std::make_shared<double>(0);
+    add_link_options(c, *o);
+    c->add_option("axis", *axis, "pan, elevation, vergence_left, vergence_right, steering, drive")
+        ->required();
+    c->add_option("target", *target, "target position (rad; m for drive)")
+        ->required()
+        ->allow_extra_args(false);
+    c->add_option("--velocity", *velocity, "profile velocity limit (rad/s; 0 = axis default)");
+    c->add_option("--acceleration", *accel, "profile acceleration limit (rad/s²; 0 = default)");
+    c->callback([=] {
+      run([&] {
+        const auto a = axis_or_throw(*axis);
+        auto s = open_session(*o);
+        s->client->move_axis(a, micro(*target), micro(*velocity), micro(*accel));
+        std::printf("%s moving to %.6f\n", axis->c_str(), *target);
+      });
+    });
+  }
+  {
+    auto* c = head->add_subcommand("saccade", "Synchronised move of the head axes (rad)");
+    auto o = std::make_shared<LinkOptions>();
+    auto targets = std::make_shared<std::array<std::optional<double>, 4>>();
+    add_link_options(c, *o);
+    const std::array<const char*, 4> names{"--pan", "--elevation", "--vergence-left",
+                                           "--vergence-right"};
+    for (std::size_t i = 0; i < 4; ++i)
+      c->add_option_function<double>(
+          names[i], [targets, i](double v) { (*targets)[i] = v; }, "target (rad)");
+    c->callback([=] {
+      run([&] {
+        std::array<std::int32_t, headlink::kHeadAxisCount> t{};
+        std::uint8_t mask = 0;
+        for (std::size_t i = 0; i < 4; ++i)
+          if ((*targets)[i]) {
+            t[i] = micro(*(*targets)[i]);
+            mask = static_cast<std::uint8_t>(mask | (1U << i));
+          }
+        if (mask == 0)
+          throw CommandError{
+              "give at least one target: --pan, --elevation, --vergence-left, --vergence-right"};
+        auto s = open_session(*o);
+        const auto plan = s->client->saccade(mask, t);
+        std::printf("saccade planned: %.1f ms (starts at node time %u µs)\n",
+                    plan.duration_us / 1000.0, plan.start_us);
+      });
+    });
+  }
+  {
+    auto* c = head->add_subcommand("home", "Run the homing sequence (default: the head axes)");
+    auto o = std::make_shared<LinkOptions>();
+    auto axes = std::make_shared<std::vector<std::string>>();
+    add_link_options(c, *o);
+    c->add_option("axes", *axes, "axes to home");
+    c->callback([=] {
+      run([&] {
+        const auto mask = mask_of(*axes, headlink::kHeadAxes);
+        auto s = open_session(*o);
+        s->client->home_axes(mask);
+        std::printf("homing started\n");
+      });
+    });
+  }
+  {
+    auto* c = head->add_subcommand("stop", "Quick-stop every axis (or the ones named)");
+    auto o = std::make_shared<LinkOptions>();
+    auto axes = std::make_shared<std::vector<std::string>>();
+    add_link_options(c, *o);
+    c->add_option("axes", *axes, "axes to stop (default: all)");
+    c->callback([=] {
+      run([&] {
+        const auto mask = mask_of(*axes, headlink::kAllAxes);
+        auto s = open_session(*o);
+        s->client->quick_stop(mask);
+        std::printf("stopped\n");
+      });
+    });
+  }
+
+  // ---- params -----------------------------------------------------------------------------
+  {
+    auto* p = head->add_subcommand("params", "Read, write, save, dump and load parameters");
+    p->require_subcommand(1);
+    auto o = std::make_shared<LinkOptions>();
+    {
+      auto* c = p->add_subcommand("get", "Print one parameter");
+      auto id = std::make_shared<int>(0);
+      add_link_options(c, *o);
+      c->add_option("id", *id, "parameter id")->required()->check(CLI::Range(0, 65534));
+      c->callback([=] {
+        run([&] {
+          auto s = open_session(*o);
+          const auto v = s->client->param_get(static_cast<std::uint16_t>(*id));
+          std::printf("%d %s %s\n", *id, name_of(v.type).c_str(),
+                      link::format_param({v.type, v.raw}).c_str());
+        });
+      });
+    }
+    {
+      auto* c = p->add_subcommand("set", "Set one parameter (in RAM; `params save` persists)");
+      auto id = std::make_shared<int>(0);
+      auto value = std::make_shared<std::string>();
+      add_link_options(c, *o);
+      c->add_option("id", *id, "parameter id")->required()->check(CLI::Range(0, 65534));
+      c->add_option("value", *value, "new value (its type is the parameter's)")->required();
+      c->callback([=] {
+        run([&] {
+          auto s = open_session(*o);
+          const auto current = s->client->param_get(static_cast<std::uint16_t>(*id));
+          std::uint32_t raw = 0;
+          try {
+            raw = link::parse_param_value(current.type, *value);
+          } catch (const std::invalid_argument& e) {
+            throw CommandError{"parameter " + std::to_string(*id) + ": " + e.what()};
+          }
+          const auto v = s->client->param_set(static_cast<std::uint16_t>(*id), current.type, raw);
+          std::printf("%d %s %s\n", *id, name_of(v.type).c_str(),
+                      link::format_param({v.type, v.raw}).c_str());
+        });
+      });
+    }
+    {
+      auto* c = p->add_subcommand("save", "Persist every parameter to the head controller's flash");
+      add_link_options(c, *o);
+      c->callback([=] {
+        run([&] {
+          open_session(*o)->client->param_save();
+          std::printf("saved\n");
+        });
+      });
+    }
+    {
+      auto* c = p->add_subcommand("dump", "Write every parameter as YAML (stdout or a file)");
+      auto file = std::make_shared<std::string>();
+      auto max_id = std::make_shared<int>(255);
+      add_link_options(c, *o);
+      c->add_option("file", *file, "output file (default: stdout)");
+      c->add_option("--max-id", *max_id, "highest parameter id to read")
+          ->capture_default_str()
+          ->check(CLI::Range(0, 65534));
+      c->callback([=] {
+        run([&] {
+          auto s = open_session(*o);
+          const auto yaml = link::params_to_yaml(
+              link::read_all_params(*s->client, static_cast<std::uint16_t>(*max_id)),
+              s->client->node_hello());
+          if (file->empty()) {
+            std::cout << yaml;
+          } else {
+            std::ofstream out{*file};
+            if (!(out << yaml)) throw CommandError{"cannot write " + *file};
+          }
+        });
+      });
+    }
+    {
+      auto* c =
+          p->add_subcommand("load", "Validate a YAML parameter file, then set every parameter");
+      auto file = std::make_shared<std::string>();
+      add_link_options(c, *o);
+      c->add_option("file", *file, "parameter file (from `params dump`)")->required();
+      c->callback([=] {
+        run([&] {
+          std::ifstream in{*file};
+          if (!in) throw CommandError{"cannot read " + *file};
+          std::stringstream text;
+          text << in.rdbuf();
+          link::ParamSet params;
+          try {
+            params = link::params_from_yaml(text.str(), *file);
+          } catch (const std::runtime_error& e) {
+            throw CommandError{e.what()};
+          }
+          auto s = open_session(*o);
+          const auto refusals = link::write_params(*s->client, params);
+          for (const auto& r : refusals)
+            std::fprintf(stderr, "%s\n", r.c_str());
+          if (!refusals.empty())
+            throw CommandError{std::to_string(refusals.size()) + " of " +
+                               std::to_string(params.size()) + " parameters were refused"};
+          std::printf("%zu parameters set (run `vergence head params save` to keep them)\n",
+                      params.size());
+        });
+      });
+    }
+  }
+
+  // ---- faults -----------------------------------------------------------------------------
+  {
+    auto* c = head->add_subcommand("faults", "Active faults (and --clear the latched ones)");
+    auto o = std::make_shared<LinkOptions>();
+    auto clear = std::make_shared<bool>(false);
+    add_link_options(c, *o);
+    c->add_flag("--clear", *clear, "clear latched faults whose cause is gone");
+    c->callback([=] {
+      run([&] {
+        auto s = open_session(*o);
+        if (*clear) {
+          s->client->fault_clear();
+          std::printf("faults cleared\n");
+        }
+        const auto wait =
+            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s});
+        if (auto st = first<headlink::NodeStatus>(*s->client, wait))
+          std::printf("active faults: %s\n", fault_list(st->active_faults).c_str());
+        else
+          throw CommandError{"no NodeStatus from the head controller within the timeout"};
+      });
+    });
+  }
+
+  // ---- decode -----------------------------------------------------------------------------
+  {
+    auto* c =
+        head->add_subcommand("decode", "Turn a `candump -L` log or a stream capture into messages");
+    auto file = std::make_shared<std::string>();
+    auto stream = std::make_shared<bool>(false);
+    auto json = std::make_shared<bool>(false);
+    c->add_option("file", *file, "capture file ('-' for stdin)")->required();
+    c->add_flag("--stream", *stream,
+                "the file is a raw headlink byte stream (USB/serial), not candump");
+    c->add_flag("--json", *json, "one JSON object per message");
+    c->callback([=] {
+      std::ifstream f;
+      std::istream* in = &std::cin;
+      if (*file != "-") {
+        f.open(*file, std::ios::binary);
+        if (!f) throw CommandError{"cannot read " + *file};
+        in = &f;
+      }
+      const auto sink = [&](const link::DecodedMessage& m) {
+        if (*json) {
+          auto j = link::message_json(m.message_id, m.payload);
+          j["source"] = m.source;
+          j["destination"] = m.destination;
+          if (!*stream) j["time_s"] = m.time_s;
+          std::cout << j.dump() << "\n";
+        } else {
+          if (!*stream) std::printf("(%.6f) ", m.time_s);
+          std::printf("%u->%u %s\n", m.source, m.destination,
+                      link::describe_message(m.message_id, m.payload).c_str());
+        }
+      };
+      const auto summary =
+          *stream ? link::decode_stream_capture(*in, sink) : link::decode_candump_log(*in, sink);
+      std::fprintf(stderr, "decode: %zu messages from %zu %s, %llu framing errors",
+                   summary.messages, summary.frames, *stream ? "bytes" : "frames",
+                   static_cast<unsigned long long>(summary.errors.errors()));
+      if (summary.bad_lines != 0)
+        std::fprintf(stderr, ", %zu unreadable lines (first: %s)", summary.bad_lines,
+                     summary.first_bad_line.c_str());
+      std::fprintf(stderr, "\n");
+      if (summary.bad_lines != 0 && summary.messages == 0)
+        throw CommandError{*file + " is not a `candump -L` log: " + summary.first_bad_line};
+    });
+  }
+}
+
+vergence::app::CommandRegistration reg{"head", setup_head};
+
+}  // namespace

@@ -1,0 +1,60 @@
+// Readable headlink: messages as text and JSON, and decoding of captures — a `candump -L` log
+// of a CAN bus (frames reassembled into transfers) or a raw stream capture (COBS frames) — for
+// `vergence head decode` and `vergence head monitor`.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <istream>
+#include <optional>
+#include <span>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "headlink/error.hpp"
+#include "vergence/link/transport.hpp"
+
+namespace vergence::link {
+
+// "AxisStates timestamp_us=1200 seq=4 position=[0,10,...] ..." (wire values and units), or
+// "unknown message 0x7E (3 bytes)" / "Hello: decode error truncated (5 bytes)".
+std::string describe_message(std::uint8_t message_id, std::span<const std::uint8_t> payload);
+// {"message": "AxisStates", "fields": {...}} or {"message_id": 126, "error": "..."}.
+nlohmann::json message_json(std::uint8_t message_id, std::span<const std::uint8_t> payload);
+
+// One line of `candump -L`: "(1702569600.123456) vcan0 12345678#11223344" (classic) or
+// "... 12345678##1AABB" (FD, the digit after ## is the flags nibble).
+struct CandumpRecord {
+  double time_s = 0;
+  std::string interface;
+  CanFrame frame;
+};
+// Parses one line; on failure returns nullopt and sets `error` to what was wrong.
+std::optional<CandumpRecord> parse_candump_line(const std::string& line, std::string& error);
+
+struct DecodedMessage {
+  double time_s = 0;  // capture time of the first frame/byte (candump), or 0 for a byte stream
+  std::uint8_t message_id = 0;
+  std::uint8_t source = 0;
+  std::uint8_t destination = 0;
+  std::vector<std::uint8_t> payload;
+};
+
+struct DecodeSummary {
+  std::size_t lines = 0;           // candump lines read
+  std::size_t bad_lines = 0;       // lines that were not candump -L records
+  std::size_t frames = 0;          // CAN frames (candump) or bytes (stream) consumed
+  std::size_t messages = 0;        // complete messages delivered
+  headlink::ErrorCounters errors;  // framing errors by kind
+  std::string first_bad_line;      // "line 3: ..." for the first bad line
+};
+
+using MessageSink = std::function<void(const DecodedMessage&)>;
+
+// Decodes a `candump -L` log: every source and destination (a bus monitor).
+DecodeSummary decode_candump_log(std::istream& in, const MessageSink& sink);
+// Decodes a raw capture of a headlink byte stream (USB bulk or serial).
+DecodeSummary decode_stream_capture(std::istream& in, const MessageSink& sink);
+
+}  // namespace vergence::link

@@ -1,0 +1,40 @@
+// Parameters of the head controller as a YAML document: `vergence head params dump|load`.
+//   headlink_params: 1
+//   node: {firmware: 1.2.3, boot_counter: 7, node_id: 10}
+//   params:
+//     1: {type: float32, value: 1.5}
+//     2: {type: int32, value: -20}
+// Loading validates the whole file (keys, types, value ranges) before sending anything, then
+// sets each parameter; the node's own refusals are collected and reported by id.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "headlink/messages.hpp"
+#include "vergence/link/client.hpp"
+
+namespace vergence::link {
+
+struct ParamEntry {
+  headlink::ParamType type = headlink::ParamType::int32;
+  std::uint32_t raw = 0;
+};
+using ParamSet = std::map<std::uint16_t, ParamEntry>;
+
+// Reads every parameter id from 0 to max_id that the node knows.
+ParamSet read_all_params(Client& client, std::uint16_t max_id);
+std::string params_to_yaml(const ParamSet& params, const headlink::Hello& node);
+// Throws std::runtime_error naming `source`, the key and what was expected.
+ParamSet params_from_yaml(const std::string& text, const std::string& source);
+// Sets each parameter; returns one line per refusal ("param 7: above_max"), empty when all took.
+std::vector<std::string> write_params(Client& client, const ParamSet& params);
+
+// "1.5" / "-20" / "true" for a typed raw value, and back (throws std::invalid_argument).
+std::string format_param(const ParamEntry& entry);
+std::uint32_t parse_param_value(headlink::ParamType type, const std::string& text);
+headlink::ParamType parse_param_type(const std::string& text);
+
+}  // namespace vergence::link

@@ -1,0 +1,47 @@
+#include "vergence/link/connection.hpp"
+
+#include "vergence/link/serial.hpp"
+#include "vergence/link/socketcan.hpp"
+#include "vergence/link/usb.hpp"
+
+namespace vergence::link {
+
+std::string describe(const LinkSpec& spec) {
+  switch (spec.kind) {
+    case LinkSpec::Kind::can:
+      return "CAN interface " + spec.target;
+    case LinkSpec::Kind::usb:
+      return "USB device " + to_string(parse_usb_selector(spec.target));
+    case LinkSpec::Kind::serial:
+      return "serial device " + spec.target;
+  }
+  return "?";
+}
+
+Connection open_connection(const LinkSpec& spec) {
+  Connection c;
+  const ChannelOptions options{headlink::kHostNodeId, spec.promiscuous};
+  switch (spec.kind) {
+    case LinkSpec::Kind::can: {
+      auto can = SocketCanTransport::open(spec.target);
+      c.channel = make_can_channel(*can, options);
+      c.transport = std::move(can);
+      break;
+    }
+    case LinkSpec::Kind::usb: {
+      auto usb = UsbTransport::open(parse_usb_selector(spec.target));
+      c.channel = make_stream_channel(*usb, options);
+      c.transport = std::move(usb);
+      break;
+    }
+    case LinkSpec::Kind::serial: {
+      auto serial = SerialTransport::open(spec.target, {spec.baud, true});
+      c.channel = make_stream_channel(*serial, options);
+      c.transport = std::move(serial);
+      break;
+    }
+  }
+  return c;
+}
+
+}  // namespace vergence::link

@@ -1,0 +1,212 @@
+// `vergence head ...` end to end on the host: the vergence executable against fake_head over a
+// pty, and the decoders on captures written here.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "headlink/can.hpp"
+#include "headlink/stream.hpp"
+
+#ifndef VERGENCE_EXE
+#error "VERGENCE_EXE (path of the vergence executable) must be defined"
+#endif
+#ifndef FAKE_HEAD_EXE
+#error "FAKE_HEAD_EXE must be defined"
+#endif
+
+namespace {
+
+struct Output {
+  int status = -1;
+  std::string text;
+};
+
+Output run(const std::string& command) {
+  Output out;
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (p == nullptr) return out;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), p) != nullptr)
+    out.text += buffer.data();
+  const int status = pclose(p);
+  out.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+// fake_head serving on a pty for the duration of a test (started and stopped by its pid).
+class FakeHead {
+ public:
+  FakeHead() {
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(fds[1], STDOUT_FILENO);
+      close(fds[0]);
+      close(fds[1]);
+      execl(FAKE_HEAD_EXE, FAKE_HEAD_EXE, "--pty", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(fds[1]);
+    out_ = fdopen(fds[0], "r");
+    std::array<char, 256> line{};
+    if (out_ != nullptr && std::fgets(line.data(), line.size(), out_) != nullptr) {
+      const std::string text = line.data();
+      if (text.rfind("ready ", 0) == 0) path_ = text.substr(6, text.find('\n') - 6);
+    }
+  }
+  ~FakeHead() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+    if (out_ != nullptr) std::fclose(out_);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  pid_t pid_ = -1;
+  FILE* out_ = nullptr;
+  std::string path_;
+};
+
+const std::string kVergence = VERGENCE_EXE;
+
+TEST(HeadCli, StatusMoveSaccadeStopOverAPty) {
+  FakeHead head;
+  ASSERT_FALSE(head.path().empty());
+  const std::string link = " --serial " + head.path();
+  auto status = run(kVergence + " head status" + link);
+  ASSERT_EQ(status.status, 0) << status.text;
+  EXPECT_NE(status.text.find("firmware 1.2.3"), std::string::npos) << status.text;
+  EXPECT_NE(status.text.find("mode operational"), std::string::npos) << status.text;
+  EXPECT_NE(status.text.find("pan"), std::string::npos) << status.text;
+  auto move = run(kVergence + " head move pan 0.25" + link);
+  EXPECT_EQ(move.status, 0) << move.text;
+  auto saccade = run(kVergence + " head saccade --pan 0.1 --vergence-left 0.05" + link);
+  EXPECT_EQ(saccade.status, 0) << saccade.text;
+  EXPECT_NE(saccade.text.find("123.5 ms"), std::string::npos) << saccade.text;
+  EXPECT_EQ(run(kVergence + " head stop" + link).status, 0);
+  EXPECT_EQ(run(kVergence + " head home pan elevation" + link).status, 0);
+  auto bad_axis = run(kVergence + " head move tilt 1" + link);
+  EXPECT_NE(bad_axis.status, 0);
+  EXPECT_NE(bad_axis.text.find("unknown axis 'tilt'"), std::string::npos) << bad_axis.text;
+}
+
+TEST(HeadCli, MonitorJsonStreamsLines) {
+  FakeHead head;
+  ASSERT_FALSE(head.path().empty());
+  auto out = run(kVergence + " head monitor --json --duration 0.5 --serial " + head.path());
+  ASSERT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("{\"fields\":"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("\"message\":\"AxisStates\""), std::string::npos) << out.text;
+}
+
+TEST(HeadCli, ParamsDumpSetAndLoad) {
+  FakeHead head;
+  ASSERT_FALSE(head.path().empty());
+  const std::string link = " --serial " + head.path();
+  const std::string file = std::string{VERGENCE_BINARY_DIR} + "/head_params_test.yaml";
+  ASSERT_EQ(run(kVergence + " head params dump --max-id 8 " + file + link).status, 0);
+  std::ifstream in{file};
+  const std::string yaml{std::istreambuf_iterator<char>{in}, {}};
+  EXPECT_NE(yaml.find("headlink_params: 1"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("2: {type: int32, value: 100}"), std::string::npos) << yaml;
+  auto set = run(kVergence + " head params set 2 77" + link);
+  EXPECT_EQ(set.status, 0) << set.text;
+  EXPECT_NE(set.text.find("2 int32 77"), std::string::npos) << set.text;
+  auto bad = run(kVergence + " head params set 2 seven" + link);
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.text.find("not a valid int32"), std::string::npos) << bad.text;
+  ASSERT_EQ(run(kVergence + " head params load " + file + link).status, 0);
+  auto get = run(kVergence + " head params get 2" + link);
+  EXPECT_NE(get.text.find("2 int32 100"), std::string::npos) << get.text;  // restored by load
+  std::ofstream{file} << "headlink_params: 1\nparams:\n  2: {type: int32, value: 3000000000}\n";
+  auto invalid = run(kVergence + " head params load " + file + link);
+  EXPECT_NE(invalid.status, 0);
+  EXPECT_NE(invalid.text.find("params.2"), std::string::npos) << invalid.text;
+}
+
+TEST(HeadCli, MissingNodeTimesOutWithAHint) {
+  FakeHead head;
+  ASSERT_FALSE(head.path().empty());
+  auto out = run(kVergence + " head status --node 42 --timeout 0.3 --serial " + head.path());
+  EXPECT_EQ(out.status, 3) << out.text;
+  EXPECT_NE(out.text.find("no Hello from head controller node 42"), std::string::npos) << out.text;
+}
+
+TEST(HeadCli, DecodesACandumpLog) {
+  const std::string file = std::string{VERGENCE_BINARY_DIR} + "/head_decode_test.log";
+  {
+    std::ofstream log{file};
+    headlink::can::TransferIds ids;
+    headlink::AxisStates states;
+    states.seq = 9;
+    states.position[1] = -1234;
+    double t = 1702569600.0;
+    // An AxisStates on classic CAN (8 frames) and a Hello on FD, as candump -L prints them.
+    for (std::size_t mtu : {std::size_t{8}, std::size_t{64}}) {
+      const auto emit = [&](const headlink::can::Frame& f) {
+        char head[48];
+        std::snprintf(head, sizeof head, "(%.6f) vcan0 %08X%s", t += 0.0001, f.id,
+                      f.fd ? "##1" : "#");
+        log << head;
+        for (std::size_t i = 0; i < f.size; ++i) {
+          char b[3];
+          std::snprintf(b, sizeof b, "%02X", f.data[i]);
+          log << b;
+        }
+        log << "\n";
+      };
+      if (mtu == 8) {
+        (void)headlink::can::send_message(states, 10, 1, ids, mtu, emit);
+      } else {
+        (void)headlink::can::send_message(headlink::Hello{}, 10, 1, ids, mtu, emit);
+      }
+    }
+    log << "(1702569601.000000) vcan0 123#00\n";  // a standard-id frame of another protocol
+  }
+  auto out = run(kVergence + " head decode " + file);
+  ASSERT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("10->1 AxisStates"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("seq=9"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("-1234"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("10->1 Hello"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("2 messages"), std::string::npos) << out.text;
+  auto json = run(kVergence + " head decode --json " + file);
+  EXPECT_NE(json.text.find("\"message\":\"Hello\""), std::string::npos) << json.text;
+
+  std::ofstream{file} << "this is not a log\n";
+  auto bad = run(kVergence + " head decode " + file);
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.text.find("line 1"), std::string::npos) << bad.text;
+}
+
+TEST(HeadCli, DecodesAStreamCapture) {
+  const std::string file = std::string{VERGENCE_BINARY_DIR} + "/head_decode_test.bin";
+  {
+    std::ofstream out{file, std::ios::binary};
+    std::array<std::uint8_t, headlink::stream::kMaxEncodedBytes> buf{};
+    const auto a = headlink::stream::encode_message(headlink::Heartbeat{41}, 1, 10, buf);
+    out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(a.value));
+    out << "garbage";
+    out.put('\0');
+    const auto b = headlink::stream::encode_message(headlink::QuickStop{5, 3}, 1, 10, buf);
+    out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(b.value));
+  }
+  auto out = run(kVergence + " head decode --stream " + file);
+  ASSERT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("1->10 Heartbeat seq=41"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("1->10 QuickStop axis_mask=3 tag=5"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("1 framing errors"), std::string::npos) << out.text;
+}
+
+}  // namespace
