@@ -229,9 +229,10 @@ TEST(Versions, NewerMinorIsCompatible) {
 
 TEST(Versions, SchemaHashIsFromTheCatalogue) {
   EXPECT_NE(kSchemaHash, 0U);
-  Hello h;
+  const Hello h = local_hello();
   EXPECT_EQ(h.protocol_major, kProtocolMajor);
-  EXPECT_EQ(version_of(h).major, kProtocolMajor);
+  EXPECT_EQ(h.schema_hash, kSchemaHash);
+  EXPECT_EQ(check_compatible(local_version(), version_of(h)), Error::ok);
 }
 
 }  // namespace

@@ -1015,6 +1015,16 @@ struct VersionInfo {
 [[nodiscard]] constexpr VersionInfo local_version() {
   return {};
 }
+
+/// A Hello with this build's protocol version and schema hash filled in; the caller adds its
+/// identity (firmware version, build id, board, node id, capabilities, boot counter).
+[[nodiscard]] constexpr Hello local_hello() {
+  Hello h;
+  h.protocol_major = kProtocolMajor;
+  h.protocol_minor = kProtocolMinor;
+  h.schema_hash = kSchemaHash;
+  return h;
+}
 [[nodiscard]] constexpr VersionInfo version_of(const Hello& h) {
   return {h.protocol_major, h.protocol_minor, h.schema_hash};
 }
