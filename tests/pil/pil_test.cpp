@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -70,8 +71,11 @@ struct Plant {
   }
 };
 
+// The firmware preset's build directory (cache variable VERGENCE_FIRMWARE_DIR); the
+// environment variable of the same name overrides it for one run.
 std::string firmware_dir() {
-  return VERGENCE_FIRMWARE_DIR;
+  const char* env = std::getenv("VERGENCE_FIRMWARE_DIR");
+  return env != nullptr && *env != '\0' ? env : VERGENCE_FIRMWARE_DIR;
 }
 
 std::uint64_t symbol_address(const std::string& elf, const std::string& name) {
