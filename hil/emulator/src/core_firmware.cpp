@@ -75,9 +75,24 @@ fw::ControllerConfig controller_config_for(const plant::RobotParams& robot) {
   return config;
 }
 
-CoreFirmware::CoreFirmware(fw::Hal& hal, const fw::ControllerConfig& config)
-    : hal_(hal), controller_(hal_) {
-  controller_.start(config);
+CoreFirmware::CoreFirmware(fw::Hal& hal, const fw::ControllerConfig& defaults,
+                           const fw::NodeIdentity& identity)
+    : hal_(hal),
+      config_(defaults),
+      controller_(hal_),
+      dispatcher_(controller_, hal_, config_, this) {
+  param_load_ = fw::load_params(hal_.flash, config_);
+  boot_counter_ = param_load_.boot_counter + 1;
+  // A store that failed its checks is left as it is (for inspection), as the board does; the
+  // boot counter then restarts from 1 and the fault tells the host.
+  if (!param_load_.fault()) fw::save_params(hal_.flash, config_, boot_counter_);
+  controller_.start(config_, param_load_.fault() ? fw::fault::parameter_store_corrupt : 0U);
+  dispatcher_.begin(identity, boot_counter_);
+}
+
+bool CoreFirmware::enter_bootloader() {
+  bootloader_requested_ = true;
+  return false;  // no emulated bootloader yet: the dispatcher refuses BootEnter
 }
 
 FirmwareFactory core_firmware(fw::ControllerConfig config, CoreFirmware** last) {

@@ -1,16 +1,18 @@
-// The firmware core (vergence::fw::Controller) as the emulator's Firmware, configured for the
-// robot it is attached to.
-//
-// Seam: the core's headlink dispatcher has not landed yet, so poll() runs the controller's
-// main-loop upkeep only and messages on the link are not yet served; tests drive the controller
-// through controller() (the same calls the dispatcher will make). When the dispatcher lands,
-// poll() hands it the link (fw::Transport) and nothing else here changes.
+// The firmware core as the emulator's Firmware: fw::Controller servoing the plant and
+// fw::Dispatcher serving headlink on the HAL's transport, booted as the board boots:
+//   1. the parameter store is read from the (simulated) flash over the robot's defaults;
+//   2. the boot counter is incremented and the store written back (so a reset shows);
+//   3. the controller starts (parameter_store_corrupt raised if the store was bad);
+//   4. the dispatcher sends Hello with the boot counter.
+// The emulator has no bootloader yet: BootEnter is refused (BoardServices returns false).
 #pragma once
 
 #include <memory>
 
 #include "vergence/emulator/firmware.hpp"
 #include "vergence/fw/controller.hpp"
+#include "vergence/fw/dispatcher.hpp"
+#include "vergence/fw/params.hpp"
 #include "vergence/plant/params.hpp"
 
 namespace vergence::emulator {
@@ -21,19 +23,31 @@ namespace vergence::emulator {
 // defaults (its parameters, not the plant's).
 fw::ControllerConfig controller_config_for(const plant::RobotParams& robot);
 
-class CoreFirmware final : public Firmware {
+class CoreFirmware final : public Firmware, private fw::BoardServices {
  public:
-  CoreFirmware(fw::Hal& hal, const fw::ControllerConfig& config);
+  CoreFirmware(fw::Hal& hal, const fw::ControllerConfig& defaults,
+               const fw::NodeIdentity& identity = {});
 
   void servo_tick() override { controller_.tick(); }
-  void poll() override { controller_.service(); }
+  void poll() override { dispatcher_.poll(); }
 
   fw::Controller& controller() { return controller_; }
   const fw::Controller& controller() const { return controller_; }
+  fw::Dispatcher& dispatcher() { return dispatcher_; }
+  std::uint32_t boot_counter() const { return boot_counter_; }
+  const fw::ParamLoadResult& param_load() const { return param_load_; }
+  bool bootloader_requested() const { return bootloader_requested_; }
 
  private:
+  bool enter_bootloader() override;
+
   fw::Hal hal_;
+  fw::ControllerConfig config_;  // live: parameters write into it
+  fw::ParamLoadResult param_load_{};
+  std::uint32_t boot_counter_ = 0;
   fw::Controller controller_;
+  fw::Dispatcher dispatcher_;
+  bool bootloader_requested_ = false;
 };
 
 // A factory for Emulator: each power-on builds a fresh CoreFirmware with this configuration.
