@@ -26,6 +26,9 @@ class FakeNode {
     bool answer_hello = true;
     // When nonzero, NodeStatus and AxisStates are sent at this period (as a node streams them).
     Duration telemetry_period{0};
+    // Answer every MoveAxis also with an AxisStates whose pan position is the new target (as
+    // the next servo tick would report it): the command-to-telemetry round trip.
+    bool telemetry_on_move = false;
   };
 
   FakeNode(MessageChannel& channel, Config config) : channel_{channel}, config_{config} {
@@ -130,6 +133,12 @@ class FakeNode {
       last_move_ = c;
     }
     reply(headlink::Ack{c.tag, headlink::MessageId::move_axis, config_.move_reply, 0});
+    if (config_.telemetry_on_move) {
+      headlink::AxisStates s;
+      s.seq = move_seq_++;
+      s.position[0] = c.target;
+      channel_.send_message(s, headlink::kHostNodeId, std::chrono::milliseconds{100});
+    }
   }
   void on(const headlink::Saccade& c, std::uint64_t) {
     reply(headlink::SaccadePlanned{
@@ -175,6 +184,7 @@ class FakeNode {
   mutable std::mutex mutex_;
   headlink::MoveAxis last_move_{};
   std::map<std::uint16_t, std::pair<headlink::ParamType, std::uint32_t>> params_;
+  std::uint16_t move_seq_ = 0;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
