@@ -52,9 +52,28 @@ Vec3 Filter::feature_position(FeatureId id) const {
   return x_.segment<3>(offset_of(slot(id)));
 }
 
+Mat3 Filter::covariance_block(std::size_t row_block, std::size_t col_block) const {
+  const std::size_t blocks = 1 + records_.size();
+  if (row_block >= blocks || col_block >= blocks) {
+    throw std::out_of_range("slam::Filter::covariance_block: block (" + std::to_string(row_block) +
+                            ", " + std::to_string(col_block) + ") outside " +
+                            std::to_string(blocks) + " blocks");
+  }
+  const auto i = static_cast<Eigen::Index>(3 * row_block);
+  const auto j = static_cast<Eigen::Index>(3 * col_block);
+  if (i < j) return P_.block<3, 3>(i, j);
+  if (i > j) return P_.block<3, 3>(j, i).transpose();
+  return P_.block<3, 3>(i, i).selfadjointView<Eigen::Upper>();
+}
+
+Eigen::MatrixXd Filter::covariance() const {
+  Eigen::MatrixXd P = P_.topLeftCorner(n_, n_).selfadjointView<Eigen::Upper>();
+  return P;
+}
+
 Mat3 Filter::feature_covariance(FeatureId id) const {
-  const Eigen::Index o = offset_of(slot(id));
-  return P_.block<3, 3>(o, o);
+  const std::size_t b = 1 + slot(id);
+  return covariance_block(b, b);
 }
 
 Mat3 Filter::robot_feature_covariance(FeatureId id) const {
@@ -100,15 +119,16 @@ FeatureId Filter::add_feature(const PointMeasurementModel& model, const Vec3& z)
   const FeatureId id = append_feature(init.position, FeatureKind::kEstimated,
                                       model.view_vector(pose, init.position));
   const Eigen::Index o = n_old;
-  // Rows of the new feature against everything that was there: P_y. = G_r P_r. (§II).
-  for (Eigen::Index j = 0; j < n_old; ++j) {
-    const Vec3 c = init.G_pose * P_.block<3, 1>(0, j);
-    P_.block<3, 1>(o, j) = c;
-  }
-  P_.block(0, o, n_old, kFeatureDim) = P_.block(o, 0, kFeatureDim, n_old).transpose();
+  // The new feature against everything that was there: P_.y = P_.r G_r^T (§II). In the upper
+  // triangle that is the column block above the new diagonal block; P_.r is P_rr for the robot
+  // rows and the transposed robot rows P_r. for the feature rows.
+  const Mat3 Prr = covariance_block(0, 0);
+  P_.block<3, 3>(0, o) = Prr * init.G_pose.transpose();
+  P_.block(3, o, n_old - 3, kFeatureDim).noalias() =
+      P_.block(0, 3, 3, n_old - 3).transpose() * init.G_pose.transpose();
   const Mat3 R = model.noise_variance().asDiagonal();
-  const Mat3 Pyy = init.G_pose * P_.topLeftCorner<3, 3>() * init.G_pose.transpose() +
-                   init.G_meas * R * init.G_meas.transpose();
+  const Mat3 Pyy =
+      init.G_pose * Prr * init.G_pose.transpose() + init.G_meas * R * init.G_meas.transpose();
   P_.block<3, 3>(o, o) = 0.5 * (Pyy + Pyy.transpose());
   return id;
 }
@@ -161,15 +181,13 @@ void Filter::predict(const MotionStep& step) {
           "Filter::predict: the motion step must be finite");
   x_.head<3>() = step.pose;
   x_(kPosePhi) = wrap_angle(step.pose(kPosePhi));
-  // P_rr <- F P_rr F^T + Q (symmetrised), P_ri <- F P_ri and its mirror P_ir.
-  const Mat3 Prr = step.F * P_.topLeftCorner<3, 3>() * step.F.transpose() + step.Q;
+  // P_rr <- F P_rr F^T + Q (symmetrised), P_ri <- F P_ri: the robot rows of the upper triangle.
+  const Mat3 Prr = step.F * covariance_block(0, 0) * step.F.transpose() + step.Q;
   P_.topLeftCorner<3, 3>() = 0.5 * (Prr + Prr.transpose());
   for (Eigen::Index j = kRobotDim; j < n_; ++j) {
     const Vec3 c = step.F * P_.block<3, 1>(0, j);
     P_.block<3, 1>(0, j) = c;
   }
-  const Eigen::Index m = n_ - kRobotDim;
-  P_.block(kRobotDim, 0, m, kRobotDim) = P_.block(0, kRobotDim, kRobotDim, m).transpose();
 }
 
 InnovationPrediction Filter::predict_measurement(FeatureId id,
@@ -180,8 +198,9 @@ InnovationPrediction Filter::predict_measurement(FeatureId id,
   const Mat3& Hr = out.prediction.H_pose;
   const Mat3& Hf = out.prediction.H_feature;
   const Mat3 cross = Hr * P_.block<3, 3>(0, o) * Hf.transpose();
-  const Mat3 S = Hr * P_.topLeftCorner<3, 3>() * Hr.transpose() + cross + cross.transpose() +
-                 Hf * P_.block<3, 3>(o, o) * Hf.transpose();
+  const Mat3 Prr = P_.block<3, 3>(0, 0).selfadjointView<Eigen::Upper>();
+  const Mat3 Pff = P_.block<3, 3>(o, o).selfadjointView<Eigen::Upper>();
+  const Mat3 S = Hr * Prr * Hr.transpose() + cross + cross.transpose() + Hf * Pff * Hf.transpose();
   out.S = 0.5 * (S + S.transpose());
   out.S.diagonal() += model.noise_variance();
   return out;
@@ -237,42 +256,48 @@ UpdateResult Filter::update(FeatureId id, const PointMeasurementModel& model, co
 void Filter::scalar_update(Eigen::Index o, const Eigen::RowVector3d& h_pose,
                            const Eigen::RowVector3d& h_feature, double innovation, double r) {
   const Eigen::Index n = n_;
+  const Eigen::Index mid = o - kRobotDim;         // feature rows between robot and o
+  const Eigen::Index tail = n - o - kFeatureDim;  // rows after the feature
+  const Eigen::Vector3d hr = h_pose.transpose();
+  const Eigen::Vector3d hf = h_feature.transpose();
   auto u = u_.head(n);
-  // u = P h: h is non-zero only in the robot's and this feature's columns, so u is a sum of six
-  // columns of P (O(N)).
-  u.noalias() = P_.block(0, 0, n, 3) * h_pose.transpose();
-  u.noalias() += P_.block(0, o, n, 3) * h_feature.transpose();
-  const double s = h_pose.dot(u.head<3>()) + h_feature.dot(u.segment<3>(o)) + r;
+  // u = P h. h is non-zero only in the robot's and this feature's columns, so u is a sum of six
+  // columns of the symmetric P (O(N)); with only the upper triangle stored, each column is read
+  // down to the diagonal and continued along its row.
+  const Mat3 Prr = P_.block<3, 3>(0, 0).selfadjointView<Eigen::Upper>();
+  const Mat3 Pff = P_.block<3, 3>(o, o).selfadjointView<Eigen::Upper>();
+  const Mat3 Prf = P_.block<3, 3>(0, o);
+  u.head<3>() = Prr * hr + Prf * hf;
+  u.segment(kRobotDim, mid).noalias() = P_.block(0, kRobotDim, 3, mid).transpose() * hr;
+  u.segment(kRobotDim, mid).noalias() += P_.block(kRobotDim, o, mid, 3) * hf;
+  u.segment<3>(o) = Prf.transpose() * hr + Pff * hf;
+  u.tail(tail).noalias() = P_.block(0, o + 3, 3, tail).transpose() * hr;
+  u.tail(tail).noalias() += P_.block(o, o + 3, 3, tail).transpose() * hf;
+
+  const double s = hr.dot(u.head<3>()) + hf.dot(u.segment<3>(o)) + r;
   if (!(s > 0.0) || !std::isfinite(s)) {
     throw std::runtime_error("slam::Filter: innovation variance " + std::to_string(s) +
                              " is not positive; the covariance has lost positive definiteness");
   }
   x_.head(n).noalias() += (innovation / s) * u;
-  auto P = P_.topLeftCorner(n, n);
   if (!options_.joseph_form) {
-    // P <- P - u u^T / s, as P - v v^T with v = u / sqrt(s): element (i, j) is computed as
-    // P_ij - v_j v_i and (j, i) as P_ji - v_i v_j, the same product, so P stays exactly
-    // symmetric without a separate symmetrisation pass.
-    auto v = w_.head(n);
-    v = u / std::sqrt(s);
+    // P <- P - u u^T / s on the upper triangle: column j, rows 0..j. Columns of known
+    // landmarks (u_j = 0) are skipped, so their zeros stay exact.
+    const double inv_s = 1.0 / s;
     for (Eigen::Index j = 0; j < n; ++j) {
-      const double vj = v(j);
-      if (vj != 0.0) P.col(j) -= vj * v;
+      const double wj = u(j) * inv_s;
+      if (wj != 0.0) P_.col(j).head(j + 1) -= wj * u.head(j + 1);
     }
   } else {
     // Joseph form for a scalar measurement, k = u / s:
-    //   (I - k h) P (I - k h)^T + r k k^T = P - k u^T - u k^T + s k k^T,
-    // with s k k^T formed as c c^T, c = u / sqrt(s), so that (i, j) and (j, i) are computed
-    // from the same products and P stays exactly symmetric.
+    //   (I - k h) P (I - k h)^T + r k k^T = P - k u^T - u k^T + s k k^T, upper triangle.
     auto k = w_.head(n);
     k = u / s;
-    const double rs = 1.0 / std::sqrt(s);
     for (Eigen::Index j = 0; j < n; ++j) {
       const double kj = k(j);
       const double uj = u(j);
-      const double cj = uj * rs;
       if (kj == 0.0 && uj == 0.0) continue;
-      P.col(j) -= (k * uj + u * kj) - (u * rs) * cj;
+      P_.col(j).head(j + 1) -= k.head(j + 1) * uj + u.head(j + 1) * kj - k.head(j + 1) * (s * kj);
     }
   }
 }

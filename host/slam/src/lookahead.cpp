@@ -28,23 +28,18 @@ void Lookahead::reset(const Filter& filter, std::span<const FeatureId> active) {
     active_slots_[static_cast<std::size_t>(active_count_)] = s;
     ++active_count_;
   }
-  const auto P = filter.covariance_view();
-  auto offset = [](std::size_t slot) {
-    return kRobotDim + kFeatureDim * static_cast<Eigen::Index>(slot);
-  };
-  // Index in P of each row of the active block.
-  std::array<Eigen::Index, kActiveDim> rows{};
-  const int d = kRobotDim + kFeatureDim * active_count_;
-  for (int a = 0; a < d; ++a) {
-    rows[static_cast<std::size_t>(a)] =
-        a < kRobotDim ? a
-                      : offset(active_slots_[static_cast<std::size_t>((a - kRobotDim) / 3)]) +
-                            (a - kRobotDim) % 3;
+  // Block index (0 = robot, 1 + slot = feature) of each 3-row group of the active block.
+  std::array<std::size_t, 1 + kMaxActive> group{};
+  group[0] = 0;
+  for (int a = 0; a < active_count_; ++a) {
+    group[static_cast<std::size_t>(a + 1)] = 1 + active_slots_[static_cast<std::size_t>(a)];
   }
+  const int groups = 1 + active_count_;
   A_.setZero();
-  for (int a = 0; a < d; ++a) {
-    for (int b = 0; b < d; ++b) {
-      A_(a, b) = P(rows[static_cast<std::size_t>(a)], rows[static_cast<std::size_t>(b)]);
+  for (int a = 0; a < groups; ++a) {
+    for (int b = 0; b < groups; ++b) {
+      A_.block<3, 3>(3 * a, 3 * b) = filter.covariance_block(group[static_cast<std::size_t>(a)],
+                                                             group[static_cast<std::size_t>(b)]);
     }
   }
   C_.resize(n_features);
@@ -52,12 +47,12 @@ void Lookahead::reset(const Filter& filter, std::span<const FeatureId> active) {
   u_.resize(n_features);
   for (std::size_t j = 0; j < n_features; ++j) {
     if (active_of_slot_[j] >= 0) continue;
-    const Eigen::Index o = offset(j);
     CrossMatrix& C = C_[j];
     C.setZero();
-    for (int a = 0; a < d; ++a)
-      C.row(a) = P.block<1, 3>(rows[static_cast<std::size_t>(a)], o);
-    Pjj_[j] = P.block<3, 3>(o, o);
+    for (int a = 0; a < groups; ++a) {
+      C.block<3, 3>(3 * a, 0) = filter.covariance_block(group[static_cast<std::size_t>(a)], 1 + j);
+    }
+    Pjj_[j] = filter.covariance_block(1 + j, 1 + j);
   }
 }
 

@@ -1,8 +1,9 @@
 // The EKF of Davison & Murray 2002, §II: state x = (robot (x, z, phi), feature_1 (X, Y, Z), ...)
 // with the full covariance P, partitioned into the robot block P_rr, the robot-feature blocks
-// P_ri and the feature-feature blocks P_ij. Prediction touches only P_rr and P_ri (O(N));
-// an (alpha, e, gamma) update is three sequential scalar updates (R is diagonal), each a
-// rank-1 change of P (O(N^2)), reading and writing P once.
+// P_ri and the feature-feature blocks P_ij. P is symmetric and only its upper triangle is
+// stored and maintained. Prediction touches only P_rr and P_ri (O(N)); an (alpha, e, gamma)
+// update is three sequential scalar updates (R is diagonal), each a rank-1 change of the upper
+// triangle (O(N^2)), reading and writing half of P once.
 //
 // The filter knows no vehicle and no head: motion arrives as a MotionStep from a motion model,
 // measurements through a PointMeasurementModel.
@@ -73,7 +74,7 @@ class Filter {
 
   // --- State access --------------------------------------------------------------------------
   PoseVector pose() const { return x_.head<3>(); }
-  Mat3 pose_covariance() const { return P_.topLeftCorner<3, 3>(); }
+  Mat3 pose_covariance() const { return covariance_block(0, 0); }
   std::size_t feature_count() const { return records_.size(); }
   /// Size of the state vector, 3 + 3 N.
   Eigen::Index state_size() const { return n_; }
@@ -89,9 +90,9 @@ class Filter {
   Mat3 robot_feature_covariance(FeatureId id) const;
   /// Copies of the whole state and covariance (for tests, reports and the naive baseline).
   Eigen::VectorXd state() const { return x_.head(n_); }
-  Eigen::MatrixXd covariance() const { return P_.topLeftCorner(n_, n_); }
-  /// Read-only view of P (n x n block of the storage).
-  auto covariance_view() const { return P_.topLeftCorner(n_, n_); }
+  Eigen::MatrixXd covariance() const;
+  /// One 3x3 block of P: block 0 is the robot, block k + 1 the feature in slot k.
+  Mat3 covariance_block(std::size_t row_block, std::size_t col_block) const;
 
   // --- Map -----------------------------------------------------------------------------------
   /// Initialises a feature from a measurement z through the model's inverse (§II):
@@ -131,7 +132,7 @@ class Filter {
 
   FilterOptions options_;
   Eigen::VectorXd x_;  // capacity-sized; the first n_ entries are the state
-  Eigen::MatrixXd P_;  // capacity x capacity; the top-left n_ x n_ block is P (both triangles)
+  Eigen::MatrixXd P_;  // capacity x capacity; upper triangle of the top-left n_ x n_ block is P
   Eigen::VectorXd u_;  // work: P h
   Eigen::VectorXd w_;  // work: scaled gain
   Eigen::Index n_ = kRobotDim;
