@@ -122,7 +122,13 @@ TEST(Fixed, GainKeepsRelativePrecision) {
     for (std::int32_t x : {1, -1, 1000, -77777, 1 << 20, -(1 << 24)}) {
       const double exact = g * x;
       if (std::fabs(exact) > 1e15) continue;
-      EXPECT_NEAR(static_cast<double>(gain.apply(x)), exact, std::fabs(exact) * 3e-9 + 0.5)
+      EXPECT_NEAR(static_cast<double>(gain.apply_exact(x)), exact, std::fabs(exact) * 3e-9 + 0.5)
+          << g << " * " << x;
+      // The tick's form: exactly rounded below 0.25, else a granularity of 2^(32 - shift).
+      const double granularity =
+          gain.shift >= 32 ? 1.0 : static_cast<double>(std::int64_t{1} << (32 - gain.shift));
+      EXPECT_NEAR(static_cast<double>(gain.apply(x)), exact,
+                  std::fabs(exact) * 3e-9 + 0.5 * granularity + 0.5)
           << g << " * " << x;
     }
   }

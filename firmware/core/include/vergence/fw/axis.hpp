@@ -37,7 +37,7 @@ enum class DriveState : std::uint8_t {
 };
 const char* to_string(DriveState state);
 
-constexpr bool bridge_on(DriveState s) {
+VERGENCE_FW_HOT constexpr bool bridge_on(DriveState s) {
   return s == DriveState::homing || s == DriveState::operating || s == DriveState::quick_stop ||
          s == DriveState::fault_reaction;
 }
@@ -196,8 +196,12 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
   v_cmd = clamp_symmetric(v_cmd, t_.velocity_command_limit_q16);
   const std::int32_t v_err = sub_sat(v_cmd, vel_est_q16_);
   const std::int64_t p_term = t_.velocity_kp.apply(v_err);
-  const std::int64_t ff = t_.velocity_ff.apply(v_ref_q16) +
-                          t_.accel_ff.apply(saturate_i32(runner_.acceleration_q32() >> 8));
+  // Feed-forward terms are skipped when their gain is zero (the default).
+  std::int64_t ff = 0;
+  if (!t_.velocity_ff.is_zero()) ff += t_.velocity_ff.apply(v_ref_q16);
+  if (!t_.accel_ff.is_zero()) {
+    ff += t_.accel_ff.apply(saturate_i32(runner_.acceleration_q32() >> 8));
+  }
   const std::int64_t limit = t_.effort_limit_q31;
   const std::int64_t unsaturated = p_term + integrator_q31_ + ff;
   // Anti-windup: integrate only when the output is not saturated in the direction of the

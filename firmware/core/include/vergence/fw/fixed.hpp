@@ -94,12 +94,21 @@ constexpr std::int32_t div_q16(std::int32_t a, std::int32_t b) {
   return saturate_i32(num / den);
 }
 
-/// A gain as a 32-bit mantissa and a right shift: y = round(x · mantissa / 2^shift). Built in
-/// the main loop from a double (from_double picks the largest shift that keeps the mantissa
-/// in int32, so the relative precision is about 2^-30); applied in the tick.
+/// A gain as a 32-bit mantissa and a shift: y = x · mantissa / 2^shift. Built in the main
+/// loop from a double (from_double picks the largest shift that keeps the mantissa below 2^30,
+/// so the gain's relative precision is about 2^-29); applied in the tick.
+///
+/// apply() is the tick's form: one 32×32→64 multiply-accumulate (SMLAL) with the rounding
+/// bias, then the high word shifted by shift - 32. For gains below 0.25 (shift ≥ 32) the result
+/// is exactly rounded; for larger gains the result's last 32 - shift bits are zero (a
+/// granularity of 2^(32 - shift) output LSB). apply_exact() rounds exactly for any shift but
+/// costs a variable 64-bit shift: for the slow paths.
 struct Gain {
   std::int32_t mantissa = 0;
-  std::uint8_t shift = 1;
+  std::uint8_t shift = 32;
+  std::int64_t bias = 0;   ///< rounding bias added to the product
+  std::uint8_t right = 0;  ///< shift - 32 when shift >= 32
+  std::int32_t scale = 0;  ///< 2^(32 - shift) when shift < 32, else 0
 
   static Gain from_double(double value) {
     Gain g;
@@ -118,15 +127,26 @@ struct Gain {
       g.mantissa = static_cast<std::int32_t>(rounded);
     }
     g.shift = static_cast<std::uint8_t>(shift);
+    g.bias = std::int64_t{1} << (shift >= 32 ? shift - 1 : 31);
+    g.right = static_cast<std::uint8_t>(shift >= 32 ? shift - 32 : 0);
+    g.scale = shift >= 32 ? 0 : static_cast<std::int32_t>(std::int64_t{1} << (32 - shift));
     return g;
   }
   double to_double() const {
     return static_cast<double>(mantissa) / static_cast<double>(std::int64_t{1} << shift);
   }
-  /// x · gain, rounded; x must be an int32 value (the product then fits int64).
+  /// x · gain for the tick (see above).
   VERGENCE_FW_HOT std::int64_t apply(std::int32_t x) const {
+    const std::int64_t p = std::int64_t{x} * mantissa + bias;
+    const auto hi = static_cast<std::int32_t>(p >> 32);
+    if (scale == 0) return hi >> right;
+    return std::int64_t{hi} * scale;
+  }
+  /// x · gain, exactly rounded for every shift (slow paths).
+  std::int64_t apply_exact(std::int32_t x) const {
     return round_shift(std::int64_t{x} * mantissa, shift);
   }
+  bool is_zero() const { return mantissa == 0; }
 };
 
 /// Result of sin_cos_bam: both in Q1.31 (saturated to ±(2^31 - 1)).

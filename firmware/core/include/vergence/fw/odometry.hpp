@@ -75,13 +75,13 @@ class Odometry {
   VERGENCE_FW_HOT void update_curvature(std::int64_t steering_counts) {
     last_steering_counts_ = steering_counts;
     // Steering angle as a binary angle, clamped to ±max.
-    const std::int64_t bam =
-        clamp_symmetric64(steering_to_bam_.apply(saturate_i32(steering_counts)), max_steering_bam_);
+    const std::int64_t bam = clamp_symmetric64(
+        steering_to_bam_.apply_exact(saturate_i32(steering_counts)), max_steering_bam_);
     const SinCos sc = sin_cos_bam(static_cast<std::uint32_t>(bam));
     // tan s = sin s · (1/cos s), cos s ≥ 0.5 by the clamp.
     const std::uint32_t inv_cos_q30 = reciprocal_q30(static_cast<std::uint32_t>(sc.cos_q31));
     const std::int64_t tan_q30 = (std::int64_t{sc.sin_q31} * inv_cos_q30) >> 31;
-    curvature_ = curvature_per_tan_.apply(static_cast<std::int32_t>(tan_q30));
+    curvature_ = curvature_per_tan_.apply_exact(static_cast<std::int32_t>(tan_q30));
   }
 
   OdometryState s_{};
