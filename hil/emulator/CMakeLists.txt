@@ -14,3 +14,13 @@ target_link_libraries(vergence_emulator
   PUBLIC vergence::plant vergence::fw_core vergence::headlink
   PRIVATE yaml-cpp)
 vergence_warnings(vergence_emulator)
+
+# Serving headlink on real byte streams (pty, serial, FunctionFS) with host/link's transports.
+add_library(vergence_emulator_bridges src/stream_bridge.cpp)
+target_include_directories(vergence_emulator_bridges PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vergence_emulator_bridges PUBLIC vergence_emulator vergence::link)
+vergence_warnings(vergence_emulator_bridges)
+
+add_executable(vergence-hil src/main.cpp)
+target_link_libraries(vergence-hil PRIVATE vergence_emulator_bridges CLI11::CLI11)
+vergence_warnings(vergence-hil)

@@ -10,3 +10,4 @@ vergence_add_gtest(hil_emulator_faults_test SOURCES faults_test.cpp LIBS vergenc
 vergence_add_gtest(hil_emulator_determinism_test SOURCES determinism_test.cpp LIBS vergence::emulator LABELS hil)
 vergence_add_gtest(hil_emulator_parts_test SOURCES parts_test.cpp LIBS vergence::emulator LABELS unit)
 vergence_add_gtest(hil_emulator_headlink_test SOURCES headlink_test.cpp LIBS vergence::emulator LABELS hil)
+vergence_add_gtest(hil_emulator_stream_bridge_test SOURCES stream_bridge_test.cpp LIBS vergence_emulator_bridges LABELS hil)

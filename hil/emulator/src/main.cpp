@@ -1,0 +1,165 @@
+// vergence-hil: a head controller without hardware. Runs the firmware core on the plant of a
+// robot file, in simulated time as fast as the CPU allows or paced to real time, serving
+// headlink on a pty, a serial line or a USB FunctionFS gadget, and writes the ground truth.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vergence/emulator/core_firmware.hpp"
+#include "vergence/emulator/emulator.hpp"
+#include "vergence/emulator/faults.hpp"
+#include "vergence/emulator/stream_bridge.hpp"
+#include "vergence/link/functionfs.hpp"
+#include "vergence/link/serial.hpp"
+#include "vergence/plant/config.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void on_signal(int /*signal*/) {
+  g_stop.store(true);
+}
+
+constexpr const char* kDescription =
+    R"(vergence-hil: the head controller's firmware core running against motor and vehicle models.
+
+Time is simulated: every servo tick (10 kHz by default) the firmware samples the plant's
+encoders and switches and sets the PWM duties, and the plant advances by its substeps. Without
+a transport it runs as fast as the CPU allows for --duration seconds (a test or a report);
+with --pty, --serial or --ffs it serves headlink (COBS + CRC-32 stream framing) and runs paced
+to the wall clock (--realtime is implied).
+
+Ground truth (--log FILE): CSV, '#' comment lines first, then one row per 1/--log-rate s:
+  time_us, then per axis <axis>_rad, <axis>_rad_s, <axis>_a, <axis>_duty, then the vehicle's
+  x_m, z_m, heading_rad (world frame: x left, z forward, heading from +z towards +x),
+  distance_m, and the events (boot, reset, start:/end:<fault>) since the previous row.
+The same seed gives a byte-identical log.
+
+Not yet served: SocketCAN (--can) and the bootloader protocol (BootEnter is refused).
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{kDescription, "vergence-hil"};
+  std::string robot_path = "config/robot/default.yaml";
+  std::optional<std::uint64_t> seed;
+  double duration_s = 10.0;
+  bool realtime = false;
+  std::string log_path;
+  double log_rate_hz = 1000.0;
+  std::string faults_path;
+  std::vector<std::string> fault_flags;
+  double boot_time_s = 0.0;
+  std::string flash_path;
+  bool pty = false;
+  std::string serial_path;
+  std::string ffs_dir;
+  std::string can_iface;
+  int node_id = 10;
+
+  app.add_option("--robot", robot_path, "robot file (YAML, see config/robot/default.yaml)")
+      ->capture_default_str();
+  app.add_option("--seed", seed, "seed of every noise source (overrides simulation.seed)");
+  app.add_option("--duration", duration_s,
+                 "simulated seconds to run; 0 = until interrupted (SIGINT/SIGTERM)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--realtime", realtime, "pace the simulation to the wall clock");
+  app.add_option("--log", log_path, "write the ground truth to this CSV file");
+  app.add_option("--log-rate", log_rate_hz, "ground-truth rows per simulated second")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--faults", faults_path, "fault schedule (YAML list under 'faults:')");
+  app.add_option("--fault", fault_flags, "one fault, KIND,key=value,... (repeatable; see below)");
+  app.add_option("--boot-time", boot_time_s, "seconds from power-on/reset until the firmware runs")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--flash", flash_path,
+                 "keep the parameter sector (boot counter, parameters) in this file");
+  app.add_flag("--pty", pty, "serve headlink on a new pseudo-terminal (its path is printed)");
+  app.add_option("--serial", serial_path, "serve headlink on this serial device");
+  app.add_option("--ffs", ffs_dir,
+                 "serve headlink as a USB device through the FunctionFS mount DIR");
+  app.add_option("--can", can_iface,
+                 "serve headlink on a SocketCAN interface (not implemented yet)");
+  app.add_option("--node-id", node_id, "headlink node id")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 126));
+  app.footer(vergence::emulator::fault_help());
+  CLI11_PARSE(app, argc, argv);
+
+  using namespace vergence;
+  try {
+    if (!can_iface.empty()) {
+      std::fprintf(stderr,
+                   "vergence-hil: --can is not implemented yet (the CAN bridge of hil/emulator is "
+                   "missing); use --pty or --ffs\n");
+      return 2;
+    }
+    const plant::RobotParams robot = plant::load_robot_config(robot_path);
+    emulator::EmulatorOptions options;
+    options.seed = seed;
+    options.log_path = log_path;
+    options.log_rate_hz = log_rate_hz;
+    options.boot_time_s = boot_time_s;
+    options.param_flash_file = flash_path;
+    if (!faults_path.empty()) options.faults = emulator::load_faults_yaml(faults_path);
+    for (const auto& f : fault_flags)
+      options.faults.push_back(emulator::parse_fault_flag(f));
+
+    fw::NodeIdentity identity;
+    identity.node_id = static_cast<std::uint8_t>(node_id);
+    const fw::ControllerConfig config = emulator::controller_config_for(robot);
+    emulator::Emulator emu(robot, options, [config, identity](fw::Hal& hal) {
+      return std::make_unique<emulator::CoreFirmware>(hal, config, identity);
+    });
+
+    std::unique_ptr<link::StreamTransport> transport;
+    if (pty) {
+      link::Pty p = link::open_pty();
+      std::printf("pty: %s\n", p.slave_path.c_str());
+      std::fflush(stdout);
+      transport = std::move(p.master);
+    } else if (!serial_path.empty()) {
+      transport = link::SerialTransport::open(serial_path);
+    } else if (!ffs_dir.empty()) {
+      transport = link::FunctionFsDevice::open(ffs_dir);
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    if (transport) {
+      emulator::StreamBridge bridge(*transport, emu.link(), identity.node_id);
+      emu.run_realtime(duration_s, g_stop, [&] { bridge.pump(emu.now_us()); });
+      std::fprintf(stderr, "vergence-hil: %llu frames in, %llu out, %llu write failures\n",
+                   static_cast<unsigned long long>(bridge.frames_in()),
+                   static_cast<unsigned long long>(bridge.frames_out()),
+                   static_cast<unsigned long long>(bridge.write_failures()));
+    } else if (realtime) {
+      emu.run_realtime(duration_s, g_stop);
+    } else {
+      if (duration_s <= 0.0) {
+        std::fprintf(stderr, "vergence-hil: --duration 0 needs --realtime or a transport\n");
+        return 2;
+      }
+      emu.run_for_s(duration_s);
+    }
+    std::fprintf(stderr, "vergence-hil: ran %.3f s simulated, %u power-on(s)\n",
+                 static_cast<double>(emu.now_us()) * 1e-6, emu.power_ons());
+  } catch (const plant::ConfigError& e) {
+    std::fprintf(stderr, "vergence-hil: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vergence-hil: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
