@@ -1,6 +1,7 @@
 #include "vergence/slam/selection.hpp"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -9,11 +10,11 @@ namespace vergence::slam {
 
 double ellipsoid_volume(const Mat3& S, double n_sigma) {
   if (!S.allFinite()) throw std::invalid_argument("ellipsoid_volume: S must be finite");
-  Eigen::SelfAdjointEigenSolver<Mat3> eig;
-  eig.compute(S, Eigen::EigenvaluesOnly);
-  const Vec3 lambda = eig.eigenvalues().cwiseMax(0.0);
-  return 4.0 / 3.0 * std::numbers::pi * n_sigma * n_sigma * n_sigma *
-         std::sqrt(lambda(0) * lambda(1) * lambda(2));
+  // lambda_1 lambda_2 lambda_3 = det S. The determinant of the symmetric 3x3 costs a few
+  // multiplications where an eigen-decomposition costs ~1 us, and the lookahead evaluates this
+  // for every feature of every candidate; round-off below zero counts as zero volume.
+  const double det = S.determinant();
+  return 4.0 / 3.0 * std::numbers::pi * n_sigma * n_sigma * n_sigma * std::sqrt(std::max(det, 0.0));
 }
 
 std::vector<FeatureScore> score_features(const Filter& filter, const PointMeasurementModel& model,

@@ -14,7 +14,8 @@ namespace vergence::slam {
 
 /// Volume of the ellipsoid nu^T S^-1 nu <= n_sigma^2 in measurement space:
 ///   V_S = (4/3) pi n_sigma^3 sqrt(lambda_1 lambda_2 lambda_3),
-/// from the eigenvalues of S (negative round-off eigenvalues count as zero). SceneLib leaves
+/// computed as sqrt(det S) = sqrt of the product of the eigenvalues of S (a round-off negative
+/// determinant counts as zero). SceneLib leaves
 /// the n_sigma factor out (commented); it does not change which feature is largest.
 double ellipsoid_volume(const Mat3& S, double n_sigma);
 
