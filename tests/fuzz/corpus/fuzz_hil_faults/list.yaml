@@ -1,0 +1,2 @@
+- {kind: corruption, probability: 0.1, bits: 3}
+- {kind: bus_off, start_s: 1, duration_s: 0.2}
