@@ -76,7 +76,9 @@ class OccupancyGrid {
 
   float log_odds(int ix, int iy) const { return cells_[index(ix, iy)]; }
   void set_log_odds(int ix, int iy, float l) { cells_[index(ix, iy)] = l; }
-  double probability(int ix, int iy) const { return probability_of(log_odds(ix, iy)); }
+  double probability(int ix, int iy) const {
+    return probability_of(static_cast<double>(log_odds(ix, iy)));
+  }
   void set_probability(int ix, int iy, double p, double max_log_odds = 4.6);
   // Probability at a map-frame point (nearest cell); `outside` beyond the grid.
   double probability_at(const Eigen::Vector2d& p_map, double outside = 0.5) const;
