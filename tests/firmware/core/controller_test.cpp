@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "rig.hpp"
 
@@ -150,7 +151,8 @@ TEST(Controller, RefusesMotionWithReasons) {
   EXPECT_EQ(r.c.move_to(AxisId::pan, 0.1), CommandResult::not_operating);
   r.enable_all();
   EXPECT_EQ(r.c.move_to(AxisId::pan, 10.0), CommandResult::out_of_limits);
-  EXPECT_EQ(r.c.move_to(AxisId::pan, NAN), CommandResult::invalid_argument);
+  EXPECT_EQ(r.c.move_to(AxisId::pan, std::numeric_limits<double>::quiet_NaN()),
+            CommandResult::invalid_argument);
   EXPECT_EQ(r.c.move_to(AxisId::drive, 0.1), CommandResult::wrong_axis_kind);
   EXPECT_EQ(r.c.move_to(static_cast<AxisId>(9), 0.1), CommandResult::invalid_axis);
   EXPECT_EQ(r.c.set_velocity(AxisId::drive, 1000.0), CommandResult::out_of_limits);

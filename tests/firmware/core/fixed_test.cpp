@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace vergence::fw {
@@ -133,7 +134,7 @@ TEST(Fixed, GainKeepsRelativePrecision) {
     }
   }
   EXPECT_EQ(Gain::from_double(0.0).apply(12345), 0);
-  EXPECT_EQ(Gain::from_double(NAN).apply(12345), 0);
+  EXPECT_EQ(Gain::from_double(std::numeric_limits<double>::quiet_NaN()).apply(12345), 0);
 }
 
 TEST(Fixed, ScaleQ31OnWideValues) {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <bit>
 #include <cstring>
 #include <set>
@@ -14,7 +16,6 @@ namespace {
 
 constexpr std::uint16_t kPanMaxVelocity = 0x0108;
 constexpr std::uint16_t kPanSoftMin = 0x0106;
-constexpr std::uint16_t kPanSoftMax = 0x0107;
 constexpr std::uint16_t kPanCountsPerRev = 0x0103;
 constexpr std::uint16_t kPanDirection = 0x0105;
 constexpr std::uint16_t kDriveFitted = 0x0601;
@@ -50,7 +51,8 @@ TEST(Params, InvalidWritesAreRefusedWithTheReason) {
   const ControllerConfig before = cfg;
   EXPECT_EQ(ParamTable::set(cfg, 0x7777, ParamValue::from_float(1.0f)), ParamError::unknown_id);
   EXPECT_EQ(ParamTable::set(cfg, kPanMaxVelocity, ParamValue::from_int(3)), ParamError::wrong_type);
-  EXPECT_EQ(ParamTable::set(cfg, kPanMaxVelocity, ParamValue::from_float(NAN)),
+  EXPECT_EQ(ParamTable::set(cfg, kPanMaxVelocity,
+                            ParamValue::from_float(std::numeric_limits<float>::quiet_NaN())),
             ParamError::not_finite);
   EXPECT_EQ(ParamTable::set(cfg, kPanMaxVelocity, ParamValue::from_float(-1.0f)),
             ParamError::below_min);

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <vector>
 
 #include "vergence/fw/controller.hpp"
@@ -82,9 +83,9 @@ class SimHal final : public Clock, public ServoIo, public Transport, public Para
 
   SimHal() {
     for (std::size_t i = 0; i < kAxisCount; ++i) {
-      limit_negative_rad[i] = NAN;
-      limit_positive_rad[i] = NAN;
-      index_at_rad[i] = NAN;
+      limit_negative_rad[i] = std::numeric_limits<double>::quiet_NaN();
+      limit_positive_rad[i] = std::numeric_limits<double>::quiet_NaN();
+      index_at_rad[i] = std::numeric_limits<double>::quiet_NaN();
     }
   }
 

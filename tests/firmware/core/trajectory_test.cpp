@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace vergence::fw {
@@ -90,8 +91,10 @@ TEST(Trajectory, ZeroMoveIsEmpty) {
 TEST(Trajectory, RefusesBadInput) {
   EXPECT_EQ(plan_move({0.0, 0.0}, 1.0, {0.0, 1.0}, kHz).error, PlanError::invalid_limits);
   EXPECT_EQ(plan_move({0.0, 0.0}, 1.0, {1.0, -1.0}, kHz).error, PlanError::invalid_limits);
-  EXPECT_EQ(plan_move({0.0, NAN}, 1.0, {1.0, 1.0}, kHz).error, PlanError::invalid_state);
-  EXPECT_EQ(plan_move({0.0, 0.0}, INFINITY, {1.0, 1.0}, kHz).error, PlanError::invalid_state);
+  EXPECT_EQ(plan_move({0.0, std::numeric_limits<double>::quiet_NaN()}, 1.0, {1.0, 1.0}, kHz).error,
+            PlanError::invalid_state);
+  EXPECT_EQ(plan_move({0.0, 0.0}, std::numeric_limits<double>::infinity(), {1.0, 1.0}, kHz).error,
+            PlanError::invalid_state);
   EXPECT_EQ(plan_move({0.0, 0.0}, 1.0, {1.0, 1.0}, 0.0).error, PlanError::invalid_rate);
   EXPECT_EQ(plan_move({0.0, 0.0}, 1e30, {1e-30, 1.0}, kHz).error, PlanError::too_long);
   const std::array<double, 2> two{0.0, 0.0};
