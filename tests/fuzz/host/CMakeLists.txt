@@ -8,3 +8,5 @@ endif()
 # vision (issue #8): the stereo calibration and head geometry files (OpenCV FileStorage).
 vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp
   LIBS vergence::vision)
+# link (issue #6): candump logs, stream captures and parameter YAML.
+vergence_add_fuzzer(fuzz_link_decode SOURCES fuzz_link_decode.cpp LIBS vergence::link)

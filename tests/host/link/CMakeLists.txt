@@ -15,7 +15,3 @@ if(TARGET vergence)
                                                    FAKE_HEAD_EXE="$<TARGET_FILE:fake_head>")
   add_dependencies(head_cli_test vergence fake_head)
 endif()
-
-# Replays tests/fuzz/corpus/fuzz_link_decode in every build (label fuzz;unit). To fuzz it in the
-# fuzz preset it also needs a line in tests/fuzz/host/CMakeLists.txt (not this folder's).
-vergence_add_fuzzer(fuzz_link_decode SOURCES fuzz_link_decode.cpp LIBS vergence::link)
