@@ -9,19 +9,24 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <regex>
 
 namespace vergence::vision {
 
 ChessboardSpec parse_board(const std::string& text, double square_m) {
-  static const std::regex re("^([0-9]{1,3})x([0-9]{1,3})$");
-  std::smatch m;
-  if (!std::regex_match(text, m, re)) {
+  // COLSxROWS, each 1 to 3 digits (no std::regex: GCC 12 warns inside it under sanitizers).
+  const auto x = text.find('x');
+  const auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 3 &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  const std::string cols = x == std::string::npos ? "" : text.substr(0, x);
+  const std::string rows = x == std::string::npos ? "" : text.substr(x + 1);
+  if (!digits(cols) || !digits(rows)) {
     throw VisionError("board '" + text + "': expected COLSxROWS inner corners, e.g. 9x6");
   }
   ChessboardSpec b;
-  b.inner_cols = std::stoi(m[1]);
-  b.inner_rows = std::stoi(m[2]);
+  b.inner_cols = std::stoi(cols);
+  b.inner_rows = std::stoi(rows);
   if (b.inner_cols < 2 || b.inner_rows < 2) {
     throw VisionError("board '" + text + "': needs at least 2x2 inner corners");
   }
