@@ -3,6 +3,7 @@
 // object with classic_1mbit_load and fd_1m_5m_load (fractions of the bus) and the streams.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -22,7 +23,7 @@ std::string name_of(MessageId id) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   CLI::App app{"Worst-case CAN bus load of a headlink telemetry configuration"};
   double axis_states_hz = headlink::kDefaultTelemetryRateHz;
   double odometry_hz = headlink::kDefaultTelemetryRateHz;
@@ -94,4 +95,15 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return tool_main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "headlink-busload: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "headlink-busload: unexpected error\n");
+  }
+  return 1;
 }

@@ -2,12 +2,13 @@
 //   headlink-spec --output docs/protocol.md
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <string>
 
 #include "spec.hpp"
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   CLI::App app{"Generate the headlink specification (Markdown) from the catalogue"};
   std::string output;
   app.add_option("-o,--output", output, "write to this file instead of standard output");
@@ -24,4 +25,15 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return tool_main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "headlink-spec: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "headlink-spec: unexpected error\n");
+  }
+  return 1;
 }

@@ -4,6 +4,7 @@
 //   headlink-vectors --vectors tests/protocol/vectors --corpus tests/fuzz/corpus
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -89,7 +90,7 @@ bool write_corpus(const fs::path& root) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   CLI::App app{"Write headlink's golden vectors and fuzz seed corpora"};
   std::string vectors_dir;
   std::string corpus_dir;
@@ -110,4 +111,15 @@ int main(int argc, char** argv) {
   }
   if (!corpus_dir.empty()) ok = write_corpus(corpus_dir) && ok;
   return ok ? 0 : 1;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return tool_main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "headlink-vectors: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "headlink-vectors: unexpected error\n");
+  }
+  return 1;
 }

@@ -188,7 +188,7 @@ cv::Mat Renderer::render(const Eigen::Isometry3d& camera_in_world, const Intrins
   const RayTable& rays = rays_for(intrinsics);
   const Eigen::Isometry3d world_to_cam = camera_in_world.inverse();
   depth_.create(intrinsics.height_px, intrinsics.width_px, CV_32F);
-  depth_.setTo(std::numeric_limits<float>::infinity());
+  depth_.setTo(cv::Scalar(std::numeric_limits<double>::infinity()));
   cv::Mat shade(intrinsics.height_px, intrinsics.width_px, CV_32F, cv::Scalar(scene_.background));
   // Movers first in the list so the nearest things tend to be drawn early (fewer shadings).
   std::vector<Quad> dynamic;

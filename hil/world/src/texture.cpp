@@ -34,7 +34,7 @@ cv::Mat value_noise(const TextureSpec& s, int n) {
     const double scale = static_cast<double>(n) / cells;
     cv::resize(wrapped, up, cv::Size(), scale, scale, cv::INTER_CUBIC);
     const int off = static_cast<int>(std::lround(2 * scale));
-    acc += static_cast<float>(amp) * up(cv::Rect(off, off, n, n));
+    acc += amp * up(cv::Rect(off, off, n, n));
     amp *= 0.6;
   }
   cv::Scalar mean;

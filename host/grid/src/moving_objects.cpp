@@ -45,7 +45,7 @@ MovingObjectDetection detect_moving_objects(const LaserScan& scan, const Pose2& 
   for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
     if (!scan.is_return(i)) continue;
     const double a = scan.beam_angle_rad(i);
-    const double r = scan.ranges_m[i];
+    const double r = static_cast<double>(scan.ranges_m[i]);
     const Eigen::Vector2d p = sensor_pose.apply({r * std::cos(a), r * std::sin(a)});
     d.points.push_back(p);
     const auto c = map.cell_of(p);

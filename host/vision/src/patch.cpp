@@ -150,8 +150,8 @@ std::vector<PatchCandidate> find_best_patches(const cv::Mat& gray, const cv::Rec
   cv::boxFilter(f.mul(f), mean2, CV_32F, cv::Size(size, size));
   const cv::Rect inner(centres.x - roi.x, centres.y - roi.y, centres.width, centres.height);
   cv::Mat var = mean2(inner) - mean(inner).mul(mean(inner));
-  const float min_var = static_cast<float>(opts.min_patch_sd * opts.min_patch_sd);
-  scores.setTo(0.0f, var < min_var);
+  const double min_var = opts.min_patch_sd * opts.min_patch_sd;
+  scores.setTo(cv::Scalar(0.0), var < min_var);
   while (static_cast<int>(out.size()) < count) {
     double best = 0.0;
     cv::Point at;
@@ -162,7 +162,7 @@ std::vector<PatchCandidate> find_best_patches(const cv::Mat& gray, const cv::Rec
     const cv::Rect suppress =
         cv::Rect(at.x - size + 1, at.y - size + 1, 2 * size - 1, 2 * size - 1) &
         cv::Rect(0, 0, scores.cols, scores.rows);
-    scores(suppress).setTo(0.0f);
+    scores(suppress).setTo(cv::Scalar(0.0));
   }
   return out;
 }
