@@ -41,9 +41,10 @@ TEST(Image, RecordLayoutIsPinned) {
     ASSERT_EQ(img[i], 0) << "padding byte " << i;
   }
   const std::uint32_t crc = headlink::crc32(std::span(img).subspan(512));
-  EXPECT_EQ(
-      img[24] | (img[25] << 8) | (img[26] << 16) | (static_cast<std::uint32_t>(img[27]) << 24),
-      crc);
+  EXPECT_EQ(static_cast<std::uint32_t>(img[24]) | (static_cast<std::uint32_t>(img[25]) << 8) |
+                (static_cast<std::uint32_t>(img[26]) << 16) |
+                (static_cast<std::uint32_t>(img[27]) << 24),
+            crc);
 }
 
 TEST(Image, EncodeDecodeRoundTrip) {
