@@ -4,7 +4,6 @@
 
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -19,14 +18,39 @@ std::string read(const std::string& path) {
   return s.str();
 }
 
-// "NAME = 0x08010000;" or "NAME = 192K;" from ld/layout.ld.
+// "NAME = 0x08010000;" or "NAME = 192K;" from ld/layout.ld. A hand-written scan rather than
+// std::regex: GCC 12 reports false -Wmaybe-uninitialized inside <regex> in the asan build.
 std::map<std::string, std::uint64_t> ld_symbols(const std::string& text) {
   std::map<std::string, std::uint64_t> out;
-  const std::regex re(R"(([A-Z_]+)\s*=\s*(0x[0-9A-Fa-f]+|[0-9]+)(K?)\s*;)");
-  for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it) {
-    std::uint64_t v = std::stoull((*it)[2].str(), nullptr, 0);
-    if ((*it)[3].matched && (*it)[3].length() > 0) v *= 1024;
-    out[(*it)[1].str()] = v;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line, ';');) {
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    std::string name = line.substr(0, eq);
+    std::string value = line.substr(eq + 1);
+    const auto trim = [](std::string& t) {
+      const auto b = t.find_first_not_of(" \t\r\n");
+      const auto e = t.find_last_not_of(" \t\r\n");
+      t = b == std::string::npos ? std::string{} : t.substr(b, e - b + 1);
+    };
+    trim(name);
+    trim(value);
+    // The name is the last word before '=' (comments and other text may precede it).
+    const auto space = name.find_last_of(" \t\n*/");
+    if (space != std::string::npos) name = name.substr(space + 1);
+    if (name.empty() || name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ_") != std::string::npos)
+      continue;
+    const bool kib = !value.empty() && value.back() == 'K';
+    if (kib) value.pop_back();
+    std::size_t used = 0;
+    std::uint64_t v = 0;
+    try {
+      v = std::stoull(value, &used, 0);
+    } catch (const std::exception&) {
+      continue;
+    }
+    if (used != value.size()) continue;
+    out[name] = kib ? v * 1024 : v;
   }
   return out;
 }
