@@ -143,13 +143,33 @@ void run_demo(const DemoOptions& o) {
                 sync.offset_us(host_now_us), sync.drift_ppm());
   }
 
-  std::printf("enable all axes, home the head\n");
+  std::printf("enable all axes\n");
   client.enable_axes(headlink::kAllAxes, true);
-  client.home_axes(headlink::kHeadAxes);
+  // The node takes one request per axis per servo tick: wait until the enable has been acted on.
+  const auto settled_or_unhomed = [](const headlink::AxisStates& s) {
+    for (std::size_t i = 0; i < 4; ++i) {
+      const auto mode = headlink::status_mode(s.status[i]);
+      const bool unhomed =
+          (headlink::status_faults(s.status[i]) & headlink::axis_fault::kNotHomed) != 0;
+      if (mode != headlink::AxisMode::holding && !unhomed) return false;
+    }
+    return true;
+  };
+  if (!latest.wait_for(settled_or_unhomed, 3s))
+    throw CommandError{"the head axes did not enable within 3 s"};
+  const auto axes_now = latest.axes();
+  bool need_homing = false;
+  for (std::size_t i = 0; i < 4; ++i)
+    need_homing = need_homing || (headlink::status_faults(axes_now->status[i]) &
+                                  headlink::axis_fault::kNotHomed) != 0;
   const std::array<std::int32_t, 4> home{};
-  if (!latest.wait_for([&](const auto& s) { return head_settled(s, home, 20'000); }, 15s))
-    throw CommandError{"the head did not finish homing within 15 s"};
-  std::printf("head homed\n");
+  if (need_homing) {
+    std::printf("home the head\n");
+    client.home_axes(headlink::kHeadAxes);
+    if (!latest.wait_for([&](const auto& st) { return head_settled(st, home, 20'000); }, 15s))
+      throw CommandError{"the head did not finish homing within 15 s"};
+  }
+  std::printf("head ready\n");
 
   const std::array<std::int32_t, 4> target{300'000, -100'000, 50'000, 50'000};  // µrad
   const auto t0 = std::chrono::steady_clock::now();
