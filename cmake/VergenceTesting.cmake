@@ -2,10 +2,10 @@
 # bench) so that `ctest -L <label>` runs one kind.
 include(GoogleTest)
 
-# vergence_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+# vergence_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [ENVIRONMENT ...])
 # One GoogleTest executable; each TEST becomes a ctest entry with the given labels (default unit).
 function(vergence_add_gtest name)
-  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS;ENVIRONMENT" ${ARGN})
   if(VERGENCE_FUZZ)
     return()
   endif()
@@ -20,8 +20,12 @@ function(vergence_add_gtest name)
   vergence_warnings(${name})
   target_compile_definitions(${name} PRIVATE VERGENCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              VERGENCE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set(env_property "")
+  if(T_ENVIRONMENT)
+    set(env_property ENVIRONMENT "${T_ENVIRONMENT}")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} ${env_property})
 endfunction()
 
 # vergence_add_fuzzer(<name> SOURCES ... [LIBS ...])
