@@ -46,9 +46,12 @@ function(vergence_add_fuzzer name)
     # New inputs go to the build tree's corpus, the checked-in seeds are read only.
     add_test(NAME fuzz.${name}
       COMMAND ${name} -max_total_time=${VERGENCE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
-              -print_final_stats=1 "${work}" "${corpus}")
-    set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz
-      TIMEOUT 600 ENVIRONMENT "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+              -malloc_limit_mb=1000000 -print_final_stats=1 "${work}" "${corpus}")
+    # A single huge allocation asked for by a corrupt size field (OpenCV's matrices) fails and
+    # is reported by the library as an error, as on the robot; the RSS limit still catches real
+    # memory growth.
+    set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 600 ENVIRONMENT
+      "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1;ASAN_OPTIONS=allocator_may_return_null=1")
   else()
     target_sources(${name} PRIVATE "${PROJECT_SOURCE_DIR}/tests/fuzz/replay_main.cpp")
     add_test(NAME fuzz.replay.${name} COMMAND ${name} "${corpus}")

@@ -102,6 +102,19 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& source, const 
   if (node.empty() || node.isNone()) {
     throw VisionError(source + ": missing key '" + key + "' (expected " + expected + ")");
   }
+  // Check the declared shape before OpenCV allocates it: a corrupt file must not make it
+  // reserve rows x cols of memory (found by fuzz_vision_calibration).
+  if (node.isMap() && node["rows"].isInt() && node["cols"].isInt()) {
+    const int rows = static_cast<int>(node["rows"]);
+    const int cols = static_cast<int>(node["cols"]);
+    bool declared_ok = false;
+    for (const auto& [r, c] : shapes)
+      declared_ok = declared_ok || (rows == r && cols == c);
+    if (!declared_ok) {
+      throw VisionError(source + ": key '" + key + "' is " + std::to_string(rows) + "x" +
+                        std::to_string(cols) + " (expected " + expected + ")");
+    }
+  }
   cv::Mat m;
   try {
     node >> m;
