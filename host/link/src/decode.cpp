@@ -1,6 +1,7 @@
 #include "vergence/link/decode.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <iterator>
 
@@ -134,6 +135,13 @@ std::optional<CandumpRecord> parse_candump_line(const std::string& line, std::st
     if (used != close - 1) throw std::invalid_argument{"trailing"};
   } catch (const std::exception&) {
     error = "bad timestamp '" + line.substr(1, close - 1) + "'";
+    return std::nullopt;
+  }
+  // candump stamps are seconds since the epoch; anything negative, not finite or beyond what
+  // microseconds in 64 bits can hold (with a wide margin) is a corrupt line, not a time.
+  constexpr double kMaxTimestampS = 1e12;
+  if (!std::isfinite(r.time_s) || r.time_s < 0 || r.time_s > kMaxTimestampS) {
+    error = "timestamp '" + line.substr(1, close - 1) + "' out of range (0 to 1e12 s)";
     return std::nullopt;
   }
   const auto iface_start = line.find_first_not_of(' ', close + 1);

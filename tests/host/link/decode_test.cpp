@@ -34,6 +34,11 @@ TEST(CandumpParse, ErrorsSayWhatWasWrong) {
   EXPECT_NE(error.find("candump -L"), std::string::npos);
   EXPECT_FALSE(parse_candump_line("(x) vcan0 123#00", error));
   EXPECT_NE(error.find("bad timestamp"), std::string::npos);
+  // Found by fuzz_link_decode: a stamp too large for microseconds in 64 bits was converted anyway.
+  for (const char* stamp : {"(17000000000000000)", "(-1.0)", "(inf)", "(nan)"}) {
+    EXPECT_FALSE(parse_candump_line(std::string{stamp} + " vcan0 14050A00#BB", error)) << stamp;
+    EXPECT_NE(error.find("timestamp"), std::string::npos) << stamp;
+  }
   EXPECT_FALSE(parse_candump_line("(1.0) vcan0 12G#00", error));
   EXPECT_NE(error.find("identifier"), std::string::npos);
   EXPECT_FALSE(parse_candump_line("(1.0) vcan0 123#0", error));
