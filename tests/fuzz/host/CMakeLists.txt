@@ -6,12 +6,13 @@ if(TARGET vergence_coop)
     LIBS vergence::coop)
 endif()
 # vision (issue #8): the stereo calibration and head geometry files (OpenCV FileStorage).
-# KNOWN BUG (issue #8, open): libFuzzer finds inputs on which reading a head-geometry file makes
-# OpenCV's FileStorage allocate a huge matrix and then terminate. Until that is fixed the corpus
-# is replayed in every build, but the libFuzzer run is left out of the fuzz preset.
-if(NOT VERGENCE_FUZZ)
-  vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp
-    LIBS vergence::vision)
-endif()
+vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp
+  LIBS vergence::vision)
 # link (issue #6): candump logs, stream captures and parameter YAML.
 vergence_add_fuzzer(fuzz_link_decode SOURCES fuzz_link_decode.cpp LIBS vergence::link)
+# nav (issue #9): plans of waypoints and obstacle rules.
+vergence_add_fuzzer(fuzz_nav_plan SOURCES fuzz_nav_plan.cpp LIBS vergence::nav)
+# app (issue #9): the scenario files of `vergence run`.
+if(TARGET vergence_app_run)
+  vergence_add_fuzzer(fuzz_app_scenario SOURCES fuzz_app_scenario.cpp LIBS vergence::app_run)
+endif()
