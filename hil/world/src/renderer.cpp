@@ -15,11 +15,19 @@ bool same(const Intrinsics& a, const Intrinsics& b) {
 }
 
 // Normalised undistorted -> pixel with the radial model.
+// Projects a normalised point for the outline of a quad (the pixels inside are then tested
+// exactly through the ray table). The radial model r (1 + k1 r^2 + k2 r^4) only holds inside the
+// field of view: far outside it (points near the clipping plane have r of 20 and more) it
+// folds back, so beyond twice the image corner's radius the factor is frozen at its value
+// there, which keeps the projection monotonic and the outline outside the image.
 Eigen::Vector2d to_pixel(const Intrinsics& in, bool distorted, double x, double y) {
   double f = 1.0;
   if (distorted) {
-    const double r2 = x * x + y * y;
-    f = 1.0 + in.k1 * r2 + in.k2 * r2 * r2;
+    const double cx = std::max(in.cx_px, in.width_px - in.cx_px) / in.fx_px;
+    const double cy = std::max(in.cy_px, in.height_px - in.cy_px) / in.fy_px;
+    const double r2_limit = 4.0 * (cx * cx + cy * cy);
+    const double r2 = std::min(x * x + y * y, r2_limit);
+    f = std::max(1.0 + in.k1 * r2 + in.k2 * r2 * r2, 0.1);
   }
   return {in.fx_px * x * f + in.cx_px, in.fy_px * y * f + in.cy_px};
 }
