@@ -2,6 +2,18 @@
 # host/app/cmd_<name>.cmake that adds the source and the libraries it needs:
 #   target_sources(vergence PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cmd_<name>.cpp)
 #   target_link_libraries(vergence PRIVATE vergence::<lib> ...)
+# The pipeline of `vergence run` (scenario, simulated robot, active SLAM loop, outputs) as a
+# library, so that tests and benchmarks drive it without the CLI.
+file(GLOB _vergence_run_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/run/*.cpp")
+add_library(vergence_app_run STATIC ${_vergence_run_sources})
+add_library(vergence::app_run ALIAS vergence_app_run)
+target_include_directories(vergence_app_run PUBLIC include)
+target_link_libraries(vergence_app_run
+  PUBLIC vergence::slam vergence::nav vergence::vision vergence::world Eigen3::Eigen
+  PRIVATE vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp
+          fmt::fmt)
+vergence_warnings(vergence_app_run)
+
 add_executable(vergence src/main.cpp)
 target_include_directories(vergence PRIVATE include)
 target_link_libraries(vergence PRIVATE CLI11::CLI11)

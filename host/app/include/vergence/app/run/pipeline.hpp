@@ -1,0 +1,58 @@
+// The host pipeline of the active-vision robot (Davison & Murray 2002), one camera frame per
+// cycle, on any RobotPort (the simulation or a real robot):
+//   1. predict the EKF with the odometry since the last frame (OdometryMotionModel);
+//   2. if the head has arrived on its fixated feature: capture, search the S ellipses by NSSD
+//      in both images (host/vision), update, count the attempt;
+//   3. map upkeep (§V-C): delete features failing > 50 % of >= N attempts where they were
+//      expected visible; when fewer than `min_visible_features` are visible, stop and acquire
+//      new ones in widely spaced directions;
+//   4. fixation (§V-A, §V-B): standing still, measure the visible feature of largest V_S;
+//      moving, weigh staying against a saccade to each visible feature by simulating the
+//      covariance over the horizon of the longest saccade (its duration from the firmware's
+//      own planner, fw::saccade_duration_s, with the node's limits) and take the option with the
+//      lowest maximum V_S;
+//   5. navigation (host/nav): steering and speed towards the next waypoint on the estimate.
+#pragma once
+
+#include <functional>
+#include <random>
+#include <string>
+
+#include "vergence/app/run/record.hpp"
+#include "vergence/app/run/robot_port.hpp"
+#include "vergence/app/run/scenario.hpp"
+#include "vergence/nav/navigator.hpp"
+#include "vergence/vision/head.hpp"
+#include "vergence/vision/measurement.hpp"
+#include "vergence/world/scene.hpp"
+
+namespace vergence::app {
+
+struct Progress {
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  std::size_t features = 0;
+  std::string fixation;  // label or "#id", or "-"
+  std::size_t waypoint = 0;
+  int lap = 0;
+};
+
+struct PipelineInputs {
+  Scenario scenario;
+  nav::Plan plan;
+  vision::HeadModel head;  // what the host believes about its head
+  // Landmarks with their world positions (the prior-knowledge file; here the world's list).
+  std::vector<world::Landmark> landmarks;
+  std::uint64_t seed = 1;
+  std::function<void(const Progress&)> progress;  // called about once per simulated second
+};
+
+class PipelineError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Runs the scenario to the end of its plan (or max_sim_time_s) and returns what happened.
+RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs);
+
+}  // namespace vergence::app

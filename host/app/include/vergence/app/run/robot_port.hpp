@@ -1,0 +1,71 @@
+// What the active-SLAM pipeline needs of a robot: time, the head (saccades, its angles, its
+// limits), the base (steering and speed), odometry, and stereo frames with the head angles the
+// firmware latched at the trigger. The simulation (sim_robot.hpp: vergence-hil's firmware core
+// and plant in lockstep, the world renderer as the cameras) implements it; so does a real robot
+// (a headlink client on CAN/USB/serial and VideoCapture cameras). The pipeline sees no other
+// difference.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "vergence/app/run/record.hpp"
+#include "vergence/vision/head.hpp"
+#include "vergence/vision/sources.hpp"
+
+namespace vergence::app {
+
+// Planner limits of one head axis as the head controller reports them (its parameters).
+struct AxisLimits {
+  double max_velocity_rad_s = 0.0;
+  double max_accel_rad_s2 = 0.0;
+};
+
+struct HeadLimits {
+  AxisLimits pan, elevation, vergence;
+  double servo_rate_hz = 10000.0;
+};
+
+// Integrated odometry the head controller reports (its own frame, the start pose at boot).
+struct OdometryPose {
+  double x_m = 0.0;
+  double z_m = 0.0;
+  double heading_rad = 0.0;
+};
+
+class RobotPort {
+ public:
+  virtual ~RobotPort() = default;
+
+  // Time of the robot (simulated, or the steady clock since start), seconds.
+  virtual double now_s() const = 0;
+  // Lets time pass until t_s (simulation: advances the emulator; robot: sleeps).
+  virtual void wait_until(double t_s) = 0;
+
+  virtual HeadLimits head_limits() = 0;
+  // Commands a synchronised saccade of the head; returns its planned duration in seconds.
+  virtual double saccade(const vision::JointAngles& target) = 0;
+  // The head's angles from the latest telemetry.
+  virtual vision::JointAngles head_angles() const = 0;
+
+  // Base: steering angle (rad, positive left) and drive speed (m/s).
+  virtual void drive(double steering_rad, double speed_mps) = 0;
+  virtual void stop() = 0;
+
+  virtual OdometryPose odometry() const = 0;
+
+  // Triggers both cameras and returns the frame with the latched head angles.
+  virtual vision::StereoFrame capture() = 0;
+
+  // Simulation only: ground truth for the outputs (nullopt on a real robot).
+  virtual std::optional<Pose2> true_pose() const { return std::nullopt; }
+  // The world point seen at a left-image pixel of the last capture (for the true map).
+  virtual std::optional<Eigen::Vector3d> true_point_at_left(const Eigen::Vector2d&) const {
+    return std::nullopt;
+  }
+
+  virtual std::string describe() const = 0;
+};
+
+}  // namespace vergence::app

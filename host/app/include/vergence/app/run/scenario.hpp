@@ -1,0 +1,73 @@
+// A scenario of `vergence run` (config/scenarios/NAME.yaml): which world, robot, head and plan,
+// and how the active behaviour is set up. Paths inside are relative to the scenario file.
+//
+//   name: corridor-round-trip
+//   description: free text
+//   world: ../worlds/corridor.yaml
+//   robot: ../robot/default.yaml               # the plant (simulation only)
+//   head_geometry: ../robot/head-geometry.yaml  # the head's truth and the host's model
+//   plan: ../plans/corridor-round-trip.yaml     # host/nav plan
+//   max_sim_time_s: 300                         # the run stops here in any case
+//   frame_rate_hz: 10                           # camera frames (measurement interval 1/rate)
+//   fixation: switching                         # switching (§V-B) | track (never switch while
+//   moving) min_visible_features: 2                     # map upkeep (§V-C): acquire below this
+//   delete_min_attempts: 10                     # ... delete after > 50 % failures of >= this many
+//   head_limits: {max_velocity_rad_s: 8, max_accel_rad_s2: 150}   # optional: written to the node
+//   known_landmarks: [target_a]                 # labels in the world file: zero covariance
+//   prior_landmarks: [{label: target_b, sigma_m: 0.1}]  # partly known: mean drawn around truth
+//   obstacles: [bench_1]                        # labelled landmarks the plan's rules refer to
+//   stationary_measurements: 4                  # measurements at each stop of a step plan
+//   snapshot_times_s: [20, 40]                  # top views in the report (start/end always)
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vergence::app {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class FixationPolicy { kSwitching, kTrack };
+
+struct PriorLandmark {
+  std::string label;
+  double sigma_m = 0.1;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::filesystem::path file;
+  std::filesystem::path world;
+  std::filesystem::path robot;
+  std::filesystem::path head_geometry;
+  std::filesystem::path plan;
+  double max_sim_time_s = 300.0;
+  double frame_rate_hz = 10.0;
+  FixationPolicy fixation = FixationPolicy::kSwitching;
+  int min_visible_features = 2;
+  int delete_min_attempts = 10;
+  bool set_head_limits = false;
+  double head_max_velocity_rad_s = 0.0;
+  double head_max_accel_rad_s2 = 0.0;
+  std::vector<std::string> known_landmarks;
+  std::vector<PriorLandmark> prior_landmarks;
+  std::vector<std::string> obstacles;
+  int stationary_measurements = 4;
+  std::vector<double> snapshot_times_s;
+};
+
+// Throws ScenarioError naming the file, the key and what is wrong.
+Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file);
+Scenario load_scenario(const std::filesystem::path& file);
+// NAME → config/scenarios/NAME.yaml under `config_dir`; a path to a file is taken as it is.
+std::filesystem::path resolve_scenario(const std::string& name_or_path,
+                                       const std::filesystem::path& config_dir);
+
+}  // namespace vergence::app

@@ -1,0 +1,540 @@
+#include "vergence/app/run/pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <optional>
+
+#include "vergence/fw/trajectory.hpp"
+#include "vergence/slam/filter.hpp"
+#include "vergence/slam/head_model.hpp"
+#include "vergence/slam/lookahead.hpp"
+#include "vergence/slam/motion_model.hpp"
+#include "vergence/slam/selection.hpp"
+#include "vergence/vision/patch.hpp"
+
+namespace vergence::app {
+namespace {
+
+using slam::FeatureId;
+using slam::Mat3;
+using slam::PoseVector;
+using slam::Vec3;
+
+constexpr double kSettleS = 0.02;            // after a saccade's planned end, before exposing
+constexpr double kNSigma = 3.0;              // V_S and search ellipses (SceneLib NO_SIGMA)
+constexpr double kAcquireDepthGuessM = 1.5;  // vergence of the first look in a new direction
+
+struct MapFeature {
+  cv::Mat patch;
+  std::string label;
+  std::string kind = "estimated";
+  std::optional<Eigen::Vector3d> truth;
+};
+
+// A world point in the robot frame (x left, y up, z forward) for a robot at pose (x, z, phi).
+Eigen::Vector3d world_to_robot(const PoseVector& pose, const Eigen::Vector3d& p) {
+  const double dx = p.x() - pose[slam::kPoseX];
+  const double dz = p.z() - pose[slam::kPoseZ];
+  const double c = std::cos(pose[slam::kPosePhi]);
+  const double s = std::sin(pose[slam::kPosePhi]);
+  return {dx * c - dz * s, p.y(), dx * s + dz * c};
+}
+
+Pose2 to_pose2(const PoseVector& p) {
+  return {p[0], p[1], p[2]};
+}
+
+class Pipeline {
+ public:
+  Pipeline(RobotPort& robot, const PipelineInputs& in)
+      : robot_(robot),
+        in_(in),
+        sc_(in.scenario),
+        period_s_(1.0 / sc_.frame_rate_hz),
+        model_(head_options(in.head)),
+        filter_(PoseVector::Zero(), Mat3::Zero()),
+        navigator_(in.plan, vehicle_limits()),
+        rng_(in.seed) {
+    record_.scenario = sc_.name;
+    record_.seed = in.seed;
+    for (const auto& w : in.plan.waypoints)
+      record_.waypoints.emplace_back(w.x_m, w.z_m);
+    limits_ = robot_.head_limits();
+    last_odometry_ = robot_.odometry();
+    wall_start_ = std::chrono::steady_clock::now();
+  }
+
+  RunRecord run() {
+    add_landmarks();
+    snapshot("start");
+    std::size_t next_snapshot = 0;
+    std::vector<double> snaps = sc_.snapshot_times_s;
+    std::sort(snaps.begin(), snaps.end());
+    double next_progress = 0.0;
+    double t = robot_.now_s();
+    while (t < sc_.max_sim_time_s) {
+      t += period_s_;
+      robot_.wait_until(t);
+      predict();
+      StepRecord step = begin_step();
+      if (fixated_ && robot_.now_s() >= head_busy_until_) measure(*fixated_, step);
+      upkeep_delete();
+      const nav::DriveCommand cmd = navigate();
+      const bool moving = !cmd.finished && !cmd.step_pause && cmd.speed_mps > 0.0;
+      if (cmd.finished) {
+        finish_step(step);
+        break;
+      }
+      if (visible_count() < static_cast<std::size_t>(sc_.min_visible_features)) {
+        robot_.stop();
+        acquire_features();
+        t = robot_.now_s();
+      } else if (cmd.step_pause) {
+        robot_.stop();
+        stationary_measurements();
+        navigator_.resume();
+        t = robot_.now_s();
+      } else {
+        robot_.drive(cmd.steer_rad, cmd.speed_mps);
+        control_ = {cmd.speed_mps, cmd.steer_rad};
+        choose_fixation(moving);
+      }
+      finish_step(step);
+      while (next_snapshot < snaps.size() && robot_.now_s() >= snaps[next_snapshot])
+        snapshot("t = " + std::to_string(static_cast<int>(snaps[next_snapshot++])) + " s");
+      if (in_.progress && robot_.now_s() >= next_progress) {
+        report_progress(cmd);
+        next_progress = robot_.now_s() + 1.0;
+      }
+    }
+    robot_.stop();
+    robot_.wait_until(robot_.now_s() + 0.5);
+    predict();
+    snapshot("end");
+    record_.final_map = features_snapshot();
+    record_.sim_time_s = robot_.now_s();
+    record_.wall_time_s = wall_s();
+    return std::move(record_);
+  }
+
+ private:
+  // The base of config/robot/default.yaml: 0.5 m wheelbase, steering switches at +-0.62 rad
+  // (the soft limits sit inside them), a drive that reverses for three-point turns.
+  static nav::VehicleLimits vehicle_limits() {
+    nav::VehicleLimits v;
+    v.wheelbase_m = 0.5;
+    v.max_steer_rad = 0.55;
+    v.max_speed_mps = 0.5;
+    v.can_reverse = true;
+    return v;
+  }
+
+  static slam::HeadOptions head_options(const vision::HeadModel& head) {
+    slam::HeadOptions o;
+    o.interocular_m = head.geometry.interocular_m;
+    o.head_height_m = head.geometry.head_height_m;
+    return o;
+  }
+
+  double wall_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  }
+
+  // --- estimation -----------------------------------------------------------------------------
+  void predict() {
+    const OdometryPose now = robot_.odometry();
+    const PoseVector a{last_odometry_.x_m, last_odometry_.z_m, last_odometry_.heading_rad};
+    const PoseVector b{now.x_m, now.z_m, now.heading_rad};
+    last_odometry_ = now;
+    const slam::OdometryIncrement u = slam::increment_between(a, b);
+    filter_.predict(odometry_model_.step(filter_.pose(), u));
+  }
+
+  std::size_t visible_count() const {
+    std::size_t n = 0;
+    for (const auto& r : filter_.features())
+      if (filter_.visibility(r.id, model_) == slam::kVisible) ++n;
+    return n;
+  }
+
+  // Joint angles that fixate a feature from the current estimate.
+  vision::JointAngles fixation_of(FeatureId id) const {
+    const Eigen::Vector3d p = world_to_robot(filter_.pose(), filter_.feature_position(id));
+    return vision::fixate(in_.head.geometry, p);
+  }
+
+  double saccade_duration(const vision::JointAngles& from, const vision::JointAngles& to) const {
+    const std::array<double, 4> a{from.pan_rad, from.elevation_rad, from.vergence_left_rad,
+                                  from.vergence_right_rad};
+    const std::array<double, 4> b{to.pan_rad, to.elevation_rad, to.vergence_left_rad,
+                                  to.vergence_right_rad};
+    const auto lim = [](const AxisLimits& l) {
+      return fw::MotionLimits{l.max_velocity_rad_s, l.max_accel_rad_s2};
+    };
+    const std::array<fw::MotionLimits, 4> limits{lim(limits_.pan), lim(limits_.elevation),
+                                                 lim(limits_.vergence), lim(limits_.vergence)};
+    const auto d = fw::saccade_duration_s(a, b, limits, limits_.servo_rate_hz);
+    return d.ok() ? *d.value : 1.0;
+  }
+
+  // Commands a saccade and marks the head busy until it has arrived.
+  bool look_at(const vision::JointAngles& q) {
+    try {
+      const double d = robot_.saccade(q);
+      head_busy_until_ = robot_.now_s() + d + kSettleS;
+      return true;
+    } catch (const std::exception&) {
+      return false;  // outside the soft limits: the feature cannot be fixated now
+    }
+  }
+
+  void measure(FeatureId id, StepRecord& step) {
+    step.fixated = id;
+    if (filter_.visibility(id, model_) != slam::kVisible) return;
+    const vision::StereoFrame frame = robot_.capture();
+    const slam::InnovationPrediction p = filter_.predict_measurement(id, model_);
+    const vision::IdealAngles predicted{p.prediction.h[0], p.prediction.h[1], p.prediction.h[2]};
+    const auto ellipses = vision::project_innovation(in_.head, frame.joints, predicted, p.S);
+    bool ok = false;
+    if (ellipses) {
+      const vision::FeatureMeasurement m =
+          vision::measure_feature(in_.head, frame, features_.at(id).patch, *ellipses, frontend_);
+      if (m.ok())
+        ok = filter_.update(id, model_, m.measurement.angles.vector()).accepted;
+      else
+        filter_.record_failed_attempt(id);
+    } else {
+      filter_.record_failed_attempt(id);
+    }
+    step.measured = ok;
+    if (ok)
+      ++record_.measurements;
+    else
+      ++record_.failed_measurements;
+  }
+
+  // --- map upkeep -----------------------------------------------------------------------------
+  void upkeep_delete() {
+    std::vector<FeatureId> doomed;
+    for (const auto& r : filter_.features()) {
+      if (r.kind == slam::FeatureKind::kKnown) continue;
+      if (r.attempts >= static_cast<std::uint32_t>(sc_.delete_min_attempts) &&
+          2 * r.successes < r.attempts)
+        doomed.push_back(r.id);
+    }
+    for (const FeatureId id : doomed) {
+      filter_.remove_feature(id);
+      features_.erase(id);
+      if (fixated_ == id) fixated_.reset();
+      ++record_.features_deleted;
+    }
+  }
+
+  vision::StereoFrame look_and_capture(const vision::JointAngles& q) {
+    if (look_at(q)) robot_.wait_until(std::max(robot_.now_s(), head_busy_until_));
+    return robot_.capture();
+  }
+
+  // Stops and initialises features in widely spaced directions until enough are visible.
+  void acquire_features() {
+    static constexpr std::array<double, 7> kPans{1.0, -1.0, 0.5, -0.5, 0.0, 1.3, -1.3};
+    int tries = 0;
+    while (visible_count() < static_cast<std::size_t>(sc_.min_visible_features) && tries < 7) {
+      ++tries;
+      // The direction farthest (in pan) from every visible feature.
+      double best_pan = 0.0, best_gap = -1.0;
+      for (const double pan : kPans) {
+        double gap = 10.0;
+        for (const auto& r : filter_.features()) {
+          if (filter_.visibility(r.id, model_) != slam::kVisible) continue;
+          const Vec3 h = model_.predict(filter_.pose(), filter_.feature_position(r.id)).h;
+          gap = std::min(gap, std::abs(h[0] - pan));
+        }
+        for (const double tried : tried_pans_)
+          gap = std::min(gap, std::abs(tried - pan) + 0.2);
+        if (gap > best_gap) best_gap = gap, best_pan = pan;
+      }
+      tried_pans_.push_back(best_pan);
+      const double verge = std::atan(in_.head.geometry.interocular_m / 2.0 / kAcquireDepthGuessM);
+      const vision::StereoFrame first = look_and_capture({best_pan, 0.0, verge, verge});
+      const cv::Rect region = vision::central_region(first.left.size(), 0.5);
+      const vision::AcquireResult a = vision::acquire_feature(
+          in_.head, first, region,
+          [this](const vision::JointAngles& q) { return look_and_capture(q); }, frontend_);
+      predict();
+      if (!a.ok()) {
+        ++acquisition_failures_;
+        continue;
+      }
+      const FeatureId id = filter_.add_feature(model_, a.feature.measurement.angles.vector());
+      MapFeature f;
+      f.patch = a.feature.patch;
+      f.truth = robot_.true_point_at_left({in_.head.left.cx_px, in_.head.left.cy_px});
+      features_[id] = std::move(f);
+      ++record_.features_initialised;
+      fixated_ = id;
+    }
+    tried_pans_.clear();
+    if (fixated_) look_at(fixation_of(*fixated_));
+  }
+
+  void add_landmarks() {
+    const auto find = [this](const std::string& label) -> const world::Landmark& {
+      for (const auto& l : in_.landmarks)
+        if (l.label == label) return l;
+      throw PipelineError{"scenario " + sc_.name + ": no landmark labelled '" + label +
+                          "' in the world file"};
+    };
+    for (const auto& label : sc_.known_landmarks) {
+      const auto& l = find(label);
+      const FeatureId id =
+          filter_.add_known_feature(l.position, model_.view_vector(filter_.pose(), l.position));
+      learn_appearance(id, label, "known", l.position);
+    }
+    std::normal_distribution<double> n01{0.0, 1.0};
+    for (const auto& prior : sc_.prior_landmarks) {
+      const auto& l = find(prior.label);
+      const Eigen::Vector3d mean =
+          l.position + prior.sigma_m * Eigen::Vector3d{n01(rng_), n01(rng_), n01(rng_)};
+      const FeatureId id =
+          filter_.add_prior_feature(mean, Mat3::Identity() * prior.sigma_m * prior.sigma_m,
+                                    model_.view_vector(filter_.pose(), mean));
+      learn_appearance(id, prior.label, "prior", l.position);
+    }
+    for (const auto& label : sc_.obstacles) {
+      const auto& l = find(label);
+      obstacles_.push_back({l.label, l.position.x(), l.position.z()});
+    }
+  }
+
+  // The patch of a landmark given by position: fixate it and cut the patch at its projection.
+  void learn_appearance(FeatureId id, const std::string& label, const std::string& kind,
+                        const Eigen::Vector3d& truth) {
+    const vision::StereoFrame f = look_and_capture(fixation_of(id));
+    const auto proj = vision::project(in_.head, f.joints,
+                                      world_to_robot(filter_.pose(), filter_.feature_position(id)));
+    MapFeature m;
+    m.label = label;
+    m.kind = kind;
+    m.truth = truth;
+    if (proj.left)
+      m.patch = vision::extract_patch(f.left, *proj.left, frontend_.patch.patch_size_px);
+    if (m.patch.empty())
+      throw PipelineError{"landmark '" + label + "' is not in view of the head at the start"};
+    features_[id] = std::move(m);
+    fixated_ = id;
+  }
+
+  // --- fixation -------------------------------------------------------------------------------
+  std::optional<FeatureId> select_by_volume() const {
+    return slam::select_feature(filter_, model_, slam::SelectionOptions{kNSigma});
+  }
+
+  void switch_to(FeatureId id) {
+    if (fixated_ != id) {
+      if (fixated_) ++record_.fixation_switches;
+      fixated_ = id;
+    }
+    look_at(fixation_of(id));
+  }
+
+  // Standing still (§V-A): measure the feature of largest V_S, a few times.
+  void stationary_measurements() {
+    for (int k = 0; k < sc_.stationary_measurements; ++k) {
+      const auto id = select_by_volume();
+      if (!id) return;
+      switch_to(*id);
+      robot_.wait_until(std::max(robot_.now_s() + period_s_, head_busy_until_));
+      predict();
+      StepRecord step = begin_step();
+      measure(*id, step);
+      finish_step(step);
+    }
+  }
+
+  void choose_fixation(bool moving) {
+    if (robot_.now_s() < head_busy_until_) return;  // mid-saccade: nothing to decide
+    const bool current_visible =
+        fixated_ && filter_.visibility(*fixated_, model_) == slam::kVisible;
+    if (!moving || !current_visible || sc_.fixation == FixationPolicy::kTrack) {
+      if (!current_visible) {
+        if (const auto id = select_by_volume()) switch_to(*id);
+      } else {
+        look_at(fixation_of(*fixated_));  // keep tracking
+      }
+      return;
+    }
+    // §V-B: the options are staying and a saccade to each other visible feature.
+    const vision::JointAngles now = robot_.head_angles();
+    std::vector<std::pair<FeatureId, int>> options;  // (feature, measurements lost)
+    int horizon = 1;
+    for (const auto& r : filter_.features()) {
+      if (r.id == *fixated_ || filter_.visibility(r.id, model_) != slam::kVisible) continue;
+      const double d = saccade_duration(now, fixation_of(r.id)) + kSettleS;
+      const int lost = static_cast<int>(std::ceil(d / period_s_));
+      options.emplace_back(r.id, lost);
+      horizon = std::max(horizon, lost + 1);
+    }
+    if (options.empty()) {
+      look_at(fixation_of(*fixated_));
+      return;
+    }
+    // The motion over the horizon at the present control.
+    std::vector<slam::MotionStep> steps;
+    PoseVector pose = filter_.pose();
+    for (int k = 0; k < horizon; ++k) {
+      const slam::BicycleControl u{control_.first, control_.second, period_s_};
+      steps.push_back(bicycle_.step(pose, u));
+      pose = steps.back().pose;
+    }
+    const auto score = [&](FeatureId target, int lost) {
+      const FeatureId active[] = {target};
+      lookahead_.reset(filter_, active);
+      for (int k = 0; k < horizon; ++k) {
+        lookahead_.predict(steps[static_cast<std::size_t>(k)]);
+        if (k >= lost) lookahead_.update(target, model_);
+      }
+      return lookahead_.max_volume(model_, kNSigma).volume;
+    };
+    FeatureId best = *fixated_;
+    double best_score = score(*fixated_, 0);
+    for (const auto& [id, lost] : options) {
+      const double s = score(id, lost);
+      if (s < best_score) best_score = s, best = id;
+    }
+    switch_to(best);
+  }
+
+  // --- navigation -----------------------------------------------------------------------------
+  nav::DriveCommand navigate() {
+    const PoseVector p = filter_.pose();
+    const nav::DriveCommand cmd = navigator_.update({p[0], p[1], p[2]}, obstacles_);
+    last_cmd_ = cmd;
+    return cmd;
+  }
+
+  // --- records --------------------------------------------------------------------------------
+  StepRecord begin_step() {
+    StepRecord s;
+    s.t_s = robot_.now_s();
+    return s;
+  }
+
+  void finish_step(StepRecord& s) {
+    s.estimate = to_pose2(filter_.pose());
+    s.pose_covariance = filter_.pose_covariance();
+    if (const auto t = robot_.true_pose()) s.truth = *t;
+    for (const auto& score : slam::score_features(filter_, model_, slam::SelectionOptions{kNSigma}))
+      if (score.visibility == slam::kVisible) s.volumes.emplace_back(score.id, score.volume);
+    track_obstacles(s);
+    record_.steps.push_back(std::move(s));
+  }
+
+  // Closest approach of the true robot to each obstacle, and on which side it passed.
+  void track_obstacles(const StepRecord& s) {
+    for (const auto& o : obstacles_) {
+      const double dx = o.x_m - s.truth.x_m, dz = o.z_m - s.truth.z_m;
+      const double d = std::hypot(dx, dz);
+      auto& best = closest_[o.label];
+      if (best.first == 0.0 || d < best.first) {
+        // Robot's left is (cos phi, -sin phi): obstacle on the right <=> robot passes left of it.
+        const double left = dx * std::cos(s.truth.phi_rad) - dz * std::sin(s.truth.phi_rad);
+        best = {d, left < 0 ? 1.0 : -1.0};
+      }
+    }
+  }
+
+  std::vector<FeatureSnapshot> features_snapshot() const {
+    std::vector<FeatureSnapshot> out;
+    for (const auto& r : filter_.features()) {
+      FeatureSnapshot f;
+      f.id = r.id;
+      f.position = filter_.feature_position(r.id);
+      f.covariance = filter_.feature_covariance(r.id);
+      f.attempts = r.attempts;
+      f.successes = r.successes;
+      if (const auto it = features_.find(r.id); it != features_.end()) {
+        f.label = it->second.label;
+        f.kind = it->second.kind;
+        f.truth = it->second.truth;
+      }
+      out.push_back(std::move(f));
+    }
+    return out;
+  }
+
+  void snapshot(const std::string& caption) {
+    Snapshot s;
+    s.t_s = robot_.now_s();
+    s.caption = caption;
+    if (const auto t = robot_.true_pose()) s.truth = *t;
+    s.estimate = to_pose2(filter_.pose());
+    s.pose_covariance = filter_.pose_covariance();
+    s.features = features_snapshot();
+    record_.snapshots.push_back(std::move(s));
+    if (caption == "end") {
+      record_.extra_metrics.emplace_back("acquisition_failures",
+                                         static_cast<double>(acquisition_failures_));
+      for (const auto& [label, c] : closest_) {
+        record_.extra_metrics.emplace_back("obstacle_" + label + "_min_distance_m", c.first);
+        record_.extra_metrics.emplace_back("obstacle_" + label + "_passed_left", c.second);
+      }
+    }
+  }
+
+  void report_progress(const nav::DriveCommand& cmd) {
+    Progress p;
+    p.sim_time_s = robot_.now_s();
+    p.wall_time_s = wall_s();
+    p.features = filter_.feature_count();
+    if (fixated_) {
+      const auto it = features_.find(*fixated_);
+      p.fixation = it != features_.end() && !it->second.label.empty()
+                       ? it->second.label
+                       : "#" + std::to_string(*fixated_);
+    } else {
+      p.fixation = "-";
+    }
+    p.waypoint = cmd.waypoint_index;
+    p.lap = cmd.lap;
+    in_.progress(p);
+  }
+
+  RobotPort& robot_;
+  const PipelineInputs& in_;
+  const Scenario& sc_;
+  double period_s_;
+  slam::IdealisedHeadModel model_;
+  slam::OdometryMotionModel odometry_model_;
+  slam::BicycleMotionModel bicycle_;
+  slam::Filter filter_;
+  slam::Lookahead lookahead_;
+  nav::Navigator navigator_;
+  nav::DriveCommand last_cmd_;
+  std::vector<nav::LandmarkEstimate> obstacles_;
+  std::map<std::string, std::pair<double, double>> closest_;
+  vision::FrontEndOptions frontend_;
+  HeadLimits limits_;
+  OdometryPose last_odometry_;
+  std::map<FeatureId, MapFeature> features_;
+  std::optional<FeatureId> fixated_;
+  double head_busy_until_ = 0.0;
+  std::pair<double, double> control_{0.0, 0.0};  // (speed, steering) commanded
+  std::vector<double> tried_pans_;
+  std::uint64_t acquisition_failures_ = 0;
+  std::mt19937_64 rng_;
+  RunRecord record_;
+  std::chrono::steady_clock::time_point wall_start_;
+};
+
+}  // namespace
+
+RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs) {
+  Pipeline p{robot, inputs};
+  return p.run();
+}
+
+}  // namespace vergence::app

@@ -1,0 +1,18 @@
+// libFuzzer target: the scenario files of `vergence run` (app::parse_scenario). Any input must
+// either parse or be refused with a ScenarioError; anything else escaping is a bug.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "vergence/app/run/scenario.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    (void)vergence::app::parse_scenario(text, "/fuzz/scenarios/input.yaml");
+  } catch (const vergence::app::ScenarioError&) {
+  }
+  return 0;
+}

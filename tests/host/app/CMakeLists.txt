@@ -1,0 +1,8 @@
+# Tests of the `vergence run` library: scenario files, the outputs, and the pipeline on the
+# simulated robot (short runs; the whole scenarios are the system tests in tests/system).
+file(GLOB _app_run_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+vergence_add_gtest(app_run_test
+  SOURCES ${_app_run_tests}
+  LIBS vergence::app_run nlohmann_json::nlohmann_json yaml-cpp
+  TIMEOUT 300)
+target_compile_definitions(app_run_test PRIVATE VERGENCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -1,0 +1,66 @@
+// Scenario files: every file in config/scenarios loads and points at files that exist; bad
+// files are refused with the key named.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "vergence/app/run/scenario.hpp"
+
+namespace vergence::app {
+namespace {
+
+const std::string kMinimal =
+    "name: t\nworld: w.yaml\nrobot: r.yaml\nhead_geometry: h.yaml\nplan: p.yaml\n";
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario(text, "/x/s.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, PathsAreRelativeToTheFile) {
+  const Scenario s = parse_scenario(kMinimal, "/cfg/scenarios/t.yaml");
+  EXPECT_EQ(s.world, std::filesystem::path{"/cfg/scenarios/w.yaml"});
+  EXPECT_EQ(s.fixation, FixationPolicy::kSwitching);
+  EXPECT_FALSE(s.set_head_limits);
+}
+
+TEST(Scenario, ErrorsNameTheKey) {
+  EXPECT_NE(error_of("name: t\n").find("world: missing"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "fixation: sometimes\n").find("fixation"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "frame_rate_hz: .nan\n").find("frame_rate_hz"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "frame_rate_hz: 0\n").find("frame_rate_hz"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "colour: red\n").find("unknown key 'colour'"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "head_limits: {max_velocity_rad_s: 1}\n").find("head_limits"),
+            std::string::npos);
+  EXPECT_NE(error_of("[1, 2").find("not valid YAML"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "known_landmarks: {a: 1}\n").find("known_landmarks"),
+            std::string::npos);
+}
+
+TEST(Scenario, EveryShippedScenarioLoads) {
+  const std::filesystem::path dir = std::filesystem::path{VERGENCE_CONFIG_DIR} / "scenarios";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator{dir}) {
+    if (e.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(e.path().string());
+    const Scenario s = load_scenario(e.path());
+    EXPECT_EQ(s.name, e.path().stem().string());
+    for (const auto& f : {s.world, s.robot, s.head_geometry, s.plan})
+      EXPECT_TRUE(std::filesystem::exists(f)) << f;
+    ++n;
+  }
+  EXPECT_GE(n, 1);
+}
+
+TEST(Scenario, NamesResolveUnderTheConfigDirectory) {
+  EXPECT_EQ(resolve_scenario("corridor-round-trip", "/c"),
+            std::filesystem::path{"/c/scenarios/corridor-round-trip.yaml"});
+  EXPECT_EQ(resolve_scenario("my/own.yaml", "/c"), std::filesystem::path{"my/own.yaml"});
+}
+
+}  // namespace
+}  // namespace vergence::app

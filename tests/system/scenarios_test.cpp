@@ -1,0 +1,81 @@
+// System tests: whole scenarios of config/scenarios run through `vergence run` (the firmware
+// core and plant in lockstep with the host pipeline, rendered cameras), asserting the claims of
+// Davison & Murray 2002 as numbers from metrics.json against the simulation's ground truth.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs one scenario (once per test binary) and returns its metrics.json.
+const nlohmann::json& run(const std::string& scenario) {
+  static std::map<std::string, nlohmann::json> cache;
+  if (auto it = cache.find(scenario); it != cache.end()) return it->second;
+  const fs::path out = fs::temp_directory_path() / ("vergence-system-" + scenario);
+  fs::remove_all(out);
+  const std::string cmd = std::string{VERGENCE_EXE} + " run --quiet --seed 1 --scenario " +
+                          scenario + " --out " + out.string() + " > " + out.string() + ".log 2>&1";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(rc, 0) << cmd << " (log: " << out.string() << ".log)";
+  std::ifstream in{out / "metrics.json"};
+  nlohmann::json j = nlohmann::json::object();
+  if (in) j = nlohmann::json::parse(in);
+  for (const char* f : {"report.html", "map.yaml", "trajectory_est.tum", "trajectory_gt.tum"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  return cache[scenario] = j;
+}
+
+double num(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || !j[key].is_number()) {
+    ADD_FAILURE() << "metrics.json has no number '" << key << "'";
+    return std::nan("");
+  }
+  return j[key].get<double>();
+}
+
+// The robot's NEES: mean over the run within a consistent filter's range. The steps of one
+// run are strongly correlated, so the bound is the chi^2 one for the 3 degrees of freedom of a
+// single step (9.35), not the much tighter one for independent steps.
+void expect_consistent(const nlohmann::json& m) {
+  EXPECT_GT(num(m, "nees_steps"), 10);
+  EXPECT_LT(num(m, "mean_robot_nees"), 9.35);
+}
+
+TEST(System, CorridorRoundTripReturnsToTheOrigin) {
+  const auto& m = run("corridor-round-trip");
+  // §VI: back at the start after two round trips, knowing where it is within 10 cm and 2°.
+  EXPECT_LT(num(m, "final_position_error_m"), 0.10);
+  EXPECT_LT(num(m, "final_heading_error_rad"), 2.0 * 3.14159265 / 180.0);
+  EXPECT_GT(num(m, "features_initialised"), 3);
+  EXPECT_GT(num(m, "measurements"), 200);
+  expect_consistent(m);
+}
+
+TEST(System, SlowHeadSwitchesLessThanFastHead) {
+  const auto& fast = run("fixation-switching");
+  const auto& slow = run("fixation-switching-slow");
+  // §V-B: saccades of a slow head lose more measurements, so it switches less often.
+  EXPECT_GT(num(fast, "fixation_switches"), 5);
+  EXPECT_LT(num(slow, "fixation_switches"), num(fast, "fixation_switches"));
+  expect_consistent(fast);
+  expect_consistent(slow);
+}
+
+TEST(System, ObstaclesArePassedOnTheRequiredSide) {
+  const auto& m = run("obstacle-course");
+  // §VIII: keep right of bench_1 (it is on the robot's left) and left of bench_2.
+  EXPECT_EQ(num(m, "obstacle_bench_1_passed_left"), -1.0);
+  EXPECT_EQ(num(m, "obstacle_bench_2_passed_left"), 1.0);
+  EXPECT_GT(num(m, "obstacle_bench_1_min_distance_m"), 0.4);
+  EXPECT_GT(num(m, "obstacle_bench_2_min_distance_m"), 0.4);
+  expect_consistent(m);
+}
+
+}  // namespace
