@@ -228,6 +228,11 @@ StereoModel parse_stereo_model_unchecked(const std::string& text, const std::str
             cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.err + ")");
+  } catch (const VisionError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
+    throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.what() + ")");
   }
   if (!fs.isOpened()) throw VisionError(source + ": not valid OpenCV FileStorage YAML");
   StereoModel m;
@@ -269,6 +274,11 @@ StereoModel parse_stereo_model(const std::string& text, const std::string& sourc
     return parse_stereo_model_unchecked(text, source);
   } catch (const cv::Exception& e) {
     throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.err + ")");
+  } catch (const VisionError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
+    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.what() + ")");
   }
 }
 

@@ -283,6 +283,11 @@ HeadModel parse_head_model_unchecked(const std::string& text, const std::string&
             cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.err + ")");
+  } catch (const VisionError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
+    throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.what() + ")");
   }
   if (!fs.isOpened()) throw VisionError(source + ": not valid OpenCV FileStorage YAML");
   HeadModel h;
@@ -343,6 +348,11 @@ HeadModel parse_head_model(const std::string& text, const std::string& source) {
     return parse_head_model_unchecked(text, source);
   } catch (const cv::Exception& e) {
     throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.err + ")");
+  } catch (const VisionError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
+    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.what() + ")");
   }
 }
 
