@@ -1,7 +1,10 @@
 #include "vergence/vision/camera.hpp"
 
+#include "matrix_io.hpp"
+
 #include "vergence/vision/error.hpp"
 
+#include <yaml-cpp/yaml.h>
 #include <opencv2/core.hpp>
 
 #include <cmath>
@@ -94,52 +97,6 @@ bool all_finite(const cv::Mat& m) {
   return true;
 }
 
-// Reads a matrix node and checks its shape; `shapes` lists the accepted (rows, cols).
-cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& source, const std::string& key,
-                    std::initializer_list<std::pair<int, int>> shapes,
-                    const std::string& expected) {
-  const cv::FileNode node = fs[key];
-  if (node.empty() || node.isNone()) {
-    throw VisionError(source + ": missing key '" + key + "' (expected " + expected + ")");
-  }
-  // Check the declared shape before OpenCV allocates it: a corrupt file must not make it
-  // reserve rows x cols of memory (found by fuzz_vision_calibration).
-  if (node.isMap() && node["rows"].isInt() && node["cols"].isInt()) {
-    const int rows = static_cast<int>(node["rows"]);
-    const int cols = static_cast<int>(node["cols"]);
-    bool declared_ok = false;
-    for (const auto& [r, c] : shapes)
-      declared_ok = declared_ok || (rows == r && cols == c);
-    if (!declared_ok) {
-      throw VisionError(source + ": key '" + key + "' is " + std::to_string(rows) + "x" +
-                        std::to_string(cols) + " (expected " + expected + ")");
-    }
-  }
-  cv::Mat m;
-  try {
-    node >> m;
-  } catch (const cv::Exception&) {
-    m.release();
-  }
-  if (m.empty() || m.channels() != 1) {
-    throw VisionError(source + ": key '" + key + "' is not an opencv-matrix (expected " + expected +
-                      ")");
-  }
-  bool ok = false;
-  for (const auto& [rows, cols] : shapes)
-    ok = ok || (m.rows == rows && m.cols == cols);
-  if (!ok) {
-    throw VisionError(source + ": key '" + key + "' is " + std::to_string(m.rows) + "x" +
-                      std::to_string(m.cols) + " (expected " + expected + ")");
-  }
-  cv::Mat d;
-  m.convertTo(d, CV_64F);
-  if (!all_finite(d)) {
-    throw VisionError(source + ": key '" + key + "' has a non-finite entry");
-  }
-  return d;
-}
-
 int read_positive_int(const cv::FileStorage& fs, const std::string& source,
                       const std::string& key) {
   const cv::FileNode node = fs[key];
@@ -155,6 +112,112 @@ int read_positive_int(const cv::FileStorage& fs, const std::string& source,
 }
 
 }  // namespace
+
+cv::FileStorage open_filestorage_text(const std::string& text, const std::string& source) {
+  constexpr std::size_t kMaxBytes = 1U << 20;
+  if (text.size() > kMaxBytes)
+    throw VisionError(source + ": larger than 1 MiB; not a calibration or geometry file");
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
+        throw VisionError(source + ": control byte " + std::to_string(c) + " at offset " +
+                          std::to_string(i) + "; not a text file");
+      ++i;
+      continue;
+    }
+    // UTF-8: a lead byte and its continuation bytes.
+    const std::size_t n = (c & 0xE0U) == 0xC0U   ? 2
+                          : (c & 0xF0U) == 0xE0U ? 3
+                          : (c & 0xF8U) == 0xF0U ? 4
+                                                 : 0;
+    bool valid = n != 0 && i + n <= text.size();
+    for (std::size_t k = 1; valid && k < n; ++k)
+      valid = (static_cast<unsigned char>(text[i + k]) & 0xC0U) == 0x80U;
+    if (!valid) throw VisionError(source + ": invalid UTF-8 at offset " + std::to_string(i));
+    i += n;
+  }
+  const bool has_header = text.rfind("%YAML", 0) == 0;
+  const std::string body = has_header ? text.substr(std::min(text.size(), text.find('\n'))) : text;
+  try {
+    if (!YAML::Load(body).IsMap())
+      throw VisionError(source + ": the top level is not a map of keys");
+  } catch (const YAML::Exception& e) {
+    throw VisionError(source + ": not valid YAML (" + std::string{e.what()} + ")");
+  }
+  cv::FileStorage fs;
+  try {
+    fs.open(has_header ? text : "%YAML:1.0\n" + text,
+            cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.err + ")");
+  } catch (const std::exception& e) {
+    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
+    throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.what() + ")");
+  }
+  if (!fs.isOpened()) throw VisionError(source + ": not valid OpenCV FileStorage YAML");
+  return fs;
+}
+
+// Reads a matrix node and checks its shape; `shapes` lists the accepted (rows, cols).
+cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& source, const std::string& key,
+                    std::initializer_list<std::pair<int, int>> shapes,
+                    const std::string& expected) {
+  const cv::FileNode node = fs[key];
+  if (node.empty() || node.isNone()) {
+    throw VisionError(source + ": missing key '" + key + "' (expected " + expected + ")");
+  }
+  // Check the declared shape, element type and data length before OpenCV allocates anything:
+  // a corrupt file must not make it reserve rows x cols x channels of memory (found by
+  // fuzz_vision_calibration: huge rows/cols, non-integer rows, and "dt: 9999999d").
+  const auto not_matrix = [&](const std::string& why) {
+    return VisionError(source + ": key '" + key + "' is not an opencv-matrix: " + why +
+                       " (expected " + expected + ")");
+  };
+  if (!node.isMap()) throw not_matrix("not a map with rows, cols, dt and data");
+  if (!node["rows"].isInt() || !node["cols"].isInt())
+    throw not_matrix("rows and cols must be integers");
+  const int rows = static_cast<int>(node["rows"]);
+  const int cols = static_cast<int>(node["cols"]);
+  bool declared_ok = false;
+  for (const auto& [r, c] : shapes)
+    declared_ok = declared_ok || (rows == r && cols == c);
+  if (!declared_ok) {
+    throw VisionError(source + ": key '" + key + "' is " + std::to_string(rows) + "x" +
+                      std::to_string(cols) + " (expected " + expected + ")");
+  }
+  const cv::FileNode dt = node["dt"];
+  const std::string type = dt.isString() ? dt.string() : std::string{};
+  if (type.size() != 1 || std::string{"ucwsifd"}.find(type) == std::string::npos)
+    throw not_matrix("dt must be one element type (u, c, w, s, i, f or d)");
+  const cv::FileNode data = node["data"];
+  if (!data.isSeq() ||
+      data.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))
+    throw not_matrix("data must hold rows x cols numbers");
+  cv::Mat m;
+  try {
+    node >> m;
+  } catch (const cv::Exception&) {
+    m.release();
+  }
+  if (m.empty() || m.channels() != 1) {
+    throw VisionError(source + ": key '" + key + "' is not an opencv-matrix (expected " + expected +
+                      ")");
+  }
+  bool ok = false;
+  for (const auto& [r, c] : shapes)
+    ok = ok || (m.rows == r && m.cols == c);
+  if (!ok) {
+    throw VisionError(source + ": key '" + key + "' is " + std::to_string(m.rows) + "x" +
+                      std::to_string(m.cols) + " (expected " + expected + ")");
+  }
+  cv::Mat d;
+  m.convertTo(d, CV_64F);
+  if (!all_finite(d)) {
+    throw VisionError(source + ": key '" + key + "' has a non-finite entry");
+  }
+  return d;
+}
 
 CameraModel camera_from_opencv(const cv::Mat& camera_matrix, const cv::Mat& dist_coeffs,
                                cv::Size image_size, const std::string& what) {
@@ -220,21 +283,7 @@ void save_stereo_model(const std::string& path, const StereoModel& model) {
 namespace {
 
 StereoModel parse_stereo_model_unchecked(const std::string& text, const std::string& source) {
-  cv::FileStorage fs;
-  try {
-    // FileStorage needs the YAML header to recognise text in memory.
-    const bool has_header = text.rfind("%YAML", 0) == 0;
-    fs.open(has_header ? text : "%YAML:1.0\n" + text,
-            cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.err + ")");
-  } catch (const VisionError&) {
-    throw;
-  } catch (const std::exception& e) {
-    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
-    throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.what() + ")");
-  }
-  if (!fs.isOpened()) throw VisionError(source + ": not valid OpenCV FileStorage YAML");
+  const cv::FileStorage fs = open_filestorage_text(text, source);
   StereoModel m;
   const cv::Size size{read_positive_int(fs, source, "image_width"),
                       read_positive_int(fs, source, "image_height")};

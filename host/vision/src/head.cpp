@@ -1,5 +1,7 @@
 #include "vergence/vision/head.hpp"
 
+#include "matrix_io.hpp"
+
 #include "vergence/vision/error.hpp"
 
 #include <opencv2/core.hpp>
@@ -276,20 +278,7 @@ Eigen::Vector3d read_vec3(const cv::FileStorage& fs, const std::string& source,
 namespace {
 
 HeadModel parse_head_model_unchecked(const std::string& text, const std::string& source) {
-  cv::FileStorage fs;
-  try {
-    const bool has_header = text.rfind("%YAML", 0) == 0;
-    fs.open(has_header ? text : "%YAML:1.0\n" + text,
-            cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.err + ")");
-  } catch (const VisionError&) {
-    throw;
-  } catch (const std::exception& e) {
-    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
-    throw VisionError(source + ": not valid OpenCV FileStorage YAML (" + e.what() + ")");
-  }
-  if (!fs.isOpened()) throw VisionError(source + ": not valid OpenCV FileStorage YAML");
+  const cv::FileStorage fs = open_filestorage_text(text, source);
   HeadModel h;
   h.geometry.interocular_m = read_real(fs, source, "interocular_m", 0.0, true);
   h.geometry.head_height_m = read_real(fs, source, "head_height_m", 0.0, true);
@@ -313,22 +302,10 @@ HeadModel parse_head_model_unchecked(const std::string& text, const std::string&
     };
     const cv::Size size{get_int("image_width"), get_int("image_height")};
     for (const std::string side : {"left", "right"}) {
-      cv::Mat k;
-      cv::Mat d;
-      try {
-        fs["camera_matrix_" + side] >> k;
-        fs["dist_coeffs_" + side] >> d;
-      } catch (const cv::Exception&) {
-        throw VisionError(source + ": camera_matrix_" + side + "/dist_coeffs_" + side +
-                          " are not opencv-matrix entries");
-      }
-      if (k.empty()) {
-        throw VisionError(source + ": missing key 'camera_matrix_" + side +
-                          "' (expected a 3x3 opencv-matrix)");
-      }
-      if (k.channels() != 1 || d.channels() > 1) {
-        throw VisionError(source + ": camera_matrix_" + side + " must be single-channel");
-      }
+      const cv::Mat k = read_matrix(fs, source, "camera_matrix_" + side, {{3, 3}}, "3x3");
+      const cv::Mat d =
+          read_matrix(fs, source, "dist_coeffs_" + side,
+                      {{1, 4}, {4, 1}, {1, 5}, {5, 1}, {1, 8}, {8, 1}}, "1x4, 1x5 or 1x8");
       (side == "left" ? m.left : m.right) =
           camera_from_opencv(k, d, size, source + ": camera_matrix_" + side);
     }

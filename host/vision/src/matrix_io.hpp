@@ -1,0 +1,24 @@
+// Internal to host/vision: reading an opencv-matrix node of a FileStorage file safely.
+#pragma once
+
+#include <initializer_list>
+#include <opencv2/core.hpp>
+#include <string>
+#include <utility>
+
+namespace vergence::vision {
+
+// Opens FileStorage YAML text (with or without its "%YAML:1.0" line) for reading. The text is
+// checked first — at most 1 MiB, no control bytes, valid UTF-8, a YAML map that yaml-cpp
+// parses — because OpenCV's own parser loops forever on some corrupt inputs (found by
+// fuzz_vision_calibration) and lets std::length_error out on others. Throws VisionError naming
+// the source and what is wrong.
+cv::FileStorage open_filestorage_text(const std::string& text, const std::string& source);
+
+// Reads fs[key] as a single-channel matrix of one of `shapes` (rows, cols), converted to
+// CV_64F with finite entries. The node's declared rows, cols, dt and data length are checked
+// before OpenCV allocates anything. Throws VisionError naming source, key and `expected`.
+cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& source, const std::string& key,
+                    std::initializer_list<std::pair<int, int>> shapes, const std::string& expected);
+
+}  // namespace vergence::vision
