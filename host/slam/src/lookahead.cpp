@@ -146,4 +146,22 @@ Lookahead::Best Lookahead::max_volume(const PointMeasurementModel& model, double
   return best;
 }
 
+FixationChoice choose_fixation(const Filter& filter, const PointMeasurementModel& model,
+                               std::span<const FixationOption> options,
+                               std::span<const MotionStep> steps, Lookahead& work, double n_sigma) {
+  if (options.empty()) throw std::invalid_argument{"choose_fixation: no options"};
+  FixationChoice best;
+  for (std::size_t i = 0; i < options.size(); ++i) {
+    const FeatureId active[] = {options[i].feature};
+    work.reset(filter, active);
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      work.predict(steps[k]);
+      if (static_cast<int>(k) >= options[i].lost_measurements) work.update(active[0], model);
+    }
+    const double v = work.max_volume(model, n_sigma).volume;
+    if (i == 0 || v < best.max_volume) best = {i, v};
+  }
+  return best;
+}
+
 }  // namespace vergence::slam

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "test_support.hpp"
@@ -99,6 +100,48 @@ TEST(Lookahead, SwitchingFixationBetweenTwoActiveFeatures) {
     EXPECT_LT((la.innovation_covariance(j, m.head) - expected).cwiseAbs().maxCoeff(),
               1e-15 + 1e-10 * expected.cwiseAbs().maxCoeff());
   }
+}
+
+// §V-B through choose_fixation: the choice is the option whose simulated future has the lowest
+// maximum V_S, computed exactly as the full filter would; a saccade that costs more
+// measurements than the horizon leaves is never worth it.
+TEST(ChooseFixation, PicksTheOptionWithTheLowestMaximumVolume) {
+  Map m;
+  std::vector<MotionStep> steps;
+  PoseVector pose = m.filter.pose();
+  for (int k = 0; k < 4; ++k) {
+    steps.push_back(m.bike.step(pose, {0.3, 0.0, 0.1}));
+    pose = steps.back().pose;
+  }
+  Lookahead work;
+  std::vector<FixationOption> options{{m.ids[0], 0}};
+  for (std::size_t i = 1; i + 1 < m.ids.size(); ++i)
+    options.push_back({m.ids[i], 1});
+  const FixationChoice c = choose_fixation(m.filter, m.head, options, steps, work);
+  // Reference: the same simulation on copies of the whole filter.
+  double best = 1e300;
+  std::size_t best_i = 0;
+  for (std::size_t i = 0; i < options.size(); ++i) {
+    Filter copy = m.filter;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      copy.predict(steps[k]);
+      if (static_cast<int>(k) >= options[i].lost_measurements) {
+        const FeatureId id = options[i].feature;
+        copy.update(id, m.head, copy.predict_measurement(id, m.head).prediction.h);
+      }
+    }
+    double worst = 0.0;
+    for (const auto& s : score_features(copy, m.head))
+      if (s.visibility == kVisible) worst = std::max(worst, s.volume);
+    if (worst < best) best = worst, best_i = i;
+  }
+  EXPECT_EQ(c.option, best_i);
+  EXPECT_NEAR(c.max_volume, best, 1e-9 * best);
+  // With every saccade losing the whole horizon, staying (listed first) wins.
+  for (std::size_t i = 1; i < options.size(); ++i)
+    options[i].lost_measurements = 10;
+  EXPECT_EQ(choose_fixation(m.filter, m.head, options, steps, work).option, 0U);
+  EXPECT_THROW(choose_fixation(m.filter, m.head, {}, steps, work), std::invalid_argument);
 }
 
 TEST(Lookahead, RefusesMisuse) {

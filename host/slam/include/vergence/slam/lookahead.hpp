@@ -86,4 +86,26 @@ class Lookahead {
   std::vector<Vec3> u_;                    // work: C_j^T h
 };
 
+/// One option of the fixation decision (§V-B): keep measuring the fixated feature (lost = 0),
+/// or saccade to another one, losing the measurements its saccade takes.
+struct FixationOption {
+  FeatureId feature = 0;
+  int lost_measurements = 0;  ///< ceil(saccade duration / measurement interval)
+};
+
+struct FixationChoice {
+  std::size_t option = 0;   ///< index into the options
+  double max_volume = 0.0;  ///< the largest V_S of any visible feature at the horizon
+};
+
+/// §V-B: for each option, simulates `steps` (one per measurement interval; the horizon is the
+/// largest loss plus one) with measurements of the option's feature once its saccade is over,
+/// and picks the option after which the largest V_S of all visible features is lowest. Ties go
+/// to the earlier option (list "stay" first). `work` is reused between calls. Throws
+/// std::invalid_argument for no options. O(options x steps x N).
+FixationChoice choose_fixation(const Filter& filter, const PointMeasurementModel& model,
+                               std::span<const FixationOption> options,
+                               std::span<const MotionStep> steps, Lookahead& work,
+                               double n_sigma = 3.0);
+
 }  // namespace vergence::slam
