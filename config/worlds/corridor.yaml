@@ -15,6 +15,8 @@ textures:
   poster_terrain: {type: image, path: /usr/share/mrpt/datasets/sample-texture-terrain.jpg, tile_m: 1.2}
   poster_graffiti: {type: image, path: /usr/share/doc/opencv-doc/examples/data/graf1.png, tile_m: 1.2}
   poster_building: {type: image, path: /usr/share/doc/opencv-doc/examples/data/building.jpg, tile_m: 1.0}
+  sign_baboon: {type: image, path: /usr/share/doc/opencv-doc/examples/data/baboon.jpg, tile_m: 0.3}
+  sign_fruits: {type: image, path: /usr/share/doc/opencv-doc/examples/data/fruits.jpg, tile_m: 0.3}
 planes:
   - {name: floor, texture: floor, origin: [1.0, 0.0, -2.0], u: [-2.0, 0.0, 0.0], v: [0.0, 0.0, 20.0]}
   - {name: ceiling, texture: ceiling, origin: [1.0, 2.5, -2.0], u: [-2.0, 0.0, 0.0], v: [0.0, 0.0, 20.0]}
@@ -34,12 +36,14 @@ boxes:
   - {name: bench_1, texture: wood, base: [0.7, 0.0, 7.5], size: [0.4, 0.45, 1.5]}
   - {name: bench_2, texture: wood, base: [-0.7, 0.0, 14.0], size: [0.4, 0.45, 1.5]}
 targets:
-  - {name: target_a, centre: [0.98, 1.3, 4.0], facing: [-1.0, 0.0, 0.0], size_m: 0.08}
-  - {name: target_b, centre: [-0.98, 1.5, 8.0], facing: [1.0, 0.0, 0.0], size_m: 0.08}
-  - {name: target_c, centre: [0.0, 1.3, 17.98], facing: [0.0, 0.0, -1.0], size_m: 0.08}
+  # Signs on posts (30 cm photographs facing the start): the known landmarks of §VII. A checker
+  # would not do: its corners look alike, so the search locks on the wrong one.
+  - {name: target_a, centre: [0.75, 1.5, 5.0], facing: [0.0, 0.0, -1.0], size_m: 0.3, texture: sign_baboon}
+  - {name: target_b, centre: [-0.75, 1.2, 9.5], facing: [0.0, 0.0, -1.0], size_m: 0.3, texture: sign_fruits}
+  - {name: target_c, centre: [0.0, 1.3, 17.98], facing: [0.0, 0.0, -1.0], size_m: 0.3}
 landmarks:
-  - {label: target_a, position: [0.98, 1.3, 4.0], kind: known}
-  - {label: target_b, position: [-0.98, 1.5, 8.0], kind: known}
+  - {label: target_a, position: [0.75, 1.5, 5.0], kind: known}
+  - {label: target_b, position: [-0.75, 1.2, 9.5], kind: known}
   - {label: target_c, position: [0.0, 1.3, 17.98], kind: known}
   - {label: bench_1, position: [0.7, 0.45, 7.5], kind: obstacle, radius_m: 0.8}
   - {label: bench_2, position: [-0.7, 0.45, 14.0], kind: obstacle, radius_m: 0.8}

@@ -3,6 +3,7 @@
 // Davison & Murray 2002 as numbers from metrics.json against the simulation's ground truth.
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -66,6 +67,25 @@ TEST(System, SlowHeadSwitchesLessThanFastHead) {
   EXPECT_LT(num(slow, "fixation_switches"), num(fast, "fixation_switches"));
   expect_consistent(fast);
   expect_consistent(slow);
+}
+
+TEST(System, KnownLandmarksAreMeasuredAndKeepTheEstimateRight) {
+  const auto& m = run("known-landmarks");
+  // §VII: the known landmarks enter the map when the robot comes near them, are matched and
+  // used (they are never moved: zero covariance), and the estimate stays consistent.
+  const YAML::Node map = YAML::LoadFile(
+      (fs::temp_directory_path() / "vergence-system-known-landmarks/map.yaml").string());
+  int known = 0;
+  for (const auto& f : map["features"]) {
+    if (f["kind"].as<std::string>() != "known") continue;
+    ++known;
+    EXPECT_GE(f["successes"].as<int>(), 3) << f["label"].as<std::string>();
+    EXPECT_GE(2 * f["successes"].as<int>(), f["attempts"].as<int>())
+        << f["label"].as<std::string>();
+  }
+  EXPECT_EQ(known, 2);
+  EXPECT_LT(num(m, "final_position_error_m"), 0.10);
+  expect_consistent(m);
 }
 
 TEST(System, ObstaclesArePassedOnTheRequiredSide) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -23,9 +24,13 @@ using slam::Mat3;
 using slam::PoseVector;
 using slam::Vec3;
 
-constexpr double kSettleS = 0.02;            // after a saccade's planned end, before exposing
-constexpr double kNSigma = 3.0;              // V_S and search ellipses (SceneLib NO_SIGMA)
-constexpr double kAcquireDepthGuessM = 1.5;  // vergence of the first look in a new direction
+constexpr double kSettleS = 0.02;  // after a saccade's planned end, before exposing
+constexpr double kNSigma = 3.0;    // V_S and search ellipses (SceneLib NO_SIGMA)
+constexpr double kAcquireDepthGuessM = 1.5;
+constexpr int kMaxConsecutiveFailures = 2;
+constexpr double kLearnDistanceM =
+    3.0;  // landmarks from the prior file enter the map this near  // then the fixation moves to
+          // another feature  // vergence of the first look in a new direction
 
 struct MapFeature {
   cv::Mat patch;
@@ -82,6 +87,7 @@ class Pipeline {
       StepRecord step = begin_step();
       if (fixated_ && robot_.now_s() >= head_busy_until_) measure(*fixated_, step);
       upkeep_delete();
+      enter_landmarks_in_reach();
       const nav::DriveCommand cmd = navigate();
       const bool moving = !cmd.finished && !cmd.step_pause && cmd.speed_mps > 0.0;
       if (cmd.finished) {
@@ -210,6 +216,7 @@ class Pipeline {
       filter_.record_failed_attempt(id);
     }
     step.measured = ok;
+    consecutive_failures_ = ok ? 0 : consecutive_failures_ + 1;
     if (ok)
       ++record_.measurements;
     else
@@ -281,6 +288,12 @@ class Pipeline {
     if (fixated_) look_at(fixation_of(*fixated_));
   }
 
+  // Landmarks of the prior-knowledge file. A patch can only be matched over a limited change of
+  // scale and viewing angle (§III: the length ratio and angle of the visibility test), so a
+  // landmark enters the map when the robot first comes within kLearnDistanceM of it with the
+  // head able to fixate it: then its appearance is learnt at its predicted projection and its
+  // viewpoint of first sight is recorded. Known ones enter with zero covariance, prior ones
+  // with theirs around a mean drawn from it.
   void add_landmarks() {
     const auto find = [this](const std::string& label) -> const world::Landmark& {
       for (const auto& l : in_.landmarks)
@@ -290,19 +303,14 @@ class Pipeline {
     };
     for (const auto& label : sc_.known_landmarks) {
       const auto& l = find(label);
-      const FeatureId id =
-          filter_.add_known_feature(l.position, model_.view_vector(filter_.pose(), l.position));
-      learn_appearance(id, label, "known", l.position);
+      pending_.push_back({label, "known", l.position, l.position, 0.0});
     }
     std::normal_distribution<double> n01{0.0, 1.0};
     for (const auto& prior : sc_.prior_landmarks) {
       const auto& l = find(prior.label);
       const Eigen::Vector3d mean =
           l.position + prior.sigma_m * Eigen::Vector3d{n01(rng_), n01(rng_), n01(rng_)};
-      const FeatureId id =
-          filter_.add_prior_feature(mean, Mat3::Identity() * prior.sigma_m * prior.sigma_m,
-                                    model_.view_vector(filter_.pose(), mean));
-      learn_appearance(id, prior.label, "prior", l.position);
+      pending_.push_back({prior.label, "prior", mean, l.position, prior.sigma_m});
     }
     for (const auto& label : sc_.obstacles) {
       const auto& l = find(label);
@@ -310,8 +318,30 @@ class Pipeline {
     }
   }
 
+  void enter_landmarks_in_reach() {
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      const Eigen::Vector3d h = world_to_robot(filter_.pose(), it->mean);
+      const Vec3 z = model_.predict(filter_.pose(), it->mean).h;
+      const bool reachable =
+          h.z() > 0.0 && h.norm() < kLearnDistanceM &&
+          model_.visibility(filter_.pose(), it->mean, nullptr) == slam::kVisible &&
+          std::abs(z[0]) < 1.2;
+      if (!reachable) {
+        ++it;
+        continue;
+      }
+      const Vec3 view = model_.view_vector(filter_.pose(), it->mean);
+      const FeatureId id = it->kind == "known"
+                               ? filter_.add_known_feature(it->mean, view)
+                               : filter_.add_prior_feature(
+                                     it->mean, Mat3::Identity() * it->sigma_m * it->sigma_m, view);
+      if (!learn_appearance(id, it->label, it->kind, it->truth)) filter_.remove_feature(id);
+      it = pending_.erase(it);
+    }
+  }
+
   // The patch of a landmark given by position: fixate it and cut the patch at its projection.
-  void learn_appearance(FeatureId id, const std::string& label, const std::string& kind,
+  bool learn_appearance(FeatureId id, const std::string& label, const std::string& kind,
                         const Eigen::Vector3d& truth) {
     const vision::StereoFrame f = look_and_capture(fixation_of(id));
     const auto proj = vision::project(in_.head, f.joints,
@@ -322,10 +352,10 @@ class Pipeline {
     m.truth = truth;
     if (proj.left)
       m.patch = vision::extract_patch(f.left, *proj.left, frontend_.patch.patch_size_px);
-    if (m.patch.empty())
-      throw PipelineError{"landmark '" + label + "' is not in view of the head at the start"};
+    if (m.patch.empty()) return false;  // not in the image after all: try no further
     features_[id] = std::move(m);
-    fixated_ = id;
+    switch_to(id);
+    return true;
   }
 
   // --- fixation -------------------------------------------------------------------------------
@@ -333,8 +363,20 @@ class Pipeline {
     return slam::select_feature(filter_, model_, slam::SelectionOptions{kNSigma});
   }
 
+  // The visible feature of largest V_S other than `skip`.
+  std::optional<FeatureId> select_excluding(std::optional<FeatureId> skip) const {
+    std::optional<FeatureId> best;
+    double best_volume = -1.0;
+    for (const auto& s : slam::score_features(filter_, model_, slam::SelectionOptions{kNSigma})) {
+      if (s.visibility != slam::kVisible || s.id == skip) continue;
+      if (s.volume > best_volume) best_volume = s.volume, best = s.id;
+    }
+    return best;
+  }
+
   void switch_to(FeatureId id) {
     if (fixated_ != id) {
+      consecutive_failures_ = 0;
       if (fixated_) ++record_.fixation_switches;
       fixated_ = id;
     }
@@ -357,55 +399,49 @@ class Pipeline {
 
   void choose_fixation(bool moving) {
     if (robot_.now_s() < head_busy_until_) return;  // mid-saccade: nothing to decide
-    const bool current_visible =
-        fixated_ && filter_.visibility(*fixated_, model_) == slam::kVisible;
-    if (!moving || !current_visible || sc_.fixation == FixationPolicy::kTrack) {
-      if (!current_visible) {
-        if (const auto id = select_by_volume()) switch_to(*id);
-      } else {
-        look_at(fixation_of(*fixated_));  // keep tracking
-      }
+    // A fixated feature that keeps failing is given up for now (the attempts count towards its
+    // deletion); the choice falls to the others.
+    const bool current_usable = fixated_ &&
+                                filter_.visibility(*fixated_, model_) == slam::kVisible &&
+                                consecutive_failures_ < kMaxConsecutiveFailures;
+    if (!current_usable) {
+      if (const auto id = select_excluding(fixated_)) switch_to(*id);
+      return;
+    }
+    if (!moving) {  // §V-A: standing still, the feature of largest V_S
+      if (const auto id = select_by_volume()) switch_to(*id);
+      return;
+    }
+    if (sc_.fixation == FixationPolicy::kTrack) {
+      look_at(fixation_of(*fixated_));
       return;
     }
     // §V-B: the options are staying and a saccade to each other visible feature.
     const vision::JointAngles now = robot_.head_angles();
-    std::vector<std::pair<FeatureId, int>> options;  // (feature, measurements lost)
+    options_.assign(1, {*fixated_, 0});
     int horizon = 1;
     for (const auto& r : filter_.features()) {
       if (r.id == *fixated_ || filter_.visibility(r.id, model_) != slam::kVisible) continue;
       const double d = saccade_duration(now, fixation_of(r.id)) + kSettleS;
       const int lost = static_cast<int>(std::ceil(d / period_s_));
-      options.emplace_back(r.id, lost);
+      options_.push_back({r.id, lost});
       horizon = std::max(horizon, lost + 1);
     }
-    if (options.empty()) {
+    if (options_.size() == 1) {
       look_at(fixation_of(*fixated_));
       return;
     }
     // The motion over the horizon at the present control.
-    std::vector<slam::MotionStep> steps;
+    steps_.clear();
     PoseVector pose = filter_.pose();
     for (int k = 0; k < horizon; ++k) {
       const slam::BicycleControl u{control_.first, control_.second, period_s_};
-      steps.push_back(bicycle_.step(pose, u));
-      pose = steps.back().pose;
+      steps_.push_back(bicycle_.step(pose, u));
+      pose = steps_.back().pose;
     }
-    const auto score = [&](FeatureId target, int lost) {
-      const FeatureId active[] = {target};
-      lookahead_.reset(filter_, active);
-      for (int k = 0; k < horizon; ++k) {
-        lookahead_.predict(steps[static_cast<std::size_t>(k)]);
-        if (k >= lost) lookahead_.update(target, model_);
-      }
-      return lookahead_.max_volume(model_, kNSigma).volume;
-    };
-    FeatureId best = *fixated_;
-    double best_score = score(*fixated_, 0);
-    for (const auto& [id, lost] : options) {
-      const double s = score(id, lost);
-      if (s < best_score) best_score = s, best = id;
-    }
-    switch_to(best);
+    const slam::FixationChoice c =
+        slam::choose_fixation(filter_, model_, options_, steps_, lookahead_, kNSigma);
+    switch_to(options_[c.option].feature);
   }
 
   // --- navigation -----------------------------------------------------------------------------
@@ -430,11 +466,18 @@ class Pipeline {
     for (const auto& score : slam::score_features(filter_, model_, slam::SelectionOptions{kNSigma}))
       if (score.visibility == slam::kVisible) s.volumes.emplace_back(score.id, score.volume);
     track_obstacles(s);
+    // The error where the robot is farthest from its start (the "far end" of §VI and §VII).
+    const double reach = std::hypot(s.truth.x_m, s.truth.z_m);
+    if (std::isfinite(reach) && reach >= far_reach_) {
+      far_reach_ = reach;
+      far_error_ = std::hypot(s.truth.x_m - s.estimate.x_m, s.truth.z_m - s.estimate.z_m);
+    }
     record_.steps.push_back(std::move(s));
   }
 
   // Closest approach of the true robot to each obstacle, and on which side it passed.
   void track_obstacles(const StepRecord& s) {
+    if (!std::isfinite(s.truth.x_m)) return;  // a real robot: no truth to judge by
     for (const auto& o : obstacles_) {
       const double dx = o.x_m - s.truth.x_m, dz = o.z_m - s.truth.z_m;
       const double d = std::hypot(dx, dz);
@@ -478,6 +521,7 @@ class Pipeline {
     if (caption == "end") {
       record_.extra_metrics.emplace_back("acquisition_failures",
                                          static_cast<double>(acquisition_failures_));
+      record_.extra_metrics.emplace_back("far_end_position_error_m", far_error_);
       for (const auto& [label, c] : closest_) {
         record_.extra_metrics.emplace_back("obstacle_" + label + "_min_distance_m", c.first);
         record_.extra_metrics.emplace_back("obstacle_" + label + "_passed_left", c.second);
@@ -512,8 +556,18 @@ class Pipeline {
   slam::BicycleMotionModel bicycle_;
   slam::Filter filter_;
   slam::Lookahead lookahead_;
+  std::vector<slam::FixationOption> options_;
+  std::vector<slam::MotionStep> steps_;
   nav::Navigator navigator_;
   nav::DriveCommand last_cmd_;
+  struct PendingLandmark {
+    std::string label;
+    std::string kind;  // "known" or "prior"
+    Eigen::Vector3d mean;
+    Eigen::Vector3d truth;
+    double sigma_m = 0.0;
+  };
+  std::vector<PendingLandmark> pending_;
   std::vector<nav::LandmarkEstimate> obstacles_;
   std::map<std::string, std::pair<double, double>> closest_;
   vision::FrontEndOptions frontend_;
@@ -525,6 +579,9 @@ class Pipeline {
   std::pair<double, double> control_{0.0, 0.0};  // (speed, steering) commanded
   std::vector<double> tried_pans_;
   std::uint64_t acquisition_failures_ = 0;
+  int consecutive_failures_ = 0;
+  double far_reach_ = 0.0;
+  double far_error_ = std::numeric_limits<double>::quiet_NaN();
   std::mt19937_64 rng_;
   RunRecord record_;
   std::chrono::steady_clock::time_point wall_start_;

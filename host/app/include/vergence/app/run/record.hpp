@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -18,6 +19,12 @@ struct Pose2 {
   double z_m = 0.0;
   double phi_rad = 0.0;
 };
+
+// The truth of a run on a real robot: unknown, written as NaN (null in metrics.json; left out
+// of trajectory_gt.tum and the figures).
+inline constexpr Pose2 kUnknownPose{std::numeric_limits<double>::quiet_NaN(),
+                                    std::numeric_limits<double>::quiet_NaN(),
+                                    std::numeric_limits<double>::quiet_NaN()};
 
 // One feature of the map at a moment: the estimate with its world-frame covariance, and the
 // truth when the simulation knows it (the nearest scene point the feature was initialised on).
@@ -35,7 +42,7 @@ struct FeatureSnapshot {
 // One filter step (one camera frame interval).
 struct StepRecord {
   double t_s = 0.0;
-  Pose2 truth;
+  Pose2 truth = kUnknownPose;
   Pose2 estimate;
   Eigen::Matrix3d pose_covariance = Eigen::Matrix3d::Zero();  // over (x, z, phi)
   // The feature fixated (searched for) in this step, if any, and whether it was measured.
@@ -49,7 +56,7 @@ struct StepRecord {
 struct Snapshot {
   double t_s = 0.0;
   std::string caption;
-  Pose2 truth;
+  Pose2 truth = kUnknownPose;
   Pose2 estimate;
   Eigen::Matrix3d pose_covariance = Eigen::Matrix3d::Zero();
   std::vector<FeatureSnapshot> features;
