@@ -1,3 +1,5 @@
 # `vergence head ...`: inspect, drive and configure the head controller over CAN, USB or serial.
-target_sources(vergence PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cmd_head.cpp)
+# src/link_options.cpp: the --can/--usb/--serial options and session, shared with `vergence run`.
+target_sources(vergence PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cmd_head.cpp
+                               ${CMAKE_CURRENT_LIST_DIR}/src/link_options.cpp)
 target_link_libraries(vergence PRIVATE vergence::link nlohmann_json::nlohmann_json)

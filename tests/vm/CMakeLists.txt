@@ -17,7 +17,8 @@ target_link_libraries(vm_ffs_echo PRIVATE vergence::link)
 # The `vergence` executable links every library of the project (OpenCV among them: ~180 MB of
 # shared libraries); the VM gets a lean build of the same main and `head` command instead.
 add_executable(vergence_head_vm ${PROJECT_SOURCE_DIR}/host/app/src/main.cpp
-                                ${PROJECT_SOURCE_DIR}/host/app/src/cmd_head.cpp)
+                                ${PROJECT_SOURCE_DIR}/host/app/src/cmd_head.cpp
+                                ${PROJECT_SOURCE_DIR}/host/app/src/link_options.cpp)
 target_include_directories(vergence_head_vm PRIVATE ${PROJECT_SOURCE_DIR}/host/app/include)
 target_link_libraries(vergence_head_vm PRIVATE vergence::link CLI11::CLI11 nlohmann_json::nlohmann_json)
 vergence_warnings(vergence_head_vm)

@@ -1,7 +1,11 @@
-// `vergence run`: the whole active-vision robot on a scenario (config/scenarios/), in
-// simulation: vergence-hil's firmware core and plant in lockstep with the host pipeline,
-// talking headlink through the stream framing, the world renderer as the cameras. Writes
-// metrics.json, the TUM trajectories, map.yaml and report.html into --out.
+// `vergence run`: the whole active-vision robot on a scenario (config/scenarios/). Without a
+// link option, in simulation: vergence-hil's firmware core and plant in lockstep with the host
+// pipeline, talking headlink through the stream framing, the world renderer as the cameras.
+// With --can, --usb or --serial, on a robot: the same pipeline with the head controller behind
+// that link and the cameras from VideoCapture (--left, --right), the head model from the
+// calibration file (--head-geometry); the scenario's world file is then only the list of
+// landmarks. Writes metrics.json, the TUM trajectories, map.yaml and report.html into --out
+// (on a robot the metrics that need the ground truth are null).
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -10,6 +14,8 @@
 #include <string>
 
 #include "vergence/app/command.hpp"
+#include "vergence/app/link_options.hpp"
+#include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/app/run/report.hpp"
 #include "vergence/app/run/scenario.hpp"
@@ -17,6 +23,8 @@
 #include "vergence/nav/navigator.hpp"
 #include "vergence/vision/error.hpp"
 #include "vergence/vision/head.hpp"
+#include "vergence/vision/video_source.hpp"
+#include "vergence/world/scene.hpp"
 
 namespace {
 
@@ -29,24 +37,17 @@ struct RunArgs {
   std::string config_dir = VERGENCE_CONFIG_DIR;
   bool realtime = false;
   bool quiet = false;
+  // On a robot:
+  vergence::app::LinkOptions link;
+  std::string left_camera = "0";
+  std::string right_camera = "1";
+  std::string head_geometry;  // the host's head model; default: the scenario's
 };
 
-void run(const RunArgs& a) {
+// The simulated robot: the scenario's plant, head rig and world.
+vergence::app::RunRecord run_simulated(const RunArgs& a, const vergence::app::Scenario& sc,
+                                       vergence::app::PipelineInputs& in) {
   namespace app = vergence::app;
-  app::Scenario sc;
-  vergence::nav::Plan plan;
-  vergence::vision::HeadModel head;
-  try {
-    sc = app::load_scenario(app::resolve_scenario(a.scenario, a.config_dir));
-    plan = vergence::nav::load_plan(sc.plan);
-    head = vergence::vision::load_head_model(sc.head_geometry.string());
-  } catch (const std::exception& e) {
-    throw CommandError{e.what(), 2};
-  }
-  const std::string out = a.out.empty() ? "run-" + sc.name : a.out;
-  std::fprintf(stderr, "run: scenario %s (seed %llu): %s\n", sc.name.c_str(),
-               static_cast<unsigned long long>(a.seed), sc.description.c_str());
-
   app::SimRobotOptions so;
   so.robot_file = sc.robot;
   so.head_geometry_file = sc.head_geometry;
@@ -57,28 +58,7 @@ void run(const RunArgs& a) {
   if (sc.set_head_limits)
     robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
   std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
-
-  app::PipelineInputs in;
-  in.scenario = sc;
-  in.plan = plan;
-  in.head = head;
   in.landmarks = robot.scene().landmarks;
-  in.seed = a.seed;
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  double next_line = 0.0;
-  if (!a.quiet) {
-    in.progress = [tty, &next_line](const app::Progress& p) {
-      const double rtf = p.wall_time_s > 0 ? p.sim_time_s / p.wall_time_s : 0.0;
-      if (!tty && p.sim_time_s < next_line) return;
-      next_line = p.sim_time_s + 10.0;
-      std::fprintf(stderr,
-                   "%srun: t = %6.1f s sim  %5.1fx real time  %2zu features  fixating %-10s"
-                   "  waypoint %zu lap %d%s",
-                   tty ? "\r" : "", p.sim_time_s, rtf, p.features, p.fixation.c_str(), p.waypoint,
-                   p.lap + 1, tty ? "" : "\n");
-      std::fflush(stderr);
-    };
-  }
   app::RunRecord record = app::run_pipeline(robot, in);
   // The plan view of the scene for the report: every vertical surface (walls, doors, box sides)
   // as its footprint on the ground.
@@ -87,18 +67,106 @@ void run(const RunArgs& a) {
     record.scene_outline.push_back(
         {q.origin.x(), q.origin.z(), q.origin.x() + q.u.x(), q.origin.z() + q.u.z()});
   }
+  return record;
+}
+
+// A robot: the head controller behind the link options, the cameras from VideoCapture.
+vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Scenario& sc,
+                                      vergence::app::PipelineInputs& in) {
+  namespace app = vergence::app;
+  // The prior knowledge: the landmarks of the scenario's world file (nothing is rendered).
+  try {
+    in.landmarks = vergence::world::load_scene(sc.world.string()).landmarks;
+  } catch (const std::exception& e) {
+    throw CommandError{e.what(), 2};
+  }
+  const std::unique_ptr<app::Session> session = app::open_session(a.link);
+  try {
+    vergence::vision::VideoCaptureSource cameras{a.left_camera, a.right_camera};
+    app::ClientRobot robot{*session->client, cameras};
+    if (sc.set_head_limits)
+      robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
+    std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
+    app::RunRecord record = app::run_pipeline(robot, in);
+    const app::ClientRobotStats st = robot.stats();
+    std::fprintf(stderr,
+                 "run: %llu saccades (%llu refused), %llu frames (%llu with latched head angles), "
+                 "%llu telemetry messages lost\n",
+                 static_cast<unsigned long long>(st.saccades_planned),
+                 static_cast<unsigned long long>(st.saccades_refused),
+                 static_cast<unsigned long long>(st.frames),
+                 static_cast<unsigned long long>(st.frames_latched),
+                 static_cast<unsigned long long>(st.telemetry_lost));
+    return record;
+  } catch (const vergence::vision::VisionError& e) {
+    throw CommandError{e.what()};
+  } catch (const app::RobotError& e) {
+    throw CommandError{e.what()};
+  } catch (const vergence::link::ClientError& e) {
+    throw CommandError{e.what()};
+  }
+}
+
+void run(const RunArgs& a) {
+  namespace app = vergence::app;
+  app::Scenario sc;
+  vergence::nav::Plan plan;
+  vergence::vision::HeadModel head;
+  try {
+    sc = app::load_scenario(app::resolve_scenario(a.scenario, a.config_dir));
+    plan = vergence::nav::load_plan(sc.plan);
+    head = vergence::vision::load_head_model(a.head_geometry.empty() ? sc.head_geometry.string()
+                                                                     : a.head_geometry);
+  } catch (const std::exception& e) {
+    throw CommandError{e.what(), 2};
+  }
+  const std::string out = a.out.empty() ? "run-" + sc.name : a.out;
+  std::fprintf(stderr, "run: scenario %s (seed %llu): %s\n", sc.name.c_str(),
+               static_cast<unsigned long long>(a.seed), sc.description.c_str());
+
+  const bool on_robot = app::link_given(a.link);
+  app::PipelineInputs in;
+  in.scenario = sc;
+  in.plan = plan;
+  in.head = head;
+  in.seed = a.seed;
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  double next_line = 0.0;
+  if (!a.quiet) {
+    in.progress = [tty, on_robot, &next_line](const app::Progress& p) {
+      const double rtf = p.wall_time_s > 0 ? p.sim_time_s / p.wall_time_s : 0.0;
+      if (!tty && p.sim_time_s < next_line) return;
+      next_line = p.sim_time_s + 10.0;
+      std::fprintf(stderr,
+                   "%srun: t = %6.1f s %s  %5.1fx real time  %2zu features  fixating %-10s"
+                   "  waypoint %zu lap %d%s",
+                   tty ? "\r" : "", p.sim_time_s, on_robot ? "   " : "sim", rtf, p.features,
+                   p.fixation.c_str(), p.waypoint, p.lap + 1, tty ? "" : "\n");
+      std::fflush(stderr);
+    };
+  }
+  app::RunRecord record = on_robot ? run_on_robot(a, sc, in) : run_simulated(a, sc, in);
   if (tty && !a.quiet) std::fprintf(stderr, "\n");
   app::write_run_outputs(record, out);
   const app::Metrics m = app::compute_metrics(record);
-  std::printf(
-      "run: %s done: %.1f s simulated in %.1f s (%.1fx real time); final error %.3f m, %.2f deg; "
-      "mean robot NEES %.2f (95%% bound %.2f); %llu features, %llu measurements, %llu fixation "
-      "switches\n",
-      sc.name.c_str(), m.sim_time_s, m.wall_time_s, m.real_time_factor, m.final_position_error_m,
-      m.final_heading_error_rad * 180.0 / 3.141592653589793, m.mean_robot_nees,
-      m.robot_nees_bound_95, static_cast<unsigned long long>(m.features_initialised),
-      static_cast<unsigned long long>(m.measurements),
-      static_cast<unsigned long long>(m.fixation_switches));
+  if (on_robot) {
+    std::printf(
+        "run: %s done on the robot: %.1f s; no ground truth; %llu features, %llu measurements, "
+        "%llu fixation switches\n",
+        sc.name.c_str(), m.sim_time_s, static_cast<unsigned long long>(m.features_initialised),
+        static_cast<unsigned long long>(m.measurements),
+        static_cast<unsigned long long>(m.fixation_switches));
+  } else {
+    std::printf(
+        "run: %s done: %.1f s simulated in %.1f s (%.1fx real time); final error %.3f m, %.2f "
+        "deg; mean robot NEES %.2f (95%% bound %.2f); %llu features, %llu measurements, %llu "
+        "fixation switches\n",
+        sc.name.c_str(), m.sim_time_s, m.wall_time_s, m.real_time_factor, m.final_position_error_m,
+        m.final_heading_error_rad * 180.0 / 3.141592653589793, m.mean_robot_nees,
+        m.robot_nees_bound_95, static_cast<unsigned long long>(m.features_initialised),
+        static_cast<unsigned long long>(m.measurements),
+        static_cast<unsigned long long>(m.fixation_switches));
+  }
   std::printf("run: outputs in %s (report: %s/report.html)\n", out.c_str(), out.c_str());
 }
 
@@ -108,7 +176,8 @@ const vergence::app::CommandRegistration reg{
       auto* c = top.add_subcommand(
           "run",
           "Run the active-vision robot on a scenario in simulation (firmware core + plant + "
-          "rendered cameras, headlink between them) and write metrics.json, trajectory_est.tum, "
+          "rendered cameras, headlink between them), or on a robot with --can, --usb or "
+          "--serial and the cameras --left/--right, and write metrics.json, trajectory_est.tum, "
           "trajectory_gt.tum, map.yaml and report.html");
       c->add_option("--scenario", args->scenario,
                     "scenario name (config/scenarios/NAME.yaml) or path to a scenario file")
@@ -118,6 +187,24 @@ const vergence::app::CommandRegistration reg{
       c->add_option("--config", args->config_dir, "configuration directory")->capture_default_str();
       c->add_flag("--realtime", args->realtime, "pace the simulation to the wall clock");
       c->add_flag("--quiet", args->quiet, "no progress line");
+      vergence::app::add_link_options(c, args->link);
+      for (auto* o : c->get_options()) {
+        const std::string name = o->get_name();
+        if (name == "--can" || name == "--usb" || name == "--serial" || name == "--baud" ||
+            name == "--node" || name == "--timeout")
+          o->group("Robot (instead of the simulation)");
+      }
+      c->add_option("--left", args->left_camera,
+                    "left camera on a robot: a V4L2 device (index or /dev/videoN), a video file "
+                    "or an image sequence such as frames/left_%04d.png")
+          ->capture_default_str()
+          ->group("Robot (instead of the simulation)");
+      c->add_option("--right", args->right_camera, "right camera on a robot (as --left)")
+          ->capture_default_str()
+          ->group("Robot (instead of the simulation)");
+      c->add_option("--head-geometry", args->head_geometry,
+                    "the head's calibration (OpenCV YAML, as config/robot/head-geometry.yaml): "
+                    "the host's head model (default: the scenario's head_geometry)");
       c->callback([args] { run(*args); });
     }};
 

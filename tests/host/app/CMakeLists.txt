@@ -3,6 +3,16 @@
 file(GLOB _app_run_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 vergence_add_gtest(app_run_test
   SOURCES ${_app_run_tests}
-  LIBS vergence::app_run nlohmann_json::nlohmann_json yaml-cpp
+  LIBS vergence::app_run vergence::emulator nlohmann_json::nlohmann_json yaml-cpp
   TIMEOUT 300)
 target_compile_definitions(app_run_test PRIVATE VERGENCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+# robot_path_test.cpp runs the real-robot path against a `vergence-hil --pty` child process and
+# the `vergence run` CLI.
+if(TARGET vergence-hil)
+  target_compile_definitions(app_run_test PRIVATE VERGENCE_HIL_EXE="$<TARGET_FILE:vergence-hil>")
+  add_dependencies(app_run_test vergence-hil)
+endif()
+if(TARGET vergence)
+  target_compile_definitions(app_run_test PRIVATE VERGENCE_EXE="$<TARGET_FILE:vergence>")
+  add_dependencies(app_run_test vergence)
+endif()

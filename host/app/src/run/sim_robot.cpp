@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "headlink/messages.hpp"
+#include "vergence/app/run/head_params.hpp"
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/emulator/emulator.hpp"
 #include "vergence/emulator/stream_bridge.hpp"
@@ -181,18 +182,8 @@ struct SimRobot::Impl {
     return v;
   }
 
-  static std::optional<std::uint16_t> param_id(const char* axis, const char* name) {
-    for (std::size_t k = 0; k < fw::ParamTable::count(); ++k) {
-      const auto info = fw::ParamTable::find(fw::ParamTable::id_at(k));
-      if (info && info->axis && std::string_view{info->axis} == axis &&
-          std::string_view{info->name} == name)
-        return info->id;
-    }
-    return std::nullopt;
-  }
-
   double float_param(const char* axis, const char* name) {
-    const auto id = param_id(axis, name);
+    const auto id = head_param_id(axis, name);
     if (!id) throw SimError{std::string{"the firmware has no parameter "} + axis + "." + name};
     return static_cast<double>(std::bit_cast<float>(param(*id, std::nullopt).raw));
   }
@@ -308,8 +299,8 @@ HeadLimits SimRobot::head_limits() {
 
 void SimRobot::set_head_limits(double max_velocity_rad_s, double max_accel_rad_s2) {
   for (const char* axis : {"pan", "elevation", "vergence_left", "vergence_right"}) {
-    const auto v = Impl::param_id(axis, "max_velocity_rad_s");
-    const auto a = Impl::param_id(axis, "max_accel_rad_s2");
+    const auto v = head_param_id(axis, "max_velocity_rad_s");
+    const auto a = head_param_id(axis, "max_accel_rad_s2");
     if (!v || !a) throw SimError{"the firmware has no planner limit parameters"};
     impl_->param(*v, static_cast<float>(max_velocity_rad_s));
     impl_->param(*a, static_cast<float>(max_accel_rad_s2));

@@ -1,0 +1,47 @@
+// How a command reaches the head controller: the `--can IFACE | --usb [VID:PID[:SERIAL]] |
+// --serial DEV` options (with --baud, --node and --timeout) and the session they open, a link
+// plus a connected headlink Client. Shared by `vergence head ...` and `vergence run`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+
+#include "headlink/messages.hpp"
+#include "vergence/link/client.hpp"
+#include "vergence/link/connection.hpp"
+
+namespace vergence::app {
+
+struct LinkOptions {
+  std::string can;
+  std::string usb;
+  bool usb_given = false;
+  std::string serial;
+  int baud = 1'000'000;
+  int node = headlink::kDefaultHeadNodeId;
+  double timeout_s = 1.0;
+};
+
+// Adds --can, --usb, --serial (mutually exclusive), --baud, --node and --timeout to `c`.
+void add_link_options(CLI::App* c, LinkOptions& o);
+
+// True if one of --can, --usb or --serial was given.
+bool link_given(const LinkOptions& o);
+
+// The link the options name; throws CommandError if none was given.
+link::LinkSpec spec_of(const LinkOptions& o, bool promiscuous = false);
+
+// An open link and a connected client (destroyed in that order: the client first).
+struct Session {
+  link::Connection connection;
+  std::unique_ptr<link::Client> client;
+};
+
+// Opens the link and handshakes. Throws CommandError naming what failed: exit code 1 for a
+// link that cannot be opened, 3 when the node did not answer, 2 for any other handshake failure
+// (a version or schema mismatch).
+std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat = true);
+
+}  // namespace vergence::app

@@ -1,0 +1,102 @@
+// The real robot of `vergence run`: the head controller through a connected headlink Client
+// (CAN, USB or a serial line, or vergence-hil on a pty) and the stereo cameras through a
+// CameraSource (VideoCapture devices, video files or image sequences).
+//
+// Time is the host's steady clock since the robot was ready: wait_until() sleeps. Telemetry
+// (AxisStates, Odometry, CaptureEvent) arrives on the client's receiver thread and is kept,
+// the latest of each, behind a mutex. A frame carries the head angles the firmware latched at
+// the camera trigger when a CaptureEvent arrived within `capture_pairing` of the frame, and
+// otherwise the angles of the latest AxisStates (joints_latched = false).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "vergence/app/run/record.hpp"
+#include "vergence/app/run/robot_port.hpp"
+#include "vergence/link/client.hpp"
+#include "vergence/vision/sources.hpp"
+
+namespace vergence::app {
+
+class RobotError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ClientRobotOptions {
+  // From enabling the axes until the head is homed and holding (homing included).
+  std::chrono::milliseconds ready_timeout{20'000};
+  // Until the first AxisStates and Odometry after construction.
+  std::chrono::milliseconds telemetry_timeout{2'000};
+  // A CaptureEvent this close (host arrival time) to a frame's is the frame's trigger.
+  std::chrono::milliseconds capture_pairing{50};
+  // The head controller's servo rate, for the host's copy of its saccade planner (the node
+  // does not report it as a parameter).
+  double servo_rate_hz = 10'000.0;
+};
+
+// Counters of the session, for the summary and the tests.
+struct ClientRobotStats {
+  std::uint64_t saccades_planned = 0;  // answered with a SaccadePlanned
+  std::uint64_t saccades_refused = 0;  // refused by the node (or not answered)
+  std::uint64_t frames = 0;
+  std::uint64_t frames_latched = 0;  // paired with a CaptureEvent
+  std::uint64_t axis_states = 0;     // AxisStates received
+  std::uint64_t odometry = 0;        // Odometry received
+  std::uint64_t telemetry_lost = 0;  // AxisStates and Odometry missing by sequence number
+};
+
+class ClientRobot final : public RobotPort {
+ public:
+  // Subscribes to the telemetry, enables every axis, homes the head if the node says it is not
+  // homed and waits (bounded) until it holds. Throws RobotError naming what did not happen, or
+  // the client's ClientError. `client` must be connected; both must outlive the robot.
+  ClientRobot(link::Client& client, vision::CameraSource& cameras, ClientRobotOptions options = {});
+  // Stops the base (best effort) and unsubscribes.
+  ~ClientRobot() override;
+  ClientRobot(const ClientRobot&) = delete;
+  ClientRobot& operator=(const ClientRobot&) = delete;
+
+  double now_s() const override;
+  void wait_until(double t_s) override;
+  HeadLimits head_limits() override;
+  double saccade(const vision::JointAngles& target) override;
+  vision::JointAngles head_angles() const override;
+  // Throw RobotError when the node refuses (the message names the faults it reported).
+  void drive(double steering_rad, double speed_mps) override;
+  void stop() override;
+  OdometryPose odometry() const override;
+  // Throws RobotError when the camera source has ended (a video file or image sequence).
+  vision::StereoFrame capture() override;
+  std::string describe() const override;
+
+  // Writes head planner limits (all four head axes) into the node's parameters (RAM only).
+  void set_head_limits(double max_velocity_rad_s, double max_accel_rad_s2);
+
+  ClientRobotStats stats() const;
+
+ private:
+  struct Telemetry;
+  // Runs a base command; a refusal becomes a RobotError naming the faults the node reported.
+  template <class F>
+  void command(const char* what, F&& f);
+  link::Client& client_;
+  vision::CameraSource& cameras_;
+  ClientRobotOptions options_;
+  std::shared_ptr<Telemetry> telemetry_;  // shared with the subscriber callbacks
+  std::vector<int> subscriptions_;
+  std::chrono::steady_clock::time_point epoch_;
+  std::int32_t last_steer_urad_ = 0;
+  std::int32_t last_speed_umps_ = 0;
+  std::uint64_t saccades_planned_ = 0;
+  std::uint64_t saccades_refused_ = 0;
+  std::uint64_t frames_ = 0;
+  std::uint64_t frames_latched_ = 0;
+};
+
+}  // namespace vergence::app

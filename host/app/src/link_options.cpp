@@ -1,0 +1,76 @@
+#include "vergence/app/link_options.hpp"
+
+#include "vergence/app/command.hpp"
+#include "vergence/link/error.hpp"
+
+namespace vergence::app {
+
+void add_link_options(CLI::App* c, LinkOptions& o) {
+  auto* can = c->add_option("--can", o.can, "CAN interface (SocketCAN), e.g. can0 or vcan0");
+  auto* usb = c->add_option_function<std::string>(
+                   "--usb",
+                   [&o](const std::string& s) {
+                     o.usb = s;
+                     o.usb_given = true;
+                   },
+                   "USB device VID:PID[:SERIAL] (default 1209:0001)")
+                  ->expected(0, 1);
+  usb->each([&o](const std::string&) { o.usb_given = true; });
+  auto* serial = c->add_option("--serial", o.serial, "serial device, e.g. /dev/ttyACM0");
+  can->excludes(usb)->excludes(serial);
+  usb->excludes(serial);
+  c->add_option("--baud", o.baud, "serial baud rate")->capture_default_str();
+  c->add_option("--node", o.node, "head controller node id")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 126));
+  c->add_option("--timeout", o.timeout_s, "seconds to wait for replies")->capture_default_str();
+}
+
+bool link_given(const LinkOptions& o) {
+  return !o.can.empty() || o.usb_given || !o.serial.empty();
+}
+
+link::LinkSpec spec_of(const LinkOptions& o, bool promiscuous) {
+  link::LinkSpec s;
+  s.baud = o.baud;
+  s.promiscuous = promiscuous;
+  if (!o.can.empty()) {
+    s.kind = link::LinkSpec::Kind::can;
+    s.target = o.can;
+  } else if (o.usb_given) {
+    s.kind = link::LinkSpec::Kind::usb;
+    s.target = o.usb;
+  } else if (!o.serial.empty()) {
+    s.kind = link::LinkSpec::Kind::serial;
+    s.target = o.serial;
+  } else {
+    throw CommandError{
+        "say how to reach the head controller: --can IFACE, --usb [VID:PID[:SERIAL]] "
+        "or --serial DEV"};
+  }
+  return s;
+}
+
+std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat) {
+  auto s = std::make_unique<Session>();
+  try {
+    s->connection = link::open_connection(spec_of(o));
+  } catch (const link::LinkError& e) {
+    throw CommandError{e.what()};
+  }
+  link::ClientOptions co;
+  co.node_id = static_cast<std::uint8_t>(o.node);
+  co.hello_timeout =
+      std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o.timeout_s});
+  co.command_timeout = co.hello_timeout;
+  co.heartbeat = heartbeat;
+  s->client = std::make_unique<link::Client>(*s->connection.channel, co);
+  try {
+    s->client->connect();
+  } catch (const link::ClientError& e) {
+    throw CommandError{e.what(), e.kind() == link::ClientError::Kind::timeout ? 3 : 2};
+  }
+  return s;
+}
+
+}  // namespace vergence::app

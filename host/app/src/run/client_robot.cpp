@@ -1,0 +1,390 @@
+#include "vergence/app/run/client_robot.hpp"
+
+#include <array>
+#include <bit>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "headlink/messages.hpp"
+#include "vergence/app/run/head_params.hpp"
+
+namespace vergence::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr std::array<const char*, 4> kHeadAxisNames{"pan", "elevation", "vergence_left",
+                                                    "vergence_right"};
+
+std::int32_t to_micro(double value) {
+  const double scaled = std::round(value * 1e6);
+  if (!std::isfinite(scaled) || std::abs(scaled) > 2.1e9)
+    throw RobotError{"value " + std::to_string(value) + " is out of the headlink range"};
+  return static_cast<std::int32_t>(scaled);
+}
+double from_micro(std::int32_t value) {
+  return static_cast<double>(value) * 1e-6;
+}
+
+vision::JointAngles head_of(const std::array<std::int32_t, headlink::kAxisCount>& p) {
+  return {from_micro(p[0]), from_micro(p[1]), from_micro(p[2]), from_micro(p[3])};
+}
+
+template <class E>
+std::string name_of(E e) {
+  const auto i = static_cast<std::size_t>(e);
+  const auto& names = headlink::EnumTraits<E>::kNames;
+  return i < names.size() ? std::string{names[i]} : std::to_string(i);
+}
+
+bool unhomed(std::uint8_t status) {
+  return (headlink::status_faults(status) & headlink::axis_fault::kNotHomed) != 0;
+}
+
+// "pan fault (bits 0x4), steering disabled" — the axes that are not as they should be.
+std::string describe_axes(const headlink::AxisStates& s, std::size_t count) {
+  std::string out;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!out.empty()) out += ", ";
+    out += name_of(static_cast<headlink::AxisId>(i)) + " " +
+           name_of(headlink::status_mode(s.status[i]));
+    if (const auto f = headlink::status_faults(s.status[i]); f != 0) {
+      char bits[16];
+      std::snprintf(bits, sizeof bits, "0x%02x", static_cast<unsigned>(f));
+      out += std::string{" (fault bits "} + bits + ")";
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+struct ClientRobot::Telemetry {
+  mutable std::mutex mutex;
+  std::condition_variable changed;
+  std::optional<headlink::AxisStates> axes;
+  std::optional<headlink::Odometry> odometry;
+  std::optional<headlink::CaptureEvent> capture;
+  Clock::time_point capture_time{};
+  std::uint64_t axis_count = 0;
+  std::uint64_t odometry_count = 0;
+  std::uint64_t capture_count = 0;
+  std::uint64_t lost = 0;
+  std::string faults;  // the faults raised since the start, for messages ("drive following_error")
+
+  // Waits until pred() holds under the lock (or the deadline passes); returns pred().
+  template <class Pred>
+  bool wait_until(Clock::time_point deadline, Pred pred) {
+    std::unique_lock lock{mutex};
+    return changed.wait_until(lock, deadline, pred);
+  }
+};
+
+ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
+                         ClientRobotOptions options)
+    : client_(client),
+      cameras_(cameras),
+      options_(options),
+      telemetry_(std::make_shared<Telemetry>()) {
+  if (!client_.connected()) throw RobotError{"the headlink client is not connected"};
+  // The callbacks run on the client's receiver thread and may still be running when the robot
+  // is gone (unsubscribe does not wait for them): they own the telemetry with the robot.
+  const std::shared_ptr<Telemetry> t = telemetry_;
+  subscriptions_.push_back(client_.subscribe<headlink::AxisStates>(
+      [t](const headlink::AxisStates& m, const link::TelemetryMeta& meta) {
+        {
+          std::lock_guard lock{t->mutex};
+          t->axes = m;
+          ++t->axis_count;
+          t->lost += meta.lost_before;
+        }
+        t->changed.notify_all();
+      }));
+  subscriptions_.push_back(client_.subscribe<headlink::Odometry>(
+      [t](const headlink::Odometry& m, const link::TelemetryMeta& meta) {
+        {
+          std::lock_guard lock{t->mutex};
+          t->odometry = m;
+          ++t->odometry_count;
+          t->lost += meta.lost_before;
+        }
+        t->changed.notify_all();
+      }));
+  subscriptions_.push_back(client_.subscribe<headlink::CaptureEvent>(
+      [t](const headlink::CaptureEvent& m, const link::TelemetryMeta& meta) {
+        {
+          std::lock_guard lock{t->mutex};
+          t->capture = m;
+          t->capture_time = meta.host_time;
+          ++t->capture_count;
+        }
+        t->changed.notify_all();
+      }));
+
+  subscriptions_.push_back(client_.subscribe<headlink::FaultReport>(
+      [t](const headlink::FaultReport& m, const link::TelemetryMeta&) {
+        if (!m.active) return;
+        const std::string what =
+            (m.axis < headlink::kAxisCount ? name_of(static_cast<headlink::AxisId>(m.axis)) + " "
+                                           : std::string{"node "}) +
+            name_of(m.code) + " (detail " + std::to_string(m.detail) + ")";
+        std::lock_guard lock{t->mutex};
+        if (t->faults.size() < 400) t->faults += (t->faults.empty() ? "" : ", ") + what;
+      }));
+
+  try {
+    Telemetry& tm = *telemetry_;
+    // 1. Telemetry: the pipeline cannot run blind.
+    if (!tm.wait_until(Clock::now() + options_.telemetry_timeout,
+                       [&] { return tm.axes.has_value() && tm.odometry.has_value(); })) {
+      std::lock_guard lock{tm.mutex};
+      throw RobotError{std::string{"no "} + (tm.axes ? "Odometry" : "AxisStates") +
+                       " telemetry from the head controller within " +
+                       std::to_string(options_.telemetry_timeout.count()) +
+                       " ms (is the stream switched off? see `vergence head monitor`)"};
+    }
+    {
+      std::lock_guard lock{tm.mutex};
+      for (const auto axis : {headlink::AxisId::steering, headlink::AxisId::drive})
+        if (headlink::status_mode(tm.axes->status[static_cast<std::size_t>(axis)]) ==
+            headlink::AxisMode::absent)
+          throw RobotError{"the head controller has no " + name_of(axis) +
+                           " axis: `vergence run` needs the base as well as the head"};
+    }
+
+    const auto deadline = Clock::now() + options_.ready_timeout;
+    const auto head_state = [&](auto per_axis) {
+      for (std::size_t i = 0; i < headlink::kHeadAxisCount; ++i)
+        if (!per_axis(tm.axes->status[i])) return false;
+      return true;
+    };
+    const auto any_fault = [&] {
+      for (std::size_t i = 0; i < headlink::kAxisCount; ++i)
+        if (headlink::status_mode(tm.axes->status[i]) == headlink::AxisMode::fault) return true;
+      return false;
+    };
+    const auto holding = [](std::uint8_t s) {
+      return headlink::status_mode(s) == headlink::AxisMode::holding && !unhomed(s);
+    };
+    const auto faulted = [&] {
+      std::lock_guard lock{tm.mutex};
+      return any_fault();
+    };
+    const auto fail = [&](const std::string& what) {
+      std::lock_guard lock{tm.mutex};
+      return RobotError{what + " (axes: " + describe_axes(*tm.axes, headlink::kAxisCount) + ")"};
+    };
+
+    // 2. Enable: homed axes start holding, unhomed ones say so (and stay disabled).
+    // The node refuses the request as a whole only if no axis could take it (all unhomed).
+    std::string enable_refusal;
+    try {
+      client_.enable_axes(headlink::kAllAxes, true);
+    } catch (const link::ClientError& e) {
+      if (e.kind() != link::ClientError::Kind::refused) throw;
+      enable_refusal = std::string{": "} + e.what();
+    }
+    const auto enabled_or_unhomed = [&] {
+      return any_fault() || head_state([](std::uint8_t s) {
+               return headlink::status_mode(s) == headlink::AxisMode::holding || unhomed(s);
+             });
+    };
+    if (!tm.wait_until(deadline, enabled_or_unhomed) || faulted())
+      throw fail("the head did not enable" + enable_refusal);
+
+    // 3. Home where the node says it is needed; homing ends with the axes idle: enable again.
+    bool need_homing = false;
+    {
+      std::lock_guard lock{tm.mutex};
+      need_homing = !head_state([](std::uint8_t s) { return !unhomed(s); });
+    }
+    if (need_homing) {
+      client_.home_axes(headlink::kHeadAxes);
+      const auto homed = [&] {
+        return any_fault() || head_state([](std::uint8_t s) {
+                 return !unhomed(s) && headlink::status_mode(s) != headlink::AxisMode::homing;
+               });
+      };
+      if (!tm.wait_until(deadline, homed) || faulted())
+        throw fail("the head did not finish homing within " +
+                   std::to_string(options_.ready_timeout.count() / 1000) + " s");
+      client_.enable_axes(headlink::kAllAxes, true);
+    }
+
+    // 4. Ready: every head axis homed and holding.
+    if (!tm.wait_until(deadline, [&] { return any_fault() || head_state(holding); }) || faulted())
+      throw fail("the head is not holding after enabling" +
+                 std::string{need_homing ? " and homing" : ""});
+  } catch (...) {
+    for (const int id : subscriptions_)
+      client_.unsubscribe(id);
+    throw;
+  }
+  epoch_ = Clock::now();
+}
+
+ClientRobot::~ClientRobot() {
+  try {
+    if (last_speed_umps_ != 0) client_.set_velocity(headlink::AxisId::drive, 0);
+  } catch (const std::exception&) {
+    // Best effort: without a heartbeat the node stops the base by itself.
+  }
+  for (const int id : subscriptions_)
+    client_.unsubscribe(id);
+}
+
+double ClientRobot::now_s() const {
+  return std::chrono::duration<double>(Clock::now() - epoch_).count();
+}
+
+void ClientRobot::wait_until(double t_s) {
+  std::this_thread::sleep_until(
+      epoch_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>{t_s}));
+}
+
+HeadLimits ClientRobot::head_limits() {
+  const auto get = [this](const char* axis, const char* name) {
+    const auto id = head_param_id(axis, name);
+    if (!id) throw RobotError{std::string{"the firmware has no parameter "} + axis + "." + name};
+    const headlink::ParamValue v = client_.param_get(*id);
+    if (v.type != headlink::ParamType::float32)
+      throw RobotError{std::string{"parameter "} + axis + "." + name + " is not a float32"};
+    return static_cast<double>(std::bit_cast<float>(v.raw));
+  };
+  HeadLimits h;
+  h.pan = {get("pan", "max_velocity_rad_s"), get("pan", "max_accel_rad_s2")};
+  h.elevation = {get("elevation", "max_velocity_rad_s"), get("elevation", "max_accel_rad_s2")};
+  h.vergence = {get("vergence_left", "max_velocity_rad_s"),
+                get("vergence_left", "max_accel_rad_s2")};
+  h.servo_rate_hz = options_.servo_rate_hz;
+  return h;
+}
+
+void ClientRobot::set_head_limits(double max_velocity_rad_s, double max_accel_rad_s2) {
+  for (const char* axis : kHeadAxisNames) {
+    const auto v = head_param_id(axis, "max_velocity_rad_s");
+    const auto a = head_param_id(axis, "max_accel_rad_s2");
+    if (!v || !a) throw RobotError{"the firmware has no planner limit parameters"};
+    client_.param_set(*v, headlink::ParamType::float32,
+                      std::bit_cast<std::uint32_t>(static_cast<float>(max_velocity_rad_s)));
+    client_.param_set(*a, headlink::ParamType::float32,
+                      std::bit_cast<std::uint32_t>(static_cast<float>(max_accel_rad_s2)));
+  }
+}
+
+double ClientRobot::saccade(const vision::JointAngles& q) {
+  const std::array<std::int32_t, headlink::kHeadAxisCount> target{
+      to_micro(q.pan_rad), to_micro(q.elevation_rad), to_micro(q.vergence_left_rad),
+      to_micro(q.vergence_right_rad)};
+  try {
+    const link::SaccadePlan plan = client_.saccade(headlink::kHeadAxes, target);
+    ++saccades_planned_;
+    return static_cast<double>(plan.duration_us) * 1e-6;
+  } catch (const link::ClientError&) {
+    ++saccades_refused_;  // outside the soft limits, or not answered: the caller decides
+    throw;
+  }
+}
+
+vision::JointAngles ClientRobot::head_angles() const {
+  std::lock_guard lock{telemetry_->mutex};
+  return telemetry_->axes ? head_of(telemetry_->axes->position) : vision::JointAngles{};
+}
+
+template <class F>
+void ClientRobot::command(const char* what, F&& f) {
+  try {
+    f();
+  } catch (const link::ClientError& e) {
+    std::string faults;
+    {
+      std::lock_guard lock{telemetry_->mutex};
+      faults = telemetry_->faults;
+    }
+    throw RobotError{std::string{what} + ": " + e.what() +
+                     (faults.empty() ? "" : "; faults raised during the run: " + faults)};
+  }
+}
+
+void ClientRobot::drive(double steering_rad, double speed_mps) {
+  const std::int32_t steer = to_micro(steering_rad);
+  const std::int32_t speed = to_micro(speed_mps);
+  if (steer != last_steer_urad_) {
+    command("steering", [&] { client_.move_axis(headlink::AxisId::steering, steer); });
+    last_steer_urad_ = steer;
+  }
+  if (speed != last_speed_umps_) {
+    command("drive", [&] { client_.set_velocity(headlink::AxisId::drive, speed); });
+    last_speed_umps_ = speed;
+  }
+}
+
+void ClientRobot::stop() {
+  if (last_speed_umps_ != 0) {
+    command("stop", [&] { client_.set_velocity(headlink::AxisId::drive, 0); });
+    last_speed_umps_ = 0;
+  }
+}
+
+OdometryPose ClientRobot::odometry() const {
+  std::lock_guard lock{telemetry_->mutex};
+  if (!telemetry_->odometry) return {};
+  const auto& o = *telemetry_->odometry;
+  return {from_micro(o.x_um), from_micro(o.z_um), from_micro(o.heading_urad)};
+}
+
+vision::StereoFrame ClientRobot::capture() {
+  std::optional<vision::StereoFrame> next = cameras_.next();
+  if (!next) throw RobotError{"the cameras ended: " + cameras_.describe() + " has no more frames"};
+  vision::StereoFrame f = std::move(*next);
+  const Clock::time_point arrived = Clock::now();
+  f.time_s = std::chrono::duration<double>(arrived - epoch_).count();
+  Telemetry& t = *telemetry_;
+  const auto paired = [&] {
+    return t.capture && t.capture_time + options_.capture_pairing >= arrived &&
+           t.capture_time <= arrived + options_.capture_pairing;
+  };
+  std::unique_lock lock{t.mutex};
+  // A node that triggers the cameras may report the edge a little after the frame is here;
+  // one that never sent a CaptureEvent has no trigger line: do not wait for it.
+  if (!paired() && t.capture_count > 0)
+    t.changed.wait_until(lock, arrived + options_.capture_pairing, paired);
+  if (paired()) {
+    f.joints = head_of(t.capture->position);
+    f.joints_latched = true;
+    ++frames_latched_;
+  } else {
+    f.joints = t.axes ? head_of(t.axes->position) : vision::JointAngles{};
+    f.joints_latched = false;
+  }
+  ++frames_;
+  return f;
+}
+
+std::string ClientRobot::describe() const {
+  const headlink::Hello h = client_.node_hello();
+  return "robot: head controller node " + std::to_string(h.node_id) + " (firmware " +
+         std::to_string(h.firmware_major) + "." + std::to_string(h.firmware_minor) + "." +
+         std::to_string(h.firmware_patch) + ") on " + client_.channel().transport().name() +
+         ", cameras " + cameras_.describe();
+}
+
+ClientRobotStats ClientRobot::stats() const {
+  ClientRobotStats s;
+  s.saccades_planned = saccades_planned_;
+  s.saccades_refused = saccades_refused_;
+  s.frames = frames_;
+  s.frames_latched = frames_latched_;
+  std::lock_guard lock{telemetry_->mutex};
+  s.axis_states = telemetry_->axis_count;
+  s.odometry = telemetry_->odometry_count;
+  s.telemetry_lost = telemetry_->lost;
+  return s;
+}
+
+}  // namespace vergence::app
