@@ -117,7 +117,8 @@ void Axis::apply_request(AxisRequest r, const TickConditions& c) {
       return;
     case AxisRequest::clear_faults: {
       if (state_ != DriveState::fault) return;
-      std::uint32_t keep = 0;
+      // Faults outside the mask stay; so do those whose cause is still present.
+      std::uint32_t keep = faults_ & ~clear_mask_.load(std::memory_order_relaxed);
       if (c.heartbeat_expired) keep |= faults_ & fault::heartbeat_lost;
       if (c.emergency_stop) keep |= faults_ & fault::emergency_stop;
       faults_ = keep;

@@ -108,10 +108,10 @@ void Controller::reconfigure(const ControllerConfig& config) {
 }
 
 void Controller::tick() {
-  hal_.servo.read_servo_inputs(in_);
   const std::uint32_t t = tick_.load(std::memory_order_relaxed);
-  seq_.store(2 * t + 1, std::memory_order_release);  // odd: being written
+  seq_.store(2 * t + 1, std::memory_order_release);  // odd: being written (inputs included)
   std::atomic_signal_fence(std::memory_order_seq_cst);
+  hal_.servo.read_servo_inputs(in_);
 
   TickConditions c;
   c.tick = t;
@@ -196,6 +196,7 @@ ControllerStatus Controller::status() const {
       s.faults |= st.faults;
     }
     s.odometry = odometry_.state();
+    s.gpio_in = in_.gpio_in;
   });
   s.pose = odometry_.to_pose(s.odometry);
   return s;
@@ -239,7 +240,7 @@ CommandResult Controller::check_axis(AxisId axis) const {
   return CommandResult::ok;
 }
 
-CommandResult Controller::request(AxisId axis, AxisRequest r) {
+CommandResult Controller::request(AxisId axis, AxisRequest r, std::uint32_t clear_mask) {
   if (const auto c = check_axis(axis); c != CommandResult::ok) return c;
   const std::size_t i = axis_index(axis);
   const ControllerStatus s = status();
@@ -273,18 +274,34 @@ CommandResult Controller::request(AxisId axis, AxisRequest r) {
       }
       break;
     case AxisRequest::clear_faults:
-      if (a.state != DriveState::fault) return CommandResult::ok;
+      // Nothing to clear (not latched, or none of the selected faults): done.
+      if (a.state != DriveState::fault || (a.faults & clear_mask) == 0) return CommandResult::ok;
       break;
   }
-  return axes_[i].post_request(r) ? CommandResult::ok : CommandResult::busy;
+  return axes_[i].post_request(r, clear_mask) ? CommandResult::ok : CommandResult::busy;
 }
 
-CommandResult Controller::request_all(AxisRequest r) {
+std::uint32_t Controller::persisting_faults(AxisId axis, std::uint32_t mask) const {
+  if (check_axis(axis) != CommandResult::ok) return 0;
+  const ControllerStatus s = status();
+  const std::uint32_t latched = s.axes[axis_index(axis)].faults & mask;
+  std::uint32_t persisting = 0;
+  // The same tests as the tick's (Controller::tick, Axis::apply_request), on the last tick's
+  // inputs.
+  const bool heartbeat_expired =
+      static_cast<std::uint32_t>(s.now_us) - last_heartbeat_us_.load(std::memory_order_acquire) >
+      heartbeat_timeout_us_;
+  if (heartbeat_expired) persisting |= latched & fault::heartbeat_lost;
+  if (s.gpio_in & gpio_in::emergency_stop) persisting |= latched & fault::emergency_stop;
+  return persisting;
+}
+
+CommandResult Controller::request_all(AxisRequest r, std::uint32_t clear_mask) {
   CommandResult first_error = CommandResult::ok;
   bool any_ok = false;
   for (std::size_t i = 0; i < kAxisCount; ++i) {
     if (!config_.axes[i].fitted) continue;
-    const CommandResult c = request(static_cast<AxisId>(i), r);
+    const CommandResult c = request(static_cast<AxisId>(i), r, clear_mask);
     if (c == CommandResult::ok) {
       any_ok = true;
     } else if (first_error == CommandResult::ok) {

@@ -95,6 +95,35 @@ headlink::FaultCode to_fault_code(std::uint32_t bit) {
   }
 }
 
+std::uint32_t to_fault_mask(std::uint16_t wire_code) {
+  using headlink::FaultCode;
+  if (wire_code == headlink::kAllFaults) return fault::kAll;
+  switch (static_cast<FaultCode>(wire_code)) {
+    case FaultCode::watchdog_expired:
+      return fault::heartbeat_lost;
+    case FaultCode::following_error:
+      return fault::following_error;
+    case FaultCode::encoder:
+      return fault::encoder_jump;
+    case FaultCode::limit_switch:
+      return fault::limit_switch;
+    case FaultCode::overcurrent:
+      return fault::effort_limit;
+    case FaultCode::param_store_corrupt:
+      return fault::parameter_store_corrupt;
+    case FaultCode::homing_failed:
+      return fault::homing_failed;
+    case FaultCode::internal:
+      return fault::emergency_stop | fault::stop_timeout;
+    case FaultCode::none:
+    case FaultCode::supply_undervoltage:
+    case FaultCode::over_temperature:
+    case FaultCode::can_bus_off:
+      return 0;
+  }
+  return 0;
+}
+
 headlink::AckCode to_ack_code(CommandResult r) {
   switch (r) {
     case CommandResult::ok:
@@ -416,14 +445,35 @@ void Dispatcher::handle(const ReceivedMessage& msg) {
     case MessageId::fault_clear: {
       headlink::FaultClear m;
       if (!get(m)) return;
-      // Every latched fault of the selected axes whose cause has gone is cleared (the code
-      // field is accepted but not used to pick single faults).
-      if (m.axis == headlink::kNoAxis) {
-        const CommandResult r = c_.request_all(AxisRequest::clear_faults);
-        return ack(m.tag, id, to_ack_code(r));
+      // The selected faults (code: one FaultCode, or kAllFaults) of the selected axes (axis,
+      // or kNoAxis: every axis) are cleared where their cause has gone. One whose cause
+      // persists stays latched and the Ack says so: faulted, detail = its FaultCode.
+      const bool known_code = m.code == headlink::kAllFaults ||
+                              (m.code > static_cast<std::uint16_t>(headlink::FaultCode::none) &&
+                               m.code <= static_cast<std::uint16_t>(headlink::FaultCode::internal));
+      if (!known_code) return ack(m.tag, id, AckCode::bad_value, m.code);
+      if (m.axis != headlink::kNoAxis && m.axis >= kAxisCount) {
+        return ack(m.tag, id, AckCode::bad_axis, m.axis);
       }
-      if (m.axis >= kAxisCount) return ack(m.tag, id, AckCode::bad_axis, m.axis);
-      return ack(m.tag, id, to_ack_code(c_.clear_faults(static_cast<AxisId>(m.axis))), m.axis);
+      const std::uint32_t mask = to_fault_mask(m.code);
+      std::uint32_t persisting = 0;
+      CommandResult r = CommandResult::ok;
+      if (m.axis == headlink::kNoAxis) {
+        r = c_.request_all(AxisRequest::clear_faults, mask);
+        for (std::size_t i = 0; i < kAxisCount; ++i) {
+          if (config_.axes[i].fitted)
+            persisting |= c_.persisting_faults(static_cast<AxisId>(i), mask);
+        }
+      } else {
+        const auto axis = static_cast<AxisId>(m.axis);
+        r = c_.clear_faults(axis, mask);
+        persisting = c_.persisting_faults(axis, mask);
+      }
+      if (r == CommandResult::ok && persisting != 0) {
+        const std::uint32_t lowest = persisting & (~persisting + 1u);
+        return ack(m.tag, id, AckCode::faulted, static_cast<std::uint16_t>(to_fault_code(lowest)));
+      }
+      return ack(m.tag, id, to_ack_code(r), m.axis == headlink::kNoAxis ? 0 : m.axis);
     }
     case MessageId::boot_enter: {
       headlink::BootEnter m;

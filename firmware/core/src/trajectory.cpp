@@ -325,79 +325,209 @@ std::optional<TickProfile> plan_move_in_ticks(MotionState start, double target, 
   return quantise(start.position, v0, target, lim.vmax, lim.a, *ph, ticks, tick_hz);
 }
 
-PlanResult<SyncPlanInfo> plan_synchronized(std::span<const AxisMove> moves, double tick_hz,
-                                           std::span<TickProfile> out) {
+namespace {
+
+// A profile of exactly `ticks` ticks for one axis, or empty. In order: the fixed-duration
+// solve (a slower cruise); a brake-through profile (no cruise: brake more gently than the limit,
+// through zero, and come back: what an axis braking onto its target at the full deceleration
+// needs to take longer); brake to rest, then a rest-to-rest move (overshooting by one extra
+// tick of braking when the stop lands exactly on the target). An axis already at rest on its
+// target needs no motion: an empty profile, whatever `ticks`.
+std::optional<TickProfile> plan_exact(const AxisMove& m, double tick_hz, std::uint32_t ticks) {
+  if (m.start.velocity == 0.0 && m.target == m.start.position) {
+    return empty_profile(m.start.position, 0.0, m.target, tick_hz);
+  }
+  if (auto p = plan_move_in_ticks(m.start, m.target, m.limits, tick_hz, ticks)) return p;
+  if (m.start.velocity == 0.0 || ticks < 2) return std::nullopt;
+  const TickLimits lim = to_ticks(m.limits, tick_hz);
+  const double v0 = m.start.velocity / tick_hz;
+  const double p0 = m.start.position;
+  const double distance = m.target - p0;
+  const double n = static_cast<double>(ticks);
+  // Brake-through, phases (n1, 0, n3) with n1 + n3 = ticks: vc = c0 + c1·n3 (linear), and
+  // |vc| <= a·n3 gives the shortest final ramp; two more lengths absorb rounding.
+  const double c0 = (2.0 * distance - v0 * n) / n;
+  const double c1 = v0 / n;
+  if (std::fabs(c1) < lim.a) {
+    const double lo = std::max({1.0, c0 / (lim.a - c1), -c0 / (lim.a + c1)});
+    if (lo < n) {
+      const std::uint32_t n3_lo = std::max<std::uint32_t>(1u, ceil_ticks(lo));
+      for (std::uint32_t n3 = n3_lo; n3 < ticks && n3 < n3_lo + 3; ++n3) {
+        const QuantisedPhases q = solve_quantised(distance, v0, ticks - n3, 0, n3);
+        if (within(q.vc, lim.vmax) && within(q.a1, lim.a) && within(q.a3, lim.a)) {
+          TickProfile p = empty_profile(p0, v0, m.target, tick_hz);
+          append_phase(p, ticks - n3, q.a1);
+          append_phase(p, n3, q.a3);
+          return p;
+        }
+      }
+    }
+  }
+  // Brake to rest (one phase), then rest to rest (at most three).
+  const std::uint32_t n_stop = std::max<std::uint32_t>(1u, ceil_ticks(std::fabs(v0) / lim.a));
+  for (std::uint32_t n_b = n_stop; n_b <= n_stop + 1 && n_b <= ticks; ++n_b) {
+    const double p_b = p0 + 0.5 * v0 * static_cast<double>(n_b);
+    TickProfile p = empty_profile(p0, v0, m.target, tick_hz);
+    append_phase(p, n_b, -v0 / static_cast<double>(n_b));
+    if (n_b == ticks) {
+      if (p_b == m.target) return p;
+      continue;
+    }
+    const auto rest =
+        plan_move_in_ticks(MotionState{p_b, 0.0}, m.target, m.limits, tick_hz, ticks - n_b);
+    if (!rest) continue;
+    for (std::size_t i = 0; i < rest->phase_count; ++i)
+      append_phase(p, rest->phases[i].ticks, rest->phases[i].acceleration);
+    return p;
+  }
+  return std::nullopt;
+}
+
+// A duration from which plan_exact() always succeeds for this axis: the brake-then-move
+// fallback is feasible for every duration at least this long (a rest-to-rest move can be
+// stretched to any duration above its optimum).
+std::uint32_t guaranteed_ticks(const AxisMove& m, double tick_hz) {
+  const TickLimits lim = to_ticks(m.limits, tick_hz);
+  const double v0 = m.start.velocity / tick_hz;
+  std::uint32_t n_b = 0;
+  double p_b = m.start.position;
+  if (v0 != 0.0) {
+    n_b = std::max<std::uint32_t>(1u, ceil_ticks(std::fabs(v0) / lim.a));
+    p_b = m.start.position + 0.5 * v0 * static_cast<double>(n_b);
+    if (p_b == m.target) {
+      ++n_b;  // the overshooting variant: the stop alone fits one duration only
+      p_b = m.start.position + 0.5 * v0 * static_cast<double>(n_b);
+    }
+  }
+  const auto rest = plan_move(MotionState{p_b, 0.0}, m.target, m.limits, tick_hz);
+  const std::uint64_t g = std::uint64_t{n_b} + (rest.ok() ? rest.value->total_ticks() : 0u);
+  return static_cast<std::uint32_t>(std::min<std::uint64_t>(g, kMaxProfileTicks));
+}
+
+// Durations tried one by one above the slowest axis' optimum before jumping to the duration
+// that is guaranteed to work, and after it.
+constexpr std::uint32_t kLinearProbes = 8;
+
+// The synchronised plan shared by plan_synchronized() and saccade_duration_s(), so that the
+// two agree tick for tick. move_at(i) gives axis i; out (empty: not wanted) gets the profiles.
+// Bounded: at most count time-optimal plans, 2·kLinearProbes + 1 probes of count fixed-duration
+// plans, and count guaranteed-duration plans. No allocation.
+template <typename MoveAt>
+PlanResult<SyncPlanInfo> synchronize(std::size_t count, MoveAt&& move_at, double tick_hz,
+                                     std::span<TickProfile> out) {
   PlanResult<SyncPlanInfo> result;
-  if (out.size() != moves.size() || moves.size() > 32) {
-    result.error = PlanError::size_mismatch;
+  if (!finite_positive(tick_hz)) {
+    result.error = PlanError::invalid_rate;
     return result;
   }
-  SyncPlanInfo info;
-  for (std::size_t i = 0; i < moves.size(); ++i) {
-    auto optimal = plan_move(moves[i].start, moves[i].target, moves[i].limits, tick_hz);
+  TickProfile scratch;
+  auto slot = [&](std::size_t i) -> TickProfile& { return out.empty() ? scratch : out[i]; };
+  std::uint32_t t_min = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const AxisMove m = move_at(i);
+    auto optimal = plan_move(m.start, m.target, m.limits, tick_hz);
     if (!optimal.ok()) {
       result.error = optimal.error;
       return result;
     }
-    out[i] = *optimal.value;
-    info.total_ticks = std::max(info.total_ticks, out[i].total_ticks());
+    t_min = std::max(t_min, optimal.value->total_ticks());
   }
-  for (std::size_t i = 0; i < moves.size(); ++i) {
-    if (out[i].total_ticks() == info.total_ticks) {
-      info.synchronized_mask |= 1u << i;
-      continue;
+  // Plans every axis to last `ticks`; returns count on success, else the first axis that
+  // cannot (tried first next time, so that a failing probe costs one plan).
+  std::size_t hard = 0;
+  auto probe = [&](std::uint32_t ticks) {
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t i = (hard + k) % count;
+      auto p = plan_exact(move_at(i), tick_hz, ticks);
+      if (!p) {
+        hard = i;
+        return false;
+      }
+      slot(i) = *p;
     }
-    if (auto stretched = plan_move_in_ticks(moves[i].start, moves[i].target, moves[i].limits,
-                                            tick_hz, info.total_ticks)) {
-      out[i] = *stretched;
-      info.synchronized_mask |= 1u << i;
+    return true;
+  };
+  auto fits = [&](std::uint32_t ticks) {
+    return ticks <= kMaxProfileTicks - kLinearProbes && probe(ticks);
+  };
+  std::uint32_t total = t_min;
+  bool found = false;
+  for (std::uint32_t k = 0; k < kLinearProbes && !found; ++k) {
+    found = fits(t_min + k);
+    if (found) total = t_min + k;
+  }
+  if (!found) {
+    std::uint32_t guaranteed = t_min + kLinearProbes;
+    for (std::size_t i = 0; i < count; ++i)
+      guaranteed = std::max(guaranteed, guaranteed_ticks(move_at(i), tick_hz));
+    for (std::uint32_t k = 0; k <= kLinearProbes && !found; ++k) {
+      found = fits(guaranteed + k);
+      if (found) total = guaranteed + k;
+    }
+  }
+  SyncPlanInfo info;
+  if (found) {
+    info.total_ticks = total;
+    info.synchronized_mask = count >= 32 ? 0xffffffffu : (1u << count) - 1u;
+  } else {
+    // Not expected (the brake-then-move fallback covers every duration from `guaranteed`):
+    // each axis that cannot meet the slowest optimum moves time-optimally, arrives early and
+    // holds, with its bit clear.
+    info.total_ticks = t_min;
+    for (std::size_t i = 0; i < count; ++i) {
+      if (auto p = plan_exact(move_at(i), tick_hz, t_min)) {
+        slot(i) = *p;
+        if (i < 32) info.synchronized_mask |= 1u << i;
+      } else {
+        const AxisMove m = move_at(i);
+        slot(i) = *plan_move(m.start, m.target, m.limits, tick_hz).value;
+      }
     }
   }
   result.value = info;
   return result;
 }
 
-PlanResult<double> saccade_duration_s(std::span<const AxisMove> moves, double tick_hz) {
-  PlanResult<double> result;
-  if (!finite_positive(tick_hz)) {
-    result.error = PlanError::invalid_rate;
+}  // namespace
+
+PlanResult<SyncPlanInfo> plan_synchronized(std::span<const AxisMove> moves, double tick_hz,
+                                           std::span<TickProfile> out) {
+  if (out.size() != moves.size() || moves.size() > 32) {
+    PlanResult<SyncPlanInfo> result;
+    result.error = PlanError::size_mismatch;
     return result;
   }
-  std::uint32_t total = 0;
-  for (const AxisMove& m : moves) {
-    auto p = plan_move(m.start, m.target, m.limits, tick_hz);
-    if (!p.ok()) {
-      result.error = p.error;
-      return result;
-    }
-    total = std::max(total, p.value->total_ticks());
-  }
-  result.value = static_cast<double>(total) / tick_hz;
+  return synchronize(
+      moves.size(), [&](std::size_t i) -> const AxisMove& { return moves[i]; }, tick_hz, out);
+}
+
+namespace {
+PlanResult<double> to_seconds(const PlanResult<SyncPlanInfo>& sync, double tick_hz) {
+  PlanResult<double> result;
+  result.error = sync.error;
+  if (sync.ok()) result.value = static_cast<double>(sync.value->total_ticks) / tick_hz;
   return result;
+}
+}  // namespace
+
+PlanResult<double> saccade_duration_s(std::span<const AxisMove> moves, double tick_hz) {
+  return to_seconds(
+      synchronize(moves.size(), [&](std::size_t i) -> const AxisMove& { return moves[i]; }, tick_hz,
+                  {}),
+      tick_hz);
 }
 
 PlanResult<double> saccade_duration_s(std::span<const double> start, std::span<const double> target,
                                       std::span<const MotionLimits> limits, double tick_hz) {
-  PlanResult<double> result;
   if (start.size() != target.size() || start.size() != limits.size()) {
+    PlanResult<double> result;
     result.error = PlanError::size_mismatch;
     return result;
   }
-  if (!finite_positive(tick_hz)) {
-    result.error = PlanError::invalid_rate;
-    return result;
-  }
-  std::uint32_t total = 0;
-  for (std::size_t i = 0; i < start.size(); ++i) {
-    auto p = plan_move(MotionState{start[i], 0.0}, target[i], limits[i], tick_hz);
-    if (!p.ok()) {
-      result.error = p.error;
-      return result;
-    }
-    total = std::max(total, p.value->total_ticks());
-  }
-  result.value = static_cast<double>(total) / tick_hz;
-  return result;
+  const auto move_at = [&](std::size_t i) {
+    return AxisMove{MotionState{start[i], 0.0}, target[i], limits[i]};
+  };
+  return to_seconds(synchronize(start.size(), move_at, tick_hz, {}), tick_hz);
 }
 
 }  // namespace vergence::fw

@@ -107,6 +107,94 @@ TEST(Controller, SaccadeAxesArriveTogetherAtThePlannedDuration) {
                             static_cast<int>(r.cfg.plan_latency_ticks) - 1 + 1);
 }
 
+// A saccade replanned mid-move (new targets while every axis moves fast): the references
+// still reach their targets on one tick, at the replan's start plus its planned duration,
+// with no velocity jump at the replan.
+TEST(Controller, ReplannedSaccadeArrivesTogether) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  const std::array<SaccadeTarget, 4> first{{{AxisId::pan, 0.6},
+                                            {AxisId::elevation, -0.3},
+                                            {AxisId::vergence_left, 0.4},
+                                            {AxisId::vergence_right, 0.05}}};
+  const std::array<SaccadeTarget, 4> second{{{AxisId::pan, 0.2},
+                                             {AxisId::elevation, -0.25},
+                                             {AxisId::vergence_left, 0.45},
+                                             {AxisId::vergence_right, 0.3}}};
+  ASSERT_EQ(r.c.saccade(first), CommandResult::ok);
+  double duration = 0.0;
+  int tick = 0, replan_tick = -1;
+  std::array<int, 4> arrival{-1, -1, -1, -1};
+  std::array<double, 4> prev_v{}, worst_dv{};
+  r.run(0.6, [&] {
+    ++tick;
+    if (tick == 600) {
+      ASSERT_EQ(r.c.saccade(second, &duration), CommandResult::ok);
+      replan_tick = tick;
+    }
+    for (std::size_t k = 0; k < 4; ++k) {
+      const AxisStatus a = r.axis(second[k].axis);
+      worst_dv[k] = std::max(worst_dv[k], std::fabs(a.reference_velocity_rad_s - prev_v[k]));
+      prev_v[k] = a.reference_velocity_rad_s;
+      if (replan_tick > 0 && arrival[k] < 0 &&
+          std::fabs(a.reference_rad - second[k].target_rad) < 1e-9 &&
+          a.reference_velocity_rad_s == 0.0) {
+        arrival[k] = tick;
+      }
+    }
+  });
+  ASSERT_GT(duration, 0.0);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const AxisConfig& a = r.cfg.axes[axis_index(second[k].axis)];
+    EXPECT_LE(worst_dv[k], a.max_accel_rad_s2 / r.cfg.servo_hz * 1.0001) << k;
+    EXPECT_EQ(arrival[k], arrival[0]) << k;
+  }
+  EXPECT_EQ(arrival[0], replan_tick + static_cast<int>(r.cfg.plan_latency_ticks) +
+                            static_cast<int>(std::lround(duration * r.cfg.servo_hz)));
+}
+
+// FaultClear's selection: one fault (by bit) on one axis, the others stay; a fault whose cause
+// persists (e-stop pressed) stays latched whatever the request, and persisting_faults says so.
+TEST(Controller, ClearFaultsSelectsFaultsAndAxes) {
+  Rig r;
+  r.start(fault::parameter_store_corrupt);
+  r.sim.gpio_in = gpio_in::emergency_stop;
+  r.run(0.001);
+  constexpr std::uint32_t both = fault::parameter_store_corrupt | fault::emergency_stop;
+  EXPECT_EQ(r.axis(AxisId::pan).faults, both);
+  EXPECT_EQ(r.c.persisting_faults(AxisId::pan), fault::emergency_stop);
+  EXPECT_EQ(r.c.persisting_faults(AxisId::pan, fault::parameter_store_corrupt), 0u);
+  // Still pressed: asking for the e-stop fault clears nothing.
+  EXPECT_EQ(r.c.clear_faults(AxisId::pan, fault::emergency_stop), CommandResult::ok);
+  r.run(0.001);
+  EXPECT_EQ(r.axis(AxisId::pan).faults, both);
+  // One fault on one axis: pan loses the store fault only; elevation keeps both.
+  EXPECT_EQ(r.c.clear_faults(AxisId::pan, fault::parameter_store_corrupt), CommandResult::ok);
+  r.run(0.001);
+  EXPECT_EQ(r.axis(AxisId::pan).faults, fault::emergency_stop);
+  EXPECT_EQ(r.axis(AxisId::pan).state, DriveState::fault);
+  EXPECT_EQ(r.axis(AxisId::elevation).faults, both);
+  // Released: the e-stop fault of every axis, nothing else.
+  r.sim.gpio_in = 0;
+  r.run(0.001);
+  EXPECT_EQ(r.c.persisting_faults(AxisId::pan), 0u);
+  EXPECT_EQ(r.c.request_all(AxisRequest::clear_faults, fault::emergency_stop), CommandResult::ok);
+  r.run(0.001);
+  EXPECT_EQ(r.axis(AxisId::pan).faults, 0u);
+  EXPECT_EQ(r.axis(AxisId::pan).state, DriveState::ready);
+  EXPECT_EQ(r.axis(AxisId::elevation).faults, fault::parameter_store_corrupt);
+  EXPECT_EQ(r.axis(AxisId::elevation).state, DriveState::fault);
+  // A fault that is not latched: nothing to do.
+  EXPECT_EQ(r.c.clear_faults(AxisId::elevation, fault::following_error), CommandResult::ok);
+  r.run(0.001);
+  EXPECT_EQ(r.axis(AxisId::elevation).faults, fault::parameter_store_corrupt);
+  // All of them.
+  EXPECT_EQ(r.c.request_all(AxisRequest::clear_faults), CommandResult::ok);
+  r.run(0.001);
+  EXPECT_EQ(r.c.status().faults, 0u);
+}
+
 TEST(Controller, ReplanningMidMoveHasNoVelocityJump) {
   Rig r;
   r.start();

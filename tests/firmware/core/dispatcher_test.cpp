@@ -278,6 +278,64 @@ TEST(Dispatcher, WatchdogFaultReportAndClear) {
   EXPECT_EQ(l.r.c.status().faults, 0u);
 }
 
+// FaultClear honours code and axis; a fault whose cause persists is not cleared and the Ack
+// says so (faulted, detail = its FaultCode).
+TEST(Dispatcher, FaultClearByCodeAndAxis) {
+  Link l;
+  l.r.start(fault::parameter_store_corrupt);
+  l.r.sim.gpio_in = gpio_in::emergency_stop;
+  l.run(0.002);
+  constexpr std::uint32_t both = fault::parameter_store_corrupt | fault::emergency_stop;
+  const auto pan = static_cast<std::uint8_t>(AxisId::pan);
+  auto clear = [&](std::uint16_t code, std::uint8_t axis) {
+    headlink::FaultClear m;
+    m.tag = 7;
+    m.code = code;
+    m.axis = axis;
+    l.post(m);
+    l.run(0.003);
+    const auto a = l.last<headlink::Ack>();
+    EXPECT_EQ(a.tag, 7);
+    EXPECT_EQ(a.request, MessageId::fault_clear);
+    return a;
+  };
+  const auto code = [](headlink::FaultCode c) { return static_cast<std::uint16_t>(c); };
+  // E-stop still pressed: refused with the reason, nothing cleared.
+  auto a = clear(code(headlink::FaultCode::internal), pan);
+  EXPECT_EQ(a.code, AckCode::faulted);
+  EXPECT_EQ(a.detail, code(headlink::FaultCode::internal));
+  EXPECT_EQ(l.r.axis(AxisId::pan).faults, both);
+  // All faults: the store fault goes everywhere, the e-stop stays, and the Ack says so.
+  a = clear(headlink::kAllFaults, pan);
+  EXPECT_EQ(a.code, AckCode::faulted);
+  EXPECT_EQ(l.r.axis(AxisId::pan).faults, fault::emergency_stop);
+  EXPECT_EQ(l.r.axis(AxisId::elevation).faults, both);  // another axis: untouched
+  // Released; one code on every axis.
+  l.r.sim.gpio_in = 0;
+  l.run(0.002);
+  a = clear(code(headlink::FaultCode::internal), headlink::kNoAxis);
+  EXPECT_EQ(a.code, AckCode::ok);
+  EXPECT_EQ(l.r.axis(AxisId::pan).faults, 0u);
+  EXPECT_EQ(l.r.axis(AxisId::elevation).faults, fault::parameter_store_corrupt);
+  // A code not latched anywhere: ok, nothing changes.
+  a = clear(code(headlink::FaultCode::following_error), headlink::kNoAxis);
+  EXPECT_EQ(a.code, AckCode::ok);
+  EXPECT_EQ(l.r.axis(AxisId::elevation).faults, fault::parameter_store_corrupt);
+  // Bad requests.
+  EXPECT_EQ(clear(code(headlink::FaultCode::none), pan).code, AckCode::bad_value);
+  EXPECT_EQ(clear(0x1234, pan).code, AckCode::bad_value);
+  EXPECT_EQ(clear(headlink::kAllFaults, 9).code, AckCode::bad_axis);
+  EXPECT_EQ(l.r.axis(AxisId::elevation).faults, fault::parameter_store_corrupt);
+  // The store fault by its code, on every axis.
+  a = clear(code(headlink::FaultCode::param_store_corrupt), headlink::kNoAxis);
+  EXPECT_EQ(a.code, AckCode::ok);
+  EXPECT_EQ(l.r.c.status().faults, 0u);
+  // Each change was reported.
+  const auto reports = l.all<headlink::FaultReport>();
+  ASSERT_FALSE(reports.empty());
+  EXPECT_FALSE(reports.back().active);
+}
+
 TEST(Dispatcher, TimeSyncCaptureAndBadInput) {
   Link l;
   l.run(0.01);

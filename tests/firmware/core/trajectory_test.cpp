@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <span>
 
 namespace vergence::fw {
 namespace {
@@ -123,6 +124,136 @@ TEST(Trajectory, SynchronisedSaccadeArrivesTogether) {
     ASSERT_TRUE(duration.ok());
     EXPECT_DOUBLE_EQ(*duration.value, static_cast<double>(info.value->total_ticks) / kHz);
   }
+}
+
+// An axis braking onto its target at exactly the full deceleration (the stop distance equals
+// the distance to go): the only time-optimal way is to keep braking, so taking longer needs a
+// gentler brake through zero and a short return. Dyadic numbers keep the stop distance exact
+// in double (v0 = k·2^-16 u/tick, a = 2^-e u/tick²).
+AxisMove exact_brake_axis(int k, int e, double start = 0.0) {
+  const double v0_tick = k * std::ldexp(1.0, -16);
+  const double a_tick = std::ldexp(1.0, -e);
+  const double stop = v0_tick * v0_tick / (2.0 * a_tick);
+  return AxisMove{{start, v0_tick * kHz}, start + stop, {2.0 * v0_tick * kHz, a_tick * kHz * kHz}};
+}
+
+// All axes of a synchronised plan: the same duration (an axis at rest on its target excepted,
+// its profile is empty), within the limits, starting exactly from the given state (position,
+// velocity) and changing the velocity by at most one tick of acceleration in the first tick.
+void expect_synchronised(std::span<const AxisMove> moves, std::span<const TickProfile> out,
+                         const SyncPlanInfo& info) {
+  ASSERT_EQ(moves.size(), out.size());
+  EXPECT_EQ(info.synchronized_mask, (1u << moves.size()) - 1u);
+  std::uint32_t slowest_optimum = 0;
+  for (std::size_t i = 0; i < moves.size(); ++i) {
+    const AxisMove& m = moves[i];
+    const auto optimal = plan_move(m.start, m.target, m.limits, kHz);
+    ASSERT_TRUE(optimal.ok());
+    slowest_optimum = std::max(slowest_optimum, optimal.value->total_ticks());
+    const bool null_move = m.start.velocity == 0.0 && m.target == m.start.position;
+    if (!null_move) {
+      EXPECT_EQ(out[i].total_ticks(), info.total_ticks) << "axis " << i;
+    }
+    expect_within_limits(out[i], m.limits);
+    const MotionState s0 = out[i].state_at_tick(0);
+    if (!null_move) {
+      EXPECT_EQ(s0.position, m.start.position) << "axis " << i;
+      EXPECT_NEAR(s0.velocity * kHz, m.start.velocity, 1e-12 * std::fabs(m.start.velocity));
+      const MotionState s1 = out[i].state_at_tick(1);
+      EXPECT_LE(std::fabs(s1.velocity - s0.velocity),
+                m.limits.max_acceleration / (kHz * kHz) * (1.0 + 1e-9))
+          << "axis " << i;
+    }
+  }
+  EXPECT_GE(info.total_ticks, slowest_optimum);
+  const auto duration = saccade_duration_s(moves, kHz);
+  ASSERT_TRUE(duration.ok());
+  EXPECT_EQ(*duration.value, static_cast<double>(info.total_ticks) / kHz);
+}
+
+TEST(Trajectory, SynchronisedSaccadeStretchesAnAxisBrakingOntoItsTarget) {
+  // Axis 0 is 1024 ticks from stopping exactly on its target; axis 1 needs about 2000 ticks.
+  const std::array<AxisMove, 2> moves{exact_brake_axis(64, 20),
+                                      AxisMove{{0.0, 0.0}, 1.0, {10.0, 100.0}}};
+  std::array<TickProfile, 2> out{};
+  const auto info = plan_synchronized(moves, kHz, out);
+  ASSERT_TRUE(info.ok());
+  EXPECT_GT(info.value->total_ticks, 1100u);
+  expect_synchronised(moves, out, *info.value);
+  // The profile goes past the target (gently braking through zero) and comes back.
+  double furthest = 0.0;
+  for (std::uint32_t k = 0; k <= out[0].total_ticks(); ++k)
+    furthest = std::max(furthest, out[0].state_at_tick(k).position);
+  EXPECT_GT(furthest, moves[0].target);
+}
+
+TEST(Trajectory, SynchronisedSaccadeFromMovingStartsArrivesTogether) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> pos(-1.0, 1.0), unit(-1.0, 1.0), vmax(1.0, 10.0),
+      amax(10.0, 500.0);
+  std::uniform_int_distribution<int> brake_k(1, 1000), brake_e(16, 22), pick(0, 5);
+  std::uint32_t beyond_optimum = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    std::array<AxisMove, 4> moves{};
+    for (auto& m : moves) {
+      const int kind = pick(rng);
+      if (kind == 0) {
+        m = exact_brake_axis(brake_k(rng), brake_e(rng), pos(rng));
+      } else {
+        const MotionLimits lim{vmax(rng), amax(rng)};
+        const double v0 = kind == 1 ? lim.max_velocity * (unit(rng) < 0.0 ? -1.0 : 1.0)
+                                    : lim.max_velocity * unit(rng);
+        m = AxisMove{{pos(rng), v0}, pos(rng), lim};
+      }
+    }
+    std::array<TickProfile, 4> out{};
+    const auto info = plan_synchronized(moves, kHz, out);
+    ASSERT_TRUE(info.ok());
+    expect_synchronised(moves, out, *info.value);
+    std::uint32_t slowest = 0;
+    for (const AxisMove& m : moves)
+      slowest = std::max(slowest, plan_move(m.start, m.target, m.limits, kHz).value->total_ticks());
+    beyond_optimum = std::max(beyond_optimum, info.value->total_ticks - slowest);
+  }
+  // Every axis could meet the slowest axis' optimum: no longer duration was needed.
+  EXPECT_EQ(beyond_optimum, 0u);
+}
+
+TEST(Trajectory, ReplannedSynchronisedSaccadeIsContinuous) {
+  // A synchronised saccade from rest, replanned at several ticks to new targets (and to the same
+  // ones) from the reference state: every replan arrives together, no velocity jump.
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> pos(-1.0, 1.0), frac(0.0, 1.0), vmax(1.0, 10.0),
+      amax(10.0, 500.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::array<AxisMove, 4> moves{};
+    for (auto& m : moves)
+      m = AxisMove{{pos(rng), 0.0}, pos(rng), {vmax(rng), amax(rng)}};
+    std::array<TickProfile, 4> first{};
+    const auto info = plan_synchronized(moves, kHz, first);
+    ASSERT_TRUE(info.ok());
+    const auto k = static_cast<std::uint32_t>(frac(rng) * info.value->total_ticks);
+    std::array<AxisMove, 4> again = moves;
+    for (std::size_t i = 0; i < again.size(); ++i) {
+      const MotionState s = first[i].state_at_tick(k);
+      again[i].start = {s.position, s.velocity * kHz};
+      if (trial % 2 == 1) again[i].target = pos(rng);
+    }
+    std::array<TickProfile, 4> second{};
+    const auto replanned = plan_synchronized(again, kHz, second);
+    ASSERT_TRUE(replanned.ok());
+    expect_synchronised(again, second, *replanned.value);
+  }
+}
+
+TEST(Trajectory, SynchronisedSaccadeWithAnAxisAlreadyThere) {
+  const std::array<AxisMove, 2> moves{AxisMove{{0.3, 0.0}, 0.3, {1.0, 10.0}},
+                                      AxisMove{{0.0, 0.0}, 0.5, {1.0, 10.0}}};
+  std::array<TickProfile, 2> out{};
+  const auto info = plan_synchronized(moves, kHz, out);
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(out[0].total_ticks(), 0u);  // nothing to do: holds
+  expect_synchronised(moves, out, *info.value);
 }
 
 TEST(Trajectory, SaccadeDurationFromRestMatchesPlanner) {

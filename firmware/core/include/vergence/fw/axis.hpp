@@ -83,7 +83,14 @@ class Axis {
 
   // --- main loop side -------------------------------------------------------------------
   /// Posts a request; false if the previous one has not been taken yet (retry next poll).
-  bool post_request(AxisRequest r) {
+  /// clear_mask: for AxisRequest::clear_faults, the fault bits to clear (those whose cause
+  /// is gone; the others stay latched).
+  bool post_request(AxisRequest r, std::uint32_t clear_mask = fault::kAll) {
+    // Only the main loop posts, the tick only takes: with no request pending the mask cannot
+    // be read before the request that carries it is published (release below, acquire in
+    // the tick).
+    if (request_pending()) return false;
+    clear_mask_.store(clear_mask, std::memory_order_relaxed);
     std::uint8_t expected = 0;
     return request_.compare_exchange_strong(expected, static_cast<std::uint8_t>(r),
                                             std::memory_order_acq_rel);
@@ -172,6 +179,7 @@ class Axis {
   std::int64_t homing_start_counts_ = 0;
   // Mailboxes.
   std::atomic<std::uint8_t> request_{0};
+  std::atomic<std::uint32_t> clear_mask_{fault::kAll};  // with AxisRequest::clear_faults
   std::array<PendingMotion, kMotionQueueDepth> queue_{};
   std::atomic<std::uint32_t> q_head_{0};  // written by the tick
   std::atomic<std::uint32_t> q_tail_{0};  // written by the main loop

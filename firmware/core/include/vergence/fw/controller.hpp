@@ -68,7 +68,8 @@ struct ControllerStatus {
   std::array<AxisStatus, kAxisCount> axes{};
   OdometryState odometry{};
   OdometryPose pose{};
-  std::uint32_t faults = 0;  ///< OR of every axis' fault bits
+  std::uint32_t faults = 0;   ///< OR of every axis' fault bits
+  std::uint32_t gpio_in = 0;  ///< the last tick's GPIO inputs (gpio_in:: bits)
 };
 
 /// Positions of every axis at a camera-trigger edge.
@@ -106,10 +107,18 @@ class Controller {
   CommandResult disable(AxisId axis) { return request(axis, AxisRequest::disable); }
   CommandResult home(AxisId axis) { return request(axis, AxisRequest::home); }
   CommandResult quick_stop(AxisId axis) { return request(axis, AxisRequest::quick_stop); }
-  CommandResult clear_faults(AxisId axis) { return request(axis, AxisRequest::clear_faults); }
-  CommandResult request(AxisId axis, AxisRequest r);
+  /// Clears the latched faults in `mask` (fault:: bits) whose cause is gone; the others stay.
+  /// ok when posted (or nothing to clear); persisting_faults() tells which will stay.
+  CommandResult clear_faults(AxisId axis, std::uint32_t mask = fault::kAll) {
+    return request(axis, AxisRequest::clear_faults, mask);
+  }
+  /// clear_mask: the fault bits an AxisRequest::clear_faults clears.
+  CommandResult request(AxisId axis, AxisRequest r, std::uint32_t clear_mask = fault::kAll);
   /// Applies r to every fitted axis for which it is valid; ok if at least one took it.
-  CommandResult request_all(AxisRequest r);
+  CommandResult request_all(AxisRequest r, std::uint32_t clear_mask = fault::kAll);
+  /// The faults of `mask` latched on an axis whose cause is still present (heartbeat still
+  /// missing, e-stop still pressed): a clear request leaves them latched.
+  std::uint32_t persisting_faults(AxisId axis, std::uint32_t mask = fault::kAll) const;
   /// Moves a position axis to target within its limits (or lower ones, when > 0).
   CommandResult move_to(AxisId axis, double target_rad, double max_velocity_rad_s = 0.0,
                         double max_accel_rad_s2 = 0.0, double* duration_s = nullptr);

@@ -100,6 +100,10 @@ headlink::AxisMode to_axis_mode(const AxisStatus& s, bool fitted,
                                 TrajectoryRunner::Mode reference_mode);
 std::uint16_t to_axis_fault_bits(std::uint32_t core_faults, bool homed);
 headlink::FaultCode to_fault_code(std::uint32_t core_fault_bit);
+/// The core fault bits a wire FaultCode stands for (the inverse of to_fault_code; `internal`
+/// is e-stop and stop timeout), fault::kAll for headlink::kAllFaults, 0 for a code the core
+/// never raises (and for none or an unknown value).
+std::uint32_t to_fault_mask(std::uint16_t wire_code);
 headlink::AckCode to_ack_code(CommandResult r);
 headlink::ParamError to_wire_param_error(ParamError e);
 

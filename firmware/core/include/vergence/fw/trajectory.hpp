@@ -117,15 +117,25 @@ struct AxisMove {
 
 /// Result of a synchronised plan.
 struct SyncPlanInfo {
-  std::uint32_t total_ticks = 0;  ///< the slowest axis' time-optimal duration, in ticks
-  /// Bit i set when axis i arrives exactly at total_ticks (always, for moves from rest); a
-  /// clear bit means that axis could not be slowed down to match (it was moving fast towards
-  /// its target) and arrives earlier, then holds.
+  /// The common duration, in ticks: the shortest, from the slowest axis' time-optimal one up,
+  /// that every axis can meet exactly (in practice always the slowest axis' optimum).
+  std::uint32_t total_ticks = 0;
+  /// Bit i set when axis i arrives exactly at total_ticks (an axis already at rest on its
+  /// target has an empty profile and counts as arrived). Every bit is set unless the search
+  /// failed, which the brake-then-move fallback rules out; a clear bit would mean that axis
+  /// moves time-optimally, arrives earlier and holds.
   std::uint32_t synchronized_mask = 0;
 };
 
-/// Plans every axis so that all arrive together, at the slowest axis' time-optimal duration.
-/// `out` must have the size of `moves`.
+/// Plans every axis so that all arrive together on the same tick, from any start state
+/// (replanning mid-move). Each axis is planned to the common duration by, in order: a slower
+/// cruise; a brake-through profile (brake more gently than the limit, go past the target and
+/// come back: an axis braking onto its target at full deceleration cannot take longer
+/// otherwise); brake to rest, then a rest-to-rest move. The common duration is searched from the
+/// slowest axis' optimum up (8 durations, then from one every axis is guaranteed to meet, 9
+/// more). Bounded, no allocation; the overshoot of the brake-through and brake-then-move
+/// profiles is not checked against soft limits (the planner does not know them).
+/// `out` must have the size of `moves` (at most 32).
 PlanResult<SyncPlanInfo> plan_synchronized(std::span<const AxisMove> moves, double tick_hz,
                                            std::span<TickProfile> out);
 
