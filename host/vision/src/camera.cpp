@@ -113,30 +113,94 @@ int read_positive_int(const cv::FileStorage& fs, const std::string& source,
 
 }  // namespace
 
+namespace {
+
+bool identifier_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+bool number_char(char c) {
+  return (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E';
+}
+
+// The subset of YAML that OpenCV's FileStorage writes for these files, line by line: the
+// "%YAML:1.0" header, "---", comments, "key: scalar", "key: !!opencv-matrix" with indented
+// "rows/cols/dt/data" entries, and flow lists of numbers that may continue over lines. Anything
+// else is refused before OpenCV's parser (which loops forever on some corrupt inputs) sees it.
+void check_filestorage_subset(const std::string& text, const std::string& source) {
+  int depth = 0;  // inside "[ ... ]"
+  std::size_t line_no = 0;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    start = end + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto fail = [&](const std::string& why) {
+      return VisionError(source + ":" + std::to_string(line_no) + ": " + why +
+                         " (expected OpenCV FileStorage YAML as OpenCV writes it)");
+    };
+    std::size_t i = line.find_first_not_of(' ');
+    if (i == std::string::npos) continue;  // blank
+    if (line[i] == '#') continue;          // comment (any text)
+    if (line_no == 1 && line.rfind("%YAML", 0) == 0) {
+      if (line != "%YAML:1.0" && line != "%YAML 1.0") throw fail("bad header '" + line + "'");
+      continue;
+    }
+    if (line == "---" && depth == 0) continue;
+    for (const char c : line)
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)
+        throw fail("a byte that is not printable ASCII");
+    if (depth == 0) {
+      const std::size_t key_start = i;
+      while (i < line.size() && identifier_char(line[i]))
+        ++i;
+      if (i == key_start || i >= line.size() || line[i] != ':') throw fail("expected 'key: value'");
+      ++i;
+      while (i < line.size() && line[i] == ' ')
+        ++i;
+      if (i == line.size()) continue;  // "key:" opening a map (e.g. an opencv-matrix)
+      const std::string value = line.substr(i);
+      if (value == "!!opencv-matrix") continue;
+      if (value.front() == '"') {
+        if (value.size() < 2 || value.back() != '"' || value.find('"', 1) != value.size() - 1)
+          throw fail("a quoted string must close on its line");
+        continue;
+      }
+      if (value.front() == '[') {
+        depth = 1;
+        i += 1;
+      } else {
+        for (const char c : value)
+          if (!identifier_char(c) && !number_char(c))
+            throw fail("unexpected character '" + std::string(1, c) + "' in a value");
+        continue;
+      }
+    }
+    // Inside a flow list of numbers.
+    for (; i < line.size(); ++i) {
+      const char c = line[i];
+      if (c == ']') {
+        if (depth == 0) throw fail("']' without '['");
+        depth = 0;
+        if (line.find_first_not_of(' ', i + 1) != std::string::npos) throw fail("text after ']'");
+        break;
+      }
+      if (!number_char(c) && c != ',' && c != ' ')
+        throw fail("unexpected character '" + std::string(1, c) + "' in a list of numbers");
+    }
+  }
+  if (depth != 0) throw VisionError(source + ": a list of numbers is not closed with ']'");
+}
+
+}  // namespace
+
 cv::FileStorage open_filestorage_text(const std::string& text, const std::string& source) {
   constexpr std::size_t kMaxBytes = 1U << 20;
   if (text.size() > kMaxBytes)
     throw VisionError(source + ": larger than 1 MiB; not a calibration or geometry file");
-  for (std::size_t i = 0; i < text.size();) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c < 0x80) {
-      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
-        throw VisionError(source + ": control byte " + std::to_string(c) + " at offset " +
-                          std::to_string(i) + "; not a text file");
-      ++i;
-      continue;
-    }
-    // UTF-8: a lead byte and its continuation bytes.
-    const std::size_t n = (c & 0xE0U) == 0xC0U   ? 2
-                          : (c & 0xF0U) == 0xE0U ? 3
-                          : (c & 0xF8U) == 0xF0U ? 4
-                                                 : 0;
-    bool valid = n != 0 && i + n <= text.size();
-    for (std::size_t k = 1; valid && k < n; ++k)
-      valid = (static_cast<unsigned char>(text[i + k]) & 0xC0U) == 0x80U;
-    if (!valid) throw VisionError(source + ": invalid UTF-8 at offset " + std::to_string(i));
-    i += n;
-  }
+  check_filestorage_subset(text, source);
   const bool has_header = text.rfind("%YAML", 0) == 0;
   const std::string body = has_header ? text.substr(std::min(text.size(), text.find('\n'))) : text;
   try {
