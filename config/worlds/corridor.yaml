@@ -17,6 +17,8 @@ textures:
   poster_building: {type: image, path: /usr/share/doc/opencv-doc/examples/data/building.jpg, tile_m: 1.0}
   sign_baboon: {type: image, path: /usr/share/doc/opencv-doc/examples/data/baboon.jpg, tile_m: 0.3}
   sign_fruits: {type: image, path: /usr/share/doc/opencv-doc/examples/data/fruits.jpg, tile_m: 0.3}
+  marker_a: {type: noise, tile_m: 0.12, texels_per_m: 2000, feature_m: 0.03, mean: 120, contrast: 60, seed: 21}
+  marker_b: {type: noise, tile_m: 0.12, texels_per_m: 2000, feature_m: 0.03, mean: 120, contrast: 60, seed: 22}
 planes:
   - {name: floor, texture: floor, origin: [1.0, 0.0, -2.0], u: [-2.0, 0.0, 0.0], v: [0.0, 0.0, 20.0]}
   - {name: ceiling, texture: ceiling, origin: [1.0, 2.5, -2.0], u: [-2.0, 0.0, 0.0], v: [0.0, 0.0, 20.0]}
@@ -41,9 +43,35 @@ targets:
   - {name: target_a, centre: [0.75, 1.5, 5.0], facing: [0.0, 0.0, -1.0], size_m: 0.3, texture: sign_baboon}
   - {name: target_b, centre: [-0.75, 1.2, 9.5], facing: [0.0, 0.0, -1.0], size_m: 0.3, texture: sign_fruits}
   - {name: target_c, centre: [0.0, 1.3, 17.98], facing: [0.0, 0.0, -1.0], size_m: 0.3}
+  # §IV: a row of artificial features 40 cm apart on the left wall, positions surveyed (labels
+  # f01..f12): the ground truth of the ground-truth-corridor scenario.
+  - {name: f01, centre: [0.97, 1.1, 1.6], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_a}
+  - {name: f02, centre: [0.97, 1.1, 2.0], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_b}
+  - {name: f03, centre: [0.97, 1.1, 2.4], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_a}
+  - {name: f04, centre: [0.97, 1.1, 2.8], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_b}
+  - {name: f05, centre: [0.97, 1.1, 3.2], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_a}
+  - {name: f06, centre: [0.97, 1.1, 3.6], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_b}
+  - {name: f07, centre: [0.97, 1.1, 4.0], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_a}
+  - {name: f08, centre: [0.97, 1.1, 4.4], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_b}
+  - {name: f09, centre: [0.97, 1.1, 4.8], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_a}
+  - {name: f10, centre: [0.97, 1.1, 5.2], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_b}
+  - {name: f11, centre: [0.97, 1.1, 5.6], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_a}
+  - {name: f12, centre: [0.97, 1.1, 6.0], facing: [-1.0, 0.0, 0.0], size_m: 0.12, texture: marker_b}
 landmarks:
   - {label: target_a, position: [0.75, 1.5, 5.0], kind: known}
   - {label: target_b, position: [-0.75, 1.2, 9.5], kind: known}
   - {label: target_c, position: [0.0, 1.3, 17.98], kind: known}
   - {label: bench_1, position: [0.7, 0.45, 7.5], kind: obstacle, radius_m: 0.8}
   - {label: bench_2, position: [-0.7, 0.45, 14.0], kind: obstacle, radius_m: 0.8}
+  - {label: f01, position: [0.97, 1.1, 1.6], kind: known}
+  - {label: f02, position: [0.97, 1.1, 2.0], kind: known}
+  - {label: f03, position: [0.97, 1.1, 2.4], kind: known}
+  - {label: f04, position: [0.97, 1.1, 2.8], kind: known}
+  - {label: f05, position: [0.97, 1.1, 3.2], kind: known}
+  - {label: f06, position: [0.97, 1.1, 3.6], kind: known}
+  - {label: f07, position: [0.97, 1.1, 4.0], kind: known}
+  - {label: f08, position: [0.97, 1.1, 4.4], kind: known}
+  - {label: f09, position: [0.97, 1.1, 4.8], kind: known}
+  - {label: f10, position: [0.97, 1.1, 5.2], kind: known}
+  - {label: f11, position: [0.97, 1.1, 5.6], kind: known}
+  - {label: f12, position: [0.97, 1.1, 6.0], kind: known}

@@ -59,6 +59,18 @@ TEST(System, CorridorRoundTripReturnsToTheOrigin) {
   expect_consistent(m);
 }
 
+TEST(System, GroundTruthCorridorUncertaintyDropsAtRefixation) {
+  const auto& m = run("ground-truth-corridor");
+  // §IV: out and back along the row, the drift and the uncertainty grow; measuring the first
+  // feature again brings both down.
+  const double sigma_before = num(m, "refixation_sigma_before_m");
+  const double sigma_after = num(m, "refixation_sigma_after_m");
+  EXPECT_LT(sigma_after, 0.6 * sigma_before);
+  EXPECT_LT(num(m, "refixation_error_after_m"), num(m, "refixation_error_before_m"));
+  EXPECT_GE(num(m, "features_initialised"), 6);
+  expect_consistent(m);
+}
+
 TEST(System, SlowHeadSwitchesLessThanFastHead) {
   const auto& fast = run("fixation-switching");
   const auto& slow = run("fixation-switching-slow");

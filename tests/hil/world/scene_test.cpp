@@ -15,8 +15,8 @@ const std::string kCorridor = std::string(VERGENCE_SOURCE_DIR) + "/config/worlds
 TEST(Scene, LoadsTheDefaultCorridor) {
   const Scene s = load_scene(kCorridor);
   EXPECT_EQ(s.name, "corridor");
-  // 12 planes, 2 benches of 5 faces, 3 targets.
-  EXPECT_EQ(s.quads.size(), 12u + 10u + 3u);
+  // 12 planes, 2 benches of 5 faces, 3 signs, the 12 markers of the ground-truth row.
+  EXPECT_EQ(s.quads.size(), 12u + 10u + 3u + 12u);
   ASSERT_NE(s.find_landmark("bench_1"), nullptr);
   EXPECT_EQ(s.find_landmark("bench_1")->kind, LandmarkKind::kObstacle);
   EXPECT_EQ(s.find_landmark("target_a")->kind, LandmarkKind::kKnown);

@@ -37,6 +37,8 @@ TEST(Scenario, ErrorsNameTheKey) {
   EXPECT_NE(error_of(kMinimal + "head_limits: {max_velocity_rad_s: 1}\n").find("head_limits"),
             std::string::npos);
   EXPECT_NE(error_of("[1, 2").find("not valid YAML"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "fixation: scripted\n").find("needs a script"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "script: [a, b]\n").find("script"), std::string::npos);
   EXPECT_NE(error_of(kMinimal + "known_landmarks: {a: 1}\n").find("known_landmarks"),
             std::string::npos);
 }

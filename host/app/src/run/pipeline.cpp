@@ -1,5 +1,6 @@
 #include "vergence/app/run/pipeline.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,13 +25,20 @@ using slam::Mat3;
 using slam::PoseVector;
 using slam::Vec3;
 
-constexpr double kSettleS = 0.02;  // after a saccade's planned end, before exposing
-constexpr double kNSigma = 3.0;    // V_S and search ellipses (SceneLib NO_SIGMA)
+// After a saccade's planned end, the head settles this long before a frame is exposed.
+constexpr double kSettleS = 0.02;
+// Sigmas of the V_S ellipsoid and of the search ellipses (SceneLib's NO_SIGMA).
+constexpr double kNSigma = 3.0;
+// Depth assumed for the vergence of the first look in a new direction.
 constexpr double kAcquireDepthGuessM = 1.5;
+// Failed searches in a row after which the fixation moves to another feature.
 constexpr int kMaxConsecutiveFailures = 2;
-constexpr double kLearnDistanceM =
-    3.0;  // landmarks from the prior file enter the map this near  // then the fixation moves to
-          // another feature  // vergence of the first look in a new direction
+// Landmarks of the prior-knowledge file enter the map this near.
+constexpr double kLearnDistanceM = 3.0;
+// Features of a script (§IV) are introduced this near.
+constexpr double kIntroduceDistanceM = 2.0;
+constexpr double kIntroducePanRad = 0.6;
+constexpr double kIntroduceMaxPanRad = 1.2;
 
 struct MapFeature {
   cv::Mat patch;
@@ -92,9 +100,14 @@ class Pipeline {
       const bool moving = !cmd.finished && !cmd.step_pause && cmd.speed_mps > 0.0;
       if (cmd.finished) {
         finish_step(step);
+        if (scripted()) refixate_at_end();
         break;
       }
-      if (visible_count() < static_cast<std::size_t>(sc_.min_visible_features)) {
+      if (scripted()) {
+        robot_.drive(cmd.steer_rad, cmd.speed_mps);
+        control_ = {cmd.speed_mps, cmd.steer_rad};
+        scripted_fixation(cmd);
+      } else if (visible_count() < static_cast<std::size_t>(sc_.min_visible_features)) {
         robot_.stop();
         acquire_features();
         t = robot_.now_s();
@@ -193,7 +206,8 @@ class Pipeline {
       head_busy_until_ = robot_.now_s() + d + kSettleS;
       return true;
     } catch (const std::exception&) {
-      return false;  // outside the soft limits: the feature cannot be fixated now
+      ++saccades_refused_;
+      return false;  // outside the soft limits (or the head faulted): not fixated now
     }
   }
 
@@ -444,6 +458,125 @@ class Pipeline {
     switch_to(options_[c.option].feature);
   }
 
+  // --- scripted fixation (§IV) ----------------------------------------------------------------
+  bool scripted() const { return sc_.fixation == FixationPolicy::kScripted; }
+
+  std::optional<FeatureId> id_of(const std::string& label) const {
+    for (const auto& [id, f] : features_)
+      if (f.label == label) return id;
+    return std::nullopt;
+  }
+
+  const world::Landmark* landmark(const std::string& label) const {
+    for (const auto& l : in_.landmarks)
+      if (l.label == label) return &l;
+    return nullptr;
+  }
+
+  // The features of the current leg's list in turn: each is tracked while visible; one not yet
+  // in the map is introduced (stop, look where the world file puts it, acquire the strongest
+  // corner there, initialise from the measurement) once the robot is near enough to see it.
+  void scripted_fixation(const nav::DriveCommand& cmd) {
+    const std::size_t leg = cmd.waypoint_index;
+    if (robot_.now_s() < head_busy_until_ || leg >= sc_.script.size()) return;
+    // Heading along the leg (not turning onto it): only then is a feature behind passed.
+    const PoseVector x = filter_.pose();
+    const double bearing =
+        slam::wrap_angle(std::atan2(cmd.target.x_m - x[0], cmd.target.z_m - x[1]) - x[2]);
+    const bool on_the_leg = std::abs(bearing) < 0.8;
+    if (script_pos_.size() < sc_.script.size()) script_pos_.resize(sc_.script.size(), 0);
+    const auto& list = sc_.script[leg];
+    std::size_t& k = script_pos_[leg];
+    while (k < list.size()) {
+      const std::string& label = list[k];
+      if (const auto id = id_of(label)) {
+        if (filter_.visibility(*id, model_) == slam::kVisible &&
+            !(fixated_ == id && consecutive_failures_ >= kMaxConsecutiveFailures)) {
+          switch_to(*id);
+          return;
+        }
+        ++k;  // tracked until it went out of view (or kept failing): the next one
+        continue;
+      }
+      const world::Landmark* l = landmark(label);
+      if (l == nullptr)
+        throw PipelineError{"scenario " + sc_.name + ": script names '" + label +
+                            "', which the world file does not label"};
+      const Eigen::Vector3d h = world_to_robot(filter_.pose(), l->position);
+      const double pan = std::atan2(h.x(), h.z());
+      if (on_the_leg && (h.z() < 0.0 || std::abs(pan) > 1.4)) {  // passed unseen: skip it
+        ++k;
+        continue;
+      }
+      // Ahead: keep the present fixation until this one is near and well to the side, so that
+      // it can be tracked over the 45 degrees of viewpoint change that follow.
+      if (h.norm() > kIntroduceDistanceM || std::abs(pan) < kIntroducePanRad ||
+          std::abs(pan) > kIntroduceMaxPanRad || h.z() < 0.0)
+        return;
+      robot_.stop();
+      if (!introduce(label, l->position)) ++k;
+      return;
+    }
+  }
+
+  bool introduce(const std::string& label, const Eigen::Vector3d& where) {  // where: world file
+    const vision::StereoFrame first =
+        look_and_capture(vision::fixate(in_.head.geometry, world_to_robot(filter_.pose(), where)));
+    // A small region: the feature is the marker there, not the wall texture around it.
+    const cv::Rect region = vision::central_region(first.left.size(), 0.12);
+    const vision::AcquireResult a = vision::acquire_feature(
+        in_.head, first, region,
+        [this](const vision::JointAngles& q) { return look_and_capture(q); }, frontend_);
+    predict();
+    if (!a.ok()) {
+      ++acquisition_failures_;
+      return false;
+    }
+    const FeatureId id = filter_.add_feature(model_, a.feature.measurement.angles.vector());
+    MapFeature f;
+    f.patch = a.feature.patch;
+    f.label = label;
+    f.truth = robot_.true_point_at_left({in_.head.left.cx_px, in_.head.left.cy_px});
+    features_[id] = std::move(f);
+    ++record_.features_initialised;
+    switch_to(id);
+    return true;
+  }
+
+  // §IV: at the end, measure the first feature again; the drift and the uncertainty that grew
+  // over the run drop. Reported before and after as extra metrics.
+  void refixate_at_end() {
+    const auto id = sc_.refixate.empty() ? std::nullopt : id_of(sc_.refixate);
+    if (!id) return;
+    robot_.stop();
+    const auto sigma = [this] {
+      const Eigen::Matrix2d p = filter_.pose_covariance().topLeftCorner<2, 2>();
+      return std::sqrt(std::max(
+          0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(p).eigenvalues().maxCoeff()));
+    };
+    const auto error = [this] {
+      const auto t = robot_.true_pose();
+      const PoseVector e = filter_.pose();
+      return t ? std::hypot(t->x_m - e[0], t->z_m - e[1])
+               : std::numeric_limits<double>::quiet_NaN();
+    };
+    snapshot("before re-fixation");
+    const double sigma_before = sigma(), error_before = error();
+    switch_to(*id);
+    for (int n = 0; n < 5; ++n) {
+      robot_.wait_until(std::max(robot_.now_s() + period_s_, head_busy_until_));
+      predict();
+      StepRecord step = begin_step();
+      measure(*id, step);
+      finish_step(step);
+      look_at(fixation_of(*id));
+    }
+    record_.extra_metrics.emplace_back("refixation_sigma_before_m", sigma_before);
+    record_.extra_metrics.emplace_back("refixation_sigma_after_m", sigma());
+    record_.extra_metrics.emplace_back("refixation_error_before_m", error_before);
+    record_.extra_metrics.emplace_back("refixation_error_after_m", error());
+  }
+
   // --- navigation -----------------------------------------------------------------------------
   nav::DriveCommand navigate() {
     const PoseVector p = filter_.pose();
@@ -522,6 +655,8 @@ class Pipeline {
       record_.extra_metrics.emplace_back("acquisition_failures",
                                          static_cast<double>(acquisition_failures_));
       record_.extra_metrics.emplace_back("far_end_position_error_m", far_error_);
+      record_.extra_metrics.emplace_back("saccades_refused",
+                                         static_cast<double>(saccades_refused_));
       for (const auto& [label, c] : closest_) {
         record_.extra_metrics.emplace_back("obstacle_" + label + "_min_distance_m", c.first);
         record_.extra_metrics.emplace_back("obstacle_" + label + "_passed_left", c.second);
@@ -580,6 +715,8 @@ class Pipeline {
   std::vector<double> tried_pans_;
   std::uint64_t acquisition_failures_ = 0;
   int consecutive_failures_ = 0;
+  std::vector<std::size_t> script_pos_;
+  std::uint64_t saccades_refused_ = 0;
   double far_reach_ = 0.0;
   double far_error_ = std::numeric_limits<double>::quiet_NaN();
   std::mt19937_64 rng_;

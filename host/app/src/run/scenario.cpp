@@ -92,7 +92,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
                                            "prior_landmarks",
                                            "obstacles",
                                            "stationary_measurements",
-                                           "snapshot_times_s"};
+                                           "snapshot_times_s",
+                                           "script",
+                                           "refixate"};
   try {
     for (const auto& kv : root) {
       const std::string key = kv.first.as<std::string>();
@@ -115,9 +117,26 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
       s.fixation = FixationPolicy::kSwitching;
     } else if (fixation == "track") {
       s.fixation = FixationPolicy::kTrack;
+    } else if (fixation == "scripted") {
+      s.fixation = FixationPolicy::kScripted;
     } else {
-      r.fail("fixation", "must be 'switching' or 'track', not '" + fixation + "'");
+      r.fail("fixation", "must be 'switching', 'track' or 'scripted', not '" + fixation + "'");
     }
+    if (const YAML::Node legs = root["script"]) {
+      if (!legs.IsSequence()) r.fail("script", "must be a list (one per plan leg) of label lists");
+      for (const auto& leg : legs) {
+        if (!leg.IsSequence()) r.fail("script", "must be a list (one per plan leg) of label lists");
+        std::vector<std::string> labels;
+        for (const auto& l : leg) {
+          if (!l.IsScalar()) r.fail("script", "labels must be strings");
+          labels.push_back(l.as<std::string>());
+        }
+        s.script.push_back(std::move(labels));
+      }
+    }
+    s.refixate = r.text("refixate", false);
+    if (s.fixation == FixationPolicy::kScripted && s.script.empty())
+      r.fail("script", "fixation: scripted needs a script");
     s.min_visible_features =
         static_cast<int>(r.number("min_visible_features", s.min_visible_features, 1, 20));
     s.delete_min_attempts =

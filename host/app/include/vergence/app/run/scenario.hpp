@@ -33,7 +33,7 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class FixationPolicy { kSwitching, kTrack };
+enum class FixationPolicy { kSwitching, kTrack, kScripted };
 
 struct PriorLandmark {
   std::string label;
@@ -61,6 +61,8 @@ struct Scenario {
   std::vector<std::string> obstacles;
   int stationary_measurements = 4;
   std::vector<double> snapshot_times_s;
+  std::vector<std::vector<std::string>> script;  // kScripted: labels per plan leg
+  std::string refixate;                          // kScripted: label measured again at the end
 };
 
 // Throws ScenarioError naming the file, the key and what is wrong.
