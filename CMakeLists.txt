@@ -18,6 +18,10 @@ include(VergenceSubdirs)
 
 option(VERGENCE_FUZZ "Build only the libFuzzer targets (clang; the 'fuzz' preset)" OFF)
 set(VERGENCE_FUZZ_SECONDS 30 CACHE STRING "Seconds each libFuzzer target runs under ctest")
+# A fixed seed makes the fuzz preset's runs repeatable, so a red CI can be reproduced and a
+# green one is not luck. Explore with -DVERGENCE_FUZZ_SEED=0 (libFuzzer picks a random seed)
+# and a longer VERGENCE_FUZZ_SECONDS; keep what it finds as seeds in tests/fuzz/corpus.
+set(VERGENCE_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed of the fuzz preset's runs (0: random)")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

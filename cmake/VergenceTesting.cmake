@@ -45,7 +45,8 @@ function(vergence_add_fuzzer name)
     file(MAKE_DIRECTORY "${work}")
     # New inputs go to the build tree's corpus, the checked-in seeds are read only.
     add_test(NAME fuzz.${name}
-      COMMAND ${name} -max_total_time=${VERGENCE_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+      COMMAND ${name} -seed=${VERGENCE_FUZZ_SEED} -max_total_time=${VERGENCE_FUZZ_SECONDS}
+              -timeout=10 -rss_limit_mb=2048
               -malloc_limit_mb=1000000 -print_final_stats=1 "${work}" "${corpus}")
     # A single huge allocation asked for by a corrupt size field (OpenCV's matrices) fails and
     # is reported by the library as an error, as on the robot; the RSS limit still catches real
