@@ -71,6 +71,17 @@ TEST(System, GroundTruthCorridorUncertaintyDropsAtRefixation) {
   expect_consistent(m);
 }
 
+TEST(System, SelectAfterTrackingChoosesAnotherFeature) {
+  const auto& m = run("select-after-tracking");
+  // §V-A: after long tracking of one feature its measurement is the least uncertain of all, so
+  // the choice by V_S falls on another.
+  const double candidates = num(m, "final_selection_candidates");
+  EXPECT_GE(candidates, 3);
+  EXPECT_EQ(num(m, "final_selection_is_tracked"), 0.0);
+  EXPECT_EQ(num(m, "final_selection_tracked_volume_rank"), candidates);
+  expect_consistent(m);
+}
+
 TEST(System, SlowHeadSwitchesLessThanFastHead) {
   const auto& fast = run("fixation-switching");
   const auto& slow = run("fixation-switching-slow");

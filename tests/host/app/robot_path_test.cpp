@@ -335,6 +335,31 @@ TEST(RobotPath, CliFailsOnAMissingSerialDevice) {
   EXPECT_FALSE(fs::exists(dir / "out"));  // nothing written for a run that never started
   fs::remove_all(dir);
 }
+
+// `vergence run --realtime` paces the simulation to the wall clock: it is never faster than
+// real time (and a run in simulated time is free to be).
+TEST(RunCli, RealtimeFlagPacesTheSimulationToTheWallClock) {
+  const fs::path dir = fresh_dir("run_realtime");
+  {
+    std::ofstream plan{dir / "plan.yaml"};
+    plan << "name: tiny\nspeed_mps: 0.2\nwaypoints: [[0.0, 0.3]]\n";
+    std::ofstream sc{dir / "tiny.yaml"};
+    sc << "name: tiny\nworld: " << kConfig << "/worlds/corridor.yaml\nrobot: " << kConfig
+       << "/robot/default.yaml\nhead_geometry: " << kConfig
+       << "/robot/head-geometry.yaml\nplan: plan.yaml\nmax_sim_time_s: 6\n"
+          "min_visible_features: 1\n";
+  }
+  const std::string command = std::string{VERGENCE_EXE} + " run --realtime --quiet --scenario " +
+                              (dir / "tiny.yaml").string() + " --out " + (dir / "out").string() +
+                              " > " + (dir / "log").string() + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  std::ifstream in{dir / "out" / "metrics.json"};
+  ASSERT_TRUE(in);
+  const auto m = nlohmann::json::parse(in);
+  EXPECT_GT(m["sim_time_s"].get<double>(), 1.0);
+  EXPECT_LE(m["real_time_factor"].get<double>(), 1.05);
+  fs::remove_all(dir);
+}
 #endif
 
 }  // namespace

@@ -82,6 +82,7 @@ class Pipeline {
 
   RunRecord run() {
     add_landmarks();
+    if (sc_.initial_features > 0) acquire_features(sc_.initial_features);
     snapshot("start");
     std::size_t next_snapshot = 0;
     std::vector<double> snaps = sc_.snapshot_times_s;
@@ -101,6 +102,7 @@ class Pipeline {
       if (cmd.finished) {
         finish_step(step);
         if (scripted()) refixate_at_end();
+        if (sc_.final_selection) final_selection();
         break;
       }
       if (scripted()) {
@@ -260,10 +262,12 @@ class Pipeline {
   }
 
   // Stops and initialises features in widely spaced directions until enough are visible.
-  void acquire_features() {
+  void acquire_features() { acquire_features(sc_.min_visible_features); }
+
+  void acquire_features(int wanted) {
     static constexpr std::array<double, 7> kPans{1.0, -1.0, 0.5, -0.5, 0.0, 1.3, -1.3};
     int tries = 0;
-    while (visible_count() < static_cast<std::size_t>(sc_.min_visible_features) && tries < 7) {
+    while (visible_count() < static_cast<std::size_t>(wanted) && tries < 7) {
       ++tries;
       // The direction farthest (in pan) from every visible feature.
       double best_pan = 0.0, best_gap = -1.0;
@@ -575,6 +579,48 @@ class Pipeline {
     record_.extra_metrics.emplace_back("refixation_sigma_after_m", sigma());
     record_.extra_metrics.emplace_back("refixation_error_before_m", error_before);
     record_.extra_metrics.emplace_back("refixation_error_after_m", error());
+  }
+
+  // §V-A at the end of a run: standing still after long tracking of one feature, the choice
+  // by V_S; reported: whether it is the tracked one, the tracked one's rank by V_S, and how the
+  // choice ranks by what measuring each visible feature would leave of the robot's position
+  // uncertainty (simulated, 1 = the best; V_S weighs the whole state, not only the robot).
+  void final_selection() {
+    robot_.stop();
+    const auto tracked = fixated_;
+    const auto chosen = select_by_volume();
+    if (!chosen) return;
+    std::vector<std::pair<double, FeatureId>> after;  // det of P_xz after one measurement
+    for (const auto& r : filter_.features()) {
+      if (filter_.visibility(r.id, model_) != slam::kVisible) continue;
+      const FeatureId active[] = {r.id};
+      lookahead_.reset(filter_, active);
+      lookahead_.update(r.id, model_);
+      after.emplace_back(lookahead_.pose_covariance().topLeftCorner<2, 2>().determinant(), r.id);
+    }
+    std::sort(after.begin(), after.end());
+    double rank = 0;
+    for (std::size_t i = 0; i < after.size(); ++i)
+      if (after[i].second == *chosen) rank = static_cast<double>(i + 1);
+    record_.extra_metrics.emplace_back("final_selection_is_tracked", tracked == chosen ? 1.0 : 0.0);
+    record_.extra_metrics.emplace_back("final_selection_information_rank", rank);
+    record_.extra_metrics.emplace_back("final_selection_candidates",
+                                       static_cast<double>(after.size()));
+    // Where the long-tracked feature stands by V_S (1 = largest): the paper finds it last.
+    double tracked_rank = 0;
+    std::vector<std::pair<double, FeatureId>> volumes;
+    for (const auto& sc : slam::score_features(filter_, model_, slam::SelectionOptions{kNSigma}))
+      if (sc.visibility == slam::kVisible) volumes.emplace_back(-sc.volume, sc.id);
+    std::sort(volumes.begin(), volumes.end());
+    for (std::size_t i = 0; i < volumes.size(); ++i)
+      if (volumes[i].second == tracked) tracked_rank = static_cast<double>(i + 1);
+    record_.extra_metrics.emplace_back("final_selection_tracked_volume_rank", tracked_rank);
+    switch_to(*chosen);
+    robot_.wait_until(std::max(robot_.now_s() + period_s_, head_busy_until_));
+    predict();
+    StepRecord step = begin_step();
+    measure(*chosen, step);
+    finish_step(step);
   }
 
   // --- navigation -----------------------------------------------------------------------------

@@ -94,7 +94,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
                                            "stationary_measurements",
                                            "snapshot_times_s",
                                            "script",
-                                           "refixate"};
+                                           "refixate",
+                                           "initial_features",
+                                           "final_selection"};
   try {
     for (const auto& kv : root) {
       const std::string key = kv.first.as<std::string>();
@@ -141,6 +143,13 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
         static_cast<int>(r.number("min_visible_features", s.min_visible_features, 1, 20));
     s.delete_min_attempts =
         static_cast<int>(r.number("delete_min_attempts", s.delete_min_attempts, 1, 1000));
+    s.initial_features = static_cast<int>(r.number("initial_features", 0, 0, 20));
+    if (const YAML::Node f = root["final_selection"]) {
+      bool v = false;
+      if (!f.IsScalar() || !YAML::convert<bool>::decode(f, v))
+        r.fail("final_selection", "must be true or false");
+      s.final_selection = v;
+    }
     s.stationary_measurements =
         static_cast<int>(r.number("stationary_measurements", s.stationary_measurements, 0, 100));
     if (const YAML::Node h = root["head_limits"]) {

@@ -63,6 +63,8 @@ struct Scenario {
   std::vector<double> snapshot_times_s;
   std::vector<std::vector<std::string>> script;  // kScripted: labels per plan leg
   std::string refixate;                          // kScripted: label measured again at the end
+  int initial_features = 0;                      // acquired, standing, before setting off
+  bool final_selection = false;                  // §V-A at the end (see pipeline.hpp)
 };
 
 // Throws ScenarioError naming the file, the key and what is wrong.
