@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <system_error>
 
 namespace vergence::world {
 
@@ -101,11 +102,18 @@ Texture Texture::make(const TextureSpec& spec, const std::string& what) {
       t.texels_per_m_ = base.cols / spec.tile_m;
       break;
     case TextureSpec::Kind::kImage: {
-      if (!std::filesystem::exists(spec.path)) {
+      // The non-throwing overloads: a path the file system refuses (too long, say) is a bad
+      // scene file, not a crash (found by fuzz_world_scene). Only regular files are read, so a
+      // device or a FIFO named in a scene cannot block the loader.
+      std::error_code ec;
+      const bool exists = std::filesystem::exists(spec.path, ec);
+      if (ec || !exists) {
         throw WorldError(what + ": image '" + spec.path +
                          "' does not exist (install the Debian package that ships it, "
                          "e.g. mrpt-common or opencv-doc: scripts/setup)");
       }
+      if (!std::filesystem::is_regular_file(spec.path, ec) || ec)
+        throw WorldError(what + ": image '" + spec.path + "' is not a regular file");
       cv::Mat img;
       try {
         img = cv::imread(spec.path, cv::IMREAD_GRAYSCALE);
