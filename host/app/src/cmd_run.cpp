@@ -147,6 +147,9 @@ void run(const RunArgs& a) {
   }
   app::RunRecord record = on_robot ? run_on_robot(a, sc, in) : run_simulated(a, sc, in);
   if (tty && !a.quiet) std::fprintf(stderr, "\n");
+  for (const auto& [name, value] : record.extra_metrics)
+    if (name == "ended_with_the_cameras" && value > 0)
+      std::fprintf(stderr, "run: the cameras have no more frames; the run ends there\n");
   app::write_run_outputs(record, out);
   const app::Metrics m = app::compute_metrics(record);
   if (on_robot) {

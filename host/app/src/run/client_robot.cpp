@@ -340,7 +340,7 @@ OdometryPose ClientRobot::odometry() const {
 
 vision::StereoFrame ClientRobot::capture() {
   std::optional<vision::StereoFrame> next = cameras_.next();
-  if (!next) throw RobotError{"the cameras ended: " + cameras_.describe() + " has no more frames"};
+  if (!next) throw CamerasEnded{cameras_.describe() + " has no more frames"};
   vision::StereoFrame f = std::move(*next);
   const Clock::time_point arrived = Clock::now();
   f.time_s = std::chrono::duration<double>(arrived - epoch_).count();

@@ -89,47 +89,52 @@ class Pipeline {
     std::sort(snaps.begin(), snaps.end());
     double next_progress = 0.0;
     double t = robot_.now_s();
-    while (t < sc_.max_sim_time_s) {
-      t += period_s_;
-      robot_.wait_until(t);
-      predict();
-      StepRecord step = begin_step();
-      if (fixated_ && robot_.now_s() >= head_busy_until_) measure(*fixated_, step);
-      upkeep_delete();
-      enter_landmarks_in_reach();
-      const nav::DriveCommand cmd = navigate();
-      const bool moving = !cmd.finished && !cmd.step_pause && cmd.speed_mps > 0.0;
-      if (cmd.finished) {
+    try {
+      while (t < sc_.max_sim_time_s) {
+        t += period_s_;
+        robot_.wait_until(t);
+        predict();
+        StepRecord step = begin_step();
+        if (fixated_ && robot_.now_s() >= head_busy_until_) measure(*fixated_, step);
+        upkeep_delete();
+        enter_landmarks_in_reach();
+        const nav::DriveCommand cmd = navigate();
+        const bool moving = !cmd.finished && !cmd.step_pause && cmd.speed_mps > 0.0;
+        if (cmd.finished) {
+          finish_step(step);
+          if (scripted()) refixate_at_end();
+          if (sc_.final_selection) final_selection();
+          break;
+        }
+        if (scripted()) {
+          robot_.drive(cmd.steer_rad, cmd.speed_mps);
+          control_ = {cmd.speed_mps, cmd.steer_rad};
+          scripted_fixation(cmd);
+        } else if (visible_count() < static_cast<std::size_t>(sc_.min_visible_features)) {
+          robot_.stop();
+          acquire_features();
+          t = robot_.now_s();
+        } else if (cmd.step_pause) {
+          robot_.stop();
+          stationary_measurements();
+          navigator_.resume();
+          t = robot_.now_s();
+        } else {
+          robot_.drive(cmd.steer_rad, cmd.speed_mps);
+          control_ = {cmd.speed_mps, cmd.steer_rad};
+          choose_fixation(moving);
+        }
         finish_step(step);
-        if (scripted()) refixate_at_end();
-        if (sc_.final_selection) final_selection();
-        break;
+        while (next_snapshot < snaps.size() && robot_.now_s() >= snaps[next_snapshot])
+          snapshot("t = " + std::to_string(static_cast<int>(snaps[next_snapshot++])) + " s");
+        if (in_.progress && robot_.now_s() >= next_progress) {
+          report_progress(cmd);
+          next_progress = robot_.now_s() + 1.0;
+        }
       }
-      if (scripted()) {
-        robot_.drive(cmd.steer_rad, cmd.speed_mps);
-        control_ = {cmd.speed_mps, cmd.steer_rad};
-        scripted_fixation(cmd);
-      } else if (visible_count() < static_cast<std::size_t>(sc_.min_visible_features)) {
-        robot_.stop();
-        acquire_features();
-        t = robot_.now_s();
-      } else if (cmd.step_pause) {
-        robot_.stop();
-        stationary_measurements();
-        navigator_.resume();
-        t = robot_.now_s();
-      } else {
-        robot_.drive(cmd.steer_rad, cmd.speed_mps);
-        control_ = {cmd.speed_mps, cmd.steer_rad};
-        choose_fixation(moving);
-      }
-      finish_step(step);
-      while (next_snapshot < snaps.size() && robot_.now_s() >= snaps[next_snapshot])
-        snapshot("t = " + std::to_string(static_cast<int>(snaps[next_snapshot++])) + " s");
-      if (in_.progress && robot_.now_s() >= next_progress) {
-        report_progress(cmd);
-        next_progress = robot_.now_s() + 1.0;
-      }
+    } catch (const CamerasEnded&) {
+      // A finite camera source (a recording) is over: the run ends here, outputs and all.
+      record_.extra_metrics.emplace_back("ended_with_the_cameras", 1.0);
     }
     robot_.stop();
     robot_.wait_until(robot_.now_s() + 0.5);

@@ -71,7 +71,7 @@ class ClientRobot final : public RobotPort {
   void drive(double steering_rad, double speed_mps) override;
   void stop() override;
   OdometryPose odometry() const override;
-  // Throws RobotError when the camera source has ended (a video file or image sequence).
+  // Throws CamerasEnded when the camera source has ended (a video file or image sequence).
   vision::StereoFrame capture() override;
   std::string describe() const override;
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "vergence/app/run/record.hpp"
@@ -34,6 +35,13 @@ struct OdometryPose {
   double heading_rad = 0.0;
 };
 
+// Thrown by RobotPort::capture() when the camera source has no more frames (a video file or an
+// image sequence at its end). run_pipeline ends the run there, as at the end of its plan.
+class CamerasEnded : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class RobotPort {
  public:
   virtual ~RobotPort() = default;
@@ -55,7 +63,8 @@ class RobotPort {
 
   virtual OdometryPose odometry() const = 0;
 
-  // Triggers both cameras and returns the frame with the latched head angles.
+  // Triggers both cameras and returns the frame with the latched head angles. Throws
+  // CamerasEnded at the end of a finite source.
   virtual vision::StereoFrame capture() = 0;
 
   // Simulation only: ground truth for the outputs (nullopt on a real robot).
