@@ -169,6 +169,19 @@ bool any(double) {
   return true;
 }
 
+// Angles of joints and shafts: far beyond any mechanism, but small enough that counts of any
+// encoder the loader accepts (up to 2^32 per revolution) stay inside 64 bits (found by
+// fuzz_hil_robot_config: an index angle of -1e25 rad overflowed the encoder's count).
+constexpr double kMaxAngleRad = 1000.0;
+bool angle(double v) {
+  return std::abs(v) <= kMaxAngleRad;
+}
+constexpr const char* kAngle = "a number of radians within +-1000";
+// Positions on the ground: within 1000 km of the origin.
+bool position(double v) {
+  return std::abs(v) <= 1e6;
+}
+
 void read_motor(const Reader& r, const YAML::Node& node, const std::string& path,
                 DcMotorParams& m) {
   r.expect_map(
@@ -240,8 +253,8 @@ void read_axis(const Reader& r, const YAML::Node& node, const std::string& path,
     const std::string p = Reader::join(path, "hard_stops");
     r.expect_map(h, p, {"min_rad", "max_rad"});
     a.hard_stop.enabled = true;
-    a.hard_stop.min_rad = r.number(h, p, "min_rad", std::nullopt, any, "a number");
-    a.hard_stop.max_rad = r.number(h, p, "max_rad", std::nullopt, any, "a number");
+    a.hard_stop.min_rad = r.number(h, p, "min_rad", std::nullopt, angle, kAngle);
+    a.hard_stop.max_rad = r.number(h, p, "max_rad", std::nullopt, angle, kAngle);
     if (!(a.hard_stop.max_rad > a.hard_stop.min_rad)) {
       r.fail(h["max_rad"], Reader::join(p, "max_rad"), "expected a number > min_rad");
     }
@@ -266,7 +279,7 @@ void read_axis(const Reader& r, const YAML::Node& node, const std::string& path,
     enc.counts_per_rev = r.integer(e, p, "counts_per_rev", std::nullopt, 1, 1LL << 32);
     enc.mount = r.choice(e, p, "mount", {"motor", "output"}, 0) == 0 ? EncoderMount::kMotor
                                                                      : EncoderMount::kOutput;
-    enc.index_angle_rad = r.number(e, p, "index_angle_rad", 0.0, any, "a number");
+    enc.index_angle_rad = r.number(e, p, "index_angle_rad", 0.0, angle, kAngle);
     enc.noise_rad = r.number(e, p, "noise_rad", 0.0, non_negative, "a number >= 0");
     enc.glitch_rate_hz = r.number(e, p, "glitch_rate_hz", 0.0, non_negative, "a number >= 0");
     enc.glitch_counts = r.integer(e, p, "glitch_counts", 1, 1, 1 << 20);
@@ -283,7 +296,7 @@ void read_axis(const Reader& r, const YAML::Node& node, const std::string& path,
       s.name = r.text(item, ip, "name", std::nullopt);
       if (!names.insert(s.name).second)
         r.fail(item["name"], ip + ".name", "expected a unique name");
-      s.position_rad = r.number(item, ip, "position_rad", std::nullopt, any, "a number");
+      s.position_rad = r.number(item, ip, "position_rad", std::nullopt, angle, kAngle);
       s.side = r.choice(item, ip, "trips", {"above", "below"}, 0) == 0 ? LimitSide::kAbove
                                                                        : LimitSide::kBelow;
       s.hysteresis_rad = r.number(item, ip, "hysteresis_rad", 0.0, non_negative, "a number >= 0");
@@ -295,7 +308,7 @@ void read_axis(const Reader& r, const YAML::Node& node, const std::string& path,
       a.limit_switches.push_back(s);
     }
   }
-  a.initial_position_rad = r.number(node, path, "initial_position_rad", 0.0, any, "a number");
+  a.initial_position_rad = r.number(node, path, "initial_position_rad", 0.0, angle, kAngle);
   if (a.hard_stop.enabled && (a.initial_position_rad < a.hard_stop.min_rad ||
                               a.initial_position_rad > a.hard_stop.max_rad)) {
     r.fail(node["initial_position_rad"], Reader::join(path, "initial_position_rad"),
@@ -349,9 +362,9 @@ void read_vehicle(const Reader& r, const YAML::Node& node, RobotParams& robot) {
   if (const YAML::Node p0 = node["initial_pose"]; p0.IsDefined()) {
     const std::string p = "vehicle.initial_pose";
     r.expect_map(p0, p, {"x_m", "z_m", "heading_rad"});
-    v.initial_pose.x_m = r.number(p0, p, "x_m", 0.0, any, "a number");
-    v.initial_pose.z_m = r.number(p0, p, "z_m", 0.0, any, "a number");
-    v.initial_pose.heading_rad = r.number(p0, p, "heading_rad", 0.0, any, "a number");
+    v.initial_pose.x_m = r.number(p0, p, "x_m", 0.0, position, "a number of metres within +-1e6");
+    v.initial_pose.z_m = r.number(p0, p, "z_m", 0.0, position, "a number of metres within +-1e6");
+    v.initial_pose.heading_rad = r.number(p0, p, "heading_rad", 0.0, angle, kAngle);
   }
 }
 
