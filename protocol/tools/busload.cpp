@@ -10,6 +10,7 @@
 
 #include "headlink/busload.hpp"
 #include "headlink/messages.hpp"
+#include "run_tool.hpp"
 
 namespace {
 
@@ -98,12 +99,5 @@ static int tool_main(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
-  try {
-    return tool_main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "headlink-busload: %s\n", e.what());
-  } catch (...) {
-    std::fprintf(stderr, "headlink-busload: unexpected error\n");
-  }
-  return 1;
+  return headlink::tools::run_tool("headlink-busload", tool_main, argc, argv);
 }

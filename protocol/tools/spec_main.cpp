@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "run_tool.hpp"
 #include "spec.hpp"
 
 static int tool_main(int argc, char** argv) {
@@ -28,12 +29,5 @@ static int tool_main(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
-  try {
-    return tool_main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "headlink-spec: %s\n", e.what());
-  } catch (...) {
-    std::fprintf(stderr, "headlink-spec: unexpected error\n");
-  }
-  return 1;
+  return headlink::tools::run_tool("headlink-spec", tool_main, argc, argv);
 }

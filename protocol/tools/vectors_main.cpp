@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "run_tool.hpp"
 #include "vectors.hpp"
 
 namespace {
@@ -114,12 +115,5 @@ static int tool_main(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
-  try {
-    return tool_main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "headlink-vectors: %s\n", e.what());
-  } catch (...) {
-    std::fprintf(stderr, "headlink-vectors: unexpected error\n");
-  }
-  return 1;
+  return headlink::tools::run_tool("headlink-vectors", tool_main, argc, argv);
 }

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "test_support.hpp"  // tests/host/slam: the chi^2 reference
+
 namespace vergence::app {
 namespace {
 
@@ -24,51 +26,10 @@ namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
 // ---------------------------------------------------------------------------------------------
-// An independent reference for the chi^2 quantile: the regularised lower incomplete gamma
-// function (series for x < a + 1, Lentz continued fraction otherwise, as in Numerical Recipes)
-// inverted by bisection.
-
-double gamma_p(double a, double x) {
-  if (x <= 0.0) return 0.0;
-  const double log_prefactor = -x + a * std::log(x) - std::lgamma(a);
-  if (x < a + 1.0) {
-    double term = 1.0 / a;
-    double sum = term;
-    for (int n = 1; n < 100000; ++n) {
-      term *= x / (a + n);
-      sum += term;
-      if (std::abs(term) < std::abs(sum) * 1e-16) break;
-    }
-    return sum * std::exp(log_prefactor);
-  }
-  constexpr double kTiny = 1e-300;
-  double b = x + 1.0 - a;
-  double c = 1.0 / kTiny;
-  double d = 1.0 / b;
-  double h = d;
-  for (int i = 1; i < 100000; ++i) {
-    const double an = -i * (i - a);
-    b += 2.0;
-    d = an * d + b;
-    if (std::abs(d) < kTiny) d = kTiny;
-    c = b + an / c;
-    if (std::abs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    const double delta = d * c;
-    h *= delta;
-    if (std::abs(delta - 1.0) < 1e-16) break;
-  }
-  return 1.0 - std::exp(log_prefactor) * h;
-}
-
+// The exact chi^2 quantile, independently of the report's Wilson-Hilferty approximation: the
+// slam tests' reference (bisection on the regularised incomplete gamma function).
 double chi2_quantile_exact(double p, double dof) {
-  double lo = 0.0;
-  double hi = 10.0 * dof + 100.0;
-  for (int i = 0; i < 300; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (gamma_p(dof / 2.0, mid / 2.0) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return slam::testing::chi2_quantile(dof, p);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -271,6 +271,7 @@ class Pipeline {
 
   void acquire_features(int wanted) {
     static constexpr std::array<double, 7> kPans{1.0, -1.0, 0.5, -0.5, 0.0, 1.3, -1.3};
+    std::vector<double> tried_pans;  // directions already tried in this acquisition
     int tries = 0;
     while (visible_count() < static_cast<std::size_t>(wanted) && tries < 7) {
       ++tries;
@@ -283,32 +284,40 @@ class Pipeline {
           const Vec3 h = model_.predict(filter_.pose(), filter_.feature_position(r.id)).h;
           gap = std::min(gap, std::abs(h[0] - pan));
         }
-        for (const double tried : tried_pans_)
+        for (const double tried : tried_pans)
           gap = std::min(gap, std::abs(tried - pan) + 0.2);
         if (gap > best_gap) best_gap = gap, best_pan = pan;
       }
-      tried_pans_.push_back(best_pan);
+      tried_pans.push_back(best_pan);
       const double verge = std::atan(in_.head.geometry.interocular_m / 2.0 / kAcquireDepthGuessM);
-      const vision::StereoFrame first = look_and_capture({best_pan, 0.0, verge, verge});
-      const cv::Rect region = vision::central_region(first.left.size(), 0.5);
-      const vision::AcquireResult a = vision::acquire_feature(
-          in_.head, first, region,
-          [this](const vision::JointAngles& q) { return look_and_capture(q); }, frontend_);
-      predict();
-      if (!a.ok()) {
-        ++acquisition_failures_;
-        continue;
-      }
-      const FeatureId id = filter_.add_feature(model_, a.feature.measurement.angles.vector());
-      MapFeature f;
-      f.patch = a.feature.patch;
-      f.truth = robot_.true_point_at_left({in_.head.left.cx_px, in_.head.left.cy_px});
-      features_[id] = std::move(f);
-      ++record_.features_initialised;
-      fixated_ = id;
+      if (const auto id = acquire_at({best_pan, 0.0, verge, verge}, 0.5, "")) fixated_ = *id;
     }
-    tried_pans_.clear();
     if (fixated_) look_at(fixation_of(*fixated_));
+  }
+
+  // Looks at q and initialises the strongest feature in the central `region_fraction` of the
+  // left image (§III: Shi-Tomasi patch, epipolar match, fixation iterations); its truth is the
+  // scene point it was fixated on. None, and counted, if the acquisition failed.
+  std::optional<FeatureId> acquire_at(const vision::JointAngles& q, double region_fraction,
+                                      const std::string& label) {
+    const vision::StereoFrame first = look_and_capture(q);
+    const cv::Rect region = vision::central_region(first.left.size(), region_fraction);
+    const vision::AcquireResult a = vision::acquire_feature(
+        in_.head, first, region,
+        [this](const vision::JointAngles& next) { return look_and_capture(next); }, frontend_);
+    predict();
+    if (!a.ok()) {
+      ++acquisition_failures_;
+      return std::nullopt;
+    }
+    const FeatureId id = filter_.add_feature(model_, a.feature.measurement.angles.vector());
+    MapFeature f;
+    f.patch = a.feature.patch;
+    f.label = label;
+    f.truth = robot_.true_point_at_left({in_.head.left.cx_px, in_.head.left.cy_px});
+    features_[id] = std::move(f);
+    ++record_.features_initialised;
+    return id;
   }
 
   // Landmarks of the prior-knowledge file. A patch can only be matched over a limited change of
@@ -406,17 +415,22 @@ class Pipeline {
     look_at(fixation_of(id));
   }
 
+  // Standing still: one frame period (or until the head has arrived), then one measurement.
+  void measure_standing(FeatureId id) {
+    robot_.wait_until(std::max(robot_.now_s() + period_s_, head_busy_until_));
+    predict();
+    StepRecord step = begin_step();
+    measure(id, step);
+    finish_step(step);
+  }
+
   // Standing still (§V-A): measure the feature of largest V_S, a few times.
   void stationary_measurements() {
     for (int k = 0; k < sc_.stationary_measurements; ++k) {
       const auto id = select_by_volume();
       if (!id) return;
       switch_to(*id);
-      robot_.wait_until(std::max(robot_.now_s() + period_s_, head_busy_until_));
-      predict();
-      StepRecord step = begin_step();
-      measure(*id, step);
-      finish_step(step);
+      measure_standing(*id);
     }
   }
 
@@ -529,27 +543,11 @@ class Pipeline {
   }
 
   bool introduce(const std::string& label, const Eigen::Vector3d& where) {  // where: world file
-    const vision::StereoFrame first =
-        look_and_capture(vision::fixate(in_.head.geometry, world_to_robot(filter_.pose(), where)));
     // A small region: the feature is the marker there, not the wall texture around it.
-    const cv::Rect region = vision::central_region(first.left.size(), 0.12);
-    const vision::AcquireResult a = vision::acquire_feature(
-        in_.head, first, region,
-        [this](const vision::JointAngles& q) { return look_and_capture(q); }, frontend_);
-    predict();
-    if (!a.ok()) {
-      ++acquisition_failures_;
-      return false;
-    }
-    const FeatureId id = filter_.add_feature(model_, a.feature.measurement.angles.vector());
-    MapFeature f;
-    f.patch = a.feature.patch;
-    f.label = label;
-    f.truth = robot_.true_point_at_left({in_.head.left.cx_px, in_.head.left.cy_px});
-    features_[id] = std::move(f);
-    ++record_.features_initialised;
-    switch_to(id);
-    return true;
+    const auto id = acquire_at(
+        vision::fixate(in_.head.geometry, world_to_robot(filter_.pose(), where)), 0.12, label);
+    if (id) switch_to(*id);
+    return id.has_value();
   }
 
   // §IV: at the end, measure the first feature again; the drift and the uncertainty that grew
@@ -573,11 +571,7 @@ class Pipeline {
     const double sigma_before = sigma(), error_before = error();
     switch_to(*id);
     for (int n = 0; n < 5; ++n) {
-      robot_.wait_until(std::max(robot_.now_s() + period_s_, head_busy_until_));
-      predict();
-      StepRecord step = begin_step();
-      measure(*id, step);
-      finish_step(step);
+      measure_standing(*id);
       look_at(fixation_of(*id));
     }
     record_.extra_metrics.emplace_back("refixation_sigma_before_m", sigma_before);
@@ -621,11 +615,7 @@ class Pipeline {
       if (volumes[i].second == tracked) tracked_rank = static_cast<double>(i + 1);
     record_.extra_metrics.emplace_back("final_selection_tracked_volume_rank", tracked_rank);
     switch_to(*chosen);
-    robot_.wait_until(std::max(robot_.now_s() + period_s_, head_busy_until_));
-    predict();
-    StepRecord step = begin_step();
-    measure(*chosen, step);
-    finish_step(step);
+    measure_standing(*chosen);
   }
 
   // --- navigation -----------------------------------------------------------------------------
@@ -763,7 +753,6 @@ class Pipeline {
   std::optional<FeatureId> fixated_;
   double head_busy_until_ = 0.0;
   std::pair<double, double> control_{0.0, 0.0};  // (speed, steering) commanded
-  std::vector<double> tried_pans_;
   std::uint64_t acquisition_failures_ = 0;
   int consecutive_failures_ = 0;
   std::vector<std::size_t> script_pos_;

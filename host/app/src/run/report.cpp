@@ -253,9 +253,9 @@ void svg_message(std::string& s, const Frame& f, std::string_view text) {
                  px(f.left + f.width / 2), px(f.top + f.height / 2), escape(text));
 }
 
-// Axes box, time ticks at the bottom, value ticks on the left, axis titles.
-void svg_axes(std::string& s, const Frame& f, std::string_view x_title, std::string_view y_title,
-              bool time_labels = true) {
+// Axes box, time ticks at the bottom (labelled when time_labels) and the x title.
+void svg_time_axis(std::string& s, const Frame& f, std::string_view x_title,
+                   bool time_labels = true) {
   auto out = std::back_inserter(s);
   fmt::format_to(out,
                  "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" "
@@ -272,6 +272,17 @@ void svg_axes(std::string& s, const Frame& f, std::string_view x_title, std::str
                      px(f.bottom() + 13), human(t));
     }
   }
+  if (!x_title.empty()) {
+    fmt::format_to(out, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
+                   px(f.left + f.width / 2), px(f.bottom() + 28), escape(x_title));
+  }
+}
+
+// The time axis, value ticks on the left (log or linear) and the y title.
+void svg_axes(std::string& s, const Frame& f, std::string_view x_title, std::string_view y_title,
+              bool time_labels = true) {
+  svg_time_axis(s, f, x_title, time_labels);
+  auto out = std::back_inserter(s);
   if (f.log_y) {
     const int d0 = static_cast<int>(std::floor(std::log10(f.y0) + 1e-9));
     const int d1 = static_cast<int>(std::ceil(std::log10(f.y1) - 1e-9));
@@ -295,10 +306,6 @@ void svg_axes(std::string& s, const Frame& f, std::string_view x_title, std::str
                      "text-anchor=\"end\">{5}</text>\n",
                      px(f.left), px(y), px(f.right()), px(f.left - 4), px(y + 4), human(v));
     }
-  }
-  if (!x_title.empty()) {
-    fmt::format_to(out, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
-                   px(f.left + f.width / 2), px(f.bottom() + 28), escape(x_title));
   }
   if (!y_title.empty()) {
     const double x = f.left - 44;
@@ -789,20 +796,8 @@ std::string timeline_svg(const RunRecord& run, const std::map<std::uint32_t, std
   f.y0 = 0;
   f.y1 = 1;
   std::string s = svg_open(kW, kH, "fixation timeline");
+  svg_time_axis(s, f, "t [s]");
   auto out = std::back_inserter(s);
-  fmt::format_to(out,
-                 "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" "
-                 "stroke=\"#333\" stroke-width=\"0.8\"/>\n",
-                 px(f.left), px(f.top), px(f.width), px(f.height));
-  for (const double t : nice_ticks(f.x0, f.x1)) {
-    fmt::format_to(out,
-                   "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"#ddd\" "
-                   "stroke-width=\"0.6\"/>\n<text x=\"{0}\" y=\"{3}\" "
-                   "text-anchor=\"middle\">{4}</text>\n",
-                   px(f.X(t)), px(f.top), px(f.bottom()), px(f.bottom() + 13), human(t));
-  }
-  fmt::format_to(out, "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">t [s]</text>\n",
-                 px(f.left + f.width / 2), px(f.bottom() + 28));
   // Legend.
   fmt::format_to(out,
                  "<rect x=\"{0}\" y=\"{1}\" width=\"12\" height=\"8\" fill=\"#1f77b4\"/>\n"
