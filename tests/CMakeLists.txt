@@ -4,6 +4,8 @@ if(VERGENCE_FUZZ)
   vergence_add_subdirectories(fuzz)
   return()
 endif()
+# Helpers the tests share (test images, child processes): tests/support.
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)
 vergence_add_subdirectories(protocol firmware hil host pil vm system fuzz bench)
 
 # Formatting is part of the build's contract: every tracked source is clang-format clean.

@@ -1,6 +1,7 @@
 // The bootloader of the STM32F405 head controller. At reset it checks the application slot
 // (Updater::check_slot) and jumps to it, unless the application asked for the bootloader or the
-// slot is not valid. Then it serves headlink's boot_* messages on USART1, USB and CAN.
+// slot is not valid. Then it serves headlink's boot_* messages on USART1, USB and CAN
+// (boot::Server, the same code the HIL emulator's bootloader runs).
 #include <cstdint>
 #include <type_traits>
 
@@ -18,6 +19,7 @@
 #include "vergence/board/systick.hpp"
 #include "vergence/board/usb_device.hpp"
 #include "vergence/board/vectors.hpp"
+#include "vergence/boot/server.hpp"
 #include "vergence/boot/updater.hpp"
 
 namespace board = vergence::board;
@@ -96,6 +98,19 @@ headlink::Hello make_hello() {
   return h;
 }
 
+// The server's replies go out on every transport the link has.
+class LinkSink final : public vergence::boot::ReplySink {
+ public:
+  explicit LinkSink(board::Link& link) : link_(link) {}
+  void send(const headlink::Hello& m) override { link_.send_message(m); }
+  void send(const headlink::BootAck& m) override { link_.send_message(m); }
+  void send(const headlink::Ack& m) override { link_.send_message(m); }
+  void send(const headlink::NodeStatus& m) override { link_.send_message(m); }
+
+ private:
+  board::Link& link_;
+};
+
 }  // namespace
 
 extern "C" void SysTick_Handler() {
@@ -157,92 +172,16 @@ int main() {
   if (g_can.start(clocks.apb1_hz, {}, filters)) can = &g_can;
 
   board::Link link(headlink::kDefaultHeadNodeId, now_us, g_uart, usb, can);
-  const headlink::Hello hello = make_hello();
-  link.send_message(hello);
-
-  std::uint64_t next_status_us = 0;
-  std::uint16_t status_seq = 0;
-  std::uint64_t reset_at_us = 0;  // 0: none pending
+  LinkSink sink(link);
+  vergence::boot::Server server(updater, make_hello(), sink);
+  server.begin(now_us());
   for (;;) {
     board::LinkMessage msg;
-    while (link.receive(msg)) {
-      headlink::BootAck reply;
-      bool has_reply = false;
-      headlink::Error err = headlink::Error::ok;
-      // Only the messages the bootloader serves are decoded (a generic dispatch would link a
-      // decoder for every message of the catalogue); others are ignored.
-      switch (static_cast<headlink::MessageId>(msg.message_id)) {
-        case headlink::MessageId::hello:
-          link.send_message(hello);
-          break;
-        case headlink::MessageId::boot_enter: {
-          headlink::BootEnter m;
-          err = headlink::decode(msg.payload, m);
-          if (err != headlink::Error::ok) break;
-          reply.tag = m.tag;
-          reply.request = headlink::MessageId::boot_enter;
-          reply.error = m.magic == headlink::kBootEnterMagic ? headlink::BootError::ok
-                                                             : headlink::BootError::bad_magic;
-          has_reply = true;
-          break;
-        }
-        case headlink::MessageId::boot_erase: {
-          headlink::BootErase m;
-          err = headlink::decode(msg.payload, m);
-          if (err != headlink::Error::ok) break;
-          reply = updater.erase(m);
-          has_reply = true;
-          break;
-        }
-        case headlink::MessageId::boot_write: {
-          headlink::BootWrite m;
-          err = headlink::decode(msg.payload, m);
-          if (err != headlink::Error::ok) break;
-          reply = updater.write(m);
-          has_reply = true;
-          break;
-        }
-        case headlink::MessageId::boot_verify: {
-          headlink::BootVerify m;
-          err = headlink::decode(msg.payload, m);
-          if (err != headlink::Error::ok) break;
-          reply = updater.verify(m);
-          has_reply = true;
-          break;
-        }
-        case headlink::MessageId::boot_jump: {
-          headlink::BootJump m;
-          err = headlink::decode(msg.payload, m);
-          if (err != headlink::Error::ok) break;
-          reply = updater.jump(m);
-          has_reply = true;
-          // Leave time for the ack to go out on any transport, then reset.
-          if (reply.error == headlink::BootError::ok) reset_at_us = now_us() + 20'000;
-          break;
-        }
-        default:
-          break;
-      }
-      if (err != headlink::Error::ok) {
-        headlink::Ack nack;
-        nack.request = static_cast<headlink::MessageId>(msg.message_id);
-        nack.code = headlink::AckCode::decode_error;
-        nack.detail = static_cast<std::uint8_t>(err);
-        link.send_message(nack);
-      }
-      if (has_reply) link.send_message(reply);
-    }
+    while (link.receive(msg))
+      server.handle(msg.message_id, msg.payload, now_us());
     const std::uint64_t now = now_us();
-    if (now >= next_status_us) {
-      next_status_us = now + headlink::kNodeStatusPeriodUs;
-      headlink::NodeStatus st;
-      st.timestamp_us = static_cast<std::uint32_t>(now);
-      st.seq = status_seq++;
-      st.mode = headlink::NodeMode::bootloader;
-      st.health = slot.valid() ? headlink::Health::nominal : headlink::Health::caution;
-      link.send_message(st);
-    }
-    if (reset_at_us != 0 && now >= reset_at_us && g_uart.tx_idle()) {
+    server.poll(now);
+    if (server.reset_due(now) && g_uart.tx_idle()) {
       // A reset starts the application through the full check above.
       board::system_reset();
     }

@@ -24,7 +24,8 @@ inline void put_u32(std::vector<std::uint8_t>& v, std::size_t at, std::uint32_t 
 
 /// An image file (header area + payload) with `payload_bytes` (a multiple of 4) of payload.
 inline std::vector<std::uint8_t> make_image(std::size_t payload_bytes, std::uint32_t seed = 1,
-                                            headlink::image::Slot slot = kSlot) {
+                                            headlink::image::Slot slot = kSlot,
+                                            headlink::image::Version version = {1, 2, 3}) {
   std::vector<std::uint8_t> image(headlink::image::kHeaderAreaBytes + payload_bytes);
   std::uint32_t x = seed * 2654435761u + 1;
   for (std::size_t i = headlink::image::kHeaderAreaBytes; i < image.size(); ++i) {
@@ -34,8 +35,21 @@ inline std::vector<std::uint8_t> make_image(std::size_t payload_bytes, std::uint
   const std::size_t vt = headlink::image::kHeaderAreaBytes;
   put_u32(image, vt + 0, kRamBase + 0x1'0000u);            // initial SP
   put_u32(image, vt + 4, slot.address + 0x200u + 0x189u);  // reset handler | 1
-  headlink::image::stamp(image, slot, {1, 2, 3}, "head-controller");
+  headlink::image::stamp(image, slot, version, "head-controller");
   return image;
+}
+
+}  // namespace vergence::boot::test
+
+namespace vergence::boot::test {
+
+/// An image of `version` for the head controller's slot, or for another board.
+inline std::vector<std::uint8_t> make_image(headlink::image::Version version,
+                                            std::size_t payload_bytes = 20000,
+                                            std::uint32_t board = 1) {
+  const headlink::image::Slot slot{static_cast<headlink::image::BoardId>(board), kSlotBase,
+                                   kSlotBytes};
+  return make_image(payload_bytes, version.major + 1u, slot, version);
 }
 
 }  // namespace vergence::boot::test
