@@ -494,6 +494,11 @@ void Dispatcher::handle(const ReceivedMessage& msg) {
     case MessageId::boot_verify:
     case MessageId::boot_jump: {
       headlink::BootAck a;
+      // Every boot_* message starts with its tag (u16, little-endian): echo it, so that the
+      // host matches this refusal to its request instead of timing out.
+      if (msg.payload.size() >= 2) {
+        a.tag = static_cast<std::uint16_t>(msg.payload[0] | (msg.payload[1] << 8));
+      }
       a.request = id;
       a.error = headlink::BootError::not_in_bootloader;
       decode_counters_.count(Error::ok);

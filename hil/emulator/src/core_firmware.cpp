@@ -91,13 +91,28 @@ CoreFirmware::CoreFirmware(fw::Hal& hal, const fw::ControllerConfig& defaults,
 }
 
 bool CoreFirmware::enter_bootloader() {
+  if (!bootloader_requested_) bootloader_at_us_ = hal_.clock.now_us() + kBootEnterDelayUs;
   bootloader_requested_ = true;
-  return false;  // no emulated bootloader yet: the dispatcher refuses BootEnter
+  return true;
 }
 
-FirmwareFactory core_firmware(fw::ControllerConfig config, CoreFirmware** last) {
-  return [config, last](fw::Hal& hal) -> std::unique_ptr<Firmware> {
-    auto fw = std::make_unique<CoreFirmware>(hal, config);
+void CoreFirmware::poll() {
+  dispatcher_.poll();
+  if (bootloader_requested_ && hal_.clock.now_us() >= bootloader_at_us_) {
+    reset_ = ResetRequest::reset_into_bootloader;
+  }
+}
+
+FirmwareFactory core_firmware(fw::ControllerConfig config, CoreFirmware** last,
+                              fw::NodeIdentity identity) {
+  return [config, last, identity](fw::Hal& hal,
+                                  const BootedImage& image) -> std::unique_ptr<Firmware> {
+    fw::NodeIdentity id = identity;
+    id.firmware_major = image.version.major;
+    id.firmware_minor = image.version.minor;
+    id.firmware_patch = image.version.patch;
+    id.capabilities |= headlink::capability::kBootloader;
+    auto fw = std::make_unique<CoreFirmware>(hal, config, id);
     if (last != nullptr) *last = fw.get();
     return fw;
   };

@@ -1,5 +1,6 @@
 #include "vergence/emulator/emulator.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -41,6 +42,7 @@ Emulator::Emulator(plant::RobotParams robot, EmulatorOptions options, FirmwareFa
       hal_(plant_),
       link_(options_.link_capacity, plant::Rng::derive_seed(plant_.params().simulation.seed, 7)),
       flash_(options_.param_flash_bytes, options_.param_flash_file),
+      app_slot_(options_.app_slot_file),
       fw_hal_{hal_, hal_, link_, flash_},
       factory_(std::move(firmware)),
       fault_active_(options_.faults.size(), false) {
@@ -54,11 +56,18 @@ Emulator::Emulator(plant::RobotParams robot, EmulatorOptions options, FirmwareFa
   if (!options_.log_path.empty()) {
     log_.open(options_.log_path, plant_, rate / static_cast<double>(log_every_ticks_));
   }
-  boot_at_us_ = static_cast<std::uint64_t>(std::llround(options_.boot_time_s * 1e6));
-  if (*boot_at_us_ == 0) {
-    boot_at_us_.reset();
-    boot();
+  // The factory's image: only into a slot that was never programmed (an interrupted update
+  // must leave the node in its bootloader, as it would the board).
+  const auto erased = app_slot_.read(head_controller_updater_config().slot.address,
+                                     head_controller_updater_config().slot.capacity);
+  if (!options_.blank_slot &&
+      std::all_of(erased.begin(), erased.end(), [](std::uint8_t b) { return b == 0xFF; })) {
+    boot::Updater factory(app_slot_, head_controller_updater_config());
+    if (!program_image(factory, stand_in_image(options_.version))) {
+      throw std::logic_error("emulator: the stand-in application image did not verify");
+    }
   }
+  schedule_boot();
   log_.write_row(plant_);
 }
 
@@ -68,22 +77,57 @@ Emulator::~Emulator() {
 }
 
 void Emulator::boot() {
-  firmware_ = factory_(fw_hal_);
   ++power_ons_;
+  const boot::Updater updater(app_slot_, head_controller_updater_config());
+  const boot::SlotCheck slot = updater.check_slot();
+  if (boot_request_ || !slot.valid()) {
+    boot_request_ = false;
+    headlink::Hello hello;
+    hello.schema_hash = headlink::kSchemaHash;
+    hello.firmware_major = options_.version.major;
+    hello.firmware_minor = options_.version.minor;
+    hello.firmware_patch = options_.version.patch;
+    hello.board_id = static_cast<std::uint16_t>(head_controller_updater_config().slot.board);
+    hello.node_id = options_.node_id;
+    hello.capabilities = headlink::capability::kStream | headlink::capability::kBootloader;
+    in_bootloader_ = true;
+    firmware_ = std::make_unique<BootloaderFirmware>(fw_hal_, app_slot_, hello);
+    log_.note_event(slot.valid() ? "boot:bootloader" : "boot:bootloader:no_valid_image");
+    return;
+  }
+  in_bootloader_ = false;
+  running_image_ = slot.header;
+  BootedImage image;
+  image.version = slot.header.version;
+  image.name = slot.header.name;
+  firmware_ = factory_(fw_hal_, image);
   log_.note_event("boot");
 }
 
-void Emulator::power_cycle() {
-  firmware_.reset();
-  hal_.outputs_off();
-  link_.reset();
-  log_.note_event("reset");
+void Emulator::schedule_boot() {
   boot_at_us_ =
       plant_.time_us() + static_cast<std::uint64_t>(std::llround(options_.boot_time_s * 1e6));
   if (*boot_at_us_ == plant_.time_us()) {
     boot_at_us_.reset();
     boot();
   }
+}
+
+void Emulator::power_cycle() {
+  firmware_.reset();
+  hal_.outputs_off();
+  link_.reset();
+  boot_request_ = false;
+  log_.note_event("reset");
+  schedule_boot();
+}
+
+void Emulator::software_reset(bool into_bootloader) {
+  firmware_.reset();
+  hal_.outputs_off();
+  boot_request_ = boot_request_ || into_bootloader;
+  log_.note_event(into_bootloader ? "reset:into_bootloader" : "reset:software");
+  schedule_boot();
 }
 
 void Emulator::set_fault(const FaultSpec& f, bool active) {
@@ -184,7 +228,12 @@ void Emulator::step() {
   }
   if (firmware_) {
     firmware_->poll();
-    firmware_->servo_tick();
+    const ResetRequest request = firmware_->reset_request();
+    if (request != ResetRequest::none) {
+      software_reset(request == ResetRequest::reset_into_bootloader);
+    } else {
+      firmware_->servo_tick();
+    }
   }
   plant_.advance_tick();
   if (plant_.ticks() % log_every_ticks_ == 0) log_.write_row(plant_);

@@ -7,21 +7,34 @@
 
 namespace vergence::emulator {
 
-SimulatedFlash::SimulatedFlash(std::size_t size_bytes, std::filesystem::path backing_file)
-    : bytes_(size_bytes, 0xFF), backing_file_(std::move(backing_file)) {
-  if (backing_file_.empty()) return;
-  std::ifstream in(backing_file_, std::ios::binary);
-  if (!in) return;  // first run: starts erased
+std::vector<std::uint8_t> load_flash_file(const std::filesystem::path& file, std::size_t bytes,
+                                          const char* what) {
+  std::vector<std::uint8_t> out(bytes, 0xFF);
+  if (file.empty()) return out;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return out;  // first run: starts erased
   const std::vector<char> stored{std::istreambuf_iterator<char>(in),
                                  std::istreambuf_iterator<char>()};
-  if (stored.size() != bytes_.size()) {
-    throw std::runtime_error(backing_file_.string() + ": flash image has " +
-                             std::to_string(stored.size()) + " bytes, expected " +
-                             std::to_string(bytes_.size()) + " (delete it to start erased)");
+  if (stored.size() != bytes) {
+    throw std::runtime_error(file.string() + ": " + what + " has " + std::to_string(stored.size()) +
+                             " bytes, expected " + std::to_string(bytes) +
+                             " (delete it to start erased)");
   }
-  std::transform(stored.begin(), stored.end(), bytes_.begin(),
+  std::transform(stored.begin(), stored.end(), out.begin(),
                  [](char c) { return static_cast<std::uint8_t>(c); });
+  return out;
 }
+
+void store_flash_file(const std::filesystem::path& file, std::span<const std::uint8_t> bytes) {
+  if (file.empty()) return;
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+}
+
+SimulatedFlash::SimulatedFlash(std::size_t size_bytes, std::filesystem::path backing_file)
+    : bytes_(load_flash_file(backing_file, size_bytes, "flash image")),
+      backing_file_(std::move(backing_file)) {}
 
 bool SimulatedFlash::read(std::size_t offset, std::span<std::uint8_t> out) {
   if (offset > bytes_.size() || out.size() > bytes_.size() - offset) return false;
@@ -54,10 +67,7 @@ bool SimulatedFlash::write(std::size_t offset, std::span<const std::uint8_t> dat
 }
 
 void SimulatedFlash::persist() const {
-  if (backing_file_.empty()) return;
-  std::ofstream out(backing_file_, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes_.data()),
-            static_cast<std::streamsize>(bytes_.size()));
+  store_flash_file(backing_file_, bytes_);
 }
 
 }  // namespace vergence::emulator

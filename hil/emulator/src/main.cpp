@@ -1,6 +1,7 @@
 // vergence-hil: a head controller without hardware. Runs the firmware core on the plant of a
 // robot file, in simulated time as fast as the CPU allows or paced to real time, serving
-// headlink on a pty, a serial line or a USB FunctionFS gadget, and writes the ground truth.
+// headlink on a pty, a serial line or a USB FunctionFS gadget (the bootloader's update
+// messages included), and writes the ground truth.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -43,7 +44,12 @@ Ground truth (--log FILE): CSV, '#' comment lines first, then one row per 1/--lo
   distance_m, and the events (boot, reset, start:/end:<fault>) since the previous row.
 The same seed gives a byte-identical log.
 
-Not yet served: SocketCAN (--can) and the bootloader protocol (BootEnter is refused).
+Bootloader: BootEnter reboots the node into the head controller's bootloader (the board's own
+update logic over an emulated application slot), which takes `vergence head flash`; after a
+verified update the firmware core starts again reporting the image's version. --app-slot FILE
+keeps the slot between runs; --blank-slot starts without an application (in the bootloader).
+
+Not yet served: SocketCAN (--can).
 )";
 
 }  // namespace
@@ -60,6 +66,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> fault_flags;
   double boot_time_s = 0.0;
   std::string flash_path;
+  std::string app_slot_path;
+  bool blank_slot = false;
   bool pty = false;
   std::string serial_path;
   std::string ffs_dir;
@@ -85,6 +93,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--flash", flash_path,
                  "keep the parameter sector (boot counter, parameters) in this file");
+  app.add_option("--app-slot", app_slot_path,
+                 "keep the application slot (what `vergence head flash` writes) in this file");
+  app.add_flag("--blank-slot", blank_slot,
+               "start with an erased application slot: the node waits in its bootloader");
   app.add_flag("--pty", pty, "serve headlink on a new pseudo-terminal (its path is printed)");
   app.add_option("--serial", serial_path, "serve headlink on this serial device");
   app.add_option("--ffs", ffs_dir,
@@ -118,10 +130,12 @@ int main(int argc, char** argv) {
 
     fw::NodeIdentity identity;
     identity.node_id = static_cast<std::uint8_t>(node_id);
-    const fw::ControllerConfig config = emulator::controller_config_for(robot);
-    emulator::Emulator emu(robot, options, [config, identity](fw::Hal& hal) {
-      return std::make_unique<emulator::CoreFirmware>(hal, config, identity);
-    });
+    options.node_id = identity.node_id;
+    options.app_slot_file = app_slot_path;
+    options.blank_slot = blank_slot;
+    emulator::Emulator emu(
+        robot, options,
+        emulator::core_firmware(emulator::controller_config_for(robot), nullptr, identity));
 
     std::unique_ptr<link::StreamTransport> transport;
     if (pty) {

@@ -11,3 +11,4 @@ vergence_add_gtest(hil_emulator_determinism_test SOURCES determinism_test.cpp LI
 vergence_add_gtest(hil_emulator_parts_test SOURCES parts_test.cpp LIBS vergence::emulator LABELS unit)
 vergence_add_gtest(hil_emulator_headlink_test SOURCES headlink_test.cpp LIBS vergence::emulator LABELS hil)
 vergence_add_gtest(hil_emulator_stream_bridge_test SOURCES stream_bridge_test.cpp LIBS vergence_emulator_bridges LABELS hil)
+vergence_add_gtest(hil_emulator_bootloader_test SOURCES bootloader_test.cpp LIBS vergence::emulator LABELS hil)

@@ -13,15 +13,6 @@
 namespace vergence::emulator::test {
 namespace {
 
-template <class M>
-void host_send(HilRig& rig, const M& m) {
-  std::array<std::uint8_t, headlink::kMaxPayloadBytes> buf{};
-  const auto n = headlink::encode(m, buf);
-  ASSERT_TRUE(n.ok());
-  rig.emu->link().host_send(static_cast<std::uint8_t>(M::kInfo.id),
-                            std::span<const std::uint8_t>(buf.data(), n.value));
-}
-
 struct Received {
   std::vector<headlink::Hello> hellos;
   std::vector<headlink::AxisStates> states;

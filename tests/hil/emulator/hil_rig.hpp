@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <memory>
 
+#include "headlink/messages.hpp"
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/emulator/emulator.hpp"
 #include "vergence/plant/config.hpp"
@@ -66,5 +68,15 @@ struct HilRig {
     }
   }
 };
+
+// Sends one headlink message from the host's end of the in-process link.
+template <class M>
+void host_send(HilRig& rig, const M& m) {
+  std::array<std::uint8_t, headlink::kMaxPayloadBytes> buf{};
+  const auto n = headlink::encode(m, buf);
+  ASSERT_TRUE(n.ok());
+  rig.emu->link().host_send(static_cast<std::uint8_t>(M::kInfo.id),
+                            std::span<const std::uint8_t>(buf.data(), n.value));
+}
 
 }  // namespace vergence::emulator::test

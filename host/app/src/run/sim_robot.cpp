@@ -40,11 +40,8 @@ struct SimRobot::Impl {
   explicit Impl(const SimRobotOptions& o)
       : robot(emulator::with_seed(plant::load_robot_config(o.robot_file), o.seed)),
         emu(robot, make_options(o),
-            [config = emulator::controller_config_for(robot)](fw::Hal& hal) {
-              fw::NodeIdentity identity;
-              identity.node_id = kNode;
-              return std::make_unique<emulator::CoreFirmware>(hal, config, identity);
-            }),
+            emulator::core_firmware(emulator::controller_config_for(robot), nullptr,
+                                    fw::NodeIdentity{.node_id = kNode})),
         pipe(link::make_in_process_stream_pair()),
         bridge(*pipe.b, emu.link(), kNode),
         channel(link::make_stream_channel(*pipe.a)),

@@ -4,7 +4,8 @@
 //   2. the boot counter is incremented and the store written back (so a reset shows);
 //   3. the controller starts (parameter_store_corrupt raised if the store was bad);
 //   4. the dispatcher sends Hello with the boot counter.
-// The emulator has no bootloader yet: BootEnter is refused (BoardServices returns false).
+// BootEnter is accepted: 20 ms later (the ack must leave first, as on the board) the firmware
+// asks the emulator for a reset into the bootloader (bootloader.hpp).
 #pragma once
 
 #include <memory>
@@ -28,8 +29,12 @@ class CoreFirmware final : public Firmware, private fw::BoardServices {
   CoreFirmware(fw::Hal& hal, const fw::ControllerConfig& defaults,
                const fw::NodeIdentity& identity = {});
 
+  // Delay between BootEnter's ack and the reset into the bootloader (the board's too).
+  static constexpr std::uint64_t kBootEnterDelayUs = 20'000;
+
   void servo_tick() override { controller_.tick(); }
-  void poll() override { dispatcher_.poll(); }
+  void poll() override;
+  ResetRequest reset_request() const override { return reset_; }
 
   fw::Controller& controller() { return controller_; }
   const fw::Controller& controller() const { return controller_; }
@@ -48,10 +53,14 @@ class CoreFirmware final : public Firmware, private fw::BoardServices {
   fw::Controller controller_;
   fw::Dispatcher dispatcher_;
   bool bootloader_requested_ = false;
+  std::uint64_t bootloader_at_us_ = 0;
+  ResetRequest reset_ = ResetRequest::none;
 };
 
 // A factory for Emulator: each power-on builds a fresh CoreFirmware with this configuration.
+// Its Hello reports `identity` with the firmware version of the image the bootloader started.
 // `last` (optional) is set to the instance that is running, for tests to reach its controller.
-FirmwareFactory core_firmware(fw::ControllerConfig config, CoreFirmware** last = nullptr);
+FirmwareFactory core_firmware(fw::ControllerConfig config, CoreFirmware** last = nullptr,
+                              fw::NodeIdentity identity = {});
 
 }  // namespace vergence::emulator

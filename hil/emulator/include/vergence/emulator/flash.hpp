@@ -14,6 +14,13 @@
 
 namespace vergence::emulator {
 
+// A flash area's backing file: its bytes if the file exists (it must have exactly `bytes`;
+// otherwise std::runtime_error names the file, `what` it holds and both sizes), else erased
+// bytes. store_flash_file() writes it back.
+std::vector<std::uint8_t> load_flash_file(const std::filesystem::path& file, std::size_t bytes,
+                                          const char* what);
+void store_flash_file(const std::filesystem::path& file, std::span<const std::uint8_t> bytes);
+
 class SimulatedFlash final : public fw::ParamFlash {
  public:
   // A sector of `size_bytes`, erased. With a `backing_file`, its contents are loaded from the
