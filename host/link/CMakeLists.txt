@@ -13,7 +13,8 @@ add_library(vergence_link
   src/client.cpp
   src/decode.cpp
   src/connection.cpp
-  src/params.cpp)
+  src/params.cpp
+  src/updater.cpp)
 add_library(vergence::link ALIAS vergence_link)
 target_include_directories(vergence_link PUBLIC include)
 target_link_libraries(vergence_link PUBLIC vergence::headlink nlohmann_json::nlohmann_json Threads::Threads PRIVATE PkgConfig::LIBUSB yaml-cpp)

@@ -3,11 +3,14 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <mutex>
 #include <sstream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "headlink/messages.hpp"
 #include "vergence/app/command.hpp"
@@ -18,6 +21,7 @@
 #include "vergence/link/error.hpp"
 #include "vergence/link/params.hpp"
 #include "vergence/link/socketcan.hpp"
+#include "vergence/link/updater.hpp"
 #include "vergence/link/usb.hpp"
 
 namespace {
@@ -409,18 +413,20 @@ void setup_head(CLI::App& top) {
     {
       auto* c = p->add_subcommand("dump", "Write every parameter as YAML (stdout or a file)");
       auto file = std::make_shared<std::string>();
-      auto max_id = std::make_shared<int>(255);
+      auto max_id = std::make_shared<int>(-1);
       add_link_options(c, *o);
       c->add_option("file", *file, "output file (default: stdout)");
-      c->add_option("--max-id", *max_id, "highest parameter id to read")
-          ->capture_default_str()
+      c->add_option("--max-id", *max_id,
+                    "read every id from 0 to this one (default: the node's and every axis' "
+                    "parameters, as docs/firmware.md lays them out)")
           ->check(CLI::Range(0, 65534));
       c->callback([=] {
         run([&] {
           auto s = open_session(*o);
-          const auto yaml = link::params_to_yaml(
-              link::read_all_params(*s->client, static_cast<std::uint16_t>(*max_id)),
-              s->client->node_hello());
+          const auto params =
+              *max_id < 0 ? link::read_all_params(*s->client)
+                          : link::read_all_params(*s->client, static_cast<std::uint16_t>(*max_id));
+          const auto yaml = link::params_to_yaml(params, s->client->node_hello());
           if (file->empty()) {
             std::cout << yaml;
           } else {
@@ -482,6 +488,97 @@ void setup_head(CLI::App& top) {
           std::printf("active faults: %s\n", fault_list(st->active_faults).c_str());
         else
           throw CommandError{"no NodeStatus from the head controller within the timeout"};
+      });
+    });
+  }
+
+  // ---- flash ------------------------------------------------------------------------------
+  {
+    auto* c = head->add_subcommand(
+        "flash",
+        "Update the head controller's firmware through its bootloader (image from the firmware "
+        "build: build/firmware/head-controller.bin)");
+    c->footer(
+        "The image is checked before anything is sent; the controller reboots into its "
+        "bootloader, the image is erased, written in 128-byte chunks and verified (CRC-32 and "
+        "SHA-256) there, and the controller reboots into it. Its version must then be the "
+        "image's. Parameters are read before and restored if the new firmware lost any. An "
+        "interrupted update (Ctrl-C, a lost link) leaves the controller in its bootloader; the "
+        "same command resumes it. docs/flashing.md has the other ways (SWD, ROM DFU).");
+    auto o = std::make_shared<LinkOptions>();
+    auto file = std::make_shared<std::string>();
+    auto no_resume = std::make_shared<bool>(false);
+    auto no_params = std::make_shared<bool>(false);
+    auto quiet = std::make_shared<bool>(false);
+    add_link_options(c, *o);
+    c->add_option("file", *file, "image file (.bin with its image header)")->required();
+    c->add_flag("--restart", *no_resume,
+                "write the whole image even if a partial one could resume");
+    c->add_flag("--no-keep-params", *no_params,
+                "do not read the parameters before nor restore them after");
+    c->add_flag("--quiet", *quiet, "no progress bar");
+    c->callback([=] {
+      run([&] {
+        link::FirmwareImage img;
+        try {
+          img = link::load_firmware_image(*file);
+        } catch (const link::UpdateError& e) {
+          throw CommandError{e.what()};
+        }
+        std::printf("image: %.*s %s, %zu bytes, board %u\n",
+                    static_cast<int>(strnlen(img.header.name.data(), img.header.name.size())),
+                    img.header.name.data(), link::version_string(img.header.version).c_str(),
+                    img.bytes.size(), img.header.board_id);
+        std::fflush(stdout);
+        auto s = open_session(*o);
+        link::UpdateOptions options;
+        options.resume = !*no_resume;
+        options.keep_params = !*no_params;
+        g_interrupted = 0;
+        std::signal(SIGINT, [](int) { g_interrupted = 1; });
+        options.cancelled = [] { return g_interrupted != 0; };
+        const bool tty = isatty(STDERR_FILENO) != 0;
+        const auto start = std::chrono::steady_clock::now();
+        int last_percent = -1;
+        auto last_phase = link::UpdateProgress::Phase::entering;
+        options.progress = [&](const link::UpdateProgress& p) {
+          if (*quiet) return;
+          const int percent =
+              p.bytes_total == 0 ? 0 : static_cast<int>(100 * p.bytes_done / p.bytes_total);
+          if (percent == last_percent && p.phase == last_phase) return;
+          // On a terminal one line redrawn; in a log a line per phase and per 10 %.
+          if (!tty && p.phase == last_phase && percent / 10 == last_percent / 10) return;
+          last_percent = percent;
+          last_phase = p.phase;
+          constexpr int kWidth = 30;
+          const int filled = percent * kWidth / 100;
+          std::fprintf(stderr, "%sflash: %-24s [%.*s%*s] %3d%%  %zu/%zu bytes%s", tty ? "\r" : "",
+                       link::to_string(p.phase), filled, "##############################",
+                       kWidth - filled, "", percent, p.bytes_done, p.bytes_total, tty ? "" : "\n");
+          std::fflush(stderr);
+        };
+        link::UpdateResult r;
+        try {
+          r = link::update_firmware(*s->client, img, options);
+        } catch (const link::UpdateError& e) {
+          if (!*quiet && tty) std::fprintf(stderr, "\n");
+          throw CommandError{e.what()};
+        }
+        if (!*quiet && tty) std::fprintf(stderr, "\n");
+        const double secs =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::printf(
+            "flashed %s (was %s): %zu bytes sent in %.1f s%s\n",
+            link::version_string(r.after).c_str(),
+            r.was_in_bootloader ? "in its bootloader" : link::version_string(r.before).c_str(),
+            r.bytes_sent, secs,
+            r.resumed_at != 0 ? (", resumed at byte " + std::to_string(r.resumed_at)).c_str() : "");
+        if (r.params_checked != 0) {
+          std::printf("parameters: %zu checked, %zu restored\n", r.params_checked,
+                      r.params_restored);
+        } else if (!*no_params) {
+          std::printf("parameters: not checked (no application was running before)\n");
+        }
       });
     });
   }

@@ -357,7 +357,8 @@ bool Client::wait_for_time_sync(std::size_t n, Duration timeout) {
 }
 
 template <headlink::Message Command>
-ReceivedMessage Client::request(Command command, const char* what) {
+ReceivedMessage Client::request(Command command, const char* what, Duration timeout) {
+  if (timeout == Duration::zero()) timeout = options_.command_timeout;
   if (!running_)
     throw ClientError{ClientError::Kind::not_connected,
                       std::string{"cannot send "} + what + ": not connected (call connect())"};
@@ -378,18 +379,17 @@ ReceivedMessage Client::request(Command command, const char* what) {
     send_or_throw(status, what);
   }
   std::unique_lock lock{mutex_};
-  const bool answered = changed_.wait_for(lock, options_.command_timeout,
-                                          [&] { return stop_ || pending_[tag].has_value(); });
+  const bool answered =
+      changed_.wait_for(lock, timeout, [&] { return stop_ || pending_[tag].has_value(); });
   auto reply = std::move(pending_[tag]);
   pending_.erase(tag);
   if (!answered || !reply)
-    throw ClientError{ClientError::Kind::timeout,
-                      std::string{"no reply from head controller node "} +
-                          std::to_string(options_.node_id) + " to " + what + " within " +
-                          std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                             options_.command_timeout)
-                                             .count()) +
-                          " ms"};
+    throw ClientError{
+        ClientError::Kind::timeout,
+        std::string{"no reply from head controller node "} + std::to_string(options_.node_id) +
+            " to " + what + " within " +
+            std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count()) +
+            " ms"};
   return std::move(*reply);
 }
 
@@ -487,5 +487,33 @@ void Client::param_reset(std::uint16_t param_id) {
 void Client::fault_clear(std::uint16_t code, std::uint8_t axis) {
   expect_ack(request(headlink::FaultClear{0, code, axis}, "FaultClear"), "FaultClear");
 }
+
+}  // namespace vergence::link
+
+namespace vergence::link {
+
+template <class BootStep>
+headlink::BootAck Client::boot_step(BootStep step, Duration timeout) {
+  const ReceivedMessage reply = request(step, BootStep::kInfo.name.data(), timeout);
+  headlink::BootAck ack{};
+  if (reply.message_id == static_cast<std::uint8_t>(MessageId::boot_ack) &&
+      headlink::decode(reply.payload, ack) == headlink::Error::ok) {
+    return ack;
+  }
+  headlink::Ack nack{};
+  if (reply.message_id == static_cast<std::uint8_t>(MessageId::ack) &&
+      headlink::decode(reply.payload, nack) == headlink::Error::ok) {
+    throw ClientError{ClientError::Kind::refused, std::string{BootStep::kInfo.name} +
+                                                      " refused: " + describe_refusal(nack.code)};
+  }
+  throw ClientError{ClientError::Kind::link,
+                    std::string{"unexpected reply to "} + std::string{BootStep::kInfo.name}};
+}
+
+template headlink::BootAck Client::boot_step(headlink::BootEnter, Duration);
+template headlink::BootAck Client::boot_step(headlink::BootErase, Duration);
+template headlink::BootAck Client::boot_step(headlink::BootWrite, Duration);
+template headlink::BootAck Client::boot_step(headlink::BootVerify, Duration);
+template headlink::BootAck Client::boot_step(headlink::BootJump, Duration);
 
 }  // namespace vergence::link

@@ -91,6 +91,23 @@ ParamSet read_all_params(Client& client, std::uint16_t max_id) {
   return params;
 }
 
+ParamSet read_all_params(Client& client) {
+  constexpr std::uint32_t kBlock = 0x100, kFieldsPerBlock = 0x40, kBlocks = 1 + 6;
+  ParamSet params;
+  for (std::uint32_t b = 0; b < kBlocks; ++b) {
+    for (std::uint32_t f = 0; f < kFieldsPerBlock; ++f) {
+      const auto id = static_cast<std::uint16_t>(b * kBlock + f);
+      try {
+        const auto v = client.param_get(id);
+        params[id] = {v.type, v.raw};
+      } catch (const ClientError& e) {
+        if (e.kind() != ClientError::Kind::refused) throw;
+      }
+    }
+  }
+  return params;
+}
+
 std::string params_to_yaml(const ParamSet& params, const headlink::Hello& node) {
   YAML::Emitter out;
   out << YAML::BeginMap << YAML::Key << "headlink_params" << YAML::Value << 1;

@@ -25,6 +25,8 @@
 #include <thread>
 #include <vector>
 
+#include "hil_process.hpp"
+#include "shell.hpp"
 #include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/app/run/report.hpp"
@@ -48,89 +50,15 @@ using namespace vergence;
 
 const std::string kConfig = VERGENCE_CONFIG_DIR;
 
-// A new directory under the system's temporary directory (removed by the test that made it).
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("vergence_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using vergence::test::fresh_dir;
 
 #ifdef VERGENCE_HIL_EXE
 
-// `vergence-hil --pty --realtime` for the duration of a test: started by posix_spawn, its pty
-// path read from the "pty: PATH" line on its stdout, stopped (SIGTERM, then SIGKILL) by its pid.
-class HilProcess {
+// `vergence-hil --pty --realtime` on the default robot.
+class HilProcess : public vergence::test::HilProcess {
  public:
-  explicit HilProcess(double duration_s) {
-    int fds[2];
-    if (pipe(fds) != 0) return;
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
-    posix_spawn_file_actions_addclose(&actions, fds[0]);
-    posix_spawn_file_actions_addclose(&actions, fds[1]);
-    const std::string robot = kConfig + "/robot/default.yaml";
-    const std::string duration = std::to_string(duration_s);
-    std::vector<std::string> args{VERGENCE_HIL_EXE, "--pty",   "--realtime", "--duration",
-                                  duration,         "--robot", robot};
-    std::vector<char*> argv;
-    for (auto& a : args)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, VERGENCE_HIL_EXE, &actions, nullptr, argv.data(), environ) != 0)
-      pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-    close(fds[1]);
-    out_ = fds[0];
-    if (pid_ > 0) read_pty_line(5s);
-  }
-  ~HilProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      int status = 0;
-      const auto deadline = std::chrono::steady_clock::now() + 3s;
-      while (waitpid(pid_, &status, WNOHANG) == 0) {
-        if (std::chrono::steady_clock::now() > deadline) {
-          kill(pid_, SIGKILL);
-          waitpid(pid_, &status, 0);
-          break;
-        }
-        std::this_thread::sleep_for(20ms);
-      }
-    }
-    if (out_ >= 0) close(out_);
-  }
-  HilProcess(const HilProcess&) = delete;
-  HilProcess& operator=(const HilProcess&) = delete;
-
-  const std::string& pty() const { return pty_; }
-  const std::string& output() const { return text_; }
-
- private:
-  void read_pty_line(std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      pollfd p{out_, POLLIN, 0};
-      if (poll(&p, 1, 100) <= 0) continue;
-      std::array<char, 256> buffer{};
-      const ssize_t n = read(out_, buffer.data(), buffer.size());
-      if (n <= 0) return;  // the child exited
-      text_.append(buffer.data(), static_cast<std::size_t>(n));
-      const auto at = text_.find("pty: ");
-      const auto end = at == std::string::npos ? at : text_.find('\n', at);
-      if (end != std::string::npos) {
-        pty_ = text_.substr(at + 5, end - at - 5);
-        return;
-      }
-    }
-  }
-
-  pid_t pid_ = -1;
-  int out_ = -1;
-  std::string text_;
-  std::string pty_;
+  explicit HilProcess(double duration_s)
+      : vergence::test::HilProcess(VERGENCE_HIL_EXE, kConfig + "/robot/default.yaml", duration_s) {}
 };
 
 // Stereo PNGs for a camera that always sees one X-junction target at the principal point of

@@ -14,6 +14,7 @@
 
 #include "headlink/can.hpp"
 #include "headlink/stream.hpp"
+#include "shell.hpp"
 
 #ifndef VERGENCE_EXE
 #error "VERGENCE_EXE (path of the vergence executable) must be defined"
@@ -24,22 +25,8 @@
 
 namespace {
 
-struct Output {
-  int status = -1;
-  std::string text;
-};
-
-Output run(const std::string& command) {
-  Output out;
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return out;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), p) != nullptr)
-    out.text += buffer.data();
-  const int status = pclose(p);
-  out.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
+using vergence::test::Output;
+using vergence::test::run;
 
 // fake_head serving on a pty for the duration of a test (started and stopped by its pid).
 class FakeHead {

@@ -115,6 +115,13 @@ class Client {
   void fault_clear(std::uint16_t code = headlink::kAllFaults,
                    std::uint8_t axis = headlink::kNoAxis);
 
+  // ---- bootloader (updater.hpp drives these) ------------------------------------------------
+  // One boot_* step, answered by the node's BootAck (returned as it is, errors included; only a
+  // missing answer throws ClientError::timeout). `timeout` 0 = the command timeout; erasing
+  // flash takes seconds on the board.
+  template <class BootStep>
+  headlink::BootAck boot_step(BootStep step, Duration timeout = Duration::zero());
+
   // ---- telemetry ---------------------------------------------------------------------------
   // Subscribes to one node-to-host message type; returns an id for unsubscribe().
   template <headlink::Message M>
@@ -147,7 +154,7 @@ class Client {
   void handle(const ReceivedMessage& message);
   // Sends a command with a fresh tag and waits for the reply carrying that tag.
   template <headlink::Message Command>
-  ReceivedMessage request(Command command, const char* what);
+  ReceivedMessage request(Command command, const char* what, Duration timeout = Duration::zero());
   void expect_ack(const ReceivedMessage& reply, const char* what) const;
   void send_or_throw(IoStatus status, const char* what) const;
 

@@ -26,6 +26,9 @@ using ParamSet = std::map<std::uint16_t, ParamEntry>;
 
 // Reads every parameter id from 0 to max_id that the node knows.
 ParamSet read_all_params(Client& client, std::uint16_t max_id);
+// Reads every parameter of the head controller's table layout (docs/firmware.md): node
+// parameters at 0x00–0x3F, axis a's at 0x100·(a+1) + 0x00–0x3F, for the six axes.
+ParamSet read_all_params(Client& client);
 std::string params_to_yaml(const ParamSet& params, const headlink::Hello& node);
 // Throws std::runtime_error naming `source`, the key and what was expected.
 ParamSet params_from_yaml(const std::string& text, const std::string& source);

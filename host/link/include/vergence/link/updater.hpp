@@ -1,0 +1,84 @@
+// The host's firmware updater (`vergence head flash`): writes an image file to the head
+// controller through its bootloader, over whichever transport the client runs on.
+//
+//   1. The image file is checked before anything is sent (header, board, size, CRC-32,
+//      SHA-256: headlink/image.hpp), and the application's parameters are read.
+//   2. BootEnter; the node reboots into its bootloader (a new Hello, boot_* steps answered).
+//      The bootloader's board must be the image's; if not, it is sent back to its application
+//      (BootJump) and nothing is erased.
+//   3. BootErase, BootWrite in order (128-byte chunks, each acknowledged with the next
+//      offset; a lost ack is recovered by asking again), BootVerify (CRC-32 and SHA-256 over
+//      what the node wrote), BootJump.
+//   4. After the reboot the node's Hello must report the image's version; its parameters are
+//      compared with those read in step 1 and any that differ are set back and saved.
+// Resuming: when the node is already in its bootloader with part of an image written (the
+// previous run was interrupted), writing continues at the node's next offset; if the bytes
+// already there were of another image, the verify fails and the update starts over once.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "headlink/image.hpp"
+#include "vergence/link/client.hpp"
+#include "vergence/link/params.hpp"
+
+namespace vergence::link {
+
+class UpdateError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct FirmwareImage {
+  std::vector<std::uint8_t> bytes;  // header area + payload, as the slot holds it
+  headlink::image::Header header;
+};
+
+// Reads and checks an image file. Throws UpdateError naming the file and what is wrong.
+FirmwareImage load_firmware_image(const std::filesystem::path& path);
+// The same check over bytes already in memory (`source` names them in errors).
+FirmwareImage check_firmware_image(std::vector<std::uint8_t> bytes, const std::string& source);
+
+struct UpdateProgress {
+  enum class Phase { entering, erasing, writing, verifying, rebooting, parameters };
+  Phase phase = Phase::entering;
+  std::size_t bytes_done = 0;
+  std::size_t bytes_total = 0;
+};
+const char* to_string(UpdateProgress::Phase phase);
+
+struct UpdateOptions {
+  bool resume = true;       // continue a partly written image the bootloader still holds
+  bool keep_params = true;  // read the parameters before, restore any that changed after
+  Duration reboot_timeout = std::chrono::seconds{5};
+  Duration erase_timeout = std::chrono::seconds{10};  // a 128 KiB sector takes ~2 s on an F405
+  int retries = 5;                                    // per step, on a missing answer
+  std::function<void(const UpdateProgress&)> progress;
+  // Polled between steps; true stops the update (it can be resumed).
+  std::function<bool()> cancelled;
+};
+
+struct UpdateResult {
+  headlink::image::Version before{};  // the application's version before (0.0.0 if none ran)
+  headlink::image::Version after{};
+  std::size_t bytes_sent = 0;
+  std::size_t resumed_at = 0;  // offset writing started at (0 = from the start)
+  bool was_in_bootloader = false;
+  std::size_t params_checked = 0;
+  std::size_t params_restored = 0;
+};
+
+// Runs the whole update on a connected client. Throws UpdateError (with what happened and what
+// to do) or ClientError.
+UpdateResult update_firmware(Client& client, const FirmwareImage& image,
+                             const UpdateOptions& options = {});
+
+std::string version_string(const headlink::image::Version& v);
+
+}  // namespace vergence::link

@@ -1,0 +1,273 @@
+// The host's updater (host/link/updater.hpp) against the emulated head controller: the
+// firmware core and the board's bootloader logic behind headlink's stream framing, run in real
+// time on its own thread, as `vergence head flash` meets a node.
+#include "vergence/link/updater.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "headlink/image.hpp"
+#include "test_image.hpp"
+#include "vergence/emulator/core_firmware.hpp"
+#include "vergence/emulator/emulator.hpp"
+#include "vergence/emulator/stream_bridge.hpp"
+#include "vergence/link/channel.hpp"
+#include "vergence/link/inprocess.hpp"
+#include "vergence/plant/config.hpp"
+
+namespace {
+
+namespace image = headlink::image;
+namespace link = vergence::link;
+namespace emulator = vergence::emulator;
+using namespace std::chrono_literals;
+
+constexpr std::uint8_t kNode = 10;
+
+std::vector<std::uint8_t> test_image(image::Version v, std::size_t payload = 20000,
+                                     std::uint32_t board = 1) {
+  return vergence::boot::test::make_image(v, payload, board);
+}
+
+// The emulator on its own thread, paced to the wall clock, serving a stream pair.
+class Node {
+ public:
+  explicit Node(emulator::EmulatorOptions options = {})
+      : emu_(vergence::plant::load_robot_config(
+                 vergence::plant::default_robot_config_path(VERGENCE_SOURCE_DIR)),
+             std::move(options),
+             emulator::core_firmware(
+                 emulator::controller_config_for(vergence::plant::load_robot_config(
+                     vergence::plant::default_robot_config_path(VERGENCE_SOURCE_DIR))),
+                 nullptr, vergence::fw::NodeIdentity{.node_id = kNode})),
+        pipe_(link::make_in_process_stream_pair()),
+        bridge_(*pipe_.b, emu_.link(), kNode),
+        thread_([this] {
+          emu_.run_realtime(0.0, stop_, [this] {
+            bridge_.pump(emu_.now_us());
+            if (power_cut_.exchange(false)) emu_.power_cycle();
+            in_bootloader_ = emu_.in_bootloader();
+            running_major_ = emu_.running_image().version.major;
+          });
+        }) {}
+  ~Node() {
+    stop_ = true;
+    thread_.join();
+  }
+  link::StreamTransport& host_end() { return *pipe_.a; }
+  void cut_power() { power_cut_ = true; }
+  bool in_bootloader() const { return in_bootloader_; }
+  int running_major() const { return running_major_; }
+
+ private:
+  emulator::Emulator emu_;
+  link::InProcessStreamPair pipe_;
+  emulator::StreamBridge bridge_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> power_cut_{false};
+  std::atomic<bool> in_bootloader_{false};
+  std::atomic<int> running_major_{0};
+  std::thread thread_;
+};
+
+struct Host {
+  explicit Host(Node& node, link::Duration command_timeout = 300ms)
+      : channel(link::make_stream_channel(node.host_end())), client(*channel, [&] {
+          link::ClientOptions o;
+          o.command_timeout = command_timeout;
+          return o;
+        }()) {
+    client.connect();
+  }
+  std::unique_ptr<link::MessageChannel> channel;
+  link::Client client;
+};
+
+bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout = 3s) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return done();
+}
+
+TEST(FirmwareImageFile, BadFilesAreRefusedWithTheReason) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("vergence-updater-test-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const char* name, const std::vector<std::uint8_t>& bytes) {
+    std::ofstream(dir / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
+    return dir / name;
+  };
+  auto message = [](const std::filesystem::path& p) -> std::string {
+    try {
+      link::load_firmware_image(p);
+    } catch (const link::UpdateError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const auto good = test_image({1, 2, 3});
+  EXPECT_EQ(link::load_firmware_image(write("good.bin", good)).header.version,
+            (image::Version{1, 2, 3}));
+  EXPECT_NE(message(dir / "missing.bin").find("no such image file"), std::string::npos);
+  EXPECT_NE(message(write("short.bin", {1, 2, 3})).find("shorter than"), std::string::npos);
+  auto truncated = good;
+  truncated.resize(good.size() - 100);
+  EXPECT_NE(message(write("truncated.bin", truncated)).find("payload bytes"), std::string::npos);
+  auto corrupt = good;
+  corrupt[image::kHeaderAreaBytes + 77] ^= 0x10;
+  EXPECT_NE(message(write("corrupt.bin", corrupt)).find("CRC-32"), std::string::npos);
+  auto text = std::vector<std::uint8_t>(4096, 'x');
+  EXPECT_NE(message(write("text.bin", text)).find("bad magic"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Updater, WritesVerifiesRebootsIntoTheNewVersionAndRestoresParameters) {
+  Node node;
+  Host host(node);
+  // A parameter set in RAM only: the reboot loses it, the updater puts it back (and saves it).
+  const auto before = host.client.param_get(0x0001);  // heartbeat_timeout_s
+  float timeout_s = 0;
+  std::memcpy(&timeout_s, &before.raw, 4);
+  const float changed = timeout_s + 0.25f;
+  std::uint32_t raw = 0;
+  std::memcpy(&raw, &changed, 4);
+  host.client.param_set(0x0001, headlink::ParamType::float32, raw);
+
+  const auto img = link::check_firmware_image(test_image({2, 3, 4}), "test image");
+  std::vector<link::UpdateProgress> progress;
+  link::UpdateOptions options;
+  options.progress = [&](const link::UpdateProgress& p) { progress.push_back(p); };
+  const link::UpdateResult r = link::update_firmware(host.client, img, options);
+
+  EXPECT_EQ(r.before, (image::Version{VERGENCE_VERSION_MAJOR, VERGENCE_VERSION_MINOR,
+                                      VERGENCE_VERSION_PATCH}));
+  EXPECT_EQ(r.after, (image::Version{2, 3, 4}));
+  EXPECT_EQ(r.bytes_sent, img.bytes.size());
+  EXPECT_EQ(r.resumed_at, 0u);
+  EXPECT_FALSE(r.was_in_bootloader);
+  EXPECT_GT(r.params_checked, 100u);  // node and axis parameters
+  EXPECT_EQ(r.params_restored, 1u);
+  EXPECT_EQ(host.client.param_get(0x0001).raw, raw);
+  EXPECT_EQ(node.running_major(), 2);
+  EXPECT_FALSE(node.in_bootloader());
+  EXPECT_GE(host.client.node_resets(), 2u);  // into the bootloader and out again
+  // Progress: every phase in order, writing up to the whole image.
+  ASSERT_FALSE(progress.empty());
+  std::size_t last_done = 0;
+  bool saw_full_write = false;
+  for (const auto& p : progress) {
+    if (p.phase != link::UpdateProgress::Phase::writing) continue;
+    EXPECT_GT(p.bytes_done, last_done);
+    last_done = p.bytes_done;
+    saw_full_write = saw_full_write || p.bytes_done == img.bytes.size();
+  }
+  EXPECT_TRUE(saw_full_write);
+  EXPECT_EQ(progress.back().phase, link::UpdateProgress::Phase::parameters);
+}
+
+TEST(Updater, AnInterruptedUpdateResumesWhereTheBootloaderStopped) {
+  Node node;
+  Host host(node);
+  const auto img = link::check_firmware_image(test_image({3, 1, 0}), "test image");
+  link::UpdateOptions stop_half_way;
+  std::size_t written = 0;
+  stop_half_way.progress = [&](const link::UpdateProgress& p) {
+    if (p.phase == link::UpdateProgress::Phase::writing) written = p.bytes_done;
+  };
+  stop_half_way.cancelled = [&] { return written >= img.bytes.size() / 2; };
+  try {
+    link::update_firmware(host.client, img, stop_half_way);
+    FAIL() << "the update was not interrupted";
+  } catch (const link::UpdateError& e) {
+    EXPECT_NE(std::string(e.what()).find("run the same `vergence head flash` again"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(node.in_bootloader());
+
+  const link::UpdateResult r = link::update_firmware(host.client, img);
+  EXPECT_TRUE(r.was_in_bootloader);
+  EXPECT_EQ(r.resumed_at, written);
+  EXPECT_EQ(r.bytes_sent, img.bytes.size() - written);
+  EXPECT_EQ(r.after, (image::Version{3, 1, 0}));
+  EXPECT_EQ(r.params_checked, 0u);  // no application ran to read them from
+  EXPECT_EQ(node.running_major(), 3);
+}
+
+TEST(Updater, ResumingWithAnotherImageStartsOver) {
+  Node node;
+  Host host(node);
+  const auto first = link::check_firmware_image(test_image({4, 0, 0}), "first");
+  link::UpdateOptions stop;
+  std::size_t written = 0;
+  stop.progress = [&](const link::UpdateProgress& p) { written = p.bytes_done; };
+  stop.cancelled = [&] { return written >= 8192; };
+  EXPECT_THROW(link::update_firmware(host.client, first, stop), link::UpdateError);
+  const auto second = link::check_firmware_image(test_image({5, 0, 0}), "second");
+  const link::UpdateResult r = link::update_firmware(host.client, second);
+  EXPECT_EQ(r.after, (image::Version{5, 0, 0}));
+  EXPECT_GT(r.bytes_sent, second.bytes.size());  // the resumed part, then all of it again
+  EXPECT_EQ(node.running_major(), 5);
+}
+
+TEST(Updater, AnImageForAnotherBoardIsRefusedAndTheOldApplicationRunsOn) {
+  Node node;
+  Host host(node);
+  const auto img = link::check_firmware_image(test_image({6, 0, 0}, 4096, 9), "other board");
+  try {
+    link::update_firmware(host.client, img);
+    FAIL() << "accepted";
+  } catch (const link::UpdateError& e) {
+    EXPECT_NE(std::string(e.what()).find("built for board 9"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nothing was written"), std::string::npos);
+  }
+  EXPECT_TRUE(wait_until([&] { return !node.in_bootloader(); }));
+  EXPECT_EQ(node.running_major(), VERGENCE_VERSION_MAJOR);
+}
+
+TEST(Updater, APowerLossMidUpdateLeavesABootloaderThatTakesTheUpdateAgain) {
+  Node node;
+  Host host(node);
+  const auto img = link::check_firmware_image(test_image({7, 0, 0}), "test image");
+  link::UpdateOptions options;
+  bool cut = false;
+  options.progress = [&](const link::UpdateProgress& p) {
+    if (!cut && p.phase == link::UpdateProgress::Phase::writing && p.bytes_done > 10000) {
+      node.cut_power();
+      cut = true;
+    }
+  };
+  EXPECT_THROW(link::update_firmware(host.client, img, options), std::runtime_error);
+  // The old image's header sector was erased first: the node stays in its bootloader.
+  ASSERT_TRUE(wait_until([&] { return node.in_bootloader(); }));
+  const link::UpdateResult r = link::update_firmware(host.client, img);
+  EXPECT_TRUE(r.was_in_bootloader);
+  EXPECT_EQ(r.resumed_at, 0u);  // the bootloader's session did not survive the power loss
+  EXPECT_EQ(r.after, (image::Version{7, 0, 0}));
+}
+
+TEST(Updater, SurvivesALossyLink) {
+  emulator::EmulatorOptions options;
+  options.faults.push_back(emulator::parse_fault_flag("frame_loss,probability=0.03"));
+  Node node(options);
+  Host host(node, 60ms);
+  const auto img = link::check_firmware_image(test_image({8, 0, 0}, 8000), "test image");
+  link::UpdateOptions update;
+  update.keep_params = false;
+  update.retries = 20;
+  const link::UpdateResult r = link::update_firmware(host.client, img, update);
+  EXPECT_EQ(r.after, (image::Version{8, 0, 0}));
+  EXPECT_EQ(node.running_major(), 8);
+}
+
+}  // namespace
