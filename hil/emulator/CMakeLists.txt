@@ -21,8 +21,9 @@ target_compile_definitions(vergence_emulator PUBLIC
   VERGENCE_VERSION_PATCH=${PROJECT_VERSION_PATCH})
 vergence_warnings(vergence_emulator)
 
-# Serving headlink on real byte streams (pty, serial, FunctionFS) with host/link's transports.
-add_library(vergence_emulator_bridges src/stream_bridge.cpp)
+# Serving headlink on real byte streams (pty, serial, FunctionFS) and on SocketCAN with host/link's
+# transports.
+add_library(vergence_emulator_bridges src/stream_bridge.cpp src/can_bridge.cpp)
 target_include_directories(vergence_emulator_bridges PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vergence_emulator_bridges PUBLIC vergence_emulator vergence::link)
 vergence_warnings(vergence_emulator_bridges)

@@ -23,7 +23,12 @@ target_include_directories(vergence_head_vm PRIVATE ${PROJECT_SOURCE_DIR}/host/a
 target_link_libraries(vergence_head_vm PRIVATE vergence::link CLI11::CLI11 nlohmann_json::nlohmann_json)
 vergence_warnings(vergence_head_vm)
 
-set(_vm_programs vm_can_test vm_usb_test vm_ffs_echo vergence_head_vm fake_head)
+# Writes a head-controller image (tests/support/test_image.hpp) for `vergence head flash` in the VM.
+vergence_vm_program(vm_make_image vm_make_image.cpp)
+target_link_libraries(vm_make_image PRIVATE vergence::headlink)
+
+set(_vm_programs vm_can_test vm_usb_test vm_ffs_echo vergence_head_vm fake_head vergence-hil
+                 vm_make_image)
 if(TARGET vergence_gpio)
   vergence_vm_program(vm_gpio_test vm_gpio_test.cpp)
   target_link_libraries(vm_gpio_test PRIVATE vergence::gpio GTest::gtest GTest::gtest_main)

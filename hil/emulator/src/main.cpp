@@ -1,7 +1,7 @@
 // vergence-hil: a head controller without hardware. Runs the firmware core on the plant of a
 // robot file, in simulated time as fast as the CPU allows or paced to real time, serving
-// headlink on a pty, a serial line or a USB FunctionFS gadget (the bootloader's update
-// messages included), and writes the ground truth.
+// headlink on a pty, a serial line, a SocketCAN interface or a USB FunctionFS gadget (the
+// bootloader's update messages included), and writes the ground truth.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -13,12 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "vergence/emulator/can_bridge.hpp"
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/emulator/emulator.hpp"
 #include "vergence/emulator/faults.hpp"
 #include "vergence/emulator/stream_bridge.hpp"
 #include "vergence/link/functionfs.hpp"
 #include "vergence/link/serial.hpp"
+#include "vergence/link/socketcan.hpp"
 #include "vergence/plant/config.hpp"
 
 namespace {
@@ -35,8 +37,9 @@ constexpr const char* kDescription =
 Time is simulated: every servo tick (10 kHz by default) the firmware samples the plant's
 encoders and switches and sets the PWM duties, and the plant advances by its substeps. Without
 a transport it runs as fast as the CPU allows for --duration seconds (a test or a report);
-with --pty, --serial or --ffs it serves headlink (COBS + CRC-32 stream framing) and runs paced
-to the wall clock (--realtime is implied).
+with --pty, --serial or --ffs it serves headlink (COBS + CRC-32 stream framing), with --can
+IFACE headlink's CAN transfers (classic or FD, as the interface's MTU allows), and runs paced to
+the wall clock (--realtime is implied).
 
 Ground truth (--log FILE): CSV, '#' comment lines first, then one row per 1/--log-rate s:
   time_us, then per axis <axis>_rad, <axis>_rad_s, <axis>_a, <axis>_duty, then the vehicle's
@@ -48,8 +51,6 @@ Bootloader: BootEnter reboots the node into the head controller's bootloader (th
 update logic over an emulated application slot), which takes `vergence head flash`; after a
 verified update the firmware core starts again reporting the image's version. --app-slot FILE
 keeps the slot between runs; --blank-slot starts without an application (in the bootloader).
-
-Not yet served: SocketCAN (--can).
 )";
 
 }  // namespace
@@ -102,7 +103,7 @@ int main(int argc, char** argv) {
   app.add_option("--ffs", ffs_dir,
                  "serve headlink as a USB device through the FunctionFS mount DIR");
   app.add_option("--can", can_iface,
-                 "serve headlink on a SocketCAN interface (not implemented yet)");
+                 "serve headlink on this SocketCAN interface (CAN FD if its MTU is 72)");
   app.add_option("--node-id", node_id, "headlink node id")
       ->capture_default_str()
       ->check(CLI::Range(1, 126));
@@ -111,12 +112,6 @@ int main(int argc, char** argv) {
 
   using namespace vergence;
   try {
-    if (!can_iface.empty()) {
-      std::fprintf(stderr,
-                   "vergence-hil: --can is not implemented yet (the CAN bridge of hil/emulator is "
-                   "missing); use --pty or --ffs\n");
-      return 2;
-    }
     const plant::RobotParams robot = plant::load_robot_config(robot_path);
     emulator::EmulatorOptions options;
     options.seed = seed;
@@ -148,9 +143,23 @@ int main(int argc, char** argv) {
     } else if (!ffs_dir.empty()) {
       transport = link::FunctionFsDevice::open(ffs_dir);
     }
+    std::unique_ptr<link::SocketCanTransport> can;
+    if (!can_iface.empty()) {
+      can = link::SocketCanTransport::open(can_iface);
+      std::printf("can: %s node %d (%s)\n", can_iface.c_str(), node_id,
+                  can->fd_enabled() ? "CAN FD" : "classic CAN");
+      std::fflush(stdout);
+    }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (transport) {
+    if (can) {
+      emulator::CanBridge bridge(*can, emu.link(), identity.node_id);
+      emu.run_realtime(duration_s, g_stop, [&] { bridge.pump(); });
+      std::fprintf(stderr, "vergence-hil: %llu messages in, %llu out, %llu write failures\n",
+                   static_cast<unsigned long long>(bridge.messages_in()),
+                   static_cast<unsigned long long>(bridge.messages_out()),
+                   static_cast<unsigned long long>(bridge.write_failures()));
+    } else if (transport) {
       emulator::StreamBridge bridge(*transport, emu.link(), identity.node_id);
       emu.run_realtime(duration_s, g_stop, [&] { bridge.pump(emu.now_us()); });
       std::fprintf(stderr, "vergence-hil: %llu frames in, %llu out, %llu write failures\n",

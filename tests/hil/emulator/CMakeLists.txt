@@ -12,3 +12,4 @@ vergence_add_gtest(hil_emulator_parts_test SOURCES parts_test.cpp LIBS vergence:
 vergence_add_gtest(hil_emulator_headlink_test SOURCES headlink_test.cpp LIBS vergence::emulator LABELS hil)
 vergence_add_gtest(hil_emulator_stream_bridge_test SOURCES stream_bridge_test.cpp LIBS vergence_emulator_bridges LABELS hil)
 vergence_add_gtest(hil_emulator_bootloader_test SOURCES bootloader_test.cpp LIBS vergence::emulator LABELS hil)
+vergence_add_gtest(hil_emulator_can_bridge_test SOURCES can_bridge_test.cpp LIBS vergence_emulator_bridges LABELS hil)

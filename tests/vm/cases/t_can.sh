@@ -36,3 +36,21 @@ grep -q "10->1 Hello" /tmp/decoded.out
 grep -q "10->1 AxisStates" /tmp/decoded.out
 grep -q "1->10 MoveAxis" /tmp/decoded.out
 kill $fake_pid
+
+# The emulated head controller itself on SocketCAN: `vergence-hil --can` on the classic bus
+# (vcan1) and on the FD bus (vcan0); `vergence head` reads its status and flashes a new image
+# through its bootloader (135-byte BootWrite steps: multi-frame transfers either way).
+vm_make_image /tmp/v3.bin 3.4.5
+for ifc in vcan1 vcan0; do
+  vergence-hil --can "$ifc" --duration 0 --robot /config/robot/default.yaml > /tmp/hil.out 2>&1 &
+  hil_pid=$!
+  i=0; while ! grep -q "can: $ifc" /tmp/hil.out && [ $((i += 1)) -lt 100 ]; do sleep 0.05; done
+  grep -q "can: $ifc node 10" /tmp/hil.out
+  vergence_head_vm head status --can "$ifc" | tee /tmp/hil_status.out
+  grep -q "board 2" /tmp/hil_status.out
+  vergence_head_vm head flash /tmp/v3.bin --quiet --can "$ifc" | tee /tmp/flash.out
+  grep -q "flashed 3.4.5" /tmp/flash.out
+  vergence_head_vm head status --can "$ifc" | grep -q "firmware 3.4.5"
+  kill $hil_pid
+  wait $hil_pid || true
+done
