@@ -13,3 +13,4 @@ vergence_add_gtest(hil_emulator_headlink_test SOURCES headlink_test.cpp LIBS ver
 vergence_add_gtest(hil_emulator_stream_bridge_test SOURCES stream_bridge_test.cpp LIBS vergence_emulator_bridges LABELS hil)
 vergence_add_gtest(hil_emulator_bootloader_test SOURCES bootloader_test.cpp LIBS vergence::emulator LABELS hil)
 vergence_add_gtest(hil_emulator_can_bridge_test SOURCES can_bridge_test.cpp LIBS vergence_emulator_bridges LABELS hil)
+vergence_add_gtest(hil_emulator_link_faults_test SOURCES link_faults_test.cpp LIBS vergence::emulator LABELS hil)
