@@ -41,3 +41,21 @@ grep -q "on usb:1209:0001:VMTEST01" /tmp/usb_status.out
 vergence_head_vm head list --usb 1209:0001 | grep -q "usb:1209:0001:VMTEST01"
 echo "" > $G/UDC || true
 kill $fake_pid 2>/dev/null || true
+wait $fake_pid 2>/dev/null || true
+
+# The emulated head controller itself as the USB device: `vergence-hil --ffs` (firmware core and
+# bootloader) driven through libusb — status, and an update through its bootloader.
+vergence-hil --ffs /dev/ffs-headlink --duration 0 --robot /config/robot/default.yaml > /tmp/hil_usb.out 2>&1 &
+hil_pid=$!
+wait_for /dev/ffs-headlink/ep2
+echo "$udc" > $G/UDC
+wait_for /sys/bus/usb/devices/1-1/serial
+vergence_head_vm head status --usb 1209:0001:VMTEST01 | tee /tmp/hil_usb_status.out
+grep -q "board 2" /tmp/hil_usb_status.out
+vm_make_image /tmp/v4.bin 4.0.1
+vergence_head_vm head flash /tmp/v4.bin --quiet --usb 1209:0001:VMTEST01 | tee /tmp/usb_flash.out
+grep -q "flashed 4.0.1" /tmp/usb_flash.out
+vergence_head_vm head status --usb 1209:0001:VMTEST01 | grep -q "firmware 4.0.1"
+echo "" > $G/UDC || true
+kill $hil_pid 2>/dev/null || true
+wait $hil_pid 2>/dev/null || true
