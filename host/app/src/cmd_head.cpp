@@ -110,6 +110,89 @@ std::optional<M> first(link::Client& client, link::Duration timeout) {
   return got;
 }
 
+// One-shot motion from the command line. The head controller's watchdog stops every axis
+// heartbeat_timeout_s (0.1 s) after the last heartbeat, that is right after a command exits, and
+// latches watchdog_expired. So the motion commands (move, saccade, home) first clear that fault
+// if the previous command left it, enable the axes they drive if they are off, and keep the
+// session (and its heartbeat) until the motion has finished, plus --hold seconds. For continuous
+// control, a program keeps one session (vergence::link::Client, or `vergence run`).
+// FaultClear for one code (or all). The node refuses to clear watchdog_expired while it has not
+// heard a heartbeat within its timeout, and a new session's first heartbeats may still be on
+// their way: the refusal is retried for a few heartbeat periods before it stands.
+void clear_faults(link::Client& client, std::optional<headlink::FaultCode> code = std::nullopt) {
+  for (int attempt = 0;; ++attempt) {
+    std::this_thread::sleep_for(50ms);
+    try {
+      if (code) {
+        client.fault_clear(static_cast<std::uint16_t>(*code));
+      } else {
+        client.fault_clear();
+      }
+      return;
+    } catch (const link::ClientError& e) {
+      if (e.kind() != link::ClientError::Kind::refused || attempt >= 5) throw;
+    }
+  }
+}
+
+void prepare_motion(link::Client& client, std::uint8_t mask, link::Duration timeout) {
+  const auto states = first<headlink::AxisStates>(client, timeout);
+  if (!states) return;  // the node sends no axis states: leave it to refuse what it must
+  std::uint8_t off = 0;
+  bool faulted = false;
+  for (std::size_t i = 0; i < headlink::kAxisCount; ++i) {
+    if ((mask & (1U << i)) == 0) continue;
+    const auto mode = headlink::status_mode(states->status[i]);
+    faulted = faulted || mode == headlink::AxisMode::fault;
+    if (mode == headlink::AxisMode::disabled || mode == headlink::AxisMode::fault)
+      off = static_cast<std::uint8_t>(off | (1U << i));
+  }
+  if (faulted) clear_faults(client, headlink::FaultCode::watchdog_expired);
+  if (off != 0) {
+    client.enable_axes(off, true);
+    const auto deadline = link::SteadyClock::now() + timeout;
+    while (link::SteadyClock::now() < deadline) {
+      const auto now = first<headlink::AxisStates>(client, timeout);
+      bool ready = now.has_value();
+      for (std::size_t i = 0; ready && i < headlink::kAxisCount; ++i) {
+        if ((off & (1U << i)) == 0) continue;
+        const auto mode = headlink::status_mode(now->status[i]);
+        ready = mode != headlink::AxisMode::disabled && mode != headlink::AxisMode::fault;
+      }
+      if (ready) return;
+    }
+  }
+}
+
+// Keeps the session until no axis of `mask` is moving or homing (at most `timeout`), then for
+// `hold` more.
+void wait_for_motion(link::Client& client, std::uint8_t mask, link::Duration timeout,
+                     double hold_s) {
+  const auto deadline = link::SteadyClock::now() + timeout;
+  std::this_thread::sleep_for(50ms);  // let the motion start
+  while (link::SteadyClock::now() < deadline) {
+    const auto states = first<headlink::AxisStates>(client, 200ms);
+    if (!states) break;
+    bool busy = false;
+    for (std::size_t i = 0; i < headlink::kAxisCount; ++i) {
+      if ((mask & (1U << i)) == 0) continue;
+      const auto mode = headlink::status_mode(states->status[i]);
+      busy = busy || mode == headlink::AxisMode::moving || mode == headlink::AxisMode::homing;
+    }
+    if (!busy) break;
+  }
+  if (hold_s > 0)
+    std::this_thread::sleep_for(
+        std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{hold_s}));
+}
+
+constexpr const char* kMotionFooter =
+    "The head controller stops every axis 0.1 s after the last heartbeat (its watchdog), so this "
+    "command clears a watchdog fault the previous command left, enables the axes it drives, "
+    "waits until they have arrived, holds them --hold seconds more and exits; the watchdog then "
+    "stops them. Keep one session (vergence::link::Client, `vergence run`) for continuous "
+    "control.";
+
 void print_hello(const headlink::Hello& h, const std::string& where) {
   std::printf("head controller node %u on %s\n", h.node_id, where.c_str());
   std::printf("  firmware %u.%u.%u, board %u, headlink %u.%u (schema %08x), boot #%u\n",
@@ -289,12 +372,21 @@ void setup_head(CLI::App& top) {
         ->allow_extra_args(false);
     c->add_option("--velocity", *velocity, "profile velocity limit (rad/s; 0 = axis default)");
     c->add_option("--acceleration", *accel, "profile acceleration limit (rad/s²; 0 = default)");
+    auto hold = std::make_shared<double>(0);
+    c->add_option("--hold", *hold, "seconds to hold the target after arriving")
+        ->check(CLI::NonNegativeNumber);
+    c->footer(kMotionFooter);
     c->callback([=] {
       run([&] {
         const auto a = axis_or_throw(*axis);
         auto s = open_session(*o);
+        const auto timeout =
+            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s});
+        prepare_motion(*s->client, headlink::axis_bit(a), timeout);
         s->client->move_axis(a, micro(*target), micro(*velocity), micro(*accel));
         std::printf("%s moving to %.6f\n", axis->c_str(), *target);
+        std::fflush(stdout);
+        wait_for_motion(*s->client, headlink::axis_bit(a), 30s, *hold);
       });
     });
   }
@@ -308,6 +400,10 @@ void setup_head(CLI::App& top) {
     for (std::size_t i = 0; i < 4; ++i)
       c->add_option_function<double>(
           names[i], [targets, i](double v) { (*targets)[i] = v; }, "target (rad)");
+    auto hold = std::make_shared<double>(0);
+    c->add_option("--hold", *hold, "seconds to hold the targets after arriving")
+        ->check(CLI::NonNegativeNumber);
+    c->footer(kMotionFooter);
     c->callback([=] {
       run([&] {
         std::array<std::int32_t, headlink::kHeadAxisCount> t{};
@@ -321,9 +417,60 @@ void setup_head(CLI::App& top) {
           throw CommandError{
               "give at least one target: --pan, --elevation, --vergence-left, --vergence-right"};
         auto s = open_session(*o);
+        prepare_motion(*s->client, mask,
+                       std::chrono::duration_cast<link::Duration>(
+                           std::chrono::duration<double>{o->timeout_s}));
         const auto plan = s->client->saccade(mask, t);
         std::printf("saccade planned: %.1f ms (starts at node time %u µs)\n",
                     plan.duration_us / 1000.0, plan.start_us);
+        std::fflush(stdout);
+        wait_for_motion(*s->client, mask, std::chrono::microseconds{plan.duration_us} + 2s, *hold);
+      });
+    });
+  }
+  for (const bool enable : {true, false}) {
+    auto* c = head->add_subcommand(
+        enable ? "enable" : "disable",
+        enable ? "Switch the drives of axes on (default: every fitted axis); they hold position "
+                 "for --hold seconds, then the watchdog stops them"
+               : "Switch the drives of axes off (default: every axis); they coast");
+    auto o = std::make_shared<LinkOptions>();
+    auto axes = std::make_shared<std::vector<std::string>>();
+    auto hold = std::make_shared<double>(0);
+    add_link_options(c, *o);
+    if (enable) {
+      c->add_option("--hold", *hold, "seconds to keep the session (and the axes enabled)")
+          ->check(CLI::NonNegativeNumber);
+      c->footer(kMotionFooter);
+    }
+    c->add_option("axes", *axes, "axes (pan, elevation, vergence_left, vergence_right, ...)");
+    c->callback([=] {
+      run([&] {
+        std::uint8_t mask = mask_of(*axes, headlink::kAllAxes);
+        auto s = open_session(*o);
+        if (axes->empty()) {
+          // Every axis the node has (naming an absent one is refused as bad_axis).
+          const auto wait = std::chrono::duration_cast<link::Duration>(
+              std::chrono::duration<double>{o->timeout_s});
+          if (auto a = first<headlink::AxisStates>(*s->client, wait)) {
+            mask = 0;
+            for (std::size_t i = 0; i < headlink::kAxisCount; ++i) {
+              if (headlink::status_mode(a->status[i]) != headlink::AxisMode::absent)
+                mask = static_cast<std::uint8_t>(
+                    mask | headlink::axis_bit(static_cast<headlink::AxisId>(i)));
+            }
+          }
+        }
+        if (enable) {
+          prepare_motion(*s->client, mask,
+                         std::chrono::duration_cast<link::Duration>(
+                             std::chrono::duration<double>{o->timeout_s}));
+        } else {
+          s->client->enable_axes(mask, false);
+        }
+        std::printf("%s\n", enable ? "enabled" : "disabled");
+        std::fflush(stdout);
+        if (*hold > 0) wait_for_motion(*s->client, 0, 0s, *hold);
       });
     });
   }
@@ -337,8 +484,13 @@ void setup_head(CLI::App& top) {
       run([&] {
         const auto mask = mask_of(*axes, headlink::kHeadAxes);
         auto s = open_session(*o);
+        prepare_motion(*s->client, mask,
+                       std::chrono::duration_cast<link::Duration>(
+                           std::chrono::duration<double>{o->timeout_s}));
         s->client->home_axes(mask);
         std::printf("homing started\n");
+        std::fflush(stdout);
+        wait_for_motion(*s->client, mask, 60s, 0.0);
       });
     });
   }
@@ -479,7 +631,7 @@ void setup_head(CLI::App& top) {
       run([&] {
         auto s = open_session(*o);
         if (*clear) {
-          s->client->fault_clear();
+          clear_faults(*s->client);
           std::printf("faults cleared\n");
         }
         const auto wait =

@@ -19,16 +19,17 @@ endif()
 # The updater against the emulated head controller (firmware core + the board's bootloader logic).
 vergence_add_gtest(link_updater_test SOURCES updater_test.cpp LIBS vergence::link vergence_emulator_bridges)
 
-# `vergence head flash` against `vergence-hil --pty`, with a synthetic image and the firmware
-# build's own head-controller.bin (scripts/test builds the firmware preset first).
+# `vergence head` against `vergence-hil --pty`: the commands, the monitor, parameters, flashing
+# with a synthetic image and the firmware build's own head-controller.bin (scripts/test builds
+# the firmware preset first), reconnection after a reset.
 if(TARGET vergence AND TARGET vergence-hil)
   set(VERGENCE_FIRMWARE_DIR "${PROJECT_SOURCE_DIR}/build/firmware" CACHE PATH
       "Build directory of the firmware preset (bootloader.elf, head-controller-pil.elf/.bin)")
-  vergence_add_gtest(head_flash_test SOURCES head_flash_test.cpp LIBS vergence::headlink
+  vergence_add_gtest(head_hil_test SOURCES head_hil_test.cpp LIBS vergence::link
     LABELS hil TIMEOUT 300)
-  target_compile_definitions(head_flash_test PRIVATE
+  target_compile_definitions(head_hil_test PRIVATE
     VERGENCE_EXE="$<TARGET_FILE:vergence>" VERGENCE_HIL_EXE="$<TARGET_FILE:vergence-hil>"
     VERGENCE_FIRMWARE_DIR="${VERGENCE_FIRMWARE_DIR}"
     VERGENCE_VERSION_TEXT="${PROJECT_VERSION}")
-  add_dependencies(head_flash_test vergence vergence-hil)
+  add_dependencies(head_hil_test vergence vergence-hil)
 endif()
