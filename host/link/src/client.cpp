@@ -193,6 +193,26 @@ void Client::disconnect() {
   if (ticker_.joinable()) ticker_.join();
 }
 
+headlink::Hello Client::request_hello(Duration timeout) {
+  std::uint64_t before = 0;
+  {
+    std::lock_guard lock{mutex_};
+    before = hellos_received_;
+  }
+  send_or_throw(channel_.send_message(make_hello(), options_.node_id, options_.command_timeout),
+                "Hello");
+  std::unique_lock lock{mutex_};
+  if (!changed_.wait_for(lock, timeout, [&] { return stop_ || hellos_received_ > before; }) ||
+      hellos_received_ == before) {
+    throw ClientError{
+        ClientError::Kind::timeout,
+        "no Hello from head controller node " + std::to_string(options_.node_id) + " within " +
+            std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(timeout).count()) +
+            " ms"};
+  }
+  return node_hello_;
+}
+
 headlink::Hello Client::node_hello() const {
   std::lock_guard lock{mutex_};
   return node_hello_;
@@ -234,6 +254,7 @@ void Client::handle(const ReceivedMessage& m) {
       last_rx_ = now;
       reset = h.boot_counter != node_hello_.boot_counter;
       node_hello_ = h;
+      ++hellos_received_;
       try {
         check_hello(h);
         session_error_.clear();

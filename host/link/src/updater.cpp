@@ -106,6 +106,16 @@ class Session {
                       " ms (check the link; if it stays silent, recover it over SWD or the ROM "
                       "DFU: docs/flashing.md)");
   }
+  // The node's Hello as it is now (asked for: the one it sent at boot may have been lost).
+  headlink::Hello hello() {
+    for (int attempt = 0;; ++attempt) {
+      try {
+        return client_.request_hello(std::chrono::milliseconds{300});
+      } catch (const ClientError& e) {
+        if (e.kind() != ClientError::Kind::timeout || attempt + 1 >= options_.retries) throw;
+      }
+    }
+  }
   bool write_from(std::size_t offset);
   void erase_and_write();
   BootError verify();
@@ -163,7 +173,7 @@ BootError Session::verify() {
   v.image_size = static_cast<std::uint32_t>(image_.bytes.size());
   v.crc32 = headlink::crc32(image_.bytes);
   v.sha256 = headlink::Sha256::digest(image_.bytes);
-  const headlink::BootAck a = step(v, options_.erase_timeout);
+  const headlink::BootAck a = step(v, options_.verify_timeout);
   if (a.error == BootError::bad_image) {
     throw UpdateError("the bootloader refused the image: " +
                       std::string{image::to_string(static_cast<image::Check>(a.detail))});
@@ -190,7 +200,7 @@ UpdateResult Session::run() {
   } else {
     result_.was_in_bootloader = true;
   }
-  const headlink::Hello boot_hello = client_.node_hello();
+  const headlink::Hello boot_hello = hello();
   if (boot_hello.board_id != static_cast<std::uint16_t>(image_.header.board_id)) {
     if (!result_.was_in_bootloader) step(headlink::BootJump{});  // back to the old application
     throw UpdateError("the image is built for board " + std::to_string(image_.header.board_id) +
@@ -214,11 +224,20 @@ UpdateResult Session::run() {
   if (v != BootError::ok) throw UpdateError("verifying failed: " + boot_error_text(v));
 
   report(Phase::rebooting, image_.bytes.size());
-  const headlink::BootAck j = step(headlink::BootJump{});
-  if (j.error != BootError::ok)
-    throw UpdateError("starting the image failed: " + boot_error_text(j.error));
+  // A BootJump whose ack was lost has been taken: its repeat reaches the new application, which
+  // answers not_in_bootloader. That is success.
+  for (int attempt = 0;; ++attempt) {
+    try {
+      const headlink::BootAck j = client_.boot_step(headlink::BootJump{});
+      if (j.error == BootError::ok || (attempt > 0 && j.error == BootError::not_in_bootloader))
+        break;
+      throw UpdateError("starting the image failed: " + boot_error_text(j.error));
+    } catch (const ClientError& e) {
+      if (e.kind() != ClientError::Kind::timeout || attempt + 1 >= options_.retries) throw;
+    }
+  }
   wait_for(false, "with its new application");
-  result_.after = firmware_version(client_.node_hello());
+  result_.after = firmware_version(hello());
   if (!(result_.after == image_.header.version)) {
     throw UpdateError("after the update the head controller reports version " +
                       version_string(result_.after) + ", the image is " +

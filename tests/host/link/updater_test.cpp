@@ -11,11 +11,10 @@
 #include <fstream>
 #include <thread>
 
+#include "emulated_node.hpp"
 #include "headlink/image.hpp"
 #include "test_image.hpp"
-#include "vergence/emulator/core_firmware.hpp"
 #include "vergence/emulator/emulator.hpp"
-#include "vergence/emulator/stream_bridge.hpp"
 #include "vergence/link/channel.hpp"
 #include "vergence/link/inprocess.hpp"
 #include "vergence/plant/config.hpp"
@@ -27,52 +26,17 @@ namespace link = vergence::link;
 namespace emulator = vergence::emulator;
 using namespace std::chrono_literals;
 
-constexpr std::uint8_t kNode = 10;
-
 std::vector<std::uint8_t> test_image(image::Version v, std::size_t payload = 20000,
                                      std::uint32_t board = 1) {
   return vergence::boot::test::make_image(v, payload, board);
 }
 
-// The emulator on its own thread, paced to the wall clock, serving a stream pair.
-class Node {
+// The default robot's emulated head controller.
+class Node : public vergence::test::EmulatedNode {
  public:
   explicit Node(emulator::EmulatorOptions options = {})
-      : emu_(vergence::plant::load_robot_config(
-                 vergence::plant::default_robot_config_path(VERGENCE_SOURCE_DIR)),
-             std::move(options),
-             emulator::core_firmware(
-                 emulator::controller_config_for(vergence::plant::load_robot_config(
-                     vergence::plant::default_robot_config_path(VERGENCE_SOURCE_DIR))),
-                 nullptr, vergence::fw::NodeIdentity{.node_id = kNode})),
-        pipe_(link::make_in_process_stream_pair()),
-        bridge_(*pipe_.b, emu_.link(), kNode),
-        thread_([this] {
-          emu_.run_realtime(0.0, stop_, [this] {
-            bridge_.pump(emu_.now_us());
-            if (power_cut_.exchange(false)) emu_.power_cycle();
-            in_bootloader_ = emu_.in_bootloader();
-            running_major_ = emu_.running_image().version.major;
-          });
-        }) {}
-  ~Node() {
-    stop_ = true;
-    thread_.join();
-  }
-  link::StreamTransport& host_end() { return *pipe_.a; }
-  void cut_power() { power_cut_ = true; }
-  bool in_bootloader() const { return in_bootloader_; }
-  int running_major() const { return running_major_; }
-
- private:
-  emulator::Emulator emu_;
-  link::InProcessStreamPair pipe_;
-  emulator::StreamBridge bridge_;
-  std::atomic<bool> stop_{false};
-  std::atomic<bool> power_cut_{false};
-  std::atomic<bool> in_bootloader_{false};
-  std::atomic<int> running_major_{0};
-  std::thread thread_;
+      : EmulatedNode(vergence::plant::default_robot_config_path(VERGENCE_SOURCE_DIR),
+                     std::move(options)) {}
 };
 
 struct Host {

@@ -91,6 +91,9 @@ class Client {
 
   // The node's latest Hello (identity, firmware version, boot counter).
   headlink::Hello node_hello() const;
+  // Asks the node for a fresh Hello and returns it (a Hello lost on the link would leave
+  // node_hello() describing what ran before). Throws ClientError::timeout.
+  headlink::Hello request_hello(Duration timeout);
   std::uint64_t node_resets() const { return node_resets_.load(); }
   // Called on the receiver thread after a node reset was detected and the session restored.
   void on_node_reset(std::function<void(const headlink::Hello&)> callback);
@@ -168,6 +171,7 @@ class Client {
   std::condition_variable changed_;
   headlink::Hello node_hello_{};
   bool have_hello_ = false;
+  std::uint64_t hellos_received_ = 0;
   SteadyClock::time_point last_rx_{};
   std::uint16_t next_tag_ = 1;
   std::map<std::uint16_t, std::optional<ReceivedMessage>> pending_;

@@ -58,6 +58,7 @@ struct UpdateOptions {
   bool keep_params = true;  // read the parameters before, restore any that changed after
   Duration reboot_timeout = std::chrono::seconds{5};
   Duration erase_timeout = std::chrono::seconds{10};  // a 128 KiB sector takes ~2 s on an F405
+  Duration verify_timeout = std::chrono::seconds{2};  // SHA-256 over the slot, header write
   int retries = 5;                                    // per step, on a missing answer
   std::function<void(const UpdateProgress&)> progress;
   // Polled between steps; true stops the update (it can be resumed).
