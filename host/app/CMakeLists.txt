@@ -14,6 +14,16 @@ target_link_libraries(vergence_app_run
           fmt::fmt)
 vergence_warnings(vergence_app_run)
 
+# The robot's safety wiring (the e-stop input to the head controller's quick stop): GPIO and the
+# link only, so that the VM tests (tests/vm) run it against gpio-sim without the rest of the app.
+if(TARGET vergence_gpio)
+  add_library(vergence_app_safety STATIC src/safety/estop_guard.cpp)
+  add_library(vergence::app_safety ALIAS vergence_app_safety)
+  target_include_directories(vergence_app_safety PUBLIC include)
+  target_link_libraries(vergence_app_safety PUBLIC vergence::gpio vergence::link)
+  vergence_warnings(vergence_app_safety)
+endif()
+
 add_executable(vergence src/main.cpp)
 target_include_directories(vergence PRIVATE include)
 target_link_libraries(vergence PRIVATE CLI11::CLI11)

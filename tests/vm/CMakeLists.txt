@@ -31,7 +31,8 @@ set(_vm_programs vm_can_test vm_usb_test vm_ffs_echo vergence_head_vm fake_head 
                  vm_make_image)
 if(TARGET vergence_gpio)
   vergence_vm_program(vm_gpio_test vm_gpio_test.cpp)
-  target_link_libraries(vm_gpio_test PRIVATE vergence::gpio GTest::gtest GTest::gtest_main)
+  target_link_libraries(vm_gpio_test PRIVATE vergence::app_safety vergence_emulator_bridges
+                                             GTest::gtest GTest::gtest_main)
   list(APPEND _vm_programs vm_gpio_test)
 endif()
 

@@ -6,15 +6,21 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "emulated_node.hpp"
+#include "vergence/app/estop_guard.hpp"
 #include "vergence/gpio/lines.hpp"
+#include "vergence/link/channel.hpp"
+#include "vergence/link/client.hpp"
 
 namespace vergence::gpio {
 namespace {
@@ -84,6 +90,48 @@ TEST(VmGpio, EstopEdgeStopsMotionAndIsReported) {
   EXPECT_FALSE(events[1].engaged);
   EXPECT_FALSE(monitor.engaged());
   EXPECT_EQ(monitor.edges(), 2U);
+}
+
+// The wiring the robot relies on: an e-stop edge on the real kernel's GPIO quick-stops the
+// emulated head controller's moving axis (firmware core and plant, over a headlink session), it
+// stays stopped, and releasing the e-stop moves nothing.
+TEST(VmGpio, EstopGuardQuickStopsAMovingHead) {
+  pull(0, true);  // released
+  vergence::test::EmulatedNode node("/config/robot/default.yaml");
+  auto channel = vergence::link::make_stream_channel(node.host_end());
+  vergence::link::Client client(*channel);
+  client.connect();
+  client.enable_axes(headlink::kHeadAxes, true);
+  std::this_thread::sleep_for(200ms);
+  // A slow move that would last about 3 s.
+  client.move_axis(headlink::AxisId::pan, 1'000'000, 300'000);
+  auto wait_for = [](const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (!done() && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(5ms);
+    return done();
+  };
+  ASSERT_TRUE(wait_for([&] { return node.pan_rad_s() > 0.25; }, 3s)) << node.pan_rad_s();
+
+  std::atomic<int> reports{0};
+  vergence::app::EstopGuard guard(line(0, true), client,
+                                  [&](const EstopEvent&) { reports.fetch_add(1); });
+  EXPECT_TRUE(guard.motion_allowed());
+  pull(0, false);  // pressed
+  ASSERT_TRUE(wait_for([&] { return guard.stops_sent() == 1; }, 2s));
+  EXPECT_FALSE(guard.motion_allowed());
+  EXPECT_TRUE(guard.last_error().empty()) << guard.last_error();
+  ASSERT_TRUE(wait_for([&] { return std::abs(node.pan_rad_s()) < 0.005; }, 2s)) << node.pan_rad_s();
+  const double stopped_at = node.pan_rad();
+  EXPECT_LT(stopped_at, 0.9);  // well short of the target
+  std::this_thread::sleep_for(300ms);
+  EXPECT_NEAR(node.pan_rad(), stopped_at, 0.002);
+  pull(0, true);  // released: nothing moves by itself
+  ASSERT_TRUE(wait_for([&] { return reports.load() == 2; }, 2s));
+  EXPECT_TRUE(guard.motion_allowed());
+  std::this_thread::sleep_for(300ms);
+  EXPECT_NEAR(node.pan_rad(), stopped_at, 0.002);
+  EXPECT_EQ(guard.stops_sent(), 1u);
 }
 
 TEST(VmGpio, RomBootloaderRecoveryDrivesBoot0AndPulsesReset) {
