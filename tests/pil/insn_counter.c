@@ -6,7 +6,12 @@
  * Every instruction adds one to a counter (inline, exact); the first instruction of the
  * `begin` marker snapshots it, the first of the `end` marker writes the difference. The head
  * controller's PIL image calls pil_tick_begin() and pil_tick_end() around the core's servo
- * tick, so each line is the cost of one tick (plus the two calls). Single vCPU. */
+ * tick, so each line is the cost of one tick (plus the two calls). Single vCPU.
+ *
+ * With profile=FILE it also counts how often each guest PC in flash executes (inline, so
+ * the run keeps its pace) and writes "0xPC count" lines to FILE at exit; addr2line -f -e ELF
+ * maps them to functions and source lines. The counts cover the whole run, not only the
+ * ticks: read those of the functions only the tick runs (Controller::tick and its callees). */
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +27,13 @@ static uint64_t at_begin;
 static int inside;
 static uint64_t passes;
 static FILE* out;
+
+/* Per-PC counts (profile=): one counter per halfword of flash (Thumb instructions are
+ * halfword-aligned), 1 MiB at 0x08000000. */
+#define PROFILE_BASE 0x08000000u
+#define PROFILE_SLOTS (0x100000u / 2u)
+static uint64_t* profile;
+static const char* profile_path;
 
 static void on_begin(unsigned int vcpu, void* udata) {
   (void)vcpu;
@@ -53,6 +65,10 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb* tb) {
       qemu_plugin_register_vcpu_insn_exec_cb(insn, on_end, QEMU_PLUGIN_CB_NO_REGS, NULL);
     }
     qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64, &executed, 1);
+    if (profile && pc >= PROFILE_BASE && (pc - PROFILE_BASE) / 2u < PROFILE_SLOTS) {
+      qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64,
+                                                 &profile[(pc - PROFILE_BASE) / 2u], 1);
+    }
   }
 }
 
@@ -65,6 +81,17 @@ static void on_exit_cb(qemu_plugin_id_t id, void* udata) {
   qemu_plugin_outs(line);
   if (out) fclose(out);
   out = NULL;
+  if (profile) {
+    FILE* f = fopen(profile_path, "w");
+    if (f) {
+      for (uint32_t i = 0; i < PROFILE_SLOTS; ++i) {
+        if (profile[i] != 0) fprintf(f, "0x%08x %" PRIu64 "\n", PROFILE_BASE + 2u * i, profile[i]);
+      }
+      fclose(f);
+    }
+    free(profile);
+    profile = NULL;
+  }
 }
 
 VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t* info,
@@ -78,8 +105,11 @@ VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const q
       end_addr = strtoull(argv[i] + 4, NULL, 0);
     } else if (strncmp(argv[i], "out=", 4) == 0) {
       path = argv[i] + 4;
+    } else if (strncmp(argv[i], "profile=", 8) == 0) {
+      profile_path = argv[i] + 8;
     } else {
-      fprintf(stderr, "insn_counter: unknown argument '%s' (expected begin=, end=, out=)\n",
+      fprintf(stderr,
+              "insn_counter: unknown argument '%s' (expected begin=, end=, out=, profile=)\n",
               argv[i]);
       return -1;
     }
@@ -92,6 +122,13 @@ VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const q
   if (!out) {
     fprintf(stderr, "insn_counter: cannot open %s\n", path);
     return -1;
+  }
+  if (profile_path) {
+    profile = calloc(PROFILE_SLOTS, sizeof *profile);
+    if (!profile) {
+      fprintf(stderr, "insn_counter: no memory for the profile\n");
+      return -1;
+    }
   }
   qemu_plugin_register_vcpu_tb_trans_cb(id, on_translate);
   qemu_plugin_register_atexit_cb(id, on_exit_cb, NULL);

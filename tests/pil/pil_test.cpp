@@ -140,6 +140,9 @@ class Pil : public ::testing::Test {
                     static_cast<unsigned long long>(begin), static_cast<unsigned long long>(end),
                     counts_path_.c_str());
       o.plugin = arg;
+      // VERGENCE_PIL_PROFILE=FILE: also per-PC counts of the whole run (insn_counter.c).
+      const char* profile = std::getenv("VERGENCE_PIL_PROFILE");
+      if (profile != nullptr && *profile != '\0') o.plugin += std::string(",profile=") + profile;
     }
     qemu_ = std::make_unique<QemuTarget>(o);
     const std::string err = qemu_->start();
