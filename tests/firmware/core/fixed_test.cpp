@@ -137,6 +137,18 @@ TEST(Fixed, GainKeepsRelativePrecision) {
   EXPECT_EQ(Gain::from_double(std::numeric_limits<double>::quiet_NaN()).apply(12345), 0);
 }
 
+// Gains above 2^28 (reachable through extreme parameters: a coarse encoder on a low gear
+// with a stiff velocity loop) keep their sign in the tick's form.
+TEST(Fixed, HugeGainsKeepTheirSign) {
+  for (const double g : {3e8, 5e8, -4e8, 1e12}) {
+    const Gain gain = Gain::from_double(g);
+    for (const std::int32_t x : {1000, -77777, 1 << 16}) {  // granularity 2^30: not 1
+      const double got = static_cast<double>(gain.apply(x));
+      EXPECT_GT(got * g * x, 0.0) << g << " * " << x;
+    }
+  }
+}
+
 TEST(Fixed, ScaleQ31OnWideValues) {
   std::mt19937_64 rng(10);
   std::uniform_int_distribution<std::int64_t> v(-(std::int64_t{1} << 60), std::int64_t{1} << 60);

@@ -116,7 +116,9 @@ struct Gain {
     const double magnitude = value < 0.0 ? -value : value;
     int shift = 62;
     // Largest shift for which |value|·2^shift still fits in 2^30 (headroom for rounding).
-    while (shift > 1 && magnitude * static_cast<double>(std::int64_t{1} << shift) > 1073741823.0) {
+    // At least 2: apply() multiplies by scale = 2^(32 - shift) in an int32, and 2^31 (shift
+    // 1) would wrap to -2^31 and flip the sign of every gain above 2^28.
+    while (shift > 2 && magnitude * static_cast<double>(std::int64_t{1} << shift) > 1073741823.0) {
       --shift;
     }
     const double scaled = value * static_cast<double>(std::int64_t{1} << shift);
