@@ -149,6 +149,68 @@ TEST(Fixed, HugeGainsKeepTheirSign) {
   }
 }
 
+// The tick's forms of saturate_i32, clamp_symmetric_i32 and Gain::apply are written for few
+// Cortex-M4 instructions; they must equal, bit for bit, the plain definitions they replace.
+std::int32_t saturate_reference(std::int64_t x) {
+  if (x > kQ31Max) return kQ31Max;
+  if (x < kQ31Min) return kQ31Min;
+  return static_cast<std::int32_t>(x);
+}
+std::int64_t apply_reference(const Gain& g, std::int32_t x) {
+  const std::int64_t p = std::int64_t{x} * g.mantissa + g.bias;
+  const auto hi = static_cast<std::int32_t>(p >> 32);
+  if (g.shift >= 32) return hi >> (g.shift - 32);
+  return std::int64_t{hi} * (std::int64_t{1} << (32 - g.shift));
+}
+
+TEST(Fixed, TickFormsEqualTheirDefinitions) {
+  std::mt19937_64 rng(11);
+  const std::int64_t edges[] = {0,
+                                1,
+                                -1,
+                                kQ31Max,
+                                std::int64_t{kQ31Max} + 1,
+                                kQ31Min,
+                                std::int64_t{kQ31Min} - 1,
+                                std::int64_t{1} << 32,
+                                -(std::int64_t{1} << 32),
+                                (std::int64_t{1} << 32) - 1,
+                                std::numeric_limits<std::int64_t>::max(),
+                                std::numeric_limits<std::int64_t>::min()};
+  const std::int32_t limits[] = {0, 1, 1000, kQ31Max / 2, kQ31Max};
+  auto check = [&](std::int64_t x) {
+    ASSERT_EQ(saturate_i32(x), saturate_reference(x)) << x;
+    for (const std::int32_t limit : limits) {
+      ASSERT_EQ(clamp_symmetric_i32(x, limit), clamp_symmetric64(x, limit)) << x << " " << limit;
+    }
+  };
+  for (const std::int64_t x : edges) {
+    for (std::int64_t d = -2; d <= 2; ++d)
+      check(x + (d > 0 && x > std::numeric_limits<std::int64_t>::max() - d   ? 0
+                 : d < 0 && x < std::numeric_limits<std::int64_t>::min() - d ? 0
+                                                                             : d));
+  }
+  for (int i = 0; i < 200000; ++i) {
+    const auto x = static_cast<std::int64_t>(rng());
+    check(x >> (i % 40));  // every magnitude, most of them near the int32 range
+  }
+  // Every shift from_double can choose, both signs, with random and extreme inputs.
+  std::uniform_int_distribution<std::int32_t> any(kQ31Min, kQ31Max);
+  for (int e = -60; e <= 29; ++e) {
+    for (const double sign : {1.0, -1.0}) {
+      const Gain g = Gain::from_double(sign * std::ldexp(1.37, e));
+      for (const std::int32_t x : {0, 1, -1, kQ31Max, kQ31Min, 65536, -65536})
+        ASSERT_EQ(g.apply(x), apply_reference(g, x)) << e << " " << x;
+      for (int i = 0; i < 2000; ++i) {
+        const std::int32_t x = any(rng);
+        ASSERT_EQ(g.apply(x), apply_reference(g, x)) << e << " " << x;
+      }
+    }
+  }
+  const Gain zero{};
+  EXPECT_EQ(zero.apply(kQ31Max), 0);
+}
+
 TEST(Fixed, ScaleQ31OnWideValues) {
   std::mt19937_64 rng(10);
   std::uniform_int_distribution<std::int64_t> v(-(std::int64_t{1} << 60), std::int64_t{1} << 60);

@@ -210,22 +210,22 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
   if (!t_.accel_ff.is_zero()) {
     ff += t_.accel_ff.apply(saturate_i32(runner_.acceleration_q32() >> 8));
   }
-  const std::int64_t limit = t_.effort_limit_q31;
+  const std::int32_t limit = t_.effort_limit_q31;
   const std::int64_t unsaturated = p_term + integrator_q31_ + ff;
   // Anti-windup: integrate only when the output is not saturated in the direction of the
   // increment (conditional integration), and clamp the integrator itself.
   const std::int64_t increment = t_.velocity_ki.apply(v_err);
   if (!((unsaturated >= limit && increment > 0) || (unsaturated <= -limit && increment < 0))) {
-    integrator_q31_ = static_cast<std::int32_t>(
-        clamp_symmetric64(std::int64_t{integrator_q31_} + increment, t_.integrator_limit_q31));
+    integrator_q31_ =
+        clamp_symmetric_i32(std::int64_t{integrator_q31_} + increment, t_.integrator_limit_q31);
   }
-  const std::int64_t out = clamp_symmetric64(p_term + integrator_q31_ + ff, limit);
+  const std::int32_t out = clamp_symmetric_i32(p_term + integrator_q31_ + ff, limit);
   if (out >= limit || out <= -limit) {
     if (++effort_ticks_ > t_.effort_timeout_ticks) raise(fault::effort_limit);
   } else {
     effort_ticks_ = 0;
   }
-  return static_cast<std::int32_t>(out);
+  return out;
 }
 
 VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t gpio, std::size_t i,

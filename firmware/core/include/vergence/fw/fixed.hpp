@@ -31,9 +31,11 @@ inline constexpr std::int32_t kQ31Min = std::numeric_limits<std::int32_t>::min()
 
 /// Clamps a 64-bit value to the int32 range.
 VERGENCE_FW_HOT constexpr std::int32_t saturate_i32(std::int64_t x) {
-  if (x > kQ31Max) return kQ31Max;
-  if (x < kQ31Min) return kQ31Min;
-  return static_cast<std::int32_t>(x);
+  // x fits when its high word is the sign extension of its low word: one compare of two
+  // registers on a 32-bit core, where two 64-bit range compares take six instructions.
+  const auto lo = static_cast<std::int32_t>(x);
+  if (static_cast<std::int32_t>(x >> 32) == (lo >> 31)) return lo;
+  return x < 0 ? kQ31Min : kQ31Max;
 }
 
 /// Clamps x to [-limit, +limit] (limit >= 0).
@@ -46,6 +48,12 @@ VERGENCE_FW_HOT constexpr std::int64_t clamp_symmetric64(std::int64_t x, std::in
   if (x > limit) return limit;
   if (x < -limit) return -limit;
   return x;
+}
+/// Clamps a 64-bit x to [-limit, +limit] for an int32 limit >= 0: the same result as
+/// clamp_symmetric64, with 32-bit compares (saturating first cannot change it, since the
+/// limit lies inside the int32 range).
+VERGENCE_FW_HOT constexpr std::int32_t clamp_symmetric_i32(std::int64_t x, std::int32_t limit) {
+  return clamp_symmetric(saturate_i32(x), limit);
 }
 
 /// x / 2^shift rounded half up, for shift in [1, 62].
@@ -107,8 +115,8 @@ struct Gain {
   std::int32_t mantissa = 0;
   std::uint8_t shift = 32;
   std::int64_t bias = 0;   ///< rounding bias added to the product
-  std::uint8_t right = 0;  ///< shift - 32 when shift >= 32
-  std::int32_t scale = 0;  ///< 2^(32 - shift) when shift < 32, else 0
+  std::uint8_t right = 0;  ///< shift - 32 when shift >= 32, else 0
+  std::int32_t scale = 1;  ///< 2^(32 - shift) when shift < 32, else 1
 
   static Gain from_double(double value) {
     Gain g;
@@ -131,18 +139,19 @@ struct Gain {
     g.shift = static_cast<std::uint8_t>(shift);
     g.bias = std::int64_t{1} << (shift >= 32 ? shift - 1 : 31);
     g.right = static_cast<std::uint8_t>(shift >= 32 ? shift - 32 : 0);
-    g.scale = shift >= 32 ? 0 : static_cast<std::int32_t>(std::int64_t{1} << (32 - shift));
+    g.scale = shift >= 32 ? 1 : static_cast<std::int32_t>(std::int64_t{1} << (32 - shift));
     return g;
   }
   double to_double() const {
     return static_cast<double>(mantissa) / static_cast<double>(std::int64_t{1} << shift);
   }
-  /// x · gain for the tick (see above).
+  /// x · gain for the tick (see above). Branch-free: one of right and scale is neutral (the
+  /// high word shifted right for shift >= 32, multiplied up for shift < 32), so the two
+  /// cases are one SMLAL, one ASR and one SMULL.
   VERGENCE_FW_HOT std::int64_t apply(std::int32_t x) const {
     const std::int64_t p = std::int64_t{x} * mantissa + bias;
     const auto hi = static_cast<std::int32_t>(p >> 32);
-    if (scale == 0) return hi >> right;
-    return std::int64_t{hi} * scale;
+    return std::int64_t{hi >> right} * scale;
   }
   /// x · gain, exactly rounded for every shift (slow paths).
   std::int64_t apply_exact(std::int32_t x) const {
