@@ -211,7 +211,10 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
     ff += t_.accel_ff.apply(saturate_i32(runner_.acceleration_q32() >> 8));
   }
   const std::int32_t limit = t_.effort_limit_q31;
-  const std::int64_t unsaturated = p_term + integrator_q31_ + ff;
+  const std::int64_t p_and_ff = p_term + ff;
+  // Saturated to int32 so the compares below are 32-bit; they give the same answers as on the
+  // 64-bit sum, since 0 <= limit <= INT32_MAX.
+  const std::int32_t unsaturated = saturate_i32(p_and_ff + integrator_q31_);
   // Anti-windup: integrate only when the output is not saturated in the direction of the
   // increment (conditional integration), and clamp the integrator itself.
   const std::int64_t increment = t_.velocity_ki.apply(v_err);
@@ -219,7 +222,7 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
     integrator_q31_ =
         clamp_symmetric_i32(std::int64_t{integrator_q31_} + increment, t_.integrator_limit_q31);
   }
-  const std::int32_t out = clamp_symmetric_i32(p_term + integrator_q31_ + ff, limit);
+  const std::int32_t out = clamp_symmetric_i32(p_and_ff + integrator_q31_, limit);
   if (out >= limit || out <= -limit) {
     if (++effort_ticks_ > t_.effort_timeout_ticks) raise(fault::effort_limit);
   } else {
