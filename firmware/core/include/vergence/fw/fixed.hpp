@@ -167,39 +167,50 @@ struct SinCos {
 };
 
 namespace detail {
-// Q31 product of two non-negative values in [0, 1] (1.0 = 2^31 fits a uint32), rounded: one
-// UMULL on Cortex-M4.
+// Q31 product of two non-negative values in [0, 1] (1.0 = 2^31 fits a uint32), rounded.
 VERGENCE_FW_HOT constexpr std::uint32_t mulq31_u(std::uint32_t a, std::uint32_t b) {
   return static_cast<std::uint32_t>((std::uint64_t{a} * b + (1ull << 30)) >> 31);
+}
+// The same product with b given doubled (b2 = 2b, so b < 2^31): (a·b + 2^30) >> 31 equals
+// (a·b2 + 2^31) >> 32, the high word of one UMULL plus the rounding carry, where the form
+// above also has to shift the 64-bit sum and join its words.
+VERGENCE_FW_HOT constexpr std::uint32_t mulq31_u2(std::uint32_t a, std::uint32_t b2) {
+  return static_cast<std::uint32_t>((std::uint64_t{a} * b2 + (1ull << 31)) >> 32);
 }
 // round(2^31 / n): the Taylor coefficients' divisions become multiplications (a 64-bit
 // division by a constant would be a library call on a 32-bit core).
 constexpr std::uint32_t inv_q31(std::uint32_t n) {
   return static_cast<std::uint32_t>(((1ull << 31) + n / 2) / n);
 }
+// 2·round(2^31 / n), the doubled operand for mulq31_u2 (n >= 2, so it fits a uint32).
+constexpr std::uint32_t inv_q31_doubled(std::uint32_t n) {
+  return 2u * inv_q31(n);
+}
 inline constexpr std::uint32_t kOneQ31u = 1u << 31;
-// One Horner step: 1 - x2/n · t.
+// One Horner step: 1 - x2/n · t, i.e. 1 - mulq31_u(mulq31_u(x2, 1/n), t). The inner product
+// is below 2^30, so it can be doubled for the outer one.
 VERGENCE_FW_HOT constexpr std::uint32_t horner(std::uint32_t x2, std::uint32_t t,
-                                               std::uint32_t inv_n) {
-  return kOneQ31u - mulq31_u(mulq31_u(x2, inv_n), t);
+                                               std::uint32_t inv_n_doubled) {
+  return kOneQ31u - mulq31_u2(t, 2u * mulq31_u2(x2, inv_n_doubled));
 }
 // sin and cos of x in [0, π/4], x in Q31, results in Q31 (cos(0) = 2^31 fits a uint32).
 // Taylor series to x^11 (sin) and x^10 (cos): truncation < 1e-11 and < 1.2e-10 on [0, π/4].
 VERGENCE_FW_HOT constexpr void sin_cos_octant(std::uint32_t x, std::uint32_t& s, std::uint32_t& c) {
-  const std::uint32_t x2 = mulq31_u(x, x);
+  const std::uint32_t x_doubled = 2u * x;  // x < 2^31 (π/4 in Q31)
+  const std::uint32_t x2 = mulq31_u2(x, x_doubled);
   // sin x = x(1 - x²/6(1 - x²/20(1 - x²/42(1 - x²/72(1 - x²/110))))).
-  std::uint32_t t = kOneQ31u - mulq31_u(x2, inv_q31(110));
-  t = horner(x2, t, inv_q31(72));
-  t = horner(x2, t, inv_q31(42));
-  t = horner(x2, t, inv_q31(20));
-  t = horner(x2, t, inv_q31(6));
-  s = mulq31_u(x, t);
+  std::uint32_t t = kOneQ31u - mulq31_u2(x2, inv_q31_doubled(110));
+  t = horner(x2, t, inv_q31_doubled(72));
+  t = horner(x2, t, inv_q31_doubled(42));
+  t = horner(x2, t, inv_q31_doubled(20));
+  t = horner(x2, t, inv_q31_doubled(6));
+  s = mulq31_u2(t, x_doubled);
   // cos x = 1 - x²/2(1 - x²/12(1 - x²/30(1 - x²/56(1 - x²/90)))).
-  std::uint32_t u = kOneQ31u - mulq31_u(x2, inv_q31(90));
-  u = horner(x2, u, inv_q31(56));
-  u = horner(x2, u, inv_q31(30));
-  u = horner(x2, u, inv_q31(12));
-  c = horner(x2, u, inv_q31(2));
+  std::uint32_t u = kOneQ31u - mulq31_u2(x2, inv_q31_doubled(90));
+  u = horner(x2, u, inv_q31_doubled(56));
+  u = horner(x2, u, inv_q31_doubled(30));
+  u = horner(x2, u, inv_q31_doubled(12));
+  c = horner(x2, u, inv_q31_doubled(2));
 }
 VERGENCE_FW_HOT constexpr std::int32_t to_q31_sat(std::uint32_t x) {
   return x >= kOneQ31u ? kQ31Max : static_cast<std::int32_t>(x);
