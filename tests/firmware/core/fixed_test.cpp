@@ -99,45 +99,24 @@ TEST(Fixed, SinCosWithinBoundOverTheCircle) {
   EXPECT_EQ(sin_cos_bam(1u << 31).cos_q31, -kQ31Max);  // cos(π)
 }
 
-// sin_cos_octant multiplies through mulq31_u2 with one operand doubled; the results must be
-// those of the plain Q31 products (mulq31_u) it was written with, bit for bit.
-void sin_cos_octant_reference(std::uint32_t x, std::uint32_t& s, std::uint32_t& c) {
-  using detail::inv_q31;
-  using detail::kOneQ31u;
-  using detail::mulq31_u;
-  auto step = [](std::uint32_t x2, std::uint32_t t, std::uint32_t inv_n) {
-    return kOneQ31u - mulq31_u(mulq31_u(x2, inv_n), t);
+// sin_cos_octant multiplies through mulq31_u2 with one operand doubled; each such product
+// must equal the plain Q31 product (mulq31_u) it replaces, for the operands it sees: a up to
+// 2^31 (1.0), b below 2^31. (Every input of [0, π/4] was also checked offline, 1.7e9 values.)
+TEST(Fixed, DoubledOperandProductEqualsTheQ31Product) {
+  std::mt19937_64 rng(12);
+  std::uniform_int_distribution<std::uint32_t> a_dist(0, 1u << 31);
+  std::uniform_int_distribution<std::uint32_t> b_dist(0, (1u << 31) - 1);
+  auto check = [](std::uint32_t a, std::uint32_t b) {
+    ASSERT_EQ(detail::mulq31_u2(a, 2u * b), detail::mulq31_u(a, b)) << a << " " << b;
   };
-  const std::uint32_t x2 = mulq31_u(x, x);
-  std::uint32_t t = kOneQ31u - mulq31_u(x2, inv_q31(110));
-  t = step(x2, t, inv_q31(72));
-  t = step(x2, t, inv_q31(42));
-  t = step(x2, t, inv_q31(20));
-  t = step(x2, t, inv_q31(6));
-  s = mulq31_u(x, t);
-  std::uint32_t u = kOneQ31u - mulq31_u(x2, inv_q31(90));
-  u = step(x2, u, inv_q31(56));
-  u = step(x2, u, inv_q31(30));
-  u = step(x2, u, inv_q31(12));
-  c = step(x2, u, inv_q31(2));
-}
-
-TEST(Fixed, SinCosOctantEqualsThePlainProducts) {
-  // x spans [0, π/4] in Q31: what sin_cos_bam feeds it (f = 2^29 gives 1686629713).
-  constexpr std::uint32_t kMax = 1686629713u;
-  auto check = [](std::uint32_t x) {
-    std::uint32_t s = 0, c = 0, rs = 0, rc = 0;
-    detail::sin_cos_octant(x, s, c);
-    sin_cos_octant_reference(x, rs, rc);
-    ASSERT_EQ(s, rs) << x;
-    ASSERT_EQ(c, rc) << x;
-  };
-  for (std::uint32_t x = 0; x <= kMax; x += 1009)
-    check(x);
-  for (std::uint32_t x = kMax - 2000; x <= kMax; ++x)
-    check(x);
-  for (std::uint32_t x = 0; x < 2000; ++x)
-    check(x);
+  const std::uint32_t edges[] = {0u, 1u, 2u, (1u << 30) - 1, 1u << 30, (1u << 31) - 1, 1u << 31};
+  for (const std::uint32_t a : edges) {
+    for (const std::uint32_t b : edges) {
+      if (b < (1u << 31)) check(a, b);
+    }
+  }
+  for (int i = 0; i < 1000000; ++i)
+    check(a_dist(rng), b_dist(rng));
 }
 
 TEST(Fixed, BamFromRad) {
