@@ -7,6 +7,7 @@ add_library(vergence_board_stm32f405 STATIC
   src/clock.cpp
   src/flash.cpp
   src/gpio.cpp
+  src/iwdg.cpp
   src/link.cpp
   src/system.cpp
   src/systick.cpp

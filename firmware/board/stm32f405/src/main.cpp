@@ -13,6 +13,7 @@
 #include "vergence/board/clock.hpp"
 #include "vergence/board/gpio.hpp"
 #include "vergence/board/irq.hpp"
+#include "vergence/board/iwdg.hpp"
 #include "vergence/board/link.hpp"
 #include "vergence/board/pins.hpp"
 #include "vergence/board/regs.hpp"
@@ -36,6 +37,14 @@ namespace {
 constexpr std::uint32_t kServoHz = 10'000;
 constexpr std::uint32_t kTickPeriodUs = 1'000'000 / kServoHz;
 static_assert(kServoHz == static_cast<std::uint32_t>(fw::kDefaultServoRateHz));
+
+// Independent watchdog: 1.5 s at the nominal LSI (1.02 s .. 2.82 s over the LSI's 17..47 kHz).
+// The longest the main loop legitimately stops is a parameter save: a 16 KiB sector erase,
+// 0.5 s at most (DS8626), during which the CPU also stalls on the flash, tick included.
+constexpr std::uint32_t kWatchdogTimeoutMs = 1'500;
+constexpr board::IwdgTiming kWatchdogTiming = board::iwdg_timing(kWatchdogTimeoutMs);
+static_assert(kWatchdogTiming.reload != 0);
+static_assert(board::iwdg_timeout_ms(kWatchdogTiming, board::kLsiMaxHz) > 1'000);
 
 board::TickClock g_clock(kTickPeriodUs);
 board::HostUsart g_uart;
@@ -205,9 +214,20 @@ int main() {
   board::systick_start(clocks.sysclk_hz, kServoHz);
 #endif
 
+  // From here on a hung main loop or a dead servo tick resets the chip: the main loop kicks
+  // the watchdog only when the tick has run since the last kick. (In the PIL image the tick is
+  // the host plant's frame, so a real IWDG would reset a board whose plant goes silent; QEMU
+  // does not model the IWDG.)
+  (void)board::iwdg_start(kWatchdogTiming);
+  std::uint32_t ticks_at_kick = g_controller.tick_count();
   for (;;) {
     g_dispatcher.poll();
     g_board_services.poll();
+    const std::uint32_t ticks = g_controller.tick_count();
+    if (ticks != ticks_at_kick) {
+      ticks_at_kick = ticks;
+      board::iwdg_refresh();
+    }
     board::wait_for_interrupt();
   }
 }
