@@ -121,6 +121,17 @@ TEST(AxisFaults, FollowingErrorDisablesAtOnce) {
   EXPECT_EQ(r.c.enable(AxisId::pan), CommandResult::ok);
 }
 
+TEST(AxisFaults, EncoderJumpDownIsCaughtToo) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  r.run(0.01);
+  r.sim.encoder_glitch[2] = -5000;  // a jump down
+  r.run(0.001);
+  EXPECT_NE(r.axis(AxisId::vergence_left).faults & fault::encoder_jump, 0u);
+  EXPECT_EQ(r.axis(AxisId::vergence_right).faults, 0u);
+}
+
 TEST(AxisFaults, EncoderJumpDisablesAndForgetsHoming) {
   Rig r;
   r.start();

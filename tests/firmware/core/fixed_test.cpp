@@ -229,6 +229,15 @@ TEST(Fixed, TickFormsEqualTheirDefinitions) {
   }
   const Gain zero{};
   EXPECT_EQ(zero.apply(kQ31Max), 0);
+  // round_shift16 (the duty's Q31 -> Q15) against round_shift on 64 bits.
+  for (const std::int32_t x : {0, 1, -1, 32767, 32768, -32768, -32769, 98304, -98304, kQ31Max,
+                               kQ31Min, kQ31Max - 32768, kQ31Min + 32767}) {
+    ASSERT_EQ(round_shift16(x), round_shift(x, 16)) << x;
+  }
+  for (int i = 0; i < 200000; ++i) {
+    const auto x = static_cast<std::int32_t>(static_cast<std::uint32_t>(rng()));
+    ASSERT_EQ(round_shift16(x), round_shift(x, 16)) << x;
+  }
 }
 
 TEST(Fixed, ScaleQ31OnWideValues) {

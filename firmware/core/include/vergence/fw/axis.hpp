@@ -252,7 +252,10 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
     duty_q15_ = 0;
     return 0;
   }
-  if (delta > t_.encoder_jump_counts || delta < -t_.encoder_jump_counts) raise(fault::encoder_jump);
+  // |delta| > jump as one unsigned compare: delta + jump wraps to above 2·jump exactly when
+  // delta < -jump (delta is a 16-bit difference; jump >= 0, 1..30000 by the parameter table).
+  const auto jump = static_cast<std::uint32_t>(t_.encoder_jump_counts);
+  if (static_cast<std::uint32_t>(delta) + jump > 2u * jump) raise(fault::encoder_jump);
   if (c.emergency_stop) raise(fault::emergency_stop);
   if (c.heartbeat_expired && bridge_on(state_) && state_ != DriveState::fault_reaction) {
     raise(fault::heartbeat_lost);
@@ -306,7 +309,7 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
       break;
   }
   if (!bridge_on(state_)) out_q31 = 0;
-  std::int32_t duty = static_cast<std::int32_t>(round_shift(out_q31, 16));
+  std::int32_t duty = round_shift16(out_q31);
   duty = clamp_symmetric(duty, kPwmDutyFullScale);
   duty_q15_ = static_cast<std::int16_t>(duty);
   return static_cast<std::int16_t>(t_.direction < 0 ? -duty : duty);

@@ -61,6 +61,12 @@ VERGENCE_FW_HOT constexpr std::int64_t round_shift(std::int64_t x, unsigned shif
   return (x + (std::int64_t{1} << (shift - 1))) >> shift;
 }
 
+/// round_shift(x, 16) for an int32 x in 32-bit arithmetic (x + 2^15 could overflow there):
+/// floor(x / 2^16) plus bit 15 of x, which is the half being rounded up.
+VERGENCE_FW_HOT constexpr std::int32_t round_shift16(std::int32_t x) {
+  return (x >> 16) + ((x >> 15) & 1);
+}
+
 /// Saturating int32 addition.
 VERGENCE_FW_HOT constexpr std::int32_t add_sat(std::int32_t a, std::int32_t b) {
   return saturate_i32(std::int64_t{a} + b);

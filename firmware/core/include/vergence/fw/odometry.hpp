@@ -56,7 +56,9 @@ class Odometry {
     s_.wheel_counts += drive_delta_counts;
     // dφ = Δ·k, k in 2^-56 turn per count; shifted to the 2^64 scale.
     const std::int64_t dphi = (std::int64_t{drive_delta_counts} * curvature_) * 256;
-    const std::uint64_t mid = s_.heading + static_cast<std::uint64_t>(dphi / 2);
+    // dphi is a multiple of 256, so halving it by a shift is exact (no rounding towards zero
+    // to mend, as dphi / 2 compiles to).
+    const std::uint64_t mid = s_.heading + static_cast<std::uint64_t>(dphi >> 1);
     const auto mid_bam = static_cast<std::uint32_t>((mid + (1ull << 31)) >> 32);
     const SinCos sc = sin_cos_bam(mid_bam);
     s_.x_q31 += std::int64_t{drive_delta_counts} * sc.sin_q31;

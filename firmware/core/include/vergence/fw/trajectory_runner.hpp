@@ -58,7 +58,6 @@ class TrajectoryRunner {
     }
     mode_ = Mode::profile;
     phase_ = 0;
-    k_ = 0;
     load_phase();
   }
   /// Ramps the velocity to v_target (counts/tick Q32.32) at ±accel per tick, from the current
@@ -84,8 +83,7 @@ class TrajectoryRunner {
       case Mode::profile:
         p_ += v_ + (a_ >> 1);
         v_ += a_;
-        if (++k_ == profile_.phases[phase_].ticks) {
-          k_ = 0;
+        if (--ticks_left_ == 0) {
           if (++phase_ == profile_.phase_count) {
             hold(profile_.end_q32);
           } else {
@@ -118,6 +116,7 @@ class TrajectoryRunner {
     p_ = ph.p0_q32;
     v_ = ph.v0_q32;
     a_ = ph.a_q32;
+    ticks_left_ = ph.ticks;
   }
 
   Mode mode_ = Mode::hold;
@@ -125,7 +124,7 @@ class TrajectoryRunner {
   std::int64_t v_target_ = 0, ramp_accel_ = 0;
   FixedProfile profile_{};
   std::uint32_t phase_ = 0;
-  std::uint32_t k_ = 0;
+  std::uint32_t ticks_left_ = 0;  ///< of the current phase, counted down (a compare with zero)
 };
 
 }  // namespace vergence::fw
