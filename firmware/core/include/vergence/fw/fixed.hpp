@@ -120,9 +120,9 @@ constexpr std::int32_t div_q16(std::int32_t a, std::int32_t b) {
 struct Gain {
   std::int32_t mantissa = 0;
   std::uint8_t shift = 32;
-  std::int64_t bias = 0;   ///< rounding bias added to the product
-  std::uint8_t right = 0;  ///< shift - 32 when shift >= 32, else 0
-  std::int32_t scale = 1;  ///< 2^(32 - shift) when shift < 32, else 1
+  std::int64_t bias = 0;                            ///< rounding bias added to the product
+  std::uint8_t right = 0;                           ///< shift - 32 when shift >= 32, else 0
+  std::int32_t scale = 1;                           ///< 2^(32 - shift) when shift < 32, else 1
 
   static Gain from_double(double value) {
     Gain g;
@@ -268,16 +268,19 @@ inline std::uint32_t bam_from_rad(double rad) {
 /// 1/x for x in Q1.31 within [0.5, 1] (i.e. 2^30..2^31-1), result in Q2.30 within [1, 2].
 /// Newton-Raphson from the linear minimax start 48/17 - 32/17·x (error ≤ 1/17), three
 /// iterations y ← y(2 - x·y): relative error ≤ (1/17)^8 plus rounding, ≤ 2e-9.
-VERGENCE_FW_HOT constexpr std::uint32_t reciprocal_q30(std::uint32_t x_q31) {
-  const std::uint64_t x = x_q31;
+/// Every intermediate fits a uint32 for x in [0.5, 1] (y in [1, 2] in Q30, x·y near 1), so
+/// the state is 32-bit and each product one UMULL/UMLAL (checked equal to the same recurrence
+/// on uint64 state for every x in [2^30 - 2^16, 2^31], offline).
+VERGENCE_FW_HOT constexpr std::uint32_t reciprocal_q30(std::uint32_t x) {
   // 48/17 in Q30 = 3031741621, 32/17 in Q31 = 4042322161 (the product with x is Q62 → Q30).
-  std::uint64_t y = 3031741621ull - ((4042322161ull * x) >> 32);
+  std::uint32_t y =
+      3031741621u - static_cast<std::uint32_t>((std::uint64_t{4042322161u} * x) >> 32);
   for (int i = 0; i < 3; ++i) {
-    const std::uint64_t xy = (x * y) >> 31;  // Q30
-    const std::uint64_t two_minus = (std::uint64_t{2} << 30) - xy;
-    y = (y * two_minus + (1ull << 29)) >> 30;
+    const auto xy = static_cast<std::uint32_t>((std::uint64_t{x} * y) >> 31);  // Q30
+    const std::uint32_t two_minus = (2u << 30) - xy;
+    y = static_cast<std::uint32_t>((std::uint64_t{y} * two_minus + (1u << 29)) >> 30);
   }
-  return static_cast<std::uint32_t>(y);
+  return y;
 }
 
 }  // namespace vergence::fw
