@@ -120,9 +120,9 @@ constexpr std::int32_t div_q16(std::int32_t a, std::int32_t b) {
 struct Gain {
   std::int32_t mantissa = 0;
   std::uint8_t shift = 32;
-  std::int64_t bias = 0;                            ///< rounding bias added to the product
-  std::uint8_t right = 0;                           ///< shift - 32 when shift >= 32, else 0
-  std::int32_t scale = 1;                           ///< 2^(32 - shift) when shift < 32, else 1
+  std::int64_t bias = 0;   ///< rounding bias added to the product
+  std::uint8_t right = 0;  ///< shift - 32 when shift >= 32, else 0
+  std::int32_t scale = 1;  ///< 2^(32 - shift) when shift < 32, else 1
 
   static Gain from_double(double value) {
     Gain g;
