@@ -238,7 +238,7 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
   std::int32_t delta =
       static_cast<std::int16_t>(static_cast<std::uint16_t>(raw_counts - last_raw_));
   last_raw_ = raw_counts;
-  if (t_.direction < 0) delta = -delta;
+  delta *= t_.direction;  // ±1 (derive_tuning): one MUL, no compare and conditional negate
   delta_counts_ = delta;
   position_counts_ += delta;
   // Tracking observer (PLL): predict, then correct by the measured position.
@@ -312,7 +312,7 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
   std::int32_t duty = round_shift16(out_q31);
   duty = clamp_symmetric(duty, kPwmDutyFullScale);
   duty_q15_ = static_cast<std::int16_t>(duty);
-  return static_cast<std::int16_t>(t_.direction < 0 ? -duty : duty);
+  return static_cast<std::int16_t>(duty * t_.direction);
 }
 
 }  // namespace vergence::fw
