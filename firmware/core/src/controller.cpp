@@ -121,17 +121,18 @@ void Controller::tick() {
   c.emergency_stop = (in_.gpio_in & gpio_in::emergency_stop) != 0;
 
   std::uint32_t gpio_out = 0;
-  bool any_operating = false, any_fault = false;
+  bool any_operating = false;
+  std::uint32_t any_fault = 0;  // OR of the fault words: no branch per axis
   for (std::size_t i = 0; i < kAxisCount; ++i) {
     Axis& a = axes_[i];
     out_.pwm_duty[i] = a.tick(in_.encoder_counts[i], in_.gpio_in, i, c);
     const DriveState s = a.state();
     if (bridge_on(s)) gpio_out |= gpio_out::axis_enable(i);
     any_operating = any_operating || s == DriveState::operating;
-    any_fault = any_fault || a.faults() != 0;
+    any_fault |= a.faults();
   }
   if (any_operating) gpio_out |= gpio_out::status_led;
-  if (any_fault) gpio_out |= gpio_out::fault_led;
+  if (any_fault != 0) gpio_out |= gpio_out::fault_led;
   out_.gpio_out = gpio_out;
 
   odometry_.step(axes_[axis_index(AxisId::drive)].delta_counts(),
