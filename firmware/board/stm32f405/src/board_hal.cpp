@@ -34,7 +34,13 @@ std::uint64_t TickClock::now_us() const {
     }
   }
   const std::uint32_t reload = systick_reload() + 1;
-  return t * tick_period_us_ + std::uint64_t{cycles} * tick_period_us_ / reload;
+  // The servo tick reads this every tick: keep the fraction's division 32-bit (one UDIV)
+  // whenever cycles · period fits, as it does at any servo rate above 200 Hz (cycles < reload
+  // = core clock / rate), instead of a 64-bit division in the runtime library.
+  const std::uint64_t scaled = std::uint64_t{cycles} * tick_period_us_;
+  const std::uint64_t fraction_us =
+      scaled <= 0xFFFF'FFFFu ? static_cast<std::uint32_t>(scaled) / reload : scaled / reload;
+  return t * tick_period_us_ + fraction_us;
 #endif
 }
 
