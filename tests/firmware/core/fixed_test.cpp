@@ -99,6 +99,26 @@ TEST(Fixed, SinCosWithinBoundOverTheCircle) {
   EXPECT_EQ(sin_cos_bam(1u << 31).cos_q31, -kQ31Max);  // cos(π)
 }
 
+// sin_cos_octant multiplies through mulq31_u2 with one operand doubled; each such product
+// must equal the plain Q31 product (mulq31_u) it replaces, for the operands it sees: a up to
+// 2^31 (1.0), b below 2^31. (Every input of [0, π/4] was also checked offline, 1.7e9 values.)
+TEST(Fixed, DoubledOperandProductEqualsTheQ31Product) {
+  std::mt19937_64 rng(12);
+  std::uniform_int_distribution<std::uint32_t> a_dist(0, 1u << 31);
+  std::uniform_int_distribution<std::uint32_t> b_dist(0, (1u << 31) - 1);
+  auto check = [](std::uint32_t a, std::uint32_t b) {
+    ASSERT_EQ(detail::mulq31_u2(a, 2u * b), detail::mulq31_u(a, b)) << a << " " << b;
+  };
+  const std::uint32_t edges[] = {0u, 1u, 2u, (1u << 30) - 1, 1u << 30, (1u << 31) - 1, 1u << 31};
+  for (const std::uint32_t a : edges) {
+    for (const std::uint32_t b : edges) {
+      if (b < (1u << 31)) check(a, b);
+    }
+  }
+  for (int i = 0; i < 1000000; ++i)
+    check(a_dist(rng), b_dist(rng));
+}
+
 TEST(Fixed, BamFromRad) {
   EXPECT_EQ(bam_from_rad(0.0), 0u);
   EXPECT_EQ(bam_from_rad(kPi), 1u << 31);
@@ -135,6 +155,89 @@ TEST(Fixed, GainKeepsRelativePrecision) {
   }
   EXPECT_EQ(Gain::from_double(0.0).apply(12345), 0);
   EXPECT_EQ(Gain::from_double(std::numeric_limits<double>::quiet_NaN()).apply(12345), 0);
+}
+
+// Gains above 2^28 (reachable through extreme parameters: a coarse encoder on a low gear
+// with a stiff velocity loop) keep their sign in the tick's form.
+TEST(Fixed, HugeGainsKeepTheirSign) {
+  for (const double g : {3e8, 5e8, -4e8, 1e12}) {
+    const Gain gain = Gain::from_double(g);
+    for (const std::int32_t x : {1000, -77777, 1 << 16}) {  // granularity 2^30: not 1
+      const double got = static_cast<double>(gain.apply(x));
+      EXPECT_GT(got * g * x, 0.0) << g << " * " << x;
+    }
+  }
+}
+
+// The tick's forms of saturate_i32, clamp_symmetric_i32 and Gain::apply are written for few
+// Cortex-M4 instructions; they must equal, bit for bit, the plain definitions they replace.
+std::int32_t saturate_reference(std::int64_t x) {
+  if (x > kQ31Max) return kQ31Max;
+  if (x < kQ31Min) return kQ31Min;
+  return static_cast<std::int32_t>(x);
+}
+std::int64_t apply_reference(const Gain& g, std::int32_t x) {
+  const std::int64_t p = std::int64_t{x} * g.mantissa + g.bias;
+  const auto hi = static_cast<std::int32_t>(p >> 32);
+  if (g.shift >= 32) return hi >> (g.shift - 32);
+  return std::int64_t{hi} * (std::int64_t{1} << (32 - g.shift));
+}
+
+TEST(Fixed, TickFormsEqualTheirDefinitions) {
+  std::mt19937_64 rng(11);
+  const std::int64_t edges[] = {0,
+                                1,
+                                -1,
+                                kQ31Max,
+                                std::int64_t{kQ31Max} + 1,
+                                kQ31Min,
+                                std::int64_t{kQ31Min} - 1,
+                                std::int64_t{1} << 32,
+                                -(std::int64_t{1} << 32),
+                                (std::int64_t{1} << 32) - 1,
+                                std::numeric_limits<std::int64_t>::max(),
+                                std::numeric_limits<std::int64_t>::min()};
+  const std::int32_t limits[] = {0, 1, 1000, kQ31Max / 2, kQ31Max};
+  auto check = [&](std::int64_t x) {
+    ASSERT_EQ(saturate_i32(x), saturate_reference(x)) << x;
+    for (const std::int32_t limit : limits) {
+      ASSERT_EQ(clamp_symmetric_i32(x, limit), clamp_symmetric64(x, limit)) << x << " " << limit;
+    }
+  };
+  for (const std::int64_t x : edges) {
+    for (std::int64_t d = -2; d <= 2; ++d)
+      check(x + (d > 0 && x > std::numeric_limits<std::int64_t>::max() - d   ? 0
+                 : d < 0 && x < std::numeric_limits<std::int64_t>::min() - d ? 0
+                                                                             : d));
+  }
+  for (int i = 0; i < 200000; ++i) {
+    const auto x = static_cast<std::int64_t>(rng());
+    check(x >> (i % 40));  // every magnitude, most of them near the int32 range
+  }
+  // Every shift from_double can choose, both signs, with random and extreme inputs.
+  std::uniform_int_distribution<std::int32_t> any(kQ31Min, kQ31Max);
+  for (int e = -60; e <= 29; ++e) {
+    for (const double sign : {1.0, -1.0}) {
+      const Gain g = Gain::from_double(sign * std::ldexp(1.37, e));
+      for (const std::int32_t x : {0, 1, -1, kQ31Max, kQ31Min, 65536, -65536})
+        ASSERT_EQ(g.apply(x), apply_reference(g, x)) << e << " " << x;
+      for (int i = 0; i < 2000; ++i) {
+        const std::int32_t x = any(rng);
+        ASSERT_EQ(g.apply(x), apply_reference(g, x)) << e << " " << x;
+      }
+    }
+  }
+  const Gain zero{};
+  EXPECT_EQ(zero.apply(kQ31Max), 0);
+  // round_shift16 (the duty's Q31 -> Q15) against round_shift on 64 bits.
+  for (const std::int32_t x : {0, 1, -1, 32767, 32768, -32768, -32769, 98304, -98304, kQ31Max,
+                               kQ31Min, kQ31Max - 32768, kQ31Min + 32767}) {
+    ASSERT_EQ(round_shift16(x), round_shift(x, 16)) << x;
+  }
+  for (int i = 0; i < 200000; ++i) {
+    const auto x = static_cast<std::int32_t>(static_cast<std::uint32_t>(rng()));
+    ASSERT_EQ(round_shift16(x), round_shift(x, 16)) << x;
+  }
 }
 
 TEST(Fixed, ScaleQ31OnWideValues) {

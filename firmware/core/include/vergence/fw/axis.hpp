@@ -210,22 +210,25 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
   if (!t_.accel_ff.is_zero()) {
     ff += t_.accel_ff.apply(saturate_i32(runner_.acceleration_q32() >> 8));
   }
-  const std::int64_t limit = t_.effort_limit_q31;
-  const std::int64_t unsaturated = p_term + integrator_q31_ + ff;
+  const std::int32_t limit = t_.effort_limit_q31;
+  const std::int64_t p_and_ff = p_term + ff;
+  // Saturated to int32 so the compares below are 32-bit; they give the same answers as on the
+  // 64-bit sum, since 0 <= limit <= INT32_MAX.
+  const std::int32_t unsaturated = saturate_i32(p_and_ff + integrator_q31_);
   // Anti-windup: integrate only when the output is not saturated in the direction of the
   // increment (conditional integration), and clamp the integrator itself.
   const std::int64_t increment = t_.velocity_ki.apply(v_err);
   if (!((unsaturated >= limit && increment > 0) || (unsaturated <= -limit && increment < 0))) {
-    integrator_q31_ = static_cast<std::int32_t>(
-        clamp_symmetric64(std::int64_t{integrator_q31_} + increment, t_.integrator_limit_q31));
+    integrator_q31_ =
+        clamp_symmetric_i32(std::int64_t{integrator_q31_} + increment, t_.integrator_limit_q31);
   }
-  const std::int64_t out = clamp_symmetric64(p_term + integrator_q31_ + ff, limit);
+  const std::int32_t out = clamp_symmetric_i32(p_and_ff + integrator_q31_, limit);
   if (out >= limit || out <= -limit) {
     if (++effort_ticks_ > t_.effort_timeout_ticks) raise(fault::effort_limit);
   } else {
     effort_ticks_ = 0;
   }
-  return static_cast<std::int32_t>(out);
+  return out;
 }
 
 VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t gpio, std::size_t i,
@@ -235,7 +238,7 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
   std::int32_t delta =
       static_cast<std::int16_t>(static_cast<std::uint16_t>(raw_counts - last_raw_));
   last_raw_ = raw_counts;
-  if (t_.direction < 0) delta = -delta;
+  delta *= t_.direction;  // ±1 (derive_tuning): one MUL, no compare and conditional negate
   delta_counts_ = delta;
   position_counts_ += delta;
   // Tracking observer (PLL): predict, then correct by the measured position.
@@ -249,7 +252,10 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
     duty_q15_ = 0;
     return 0;
   }
-  if (delta > t_.encoder_jump_counts || delta < -t_.encoder_jump_counts) raise(fault::encoder_jump);
+  // |delta| > jump as one unsigned compare: delta + jump wraps to above 2·jump exactly when
+  // delta < -jump (delta is a 16-bit difference; jump >= 0, 1..30000 by the parameter table).
+  const auto jump = static_cast<std::uint32_t>(t_.encoder_jump_counts);
+  if (static_cast<std::uint32_t>(delta) + jump > 2u * jump) raise(fault::encoder_jump);
   if (c.emergency_stop) raise(fault::emergency_stop);
   if (c.heartbeat_expired && bridge_on(state_) && state_ != DriveState::fault_reaction) {
     raise(fault::heartbeat_lost);
@@ -303,10 +309,10 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
       break;
   }
   if (!bridge_on(state_)) out_q31 = 0;
-  std::int32_t duty = static_cast<std::int32_t>(round_shift(out_q31, 16));
+  std::int32_t duty = round_shift16(out_q31);
   duty = clamp_symmetric(duty, kPwmDutyFullScale);
   duty_q15_ = static_cast<std::int16_t>(duty);
-  return static_cast<std::int16_t>(t_.direction < 0 ? -duty : duty);
+  return static_cast<std::int16_t>(duty * t_.direction);
 }
 
 }  // namespace vergence::fw

@@ -31,9 +31,11 @@ inline constexpr std::int32_t kQ31Min = std::numeric_limits<std::int32_t>::min()
 
 /// Clamps a 64-bit value to the int32 range.
 VERGENCE_FW_HOT constexpr std::int32_t saturate_i32(std::int64_t x) {
-  if (x > kQ31Max) return kQ31Max;
-  if (x < kQ31Min) return kQ31Min;
-  return static_cast<std::int32_t>(x);
+  // x fits when its high word is the sign extension of its low word: one compare of two
+  // registers on a 32-bit core, where two 64-bit range compares take six instructions.
+  const auto lo = static_cast<std::int32_t>(x);
+  if (static_cast<std::int32_t>(x >> 32) == (lo >> 31)) return lo;
+  return x < 0 ? kQ31Min : kQ31Max;
 }
 
 /// Clamps x to [-limit, +limit] (limit >= 0).
@@ -47,10 +49,22 @@ VERGENCE_FW_HOT constexpr std::int64_t clamp_symmetric64(std::int64_t x, std::in
   if (x < -limit) return -limit;
   return x;
 }
+/// Clamps a 64-bit x to [-limit, +limit] for an int32 limit >= 0: the same result as
+/// clamp_symmetric64, with 32-bit compares (saturating first cannot change it, since the
+/// limit lies inside the int32 range).
+VERGENCE_FW_HOT constexpr std::int32_t clamp_symmetric_i32(std::int64_t x, std::int32_t limit) {
+  return clamp_symmetric(saturate_i32(x), limit);
+}
 
 /// x / 2^shift rounded half up, for shift in [1, 62].
 VERGENCE_FW_HOT constexpr std::int64_t round_shift(std::int64_t x, unsigned shift) {
   return (x + (std::int64_t{1} << (shift - 1))) >> shift;
+}
+
+/// round_shift(x, 16) for an int32 x in 32-bit arithmetic (x + 2^15 could overflow there):
+/// floor(x / 2^16) plus bit 15 of x, which is the half being rounded up.
+VERGENCE_FW_HOT constexpr std::int32_t round_shift16(std::int32_t x) {
+  return (x >> 16) + ((x >> 15) & 1);
 }
 
 /// Saturating int32 addition.
@@ -107,8 +121,8 @@ struct Gain {
   std::int32_t mantissa = 0;
   std::uint8_t shift = 32;
   std::int64_t bias = 0;   ///< rounding bias added to the product
-  std::uint8_t right = 0;  ///< shift - 32 when shift >= 32
-  std::int32_t scale = 0;  ///< 2^(32 - shift) when shift < 32, else 0
+  std::uint8_t right = 0;  ///< shift - 32 when shift >= 32, else 0
+  std::int32_t scale = 1;  ///< 2^(32 - shift) when shift < 32, else 1
 
   static Gain from_double(double value) {
     Gain g;
@@ -116,7 +130,9 @@ struct Gain {
     const double magnitude = value < 0.0 ? -value : value;
     int shift = 62;
     // Largest shift for which |value|·2^shift still fits in 2^30 (headroom for rounding).
-    while (shift > 1 && magnitude * static_cast<double>(std::int64_t{1} << shift) > 1073741823.0) {
+    // At least 2: apply() multiplies by scale = 2^(32 - shift) in an int32, and 2^31 (shift
+    // 1) would wrap to -2^31 and flip the sign of every gain above 2^28.
+    while (shift > 2 && magnitude * static_cast<double>(std::int64_t{1} << shift) > 1073741823.0) {
       --shift;
     }
     const double scaled = value * static_cast<double>(std::int64_t{1} << shift);
@@ -129,18 +145,19 @@ struct Gain {
     g.shift = static_cast<std::uint8_t>(shift);
     g.bias = std::int64_t{1} << (shift >= 32 ? shift - 1 : 31);
     g.right = static_cast<std::uint8_t>(shift >= 32 ? shift - 32 : 0);
-    g.scale = shift >= 32 ? 0 : static_cast<std::int32_t>(std::int64_t{1} << (32 - shift));
+    g.scale = shift >= 32 ? 1 : static_cast<std::int32_t>(std::int64_t{1} << (32 - shift));
     return g;
   }
   double to_double() const {
     return static_cast<double>(mantissa) / static_cast<double>(std::int64_t{1} << shift);
   }
-  /// x · gain for the tick (see above).
+  /// x · gain for the tick (see above). Branch-free: one of right and scale is neutral (the
+  /// high word shifted right for shift >= 32, multiplied up for shift < 32), so the two
+  /// cases are one SMLAL, one ASR and one SMULL.
   VERGENCE_FW_HOT std::int64_t apply(std::int32_t x) const {
     const std::int64_t p = std::int64_t{x} * mantissa + bias;
     const auto hi = static_cast<std::int32_t>(p >> 32);
-    if (scale == 0) return hi >> right;
-    return std::int64_t{hi} * scale;
+    return std::int64_t{hi >> right} * scale;
   }
   /// x · gain, exactly rounded for every shift (slow paths).
   std::int64_t apply_exact(std::int32_t x) const {
@@ -156,39 +173,50 @@ struct SinCos {
 };
 
 namespace detail {
-// Q31 product of two non-negative values in [0, 1] (1.0 = 2^31 fits a uint32), rounded: one
-// UMULL on Cortex-M4.
+// Q31 product of two non-negative values in [0, 1] (1.0 = 2^31 fits a uint32), rounded.
 VERGENCE_FW_HOT constexpr std::uint32_t mulq31_u(std::uint32_t a, std::uint32_t b) {
   return static_cast<std::uint32_t>((std::uint64_t{a} * b + (1ull << 30)) >> 31);
+}
+// The same product with b given doubled (b2 = 2b, so b < 2^31): (a·b + 2^30) >> 31 equals
+// (a·b2 + 2^31) >> 32, the high word of one UMULL plus the rounding carry, where the form
+// above also has to shift the 64-bit sum and join its words.
+VERGENCE_FW_HOT constexpr std::uint32_t mulq31_u2(std::uint32_t a, std::uint32_t b2) {
+  return static_cast<std::uint32_t>((std::uint64_t{a} * b2 + (1ull << 31)) >> 32);
 }
 // round(2^31 / n): the Taylor coefficients' divisions become multiplications (a 64-bit
 // division by a constant would be a library call on a 32-bit core).
 constexpr std::uint32_t inv_q31(std::uint32_t n) {
   return static_cast<std::uint32_t>(((1ull << 31) + n / 2) / n);
 }
+// 2·round(2^31 / n), the doubled operand for mulq31_u2 (n >= 2, so it fits a uint32).
+constexpr std::uint32_t inv_q31_doubled(std::uint32_t n) {
+  return 2u * inv_q31(n);
+}
 inline constexpr std::uint32_t kOneQ31u = 1u << 31;
-// One Horner step: 1 - x2/n · t.
+// One Horner step: 1 - x2/n · t, i.e. 1 - mulq31_u(mulq31_u(x2, 1/n), t). The inner product
+// is below 2^30, so it can be doubled for the outer one.
 VERGENCE_FW_HOT constexpr std::uint32_t horner(std::uint32_t x2, std::uint32_t t,
-                                               std::uint32_t inv_n) {
-  return kOneQ31u - mulq31_u(mulq31_u(x2, inv_n), t);
+                                               std::uint32_t inv_n_doubled) {
+  return kOneQ31u - mulq31_u2(t, 2u * mulq31_u2(x2, inv_n_doubled));
 }
 // sin and cos of x in [0, π/4], x in Q31, results in Q31 (cos(0) = 2^31 fits a uint32).
 // Taylor series to x^11 (sin) and x^10 (cos): truncation < 1e-11 and < 1.2e-10 on [0, π/4].
 VERGENCE_FW_HOT constexpr void sin_cos_octant(std::uint32_t x, std::uint32_t& s, std::uint32_t& c) {
-  const std::uint32_t x2 = mulq31_u(x, x);
+  const std::uint32_t x_doubled = 2u * x;  // x < 2^31 (π/4 in Q31)
+  const std::uint32_t x2 = mulq31_u2(x, x_doubled);
   // sin x = x(1 - x²/6(1 - x²/20(1 - x²/42(1 - x²/72(1 - x²/110))))).
-  std::uint32_t t = kOneQ31u - mulq31_u(x2, inv_q31(110));
-  t = horner(x2, t, inv_q31(72));
-  t = horner(x2, t, inv_q31(42));
-  t = horner(x2, t, inv_q31(20));
-  t = horner(x2, t, inv_q31(6));
-  s = mulq31_u(x, t);
+  std::uint32_t t = kOneQ31u - mulq31_u2(x2, inv_q31_doubled(110));
+  t = horner(x2, t, inv_q31_doubled(72));
+  t = horner(x2, t, inv_q31_doubled(42));
+  t = horner(x2, t, inv_q31_doubled(20));
+  t = horner(x2, t, inv_q31_doubled(6));
+  s = mulq31_u2(t, x_doubled);
   // cos x = 1 - x²/2(1 - x²/12(1 - x²/30(1 - x²/56(1 - x²/90)))).
-  std::uint32_t u = kOneQ31u - mulq31_u(x2, inv_q31(90));
-  u = horner(x2, u, inv_q31(56));
-  u = horner(x2, u, inv_q31(30));
-  u = horner(x2, u, inv_q31(12));
-  c = horner(x2, u, inv_q31(2));
+  std::uint32_t u = kOneQ31u - mulq31_u2(x2, inv_q31_doubled(90));
+  u = horner(x2, u, inv_q31_doubled(56));
+  u = horner(x2, u, inv_q31_doubled(30));
+  u = horner(x2, u, inv_q31_doubled(12));
+  c = horner(x2, u, inv_q31_doubled(2));
 }
 VERGENCE_FW_HOT constexpr std::int32_t to_q31_sat(std::uint32_t x) {
   return x >= kOneQ31u ? kQ31Max : static_cast<std::int32_t>(x);
@@ -240,16 +268,19 @@ inline std::uint32_t bam_from_rad(double rad) {
 /// 1/x for x in Q1.31 within [0.5, 1] (i.e. 2^30..2^31-1), result in Q2.30 within [1, 2].
 /// Newton-Raphson from the linear minimax start 48/17 - 32/17·x (error ≤ 1/17), three
 /// iterations y ← y(2 - x·y): relative error ≤ (1/17)^8 plus rounding, ≤ 2e-9.
-VERGENCE_FW_HOT constexpr std::uint32_t reciprocal_q30(std::uint32_t x_q31) {
-  const std::uint64_t x = x_q31;
+/// Every intermediate fits a uint32 for x in [0.5, 1] (y in [1, 2] in Q30, x·y near 1), so
+/// the state is 32-bit and each product one UMULL/UMLAL (checked equal to the same recurrence
+/// on uint64 state for every x in [2^30 - 2^16, 2^31], offline).
+VERGENCE_FW_HOT constexpr std::uint32_t reciprocal_q30(std::uint32_t x) {
   // 48/17 in Q30 = 3031741621, 32/17 in Q31 = 4042322161 (the product with x is Q62 → Q30).
-  std::uint64_t y = 3031741621ull - ((4042322161ull * x) >> 32);
+  std::uint32_t y =
+      3031741621u - static_cast<std::uint32_t>((std::uint64_t{4042322161u} * x) >> 32);
   for (int i = 0; i < 3; ++i) {
-    const std::uint64_t xy = (x * y) >> 31;  // Q30
-    const std::uint64_t two_minus = (std::uint64_t{2} << 30) - xy;
-    y = (y * two_minus + (1ull << 29)) >> 30;
+    const auto xy = static_cast<std::uint32_t>((std::uint64_t{x} * y) >> 31);  // Q30
+    const std::uint32_t two_minus = (2u << 30) - xy;
+    y = static_cast<std::uint32_t>((std::uint64_t{y} * two_minus + (1u << 29)) >> 30);
   }
-  return static_cast<std::uint32_t>(y);
+  return y;
 }
 
 }  // namespace vergence::fw
