@@ -295,9 +295,13 @@ TEST_F(Pil, HelloSaccadeBaseMoveWatchdogAndInstructionsPerTick) {
   host_hello.node_id = headlink::kHostNodeId;
   host_hello.schema_hash = headlink::kSchemaHash;
   send(host_hello);
-  run(20, true);
-  ASSERT_FALSE(HasFatalFailure());
-  drain_host(std::chrono::milliseconds(200));
+  // The guest runs only as the plant's frames arrive (-icount, no sleeping), and QEMU hands
+  // the socket's bytes to the USART on its own schedule: give it ticks until the answer is out.
+  for (int i = 0; i < 50 && hellos_ < 2; ++i) {
+    run(20, true);
+    ASSERT_FALSE(HasFatalFailure());
+    drain_host(std::chrono::milliseconds(20));
+  }
   ASSERT_GE(hellos_, 2) << "the node did not answer the host's Hello";
   EXPECT_EQ(
       headlink::check_compatible(headlink::local_version(), headlink::version_of(node_hello_)),
