@@ -22,8 +22,8 @@ SimGpsFix GpsReceiver::fix(double t_s, double true_x_m, double true_z_m) {
   last_t_s_ = t_s;
   SimGpsFix f;
   f.time_s = t_s;
-  f.x_m = true_x_m + bias_x_ + rng_.gaussian(options_.noise_sigma_m);
-  f.z_m = true_z_m + bias_z_ + rng_.gaussian(options_.noise_sigma_m);
+  f.x_m = true_x_m + bias_x_m() + rng_.gaussian(options_.noise_sigma_m);
+  f.z_m = true_z_m + bias_z_m() + rng_.gaussian(options_.noise_sigma_m);
   f.sigma_m = std::hypot(options_.noise_sigma_m, options_.bias_sigma_m);
   return f;
 }

@@ -137,6 +137,16 @@ Eigen::Vector3d vec3(const Ctx& c, const YAML::Node& n, const std::string& path)
   return v;
 }
 
+Eigen::Vector2d ground_point(const Ctx& c, const YAML::Node& n, const std::string& path) {
+  if (!n.IsDefined() || !n.IsSequence() || n.size() != 2) {
+    c.fail(n, path, "a sequence of 2 numbers [x, z] in metres (a point on the ground)");
+  }
+  return {number(c, n[0], path + "[0]"), number(c, n[1], path + "[1]")};
+}
+
+// Roads lie just above the floor so that a floor plane under them does not fight them in depth.
+constexpr double kRoadHeightM = 0.005;
+
 const YAML::Node list(const Ctx& c, const YAML::Node& root, const std::string& key) {
   const YAML::Node n = root[key];
   if (!n.IsDefined() || n.IsNull()) return YAML::Node(YAML::NodeType::Sequence);
@@ -227,8 +237,8 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source) {
   try {
     if (!root.IsMap()) c.fail(root, "(top level)", "a mapping with planes, boxes, ...");
     check_keys(c, root, "",
-               {"name", "background", "textures", "planes", "boxes", "buildings", "targets",
-                "landmarks", "movers"});
+               {"name", "background", "textures", "planes", "boxes", "buildings", "roads",
+                "targets", "landmarks", "movers"});
     s.name = text_or(c, root, "name", "", "unnamed");
     s.background = number_or(c, root, "background", "", s.background);
     // Built-in texture for artificial targets: a sharp 2x2 checker, 4 cm squares.
@@ -288,6 +298,29 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source) {
                       number_or(c, n, "brightness", p, 1.0));
         s.quads.insert(s.quads.end(), faces.begin(), faces.end());
       }
+    }
+    // Roads: flat strips on the ground (a texture for the cameras; the laser's plane does not
+    // cross them), from one ground point (x, z) to another, width_m across.
+    const YAML::Node roads = list(c, root, "roads");
+    for (std::size_t i = 0; i < roads.size(); ++i) {
+      const std::string p = "roads[" + std::to_string(i) + "]";
+      const YAML::Node n = roads[i];
+      check_keys(c, n, p, {"name", "texture", "from", "to", "width_m", "brightness"});
+      const Eigen::Vector2d from = ground_point(c, n["from"], p + ".from");
+      const Eigen::Vector2d to = ground_point(c, n["to"], p + ".to");
+      if ((to - from).norm() < 1e-3) c.fail(n["to"], p + ".to", "a point other than 'from'");
+      const double width = positive_or(c, n, "width_m", p, 6.0);
+      const Eigen::Vector2d along = to - from;
+      // Across the road, to the left of the direction from -> to (x is left in W).
+      const Eigen::Vector2d across = Eigen::Vector2d{along.y(), -along.x()}.normalized() * width;
+      Quad q;
+      q.name = text_or(c, n, "name", p, p);
+      q.origin = {from.x() - 0.5 * across.x(), kRoadHeightM, from.y() - 0.5 * across.y()};
+      q.u = {along.x(), 0.0, along.y()};
+      q.v = {across.x(), 0.0, across.y()};
+      q.texture = texture_index(c, s, n, p);
+      q.brightness = number_or(c, n, "brightness", p, 1.0);
+      s.quads.push_back(q);
     }
     const YAML::Node targets = list(c, root, "targets");
     for (std::size_t i = 0; i < targets.size(); ++i) {

@@ -70,6 +70,62 @@ TEST(Scene, ErrorsNameTheFileTheKeyAndWhatWasExpected) {
   EXPECT_THROW(load_scene("/nonexistent/world.yaml"), WorldError);
 }
 
+TEST(Scene, LoadsTheCampusWithBuildingsARoadAndPedestrians) {
+  const Scene s = load_scene(std::string(VERGENCE_SOURCE_DIR) + "/config/worlds/campus.yaml");
+  EXPECT_EQ(s.name, "campus");
+  int roads = 0;
+  int building_faces = 0;
+  for (const auto& q : s.quads) {
+    if (q.name.rfind("road", 0) == 0) ++roads;
+    if (q.name.rfind("building", 0) == 0) ++building_faces;
+  }
+  EXPECT_GE(roads, 1);
+  EXPECT_GE(building_faces, 5 * 6);  // at least six buildings of five faces
+  EXPECT_GE(s.movers.size(), 3u);
+}
+
+TEST(Scene, ARoadIsAFlatStripOnTheGround) {
+  const Scene s = parse_scene(
+      "textures:\n  asphalt: {type: uniform}\n"
+      "roads:\n  - {name: main, texture: asphalt, from: [0, 0], to: [0, 40], width_m: 6}\n",
+      "road.yaml");
+  ASSERT_EQ(s.quads.size(), 1u);
+  const Quad& q = s.quads[0];
+  EXPECT_EQ(q.name, "main");
+  EXPECT_NEAR(q.u.norm(), 40.0, 1e-9);
+  EXPECT_NEAR(q.v.norm(), 6.0, 1e-9);
+  EXPECT_NEAR(q.u.y(), 0.0, 1e-12);
+  EXPECT_NEAR(q.v.y(), 0.0, 1e-12);
+  // Centred on the line from -> to: x from -3 to 3, z from 0 to 40.
+  const Eigen::Vector3d far = q.origin + q.u + q.v;
+  EXPECT_NEAR(std::min(q.origin.x(), far.x()), -3.0, 1e-9);
+  EXPECT_NEAR(std::max(q.origin.x(), far.x()), 3.0, 1e-9);
+  EXPECT_NEAR(std::min(q.origin.z(), far.z()), 0.0, 1e-9);
+  EXPECT_NEAR(std::max(q.origin.z(), far.z()), 40.0, 1e-9);
+  EXPECT_LT(q.origin.y(), 0.01);
+}
+
+TEST(Scene, BadRoadsAreErrorsNamingTheKey) {
+  const std::string tex = "textures:\n  a: {type: uniform}\n";
+  std::string e = error_of(tex + "roads:\n  - {texture: a, from: [0, 0, 0], to: [0, 4]}\n");
+  EXPECT_THAT(e, HasSubstr("test.yaml:4"));
+  EXPECT_THAT(e, HasSubstr("roads[0].from"));
+  EXPECT_THAT(e, HasSubstr("2 numbers [x, z]"));
+  e = error_of(tex + "roads:\n  - {texture: a, from: [1, 2], to: [1, 2]}\n");
+  EXPECT_THAT(e, HasSubstr("roads[0].to"));
+  EXPECT_THAT(e, HasSubstr("other than 'from'"));
+  e = error_of(tex + "roads:\n  - {texture: a, from: [0, 0], to: [0, 4], width_m: -1}\n");
+  EXPECT_THAT(e, HasSubstr("roads[0].width_m"));
+  EXPECT_THAT(e, HasSubstr("positive"));
+  e = error_of(tex + "roads:\n  - {texture: a, from: [0, 0], to: [0, 4], lanes: 2}\n");
+  EXPECT_THAT(e, HasSubstr("roads[0].lanes"));
+  e = error_of(tex + "roads:\n  - {texture: b, from: [0, 0], to: [0, 4]}\n");
+  EXPECT_THAT(e, HasSubstr("roads[0].texture"));
+  e = error_of(tex + "roads: {texture: a}\n");
+  EXPECT_THAT(e, HasSubstr("'roads'"));
+  EXPECT_THAT(e, HasSubstr("a sequence"));
+}
+
 TEST(Scene, MoversInterpolateTheirTrajectory) {
   const Scene s = parse_scene(
       "textures:\n  n: {type: noise}\nmovers:\n  - {name: car, size: [1.8, 1.5, 4.0], texture: n,"

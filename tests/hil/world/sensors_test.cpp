@@ -108,5 +108,31 @@ TEST(Gps, TheBiasIsCorrelatedOverItsTimeConstant) {
   EXPECT_NEAR(g.bias_x_m(), b0, 0.1);  // SD of the change: sqrt(1 - e^-0.002) = 0.045
 }
 
+TEST(Gps, AConstantOffsetShiftsEveryFixAsThePaperDegradesItsGps) {
+  // Li & Nashashibi: bias (8 m, 6 m), noise sigma 7 m. The mean error over many fixes is the
+  // offset; the scatter about it is the noise.
+  GpsOptions o;
+  o.bias_offset_x_m = 8.0;
+  o.bias_offset_z_m = 6.0;
+  o.bias_sigma_m = 0.0;
+  o.noise_sigma_m = 7.0;
+  GpsReceiver g(o);
+  double mx = 0.0;
+  double mz = 0.0;
+  double sx = 0.0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const SimGpsFix f = g.fix(0.2 * i, 10.0, -5.0);
+    mx += f.x_m - 10.0;
+    mz += f.z_m + 5.0;
+    sx += (f.x_m - 18.0) * (f.x_m - 18.0);
+  }
+  EXPECT_NEAR(mx / n, 8.0, 0.2);
+  EXPECT_NEAR(mz / n, 6.0, 0.2);
+  EXPECT_NEAR(std::sqrt(sx / n), 7.0, 0.15);
+  EXPECT_DOUBLE_EQ(g.bias_x_m(), 8.0);
+  EXPECT_DOUBLE_EQ(g.bias_z_m(), 6.0);
+}
+
 }  // namespace
 }  // namespace vergence::world
