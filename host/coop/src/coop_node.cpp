@@ -113,9 +113,10 @@ void CoopNode::publish_map(const grid::OccupancyGrid& map, double stamp_s) {
 }
 
 void CoopNode::publish_pose(const grid::Pose2& pose, const Eigen::Matrix3d& covariance,
-                            double stamp_s) {
+                            double stamp_s, const std::string& child_frame) {
   OdometryMessage m;
-  to_message(pose, covariance, stamp_s, "map", options_.robot + "/base_link", m);
+  to_message(pose, covariance, stamp_s, "map",
+             child_frame.empty() ? options_.robot + "/base_link" : child_frame, m);
   check(dds_write(pose_writer_, &m.msg), "write odometry");
 }
 
@@ -143,6 +144,13 @@ void CoopNode::subscribe(const std::string& other) {
   objects_qos(oq.q);
   objects_readers_.push_back(
       check(dds_create_reader(participant_, ot, oq.q, nullptr), "objects reader"));
+  // Wake wait_for_data() when any of the new readers has data.
+  if (waitset_ == 0) waitset_ = check(dds_create_waitset(participant_), "create_waitset");
+  for (const dds_entity_t r :
+       {map_readers_.back(), pose_readers_.back(), objects_readers_.back()}) {
+    check(dds_set_status_mask(r, DDS_DATA_AVAILABLE_STATUS), "set_status_mask");
+    check(dds_waitset_attach(waitset_, r, r), "waitset_attach");
+  }
 }
 
 std::vector<StampedMap> CoopNode::take_maps() {
@@ -183,6 +191,31 @@ std::uint32_t CoopNode::map_publishers() const {
     if (dds_get_subscription_matched_status(r, &s) == DDS_RETCODE_OK) n += s.current_count;
   }
   return n;
+}
+
+bool CoopNode::wait_for_data(double timeout_s) {
+  if (waitset_ == 0) waitset_ = check(dds_create_waitset(participant_), "create_waitset");
+  const dds_return_t n =
+      dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout_s * 1e9));
+  if (n < 0) throw DdsError(std::string("DDS: waitset_wait failed: ") + dds_strretcode(n));
+  return n > 0;
+}
+
+bool CoopNode::peers_matched() const {
+  for (const dds_entity_t w : {map_writer_, pose_writer_, objects_writer_}) {
+    dds_publication_matched_status_t s{};
+    if (dds_get_publication_matched_status(w, &s) != DDS_RETCODE_OK || s.current_count == 0)
+      return false;
+  }
+  for (const auto* readers : {&map_readers_, &pose_readers_, &objects_readers_}) {
+    if (readers->empty()) return false;
+    for (const dds_entity_t r : *readers) {
+      dds_subscription_matched_status_t s{};
+      if (dds_get_subscription_matched_status(r, &s) != DDS_RETCODE_OK || s.current_count == 0)
+        return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace vergence::coop

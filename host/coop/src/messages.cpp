@@ -127,6 +127,7 @@ std::variant<StampedPose, Rejected> from_message(const nav_msgs_msg_dds__Odometr
   }
   out.stamp_s = stamp_of(m.header.stamp);
   out.frame_id = m.header.frame_id;
+  out.child_frame_id = m.child_frame_id;
   out.pose = {m.pose.pose.position.x, m.pose.pose.position.y, yaw};
   return out;
 }

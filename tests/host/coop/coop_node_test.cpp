@@ -113,5 +113,36 @@ TEST_F(CoopNodeTest, PosesAndObjectsFlowAndBadSamplesAreDropped) {
   dds_delete(p);
 }
 
+TEST_F(CoopNodeTest, TwoVehiclesMatchBothWaysThenWakeOnDataAndNameTheFrameOfEachPose) {
+  // What a vehicle of `vergence run` relies on: it waits until everything it publishes has a
+  // reader, then blocks on data rather than polling, and tells its two poses apart (the
+  // vehicle's and its local map frame's) by child frame.
+  CoopNode a(options("lock_a"));
+  CoopNode b(options("lock_b"));
+  EXPECT_FALSE(a.peers_matched());  // it reads nobody yet
+  a.subscribe(options("lock_b").robot);
+  b.subscribe(options("lock_a").robot);
+  for (int i = 0; i < 400 && !(a.peers_matched() && b.peers_matched()); ++i)
+    a.wait_for_data(0.025);
+  ASSERT_TRUE(a.peers_matched());
+  ASSERT_TRUE(b.peers_matched());
+  EXPECT_FALSE(b.wait_for_data(0.05));  // nothing sent: it times out
+  a.publish_pose({1.0, 2.0, 0.1}, Eigen::Matrix3d::Identity(), 3.0);
+  a.publish_pose({-4.0, 5.0, 0.2}, Eigen::Matrix3d::Identity(), 3.0,
+                 options("lock_a").robot + "/map");
+  std::vector<StampedPose> poses;
+  for (int i = 0; i < 100 && poses.size() < 2; ++i) {
+    if (b.wait_for_data(0.1)) {
+      for (auto& p : b.take_poses())
+        poses.push_back(p);
+    }
+  }
+  ASSERT_EQ(poses.size(), 2U);
+  EXPECT_EQ(poses[0].child_frame_id, options("lock_a").robot + "/base_link");
+  EXPECT_EQ(poses[1].child_frame_id, options("lock_a").robot + "/map");
+  EXPECT_NEAR(poses[1].pose.x, -4.0, 1e-12);
+  EXPECT_EQ(poses[1].frame_id, "map");
+}
+
 }  // namespace
 }  // namespace vergence::coop

@@ -46,7 +46,10 @@ class CoopNode {
   CoopNode& operator=(const CoopNode&) = delete;
 
   void publish_map(const grid::OccupancyGrid& map, double stamp_s);
-  void publish_pose(const grid::Pose2& pose, const Eigen::Matrix3d& covariance, double stamp_s);
+  // The pose of `child_frame` (default "<robot>/base_link": the vehicle; "<robot>/map" for its
+  // local map frame) in the global frame "map".
+  void publish_pose(const grid::Pose2& pose, const Eigen::Matrix3d& covariance, double stamp_s,
+                    const std::string& child_frame = {});
   void publish_objects(const std::vector<grid::MovingObject>& objects, double stamp_s);
 
   // Starts reading another vehicle's topics.
@@ -62,6 +65,12 @@ class CoopNode {
   // Number of matched remote readers of this node's map writer (for tests waiting on discovery).
   std::uint32_t map_subscribers() const;
   std::uint32_t map_publishers() const;
+  // True when each of this node's three writers has a matched remote reader and each topic read
+  // has a matched remote writer: nothing published from now on goes to nobody.
+  bool peers_matched() const;
+  // Blocks until data is available on a subscribed topic or `timeout_s` (wall time) has passed;
+  // true when data is there. Discovery progress does not wake it.
+  bool wait_for_data(double timeout_s);
 
   static std::string topic(const std::string& robot, const char* leaf) {
     return "rt/" + robot + "/" + leaf;
@@ -79,6 +88,7 @@ class CoopNode {
   std::vector<dds_entity_t> map_readers_;
   std::vector<dds_entity_t> pose_readers_;
   std::vector<dds_entity_t> objects_readers_;
+  dds_entity_t waitset_ = 0;
   DropCounts drops_;
 };
 

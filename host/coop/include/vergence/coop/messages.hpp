@@ -33,7 +33,8 @@ struct Rejected {
 
 struct StampedPose {
   double stamp_s = 0.0;
-  std::string frame_id;
+  std::string frame_id;        // the frame the pose is in (the global frame: "map")
+  std::string child_frame_id;  // the frame whose pose it is ("<robot>/base_link", ...)
   grid::Pose2 pose;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // (x, y, yaw)
 };
