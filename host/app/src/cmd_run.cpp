@@ -6,15 +6,25 @@
 // calibration file (--head-geometry); the scenario's world file is then only the list of
 // landmarks. Writes metrics.json, the TUM trajectories, map.yaml and report.html into --out
 // (on a robot the metrics that need the ground truth are null).
+// A scenario of kind cooperative-grid (two-vehicles-campus) runs two vehicle processes instead,
+// each `vergence run --vehicle NAME` (a hidden option), meeting over Cyclone DDS on loopback.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "vergence/app/command.hpp"
 #include "vergence/app/link_options.hpp"
+#include "vergence/app/run/campus.hpp"
 #include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/app/run/report.hpp"
@@ -25,6 +35,10 @@
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/video_source.hpp"
 #include "vergence/world/scene.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
 
 namespace {
 
@@ -42,7 +56,125 @@ struct RunArgs {
   std::string left_camera = "0";
   std::string right_camera = "1";
   std::string head_geometry;  // the host's head model; default: the scenario's
+  // Cooperative-grid scenarios: set by the parent for its two vehicle processes.
+  std::string vehicle;
+  std::uint32_t dds_domain = 0;
+  std::string dds_prefix;
 };
+
+extern "C" char** environ;
+
+// The parent of a cooperative-grid run: DDS confined to loopback, one process per vehicle.
+void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
+  namespace app = vergence::app;
+  app::CampusScenario sc;
+  try {
+    sc = app::load_campus_scenario(file);
+    (void)vergence::world::load_scene(sc.world.string());  // a bad world fails here, once
+  } catch (const std::exception& e) {
+    throw CommandError{e.what(), 2};
+  }
+  const std::string out = a.out.empty() ? "run-" + sc.name : a.out;
+  if (!a.vehicle.empty()) {
+    app::CampusVehicleOptions vo;
+    vo.seed = a.seed;
+    vo.out_dir = out;
+    vo.dds_domain = a.dds_domain;
+    vo.topic_prefix = a.dds_prefix;
+    vo.progress = !a.quiet;
+    try {
+      app::run_campus_vehicle(sc, a.vehicle, vo);
+    } catch (const std::exception& e) {
+      throw CommandError{"run[" + a.vehicle + "]: " + e.what()};
+    }
+    return;
+  }
+  std::fprintf(stderr, "run: scenario %s (seed %llu): %s\n", sc.name.c_str(),
+               static_cast<unsigned long long>(a.seed), sc.description.c_str());
+  // No DDS traffic may leave the machine: loopback interface, no multicast, the one unicast
+  // peer 127.0.0.1; a domain and topic prefix of this run's own keep parallel runs apart.
+  const std::filesystem::path dds_config =
+      std::filesystem::path(a.config_dir) / "dds" / "cyclonedds-loopback.xml";
+  if (!std::filesystem::exists(dds_config))
+    throw CommandError{dds_config.string() + ": missing (the loopback-only DDS configuration)", 2};
+  ::setenv("CYCLONEDDS_URI", ("file://" + std::filesystem::absolute(dds_config).string()).c_str(),
+           1);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw CommandError{out + ": cannot create the output directory: " + ec.message()};
+  const std::string domain = std::to_string(1 + ::getpid() % 200);
+  const std::string prefix = "campus" + std::to_string(::getpid()) + "_";
+  const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::vector<pid_t> children;
+  for (const auto& v : sc.vehicles) {
+    std::vector<std::string> args{exe,
+                                  "run",
+                                  "--scenario",
+                                  file.string(),
+                                  "--seed",
+                                  std::to_string(a.seed),
+                                  "--out",
+                                  out,
+                                  "--config",
+                                  a.config_dir,
+                                  "--vehicle",
+                                  v.name,
+                                  "--dds-domain",
+                                  domain,
+                                  "--dds-prefix",
+                                  prefix};
+    if (a.quiet) args.push_back("--quiet");
+    std::vector<char*> argv;
+    for (auto& s : args)
+      argv.push_back(s.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+      for (const pid_t c : children)
+        ::kill(c, SIGTERM);
+      throw CommandError{"cannot start the vehicle process for " + v.name};
+    }
+    children.push_back(pid);
+  }
+  std::string failed;
+  for (std::size_t i = 0; i < children.size(); ++i) {
+    int status = 0;
+    const pid_t done = ::waitpid(-1, &status, 0);
+    if (done < 0) break;
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!ok && failed.empty()) {
+      for (std::size_t j = 0; j < children.size(); ++j) {
+        if (children[j] == done) {
+          failed = sc.vehicles[j].name;
+        } else {
+          ::kill(children[j], SIGTERM);  // it would wait for its peer until the timeout
+        }
+      }
+    }
+  }
+  if (!failed.empty()) throw CommandError{"run: the process of vehicle " + failed + " failed"};
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  try {
+    app::write_campus_outputs(sc, out, a.seed, wall);
+    std::ifstream mf{std::filesystem::path(out) / "metrics.json"};
+    const auto m = nlohmann::json::parse(mf);
+    const auto num = [&](const char* k) {
+      return m[k].is_null() ? std::nan("") : m[k].get<double>();
+    };
+    std::printf(
+        "run: %s done: %.1f s simulated in %.1f s; merge error %.2f m, %.2f deg (converged "
+        "after %.1f s); moving-object recall %.2f alone, %.2f cooperating (precision %.2f)\n",
+        sc.name.c_str(), sc.duration_s, wall, num("merge_translation_error_m"),
+        num("merge_rotation_error_rad") * 180.0 / 3.141592653589793, num("merge_converged_after_s"),
+        num("moving_objects_recall_single"), num("moving_objects_recall_coop"),
+        num("moving_objects_precision_coop"));
+  } catch (const std::exception& e) {
+    throw CommandError{std::string("run: ") + e.what()};
+  }
+  std::printf("run: outputs in %s (report: %s/report.html)\n", out.c_str(), out.c_str());
+}
 
 // The simulated robot: the scenario's plant, head rig and world.
 vergence::app::RunRecord run_simulated(const RunArgs& a, const vergence::app::Scenario& sc,
@@ -109,6 +241,28 @@ vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Sce
 
 void run(const RunArgs& a) {
   namespace app = vergence::app;
+  {
+    const std::filesystem::path file = app::resolve_scenario(a.scenario, a.config_dir);
+    std::string kind;
+    try {
+      kind = app::scenario_kind(file);
+    } catch (const std::exception& e) {
+      throw CommandError{e.what(), 2};
+    }
+    if (kind == "cooperative-grid") {
+      if (app::link_given(a.link))
+        throw CommandError{"run: " + file.string() +
+                               " is a simulated cooperative-grid scenario; --can, --usb and "
+                               "--serial do not apply",
+                           2};
+      run_cooperative(a, file);
+      return;
+    }
+    if (kind != "active-slam")
+      throw CommandError{file.string() + ": kind: '" + kind +
+                             "' is not a kind of scenario (active-slam or cooperative-grid)",
+                         2};
+  }
   app::Scenario sc;
   vergence::nav::Plan plan;
   vergence::vision::HeadModel head;
@@ -181,7 +335,11 @@ const vergence::app::CommandRegistration reg{
           "Run the active-vision robot on a scenario in simulation (firmware core + plant + "
           "rendered cameras, headlink between them), or on a robot with --can, --usb or "
           "--serial and the cameras --left/--right, and write metrics.json, trajectory_est.tum, "
-          "trajectory_gt.tum, map.yaml and report.html");
+          "trajectory_gt.tum, map.yaml and report.html. A cooperative-grid scenario "
+          "(two-vehicles-campus) runs two vehicles as two processes that map, localise and "
+          "merge their grids over Cyclone DDS confined to loopback, and writes metrics.json, "
+          "report.html and each vehicle's maps (map_server PGM + YAML) before and after "
+          "merging");
       c->add_option("--scenario", args->scenario,
                     "scenario name (config/scenarios/NAME.yaml) or path to a scenario file")
           ->required();
@@ -208,6 +366,10 @@ const vergence::app::CommandRegistration reg{
       c->add_option("--head-geometry", args->head_geometry,
                     "the head's calibration (OpenCV YAML, as config/robot/head-geometry.yaml): "
                     "the host's head model (default: the scenario's head_geometry)");
+      // The two vehicle processes of a cooperative-grid run (set by the parent; hidden).
+      c->add_option("--vehicle", args->vehicle)->group("");
+      c->add_option("--dds-domain", args->dds_domain)->group("");
+      c->add_option("--dds-prefix", args->dds_prefix)->group("");
       c->callback([args] { run(*args); });
     }};
 

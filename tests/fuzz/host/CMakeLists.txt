@@ -15,4 +15,7 @@ vergence_add_fuzzer(fuzz_nav_plan SOURCES fuzz_nav_plan.cpp LIBS vergence::nav)
 # app (issue #9): the scenario files of `vergence run`.
 if(TARGET vergence_app_run)
   vergence_add_fuzzer(fuzz_app_scenario SOURCES fuzz_app_scenario.cpp LIBS vergence::app_run)
+  # ... and the cooperative-grid ones (issue #10, two-vehicles-campus).
+  vergence_add_fuzzer(fuzz_app_campus_scenario SOURCES fuzz_app_campus_scenario.cpp
+    LIBS vergence::app_run)
 endif()

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "vergence/app/run/campus.hpp"
 #include "vergence/app/run/scenario.hpp"
 
 namespace vergence::app {
@@ -49,6 +50,7 @@ TEST(Scenario, EveryShippedScenarioLoads) {
   for (const auto& e : std::filesystem::directory_iterator{dir}) {
     if (e.path().extension() != ".yaml") continue;
     SCOPED_TRACE(e.path().string());
+    if (scenario_kind(e.path()) == "cooperative-grid") continue;  // campus_scenario_test.cpp
     const Scenario s = load_scenario(e.path());
     EXPECT_EQ(s.name, e.path().stem().string());
     for (const auto& f : {s.world, s.robot, s.head_geometry, s.plan})

@@ -186,12 +186,16 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
   }
 }
 
-Scenario load_scenario(const std::filesystem::path& file) {
+std::string read_scenario_file(const std::filesystem::path& file) {
   std::ifstream in{file};
   if (!in) throw ScenarioError{file.string() + ": cannot open the scenario file"};
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_scenario(text.str(), file);
+  return text.str();
+}
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  return parse_scenario(read_scenario_file(file), file);
 }
 
 std::filesystem::path resolve_scenario(const std::string& name_or_path,

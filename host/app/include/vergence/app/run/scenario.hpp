@@ -70,6 +70,8 @@ struct Scenario {
 // Throws ScenarioError naming the file, the key and what is wrong.
 Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file);
 Scenario load_scenario(const std::filesystem::path& file);
+// The text of a scenario file; ScenarioError when it cannot be read.
+std::string read_scenario_file(const std::filesystem::path& file);
 // NAME → config/scenarios/NAME.yaml under `config_dir`; a path to a file is taken as it is.
 std::filesystem::path resolve_scenario(const std::string& name_or_path,
                                        const std::filesystem::path& config_dir);

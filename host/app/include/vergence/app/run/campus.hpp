@@ -1,0 +1,128 @@
+// The cooperative grid-mapping scenarios of `vergence run` (Li & Nashashibi 2012; issue #10):
+// two vehicles with lasers, odometry and degraded GPS in an outdoor world, each building its
+// local grid by ML scan matching, localising with the GPS EKF, and merging maps and moving
+// objects with the other over DDS when they meet. A scenario file says `kind: cooperative-grid`:
+//
+//   kind: cooperative-grid
+//   name: two-vehicles-campus
+//   description: free text
+//   world: ../worlds/campus.yaml      # relative to the scenario file
+//   duration_s: 22                    # simulated time of the run
+//   scan_period_s: 0.1                # laser scans (and odometry increments)
+//   gps_period_s: 0.2                 # GPS fixes
+//   exchange_period_s: 0.5            # one DDS exchange and one merging period
+//   map_every: 2                      # the local map is published every this many periods
+//   comm_range_m: 60                  # the vehicles "meet" below this GPS-estimated distance
+//   generations_per_period: 10        # dynamic GA (§III-C): generations per period
+//   merge_unknown_value: 0.25         # the objective's occupancy of map A's unknown space
+//   grid: {width_cells: 720, height_cells: 240, resolution_m: 0.25}
+//   laser: {fov_deg: 270, resolution_deg: 0.5, max_range_m: 30, range_sigma_m: 0.02,
+//           mount_forward_m: 1.5, mount_height_m: 0.5}
+//   odometry: {slip_sigma: 0.03, heading_sigma_rad_per_m: 0.003}
+//   slam: {prob_hit: 0.8, prob_miss: 0.45, occupied_threshold: 0.9, prior_sigma_xy_m: 0.1,
+//          prior_sigma_theta_rad: 0.02}
+//   detection: {radius_m: 20, match_m: 1.0}   # ground truth: movers within radius_m count
+//   overtaking: {vehicle: a, from_s: 4, to_s: 12, pedestrian: pedestrian_hidden}
+//   vehicles:                         # exactly two
+//     - name: a
+//       size: [1.8, 1.5, 4.5]          # width, height, length (m): what the other's laser sees
+//       gps: {bias_x_m: 8, bias_z_m: 6, noise_sigma_m: 7}
+//       trajectory: [{t_s, x_m, z_m, heading_rad}, ...]   # true path in W, piecewise linear
+#pragma once
+
+#include "vergence/app/run/scenario.hpp"
+#include "vergence/world/scene.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace vergence::app {
+
+struct CampusVehicle {
+  std::string name;
+  Eigen::Vector3d size_m{1.8, 1.5, 4.5};
+  double gps_bias_x_m = 0.0;
+  double gps_bias_z_m = 0.0;
+  double gps_noise_sigma_m = 7.0;
+  std::vector<world::TrajectoryPoint> trajectory;
+  // The vehicle as a moving box of the world (what the other vehicle's laser sees).
+  world::Mover as_mover() const;
+};
+
+struct CampusScenario {
+  std::string name;
+  std::string description;
+  std::filesystem::path file;
+  std::filesystem::path world;
+  double duration_s = 20.0;
+  double scan_period_s = 0.1;
+  double gps_period_s = 0.2;
+  double exchange_period_s = 0.5;
+  int map_every = 2;
+  double comm_range_m = 60.0;
+  int generations_per_period = 10;
+  double merge_unknown_value = 0.25;  // the objective's value of A's unknown space
+  int grid_width_cells = 720;
+  int grid_height_cells = 240;
+  double grid_resolution_m = 0.25;
+  double laser_fov_rad = 4.71238898038469;
+  double laser_resolution_rad = 0.008726646259971648;
+  double laser_max_range_m = 30.0;
+  double laser_range_sigma_m = 0.02;
+  double laser_mount_forward_m = 1.5;
+  double laser_mount_height_m = 0.5;
+  double slam_prob_hit = 0.8;  // inverse sensor model (occupancy_grid.hpp)
+  double slam_prob_miss = 0.45;
+  double slam_occupied_threshold = 0.9;  // cells above it are the matcher's obstacles
+  double slam_prior_sigma_xy_m = 0.1;    // P(x | x̂, u) per scan
+  double slam_prior_sigma_theta_rad = 0.02;
+  double odometry_slip_sigma = 0.03;
+  double odometry_heading_sigma_rad_per_m = 0.003;
+  double detection_radius_m = 20.0;
+  double detection_match_m = 1.0;
+  std::string overtaking_vehicle;
+  double overtaking_from_s = 0.0;
+  double overtaking_to_s = 0.0;
+  std::string overtaking_pedestrian;
+  std::vector<CampusVehicle> vehicles;  // exactly two
+
+  const CampusVehicle* find_vehicle(const std::string& name) const;
+};
+
+// "cooperative-grid" for a campus scenario, "active-slam" (the default) for the others.
+// Throws ScenarioError when the file cannot be read or is not YAML.
+std::string scenario_kind(const std::filesystem::path& file);
+
+// Throws ScenarioError naming the file, the key and what is wrong.
+CampusScenario parse_campus_scenario(const std::string& yaml_text,
+                                     const std::filesystem::path& file);
+CampusScenario load_campus_scenario(const std::filesystem::path& file);
+
+}  // namespace vergence::app
+
+namespace vergence::app {
+
+// One vehicle of a cooperative-grid scenario, as its own process (`vergence run` spawns two).
+struct CampusVehicleOptions {
+  std::uint64_t seed = 1;
+  std::filesystem::path out_dir;  // vehicle-<name>.json, its maps and overlays go here
+  std::uint32_t dds_domain = 0;
+  std::string topic_prefix;      // DDS robot names are <prefix><vehicle name>
+  double peer_timeout_s = 60.0;  // wall time to wait for the other vehicle
+  bool progress = true;          // a line on stderr every few simulated seconds
+};
+
+// Runs the vehicle through the scenario; throws ScenarioError, world::WorldError,
+// coop::DdsError, or std::runtime_error when the other vehicle stops answering.
+void run_campus_vehicle(const CampusScenario& scenario, const std::string& vehicle,
+                        const CampusVehicleOptions& options);
+
+// The run's outputs from the two vehicles' results in `out_dir`: metrics.json and report.html.
+// Returns the metrics as JSON text.
+std::string write_campus_outputs(const CampusScenario& scenario,
+                                 const std::filesystem::path& out_dir, std::uint64_t seed,
+                                 double wall_time_s);
+
+}  // namespace vergence::app
