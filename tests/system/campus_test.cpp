@@ -1,0 +1,127 @@
+// System tests of the cooperative grid-mapping scenario (Li & Nashashibi 2012, issue #10):
+// `vergence run --scenario two-vehicles-campus` runs two vehicle processes that meet over DDS
+// (loopback only); the claims of the paper are asserted on metrics.json against the ground
+// truth of the simulation.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CampusRun {
+  nlohmann::json metrics = nlohmann::json::object();
+  std::string stdout_text;
+  std::string stderr_text;
+  fs::path out;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in{p};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs the scenario once per test binary (with its progress lines, seed 1).
+const CampusRun& campus() {
+  static CampusRun r;
+  static bool done = false;
+  if (done) return r;
+  done = true;
+  r.out = fs::temp_directory_path() / ("vergence-system-campus-" + std::to_string(::getpid()));
+  fs::remove_all(r.out);
+  const std::string cmd = std::string{VERGENCE_EXE} +
+                          " run --seed 1 --scenario two-vehicles-campus --out " + r.out.string() +
+                          " > " + r.out.string() + ".out 2> " + r.out.string() + ".err";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(rc, 0) << cmd << " (stderr: " << r.out.string() << ".err)";
+  r.stdout_text = slurp(r.out.string() + ".out");
+  r.stderr_text = slurp(r.out.string() + ".err");
+  std::ifstream in{r.out / "metrics.json"};
+  if (in) r.metrics = nlohmann::json::parse(in);
+  return r;
+}
+
+double num(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || !j[key].is_number()) {
+    ADD_FAILURE() << "metrics.json has no number '" << key << "'";
+    return std::nan("");
+  }
+  return j[key].get<double>();
+}
+
+TEST(SystemCampus, MergingConvergesWithinTwoCellsAndOneDegreeOfTheTruth) {
+  const auto& m = campus().metrics;
+  // The GPS prior is off by the difference of the two biases (about 17 m); the dynamic GA
+  // brings the relative pose of the maps to within two cells (0.25 m each) and 1°, and keeps it.
+  EXPECT_GT(num(m, "merge_prior_translation_error_m"), 5.0);
+  EXPECT_LE(num(m, "merge_translation_error_m"), 2 * 0.25);
+  EXPECT_LE(num(m, "merge_rotation_error_rad"), 3.14159265358979 / 180.0);
+  const double converged = num(m, "merge_converged_after_s");
+  EXPECT_GE(converged, 0.0);
+  EXPECT_LT(converged, num(m, "sim_time_s"));
+}
+
+TEST(SystemCampus, CooperationRaisesMovingObjectRecallInTheOvertakingScene) {
+  const auto& m = campus().metrics;
+  EXPECT_GT(num(m, "moving_objects_recall_coop"), num(m, "moving_objects_recall_single"));
+  // The pedestrian that the slower vehicle hides from the overtaking one: found only through
+  // the other vehicle.
+  EXPECT_GE(num(m, "overtaking_hidden_observations"), 5);
+  EXPECT_LE(num(m, "overtaking_hidden_recall_single"), 0.1);
+  EXPECT_GE(num(m, "overtaking_hidden_recall_coop"), 0.5);
+  const double precision = num(m, "moving_objects_precision_coop");
+  EXPECT_GT(precision, 0.0);
+  EXPECT_LE(precision, 1.0);
+}
+
+TEST(SystemCampus, WritesMapsBeforeAndAfterMergingAReportAndProgress) {
+  const CampusRun& r = campus();
+  for (const char* f : {"metrics.json", "report.html", "vehicle-a-local.yaml",
+                        "vehicle-a-local.pgm", "vehicle-a-merged.yaml", "vehicle-a-merged.pgm",
+                        "vehicle-b-local.yaml", "vehicle-b-merged.yaml"})
+    EXPECT_TRUE(fs::exists(r.out / f)) << f;
+  const std::string report = slurp(r.out / "report.html");
+  EXPECT_NE(report.find("data:image/png;base64,"), std::string::npos);  // the overlays
+  EXPECT_NE(report.find("<svg"), std::string::npos);                    // the detections
+  // Both vehicle processes report progress on stderr; the summary goes to stdout.
+  EXPECT_NE(r.stderr_text.find("run[a]: t ="), std::string::npos) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("run[b]: t ="), std::string::npos);
+  EXPECT_NE(r.stdout_text.find("run: two-vehicles-campus done"), std::string::npos);
+  // Every DDS message between them was valid.
+  for (const char* v : {"a", "b"}) {
+    const auto& d = r.metrics["vehicles"][v]["dds_dropped"];
+    EXPECT_EQ(d["maps"].get<int>() + d["poses"].get<int>() + d["objects"].get<int>(), 0) << v;
+  }
+}
+
+TEST(SystemCampus, ABadScenarioFileIsAClearErrorBeforeAnyProcessStarts) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("vergence-campus-bad-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream{dir / "bad.yaml"} << "kind: cooperative-grid\nname: bad\nworld: w.yaml\n"
+                                     "vehicles: []\n";
+  const std::string cmd = std::string{VERGENCE_EXE} + " run --quiet --scenario " +
+                          (dir / "bad.yaml").string() + " --out " + (dir / "out").string() +
+                          " 2> " + (dir / "err").string();
+  const int rc = std::system(cmd.c_str());
+  EXPECT_NE(rc, 0);
+  const std::string err = slurp(dir / "err");
+  EXPECT_NE(err.find("bad.yaml: vehicles: must be a list of exactly two vehicles"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "metrics.json"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
