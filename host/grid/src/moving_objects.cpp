@@ -36,6 +36,19 @@ void absorb(MovingObject& into, const MovingObject& o) {
   into.sources |= o.sources;
 }
 
+// An obstacle of the map within options.static_margin_cells (Chebyshev) of cell c.
+bool near_obstacle(const OccupancyGrid& map, const Eigen::Vector2i& c,
+                   const MovingObjectOptions& options) {
+  const int m = options.static_margin_cells;
+  for (int dy = -m; dy <= m; ++dy) {
+    for (int dx = -m; dx <= m; ++dx) {
+      if ((dx == 0 && dy == 0) || !map.in_bounds(c.x() + dx, c.y() + dy)) continue;
+      if (map.probability(c.x() + dx, c.y() + dy) > options.obstacle_threshold) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 MovingObjectDetection detect_moving_objects(const LaserScan& scan, const Pose2& sensor_pose,
@@ -50,7 +63,8 @@ MovingObjectDetection detect_moving_objects(const LaserScan& scan, const Pose2& 
     d.points.push_back(p);
     const auto c = map.cell_of(p);
     d.moving_point.push_back(c && map.is_known(c->x(), c->y()) &&
-                             map.probability(c->x(), c->y()) < options.free_threshold);
+                             map.probability(c->x(), c->y()) < options.free_threshold &&
+                             !near_obstacle(map, *c, options));
   }
   // Segments at range jumps; a segment with more than half moving points is a moving object.
   std::size_t begin = 0;

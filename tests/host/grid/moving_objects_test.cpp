@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace vergence::grid {
 namespace {
 
@@ -41,6 +43,40 @@ TEST(MovingObjects, PointsOnPreviouslyFreeSpaceFormAMovingObject) {
   for (bool m : d.moving_point)
     moving += m ? 1 : 0;
   EXPECT_EQ(dropped, moving);
+}
+
+// Returns from a wall that land one cell off it, on a cell that grazing rays had cleared, are
+// the wall again: with a static margin they are not moving; a pedestrian away from the walls
+// still is.
+TEST(MovingObjects, AStaticMarginKeepsReturnsNextToAWallStatic) {
+  OccupancyGrid map(40, 40, 0.25, {-5.0, -5.0, 0.0});
+  for (int ix = 0; ix < 40; ++ix) {
+    for (int iy = 0; iy < 40; ++iy)
+      map.set_probability(ix, iy, 0.1);  // seen free
+  }
+  for (int iy = 0; iy < 40; ++iy)
+    map.set_probability(30, iy, 0.95);  // a wall at x = 2.5 .. 2.75
+  // Five returns on the free cell just before the wall (x = 2.3) and five on a pedestrian in
+  // the open (x = 0), from a sensor at (-4, 0) looking along +x.
+  LaserScan scan;
+  scan.angle_min_rad = -0.1;
+  scan.angle_increment_rad = 0.01;
+  scan.range_max_m = 30.0;
+  for (int i = 0; i < 5; ++i)
+    scan.ranges_m.push_back(static_cast<float>(6.3 / std::cos(-0.1 + 0.01 * i)));
+  for (int i = 5; i < 10; ++i)
+    scan.ranges_m.push_back(static_cast<float>(4.0 / std::cos(-0.1 + 0.01 * i)));
+  const Pose2 sensor{-4.0, 0.0, 0.0};
+  MovingObjectOptions o;
+  o.segment_gap_m = 0.5;
+  const auto plain = detect_moving_objects(scan, sensor, map, o);
+  EXPECT_EQ(plain.objects.size(), 2U);  // the paper's test alone: both "move"
+  o.static_margin_cells = 1;
+  const auto margin = detect_moving_objects(scan, sensor, map, o);
+  ASSERT_EQ(margin.objects.size(), 1U);
+  EXPECT_NEAR(margin.objects[0].centroid.x(), 0.0, 0.05);
+  for (int i = 0; i < 5; ++i)
+    EXPECT_FALSE(margin.moving_point[static_cast<std::size_t>(i)]);
 }
 
 TEST(MovingObjectMap, CellsBecomeDynamicAtTheThreshold) {

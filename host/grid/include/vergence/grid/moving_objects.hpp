@@ -27,6 +27,11 @@ struct MovingObjectOptions {
   int min_segment_points = 3;
   double moving_fraction = 0.5;  // a segment with more than this fraction is moving
   int map_count_threshold = 3;   // moving-object map: a cell is dynamic at this count
+  // A point next to an obstacle of the map (a cell above obstacle_threshold within this many
+  // cells) is not moving even on a free cell: the rays that graze a wall clear its neighbouring
+  // cells, so a later hit there is the wall again, not a mover. 0: the paper's test alone.
+  int static_margin_cells = 0;
+  double obstacle_threshold = 0.6;
 };
 
 struct MovingObjectDetection {
