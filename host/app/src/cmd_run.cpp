@@ -146,7 +146,10 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
     if (!ok && failed.empty()) {
       for (std::size_t j = 0; j < children.size(); ++j) {
         if (children[j] == done) {
-          failed = sc.vehicles[j].name;
+          failed =
+              sc.vehicles[j].name +
+              (WIFSIGNALED(status) ? " (killed by signal " + std::to_string(WTERMSIG(status)) + ")"
+                                   : " (exit status " + std::to_string(WEXITSTATUS(status)) + ")");
         } else {
           ::kill(children[j], SIGTERM);  // it would wait for its peer until the timeout
         }

@@ -220,7 +220,9 @@ CampusScenario parse_campus_scenario(const std::string& yaml_text,
           r.number(m, "prior_sigma_theta_rad", "slam", s.slam_prior_sigma_theta_rad, 0.0001, 3);
     }
     if (const YAML::Node d = root["detection"]) {
-      r.keys(d, "detection", {"radius_m", "match_m"});
+      r.keys(d, "detection", {"radius_m", "match_m", "static_margin_cells"});
+      s.detection_static_margin_cells = static_cast<int>(
+          r.number(d, "static_margin_cells", "detection", s.detection_static_margin_cells, 0, 5));
       s.detection_radius_m = r.number(d, "radius_m", "detection", s.detection_radius_m, 1, 200);
       s.detection_match_m = r.number(d, "match_m", "detection", s.detection_match_m, 0.05, 10);
     }

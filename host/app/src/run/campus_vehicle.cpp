@@ -137,6 +137,8 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   mo.matcher.prior_sigma_xy_m = sc.slam_prior_sigma_xy_m;
   mo.matcher.prior_sigma_theta_rad = sc.slam_prior_sigma_theta_rad;
   grid::LocalMapper mapper{mo};
+  grid::MovingObjectOptions detection_options;
+  detection_options.static_margin_cells = sc.detection_static_margin_cells;
 
   // The EKF starts at the first GPS fix with a rough heading (a compass-grade 0.1 rad).
   const grid::Pose2 start_truth = to_grid_pose(truth.at(0.0));
@@ -212,7 +214,8 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
     pose = matched;
     grid::MovingObjectDetection det;
     if (k > 0) {
-      det = grid::detect_moving_objects(g, pose.compose(mo.sensor_in_vehicle), mapper.map());
+      det = grid::detect_moving_objects(g, pose.compose(mo.sensor_in_vehicle), mapper.map(),
+                                        detection_options);
       mapper.insert(grid::without_moving_points(g, det), pose);
     } else {
       mapper.insert(g, pose);
@@ -295,7 +298,10 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
           // poses and do not move, so the change of frames is the identity.
           ga.move_population({}, {});
         }
-        const grid::GeneticResult r = ga.run(objective, sc.generations_per_period);
+        // The first period runs the GA to convergence (with its restarts), as an offline merge
+        // would; later ones a few generations each, from the population carried over.
+        const grid::GeneticResult r =
+            ga.run(objective, first_merge_s == t ? 0 : sc.generations_per_period);
         estimate = r.b_in_a;
         const double ex = estimate->x - truth_other_in_self.x;
         const double ey = estimate->y - truth_other_in_self.y;
@@ -309,6 +315,7 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
                           {"prior", pose_json(prior)},
                           {"score", r.score},
                           {"score_at_truth", objective.evaluate(truth_other_in_self)},
+                          {"points", objective.point_count()},
                           {"translation_error_m", std::hypot(ex, ey)},
                           {"rotation_error_rad",
                            std::abs(grid::wrap_angle(estimate->theta - truth_other_in_self.theta))},

@@ -21,7 +21,8 @@
 //   odometry: {slip_sigma: 0.03, heading_sigma_rad_per_m: 0.003}
 //   slam: {prob_hit: 0.8, prob_miss: 0.45, occupied_threshold: 0.9, prior_sigma_xy_m: 0.1,
 //          prior_sigma_theta_rad: 0.02}
-//   detection: {radius_m: 20, match_m: 1.0}   # ground truth: movers within radius_m count
+//   detection: {radius_m: 20, match_m: 1.0,   # ground truth: movers within radius_m count
+//               static_margin_cells: 1}       # no moving point next to a mapped obstacle
 //   overtaking: {vehicle: a, from_s: 4, to_s: 12, pedestrian: pedestrian_hidden}
 //   vehicles:                         # exactly two
 //     - name: a
@@ -82,6 +83,7 @@ struct CampusScenario {
   double odometry_heading_sigma_rad_per_m = 0.003;
   double detection_radius_m = 20.0;
   double detection_match_m = 1.0;
+  int detection_static_margin_cells = 1;  // moving_objects.hpp: static_margin_cells
   std::string overtaking_vehicle;
   double overtaking_from_s = 0.0;
   double overtaking_to_s = 0.0;
