@@ -156,7 +156,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
       }
     }
   }
-  if (!failed.empty()) throw CommandError{"run: the process of vehicle " + failed + " failed"};
+  if (!failed.empty()) throw CommandError{"the process of vehicle " + failed + " failed"};
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   try {
@@ -174,7 +174,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
         num("moving_objects_recall_single"), num("moving_objects_recall_coop"),
         num("moving_objects_precision_coop"));
   } catch (const std::exception& e) {
-    throw CommandError{std::string("run: ") + e.what()};
+    throw CommandError{e.what()};
   }
   std::printf("run: outputs in %s (report: %s/report.html)\n", out.c_str(), out.c_str());
 }
@@ -254,10 +254,15 @@ void run(const RunArgs& a) {
     }
     if (kind == "cooperative-grid") {
       if (app::link_given(a.link))
-        throw CommandError{"run: " + file.string() +
+        throw CommandError{file.string() +
                                " is a simulated cooperative-grid scenario; --can, --usb and "
                                "--serial do not apply",
                            2};
+      if (a.realtime)
+        throw CommandError{
+            "--realtime does not apply to a cooperative-grid scenario (the "
+            "two vehicle processes advance in lockstep of simulated time)",
+            2};
       run_cooperative(a, file);
       return;
     }

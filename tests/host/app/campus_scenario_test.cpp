@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace vergence::app {
 namespace {
@@ -47,7 +48,22 @@ TEST(CampusScenario, TheShippedScenarioDegradesTheGpsAsThePaper) {
   EXPECT_DOUBLE_EQ(b->gps_noise_sigma_m, 8.0);
   EXPECT_EQ(s.overtaking_vehicle, "a");
   EXPECT_FALSE(s.overtaking_pedestrian.empty());
-  EXPECT_TRUE(std::filesystem::exists(kConfig / "dds" / "cyclonedds-loopback.xml"));
+}
+
+TEST(CampusScenario, TheDdsConfigurationKeepsTrafficOnTheMachine) {
+  // What vergence run sets CYCLONEDDS_URI to: the loopback interface, no multicast, and the one
+  // unicast peer 127.0.0.1.
+  std::ifstream in{kConfig / "dds" / "cyclonedds-loopback.xml"};
+  ASSERT_TRUE(in);
+  const std::string xml{std::istreambuf_iterator<char>(in), {}};
+  EXPECT_NE(xml.find("<NetworkInterface address=\"127.0.0.1\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
+  EXPECT_NE(xml.find("<Peer Address=\"127.0.0.1\"/>"), std::string::npos);
+  std::size_t peers = 0;
+  for (std::size_t at = xml.find("<Peer "); at != std::string::npos;
+       at = xml.find("<Peer ", at + 1))
+    ++peers;
+  EXPECT_EQ(peers, 1U);
 }
 
 TEST(CampusScenario, DefaultsAndTheVehicleAsAMover) {
