@@ -67,6 +67,13 @@ grid::Pose2 map_frame_in_global(const grid::Pose2& global, const grid::Pose2& lo
   return global.compose(c);
 }
 
+long known_cells(const grid::OccupancyGrid& g) {
+  long n = 0;
+  for (const float l : g.log_odds_data())
+    n += l != 0.0F ? 1 : 0;
+  return n;
+}
+
 struct Counts {
   long single_hits = 0;
   long coop_hits = 0;
@@ -187,6 +194,7 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   json detections = json::array();
   json trajectory = json::array();
   double first_merge_s = -1.0;
+  bool reference_is_other = false;
 
   grid::Pose2 pose{};  // corrected odometry: the vehicle in its local map frame
   grid::Pose2 prev_truth = start_truth;
@@ -288,9 +296,18 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
           (global.translation() - other_global->translation()).norm() < sc.comm_range_m;
       if (in_range && other_map && other_map_in_global) {
         const grid::Pose2 prior = map_in_global.between(*other_map_in_global);
-        const grid::MergeObjective objective{mapper.map(), *other_map, merge_options};
+        // The objective is asymmetric: it scores the points of one map on the other, and
+        // points that fall beyond the reference map's known space score low. The reference is
+        // the map that knows more (chosen at the first merge and kept, so that the population
+        // stays in one parametrisation); the GA then searches the smaller map's frame in it.
+        if (!ga.initialised())
+          reference_is_other = known_cells(*other_map) > known_cells(mapper.map());
+        const grid::OccupancyGrid& reference = reference_is_other ? *other_map : mapper.map();
+        const grid::OccupancyGrid& aligned = reference_is_other ? mapper.map() : *other_map;
+        const grid::MergeObjective objective{reference, aligned, merge_options};
+        const grid::Pose2 searched_prior = reference_is_other ? prior.inverse() : prior;
         if (!ga.initialised()) {
-          ga.initialise(prior);
+          ga.initialise(searched_prior);
           first_prior = prior;
           first_merge_s = t;
         } else {
@@ -302,7 +319,7 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
         // would; later ones a few generations each, from the population carried over.
         const grid::GeneticResult r =
             ga.run(objective, first_merge_s == t ? 0 : sc.generations_per_period);
-        estimate = r.b_in_a;
+        estimate = reference_is_other ? r.b_in_a.inverse() : r.b_in_a;
         const double ex = estimate->x - truth_other_in_self.x;
         const double ey = estimate->y - truth_other_in_self.y;
         const double px = prior.x - truth_other_in_self.x;
@@ -314,7 +331,10 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
                           {"estimate", pose_json(*estimate)},
                           {"prior", pose_json(prior)},
                           {"score", r.score},
-                          {"score_at_truth", objective.evaluate(truth_other_in_self)},
+                          {"score_at_truth",
+                           objective.evaluate(reference_is_other ? truth_other_in_self.inverse()
+                                                                 : truth_other_in_self)},
+                          {"reference_is_other", reference_is_other},
                           {"points", objective.point_count()},
                           {"translation_error_m", std::hypot(ex, ey)},
                           {"rotation_error_rad",
