@@ -70,6 +70,10 @@ TEST(SystemCampus, MergingConvergesWithinTwoCellsAndOneDegreeOfTheTruth) {
   const double converged = num(m, "merge_converged_after_s");
   EXPECT_GE(converged, 0.0);
   EXPECT_LT(converged, num(m, "sim_time_s"));
+  // The other vehicle, merging the overtaking one's longer map into its own, too.
+  const auto& b = m["vehicles"]["b"];
+  EXPECT_LE(num(b, "merge_translation_error_m"), 2 * 0.25);
+  EXPECT_LE(num(b, "merge_rotation_error_rad"), 3.14159265358979 / 180.0);
 }
 
 TEST(SystemCampus, CooperationRaisesMovingObjectRecallInTheOvertakingScene) {
