@@ -148,6 +148,20 @@ std::string detections_svg(const json& v) {
       << Y(-std::sin(st) * tx + std::cos(st) * ty) << " ";
   }
   s << "\"/>";
+  if (v.contains("mover_paths")) {
+    for (const auto& [mover, path] : v["mover_paths"].items()) {
+      const bool vehicle = mover.rfind("vehicle_", 0) == 0;
+      s << "<polyline fill=\"none\" stroke=\"" << (vehicle ? "#9467bd" : "#888")
+        << "\" stroke-width=\"1.5\" stroke-dasharray=\"4 3\" points=\"";
+      for (const auto& e : path)
+        s << X(e[1].get<double>()) << "," << Y(e[2].get<double>()) << " ";
+      s << "\"><title>" << mover << "</title></polyline>";
+    }
+  }
+  // A 10 m scale bar.
+  s << "<line x1=\"10\" y1=\"" << h - 12 << "\" x2=\"" << 10 + X(10) - X(0) << "\" y2=\"" << h - 12
+    << "\" stroke=\"black\" stroke-width=\"2\"/><text x=\"12\" y=\"" << h - 16
+    << "\" font-size=\"11\">10 m</text>";
   for (const auto& d : v["detections"]) {
     const unsigned src = d["sources"].get<unsigned>();
     const char* colour = src == 1 ? "#d62728" : src == 2 ? "#2ca02c" : "#ff7f0e";
@@ -155,8 +169,10 @@ std::string detections_svg(const json& v) {
       << "\" r=\"3\" fill=\"" << colour << "\" fill-opacity=\""
       << (d["true"].get<bool>() ? 0.9 : 0.3) << "\"/>";
   }
-  s << "<text x=\"8\" y=\"16\" font-size=\"12\">blue: this vehicle's path; detections: red by "
-       "itself, green through the other vehicle only, orange by both (faint: false)</text>";
+  s << "<text x=\"8\" y=\"16\" font-size=\"12\">X forward to the right, Y left up the page. "
+       "Blue: this vehicle's true path; dashed: the pedestrians' (grey) and the other "
+       "vehicle's (violet) true paths; detections: red by itself, green through the other "
+       "vehicle only, orange by both (faint: false)</text>";
   s << "</svg>";
   return s.str();
 }

@@ -193,6 +193,7 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   json merges = json::array();
   json detections = json::array();
   json trajectory = json::array();
+  json mover_paths = json::object();  // name -> [[t, x, y], ...] in the true local map frame
   double first_merge_s = -1.0;
   bool reference_is_other = false;
 
@@ -356,6 +357,14 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
         return distance_to_extent(o, mover_in_map(om)) <=
                sc.detection_match_m + 0.5 * std::max(om.size_m.x(), om.size_m.z());
       };
+      for (const auto& m : pedestrians) {
+        const Eigen::Vector2d p = mover_in_map(m);
+        mover_paths[m.name].push_back({t, p.x(), p.y()});
+      }
+      {
+        const Eigen::Vector2d p = mover_in_map(other.as_mover());
+        mover_paths["vehicle_" + other.name].push_back({t, p.x(), p.y()});
+      }
       for (const auto& o : ego_objects) {
         ++counts.single_objects;
         counts.single_true += is_true(o) ? 1 : 0;
@@ -433,6 +442,7 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   out["merges"] = merges;
   out["detections"] = detections;
   out["trajectory"] = trajectory;
+  out["mover_paths"] = mover_paths;
   out["counts"] = {{"single_hits", counts.single_hits},
                    {"coop_hits", counts.coop_hits},
                    {"total", counts.total},
