@@ -32,13 +32,17 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-// Runs the scenario once per test binary (with its progress lines, seed 1).
+// Runs the scenario once per test process (with its progress lines, seed 1).
 const CampusRun& campus() {
   static CampusRun r;
   static bool done = false;
   if (done) return r;
   done = true;
-  r.out = fs::temp_directory_path() / ("vergence-system-campus-" + std::to_string(::getpid()));
+  // One folder per test (ctest runs each in its own process, maybe in parallel), replaced by
+  // the next run and kept for a look after a failure.
+  r.out = fs::temp_directory_path() /
+          ("vergence-system-campus-" +
+           std::string{::testing::UnitTest::GetInstance()->current_test_info()->name()});
   fs::remove_all(r.out);
   const std::string cmd = std::string{VERGENCE_EXE} +
                           " run --seed 1 --scenario two-vehicles-campus --out " + r.out.string() +
