@@ -87,6 +87,58 @@ struct Counts {
   long coop_objects = 0;
 };
 
+// What this vehicle knows of the other, from DDS.
+struct PeerState {
+  std::optional<grid::OccupancyGrid> map;
+  std::optional<grid::Pose2> map_in_global;  // its local map frame in the global frame
+  std::optional<grid::Pose2> global;         // the vehicle itself
+};
+
+// Waits for the other vehicle's messages of simulated time t: its map-frame pose (reliable)
+// and, in a map period, its map (reliable); its objects are best effort, so they get a short
+// grace once the rest is there. Returns its objects of time t (empty if they were lost).
+std::vector<grid::MovingObject> receive_from_peer(coop::CoopNode& node,
+                                                  const std::string& other_robot, double t,
+                                                  bool map_expected, double timeout_s,
+                                                  PeerState& peer) {
+  std::vector<grid::MovingObject> objects;
+  bool got_pose = false;
+  bool got_map = !map_expected;
+  bool got_objects = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  std::optional<std::chrono::steady_clock::time_point> grace;
+  while (!(got_pose && got_map && got_objects)) {
+    for (auto& m : node.take_maps()) {
+      if (std::abs(m.stamp_s - t) < 1e-6) got_map = true;
+      peer.map = std::move(m.map);
+    }
+    for (const auto& p : node.take_poses()) {
+      if (p.child_frame_id == other_robot + "/map") {
+        peer.map_in_global = p.pose;
+        if (std::abs(p.stamp_s - t) < 1e-6) got_pose = true;
+      } else {
+        peer.global = p.pose;
+      }
+    }
+    for (auto& o : node.take_objects()) {
+      if (std::abs(o.stamp_s - t) < 1e-6) {
+        objects = std::move(o.objects);
+        got_objects = true;
+      }
+    }
+    if (got_pose && got_map && !got_objects) {
+      if (!grace) grace = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+      if (std::chrono::steady_clock::now() > *grace) break;
+    }
+    if (std::chrono::steady_clock::now() > deadline)
+      throw std::runtime_error("no data from the other vehicle (" + other_robot +
+                               ") for t = " + std::to_string(t) + " s within " +
+                               std::to_string(static_cast<int>(timeout_s)) + " s");
+    if (!(got_pose && got_map && got_objects)) node.wait_for_data(0.05);
+  }
+  return objects;
+}
+
 }  // namespace
 
 void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
@@ -184,9 +236,7 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   // out-score the true overlap.
   grid::MergeObjectiveOptions merge_options;
   merge_options.unknown_value = sc.merge_unknown_value;
-  std::optional<grid::OccupancyGrid> other_map;
-  std::optional<grid::Pose2> other_map_in_global;
-  std::optional<grid::Pose2> other_global;
+  PeerState peer;
   std::optional<grid::Pose2> estimate;
   std::optional<grid::Pose2> first_prior;
   Counts counts;
@@ -251,60 +301,24 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
       node.publish_objects(ego_objects, t);
       node.publish_pose(global, ekf.covariance(), t);
       node.publish_pose(map_in_global, cov_map, t, co.robot + "/map");
-      // Wait for the other's of the same time: its map-frame pose (reliable) and, in a map
-      // period, its map (reliable); its objects are best effort, so a short grace only.
-      std::vector<grid::MovingObject> other_objects;
-      bool got_pose = false;
-      bool got_map = !map_period;
-      bool got_objects = false;
-      const auto deadline =
-          std::chrono::steady_clock::now() + std::chrono::duration<double>(opt.peer_timeout_s);
-      std::optional<std::chrono::steady_clock::time_point> grace;
-      while (!(got_pose && got_map && got_objects)) {
-        for (auto& m : node.take_maps()) {
-          if (std::abs(m.stamp_s - t) < 1e-6) got_map = true;
-          other_map = std::move(m.map);
-        }
-        for (const auto& p : node.take_poses()) {
-          if (p.child_frame_id == other_robot + "/map") {
-            other_map_in_global = p.pose;
-            if (std::abs(p.stamp_s - t) < 1e-6) got_pose = true;
-          } else {
-            other_global = p.pose;
-          }
-        }
-        for (auto& o : node.take_objects()) {
-          if (std::abs(o.stamp_s - t) < 1e-6) {
-            other_objects = std::move(o.objects);
-            got_objects = true;
-          }
-        }
-        if (got_pose && got_map && !got_objects) {
-          if (!grace) grace = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
-          if (std::chrono::steady_clock::now() > *grace) break;
-        }
-        if (std::chrono::steady_clock::now() > deadline)
-          throw std::runtime_error("vehicle " + name + ": no data from the other vehicle (" +
-                                   other.name + ") for t = " + std::to_string(t) + " s within " +
-                                   std::to_string(static_cast<int>(opt.peer_timeout_s)) + " s");
-        if (!(got_pose && got_map && got_objects)) node.wait_for_data(0.05);
-      }
+      const std::vector<grid::MovingObject> other_objects =
+          receive_from_peer(node, other_robot, t, map_period, opt.peer_timeout_s, peer);
 
       // Merge when the other is in range (by the GPS estimates) and its map is there.
       std::vector<grid::MovingObject> fused = ego_objects;
       const bool in_range =
-          other_global &&
-          (global.translation() - other_global->translation()).norm() < sc.comm_range_m;
-      if (in_range && other_map && other_map_in_global) {
-        const grid::Pose2 prior = map_in_global.between(*other_map_in_global);
+          peer.global &&
+          (global.translation() - peer.global->translation()).norm() < sc.comm_range_m;
+      if (in_range && peer.map && peer.map_in_global) {
+        const grid::Pose2 prior = map_in_global.between(*peer.map_in_global);
         // The objective is asymmetric: it scores the points of one map on the other, and
         // points that fall beyond the reference map's known space score low. The reference is
         // the map that knows more (chosen at the first merge and kept, so that the population
         // stays in one parametrisation); the GA then searches the smaller map's frame in it.
         if (!ga.initialised())
-          reference_is_other = known_cells(*other_map) > known_cells(mapper.map());
-        const grid::OccupancyGrid& reference = reference_is_other ? *other_map : mapper.map();
-        const grid::OccupancyGrid& aligned = reference_is_other ? mapper.map() : *other_map;
+          reference_is_other = known_cells(*peer.map) > known_cells(mapper.map());
+        const grid::OccupancyGrid& reference = reference_is_other ? *peer.map : mapper.map();
+        const grid::OccupancyGrid& aligned = reference_is_other ? mapper.map() : *peer.map;
         const grid::MergeObjective objective{reference, aligned, merge_options};
         const grid::Pose2 searched_prior = reference_is_other ? prior.inverse() : prior;
         if (!ga.initialised()) {
@@ -456,14 +470,14 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   out["dds_dropped"] = {{"maps", node.drops().maps},
                         {"poses", node.drops().poses},
                         {"objects", node.drops().objects}};
-  if (other_map && estimate && first_prior) {
-    grid::save_map(grid::merge_grids(mapper.map(), *other_map, *estimate),
+  if (peer.map && estimate && first_prior) {
+    grid::save_map(grid::merge_grids(mapper.map(), *peer.map, *estimate),
                    opt.out_dir / (stem + "-merged.yaml"));
-    grid::save_map(*other_map, opt.out_dir / (stem + "-received.yaml"));
+    grid::save_map(*peer.map, opt.out_dir / (stem + "-received.yaml"));
     cv::imwrite((opt.out_dir / (stem + "-overlay-before.png")).string(),
-                grid::overlay_image(mapper.map(), *other_map, *first_prior));
+                grid::overlay_image(mapper.map(), *peer.map, *first_prior));
     cv::imwrite((opt.out_dir / (stem + "-overlay-after.png")).string(),
-                grid::overlay_image(mapper.map(), *other_map, *estimate));
+                grid::overlay_image(mapper.map(), *peer.map, *estimate));
     out["maps"] = {{"local", stem + "-local.yaml"},
                    {"received", stem + "-received.yaml"},
                    {"merged", stem + "-merged.yaml"},
