@@ -87,6 +87,81 @@ struct Counts {
   long coop_objects = 0;
 };
 
+// The ground truth of the movers at one time, in this vehicle's true local map frame (its
+// start pose), and the scoring of detections against it.
+struct GroundTruthView {
+  const CampusScenario& sc;
+  const std::vector<world::Mover>& pedestrians;
+  world::Mover other_vehicle;
+  grid::Pose2 start_truth;
+  double t;
+
+  Eigen::Vector2d in_map(const world::Mover& m) const {
+    const Eigen::Vector3d p = m.pose_at(t);
+    return start_truth.inverse().apply(Eigen::Vector2d{p[1], p[0]});
+  }
+  // A detection is true when it lies on a pedestrian or on the other vehicle.
+  bool is_true(const grid::MovingObject& o) const {
+    for (const auto& m : pedestrians)
+      if (distance_to_extent(o, in_map(m)) <= sc.detection_match_m) return true;
+    return distance_to_extent(o, in_map(other_vehicle)) <=
+           sc.detection_match_m +
+               0.5 * std::max(other_vehicle.size_m.x(), other_vehicle.size_m.z());
+  }
+  void record_paths(json& paths) const {
+    for (const auto& m : pedestrians) {
+      const Eigen::Vector2d p = in_map(m);
+      paths[m.name].push_back({t, p.x(), p.y()});
+    }
+    const Eigen::Vector2d p = in_map(other_vehicle);
+    paths[other_vehicle.name].push_back({t, p.x(), p.y()});
+  }
+  // Precision of the own and the fused detections; recall of the moving pedestrians within
+  // detection_radius_m of the vehicle (and of the hidden one while overtaking).
+  void score(const std::vector<grid::MovingObject>& own,
+             const std::vector<grid::MovingObject>& fused, const grid::Pose2& vehicle_in_map,
+             bool overtaking_vehicle, Counts& counts, json& detections) const {
+    for (const auto& o : own) {
+      ++counts.single_objects;
+      counts.single_true += is_true(o) ? 1 : 0;
+    }
+    for (const auto& o : fused) {
+      ++counts.coop_objects;
+      const bool ok = is_true(o);
+      counts.coop_true += ok ? 1 : 0;
+      detections.push_back({{"t_s", t},
+                            {"x", o.centroid.x()},
+                            {"y", o.centroid.y()},
+                            {"sources", o.sources},
+                            {"true", ok}});
+    }
+    const bool overtaking =
+        overtaking_vehicle && t >= sc.overtaking_from_s && t <= sc.overtaking_to_s;
+    for (const auto& m : pedestrians) {
+      const Eigen::Vector3d a = m.pose_at(t - 0.25);
+      const Eigen::Vector3d b = m.pose_at(t + 0.25);
+      if (std::hypot(b[0] - a[0], b[1] - a[1]) < 0.05) continue;  // standing: not moving
+      const Eigen::Vector2d p = in_map(m);
+      if ((p - vehicle_in_map.translation()).norm() > sc.detection_radius_m) continue;
+      const auto seen = [&](const std::vector<grid::MovingObject>& objs) {
+        for (const auto& o : objs)
+          if (distance_to_extent(o, p) <= sc.detection_match_m) return true;
+        return false;
+      };
+      const bool s1 = seen(own);
+      const bool s2 = seen(fused);
+      ++counts.total;
+      counts.single_hits += s1 ? 1 : 0;
+      counts.coop_hits += s2 ? 1 : 0;
+      if (overtaking && m.name == sc.overtaking_pedestrian) {
+        ++counts.hidden_total;
+        counts.hidden_single_hits += s1 ? 1 : 0;
+        counts.hidden_coop_hits += s2 ? 1 : 0;
+      }
+    }
+  }
+};
+
 // What this vehicle knows of the other, from DDS.
 struct PeerState {
   std::optional<grid::OccupancyGrid> map;
@@ -359,64 +434,10 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
         fused = grid::fuse_moving_objects(ego_objects, moved);
       }
 
-      // Ground truth at t in this vehicle's true map frame (its start pose).
-      const auto mover_in_map = [&](const world::Mover& m) {
-        const Eigen::Vector3d p = m.pose_at(t);
-        return start_truth.inverse().apply(Eigen::Vector2d{p[1], p[0]});
-      };
-      const auto is_true = [&](const grid::MovingObject& o) {
-        for (const auto& m : pedestrians)
-          if (distance_to_extent(o, mover_in_map(m)) <= sc.detection_match_m) return true;
-        const world::Mover om = other.as_mover();
-        return distance_to_extent(o, mover_in_map(om)) <=
-               sc.detection_match_m + 0.5 * std::max(om.size_m.x(), om.size_m.z());
-      };
-      for (const auto& m : pedestrians) {
-        const Eigen::Vector2d p = mover_in_map(m);
-        mover_paths[m.name].push_back({t, p.x(), p.y()});
-      }
-      {
-        const Eigen::Vector2d p = mover_in_map(other.as_mover());
-        mover_paths["vehicle_" + other.name].push_back({t, p.x(), p.y()});
-      }
-      for (const auto& o : ego_objects) {
-        ++counts.single_objects;
-        counts.single_true += is_true(o) ? 1 : 0;
-      }
-      for (const auto& o : fused) {
-        ++counts.coop_objects;
-        const bool ok = is_true(o);
-        counts.coop_true += ok ? 1 : 0;
-        detections.push_back({{"t_s", t},
-                              {"x", o.centroid.x()},
-                              {"y", o.centroid.y()},
-                              {"sources", o.sources},
-                              {"true", ok}});
-      }
-      const bool overtaking =
-          name == sc.overtaking_vehicle && t >= sc.overtaking_from_s && t <= sc.overtaking_to_s;
-      for (const auto& m : pedestrians) {
-        const Eigen::Vector3d a = m.pose_at(t - 0.25);
-        const Eigen::Vector3d b = m.pose_at(t + 0.25);
-        if (std::hypot(b[0] - a[0], b[1] - a[1]) < 0.05) continue;  // standing: not moving
-        const Eigen::Vector2d p = mover_in_map(m);
-        if ((p - truth_local.translation()).norm() > sc.detection_radius_m) continue;
-        const auto seen = [&](const std::vector<grid::MovingObject>& objs) {
-          for (const auto& o : objs)
-            if (distance_to_extent(o, p) <= sc.detection_match_m) return true;
-          return false;
-        };
-        const bool s1 = seen(ego_objects);
-        const bool s2 = seen(fused);
-        ++counts.total;
-        counts.single_hits += s1 ? 1 : 0;
-        counts.coop_hits += s2 ? 1 : 0;
-        if (overtaking && m.name == sc.overtaking_pedestrian) {
-          ++counts.hidden_total;
-          counts.hidden_single_hits += s1 ? 1 : 0;
-          counts.hidden_coop_hits += s2 ? 1 : 0;
-        }
-      }
+      const GroundTruthView truth_view{sc, pedestrians, other.as_mover(), start_truth, t};
+      truth_view.record_paths(mover_paths);
+      truth_view.score(ego_objects, fused, truth_local, name == sc.overtaking_vehicle, counts,
+                       detections);
       if (opt.progress && t + 1e-9 >= next_progress) {
         next_progress = t + 2.0;
         const double wall =
