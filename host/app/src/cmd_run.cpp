@@ -189,6 +189,7 @@ vergence::app::RunRecord run_simulated(const RunArgs& a, const vergence::app::Sc
   so.world_file = sc.world;
   so.seed = a.seed;
   so.realtime = a.realtime;
+  so.slip_scale = sc.slip_scale;
   app::SimRobot robot{so};
   if (sc.set_head_limits)
     robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);

@@ -68,6 +68,7 @@ class Pipeline {
         sc_(in.scenario),
         period_s_(1.0 / sc_.frame_rate_hz),
         model_(head_options(in.head)),
+        odometry_model_(odometry_options(in.scenario)),
         filter_(PoseVector::Zero(), Mat3::Zero()),
         navigator_(in.plan, vehicle_limits()),
         rng_(in.seed) {
@@ -158,6 +159,15 @@ class Pipeline {
     return v;
   }
 
+  static slam::OdometryOptions odometry_options(const Scenario& sc) {
+    slam::OdometryOptions o;
+    if (sc.odometry_translation_fraction)
+      o.translation_noise_fraction = *sc.odometry_translation_fraction;
+    if (sc.odometry_rotation_fraction) o.rotation_noise_fraction = *sc.odometry_rotation_fraction;
+    if (sc.odometry_rotation_per_m_rad)
+      o.rotation_noise_per_m_rad = *sc.odometry_rotation_per_m_rad;
+    return o;
+  }
   static slam::HeadOptions head_options(const vision::HeadModel& head) {
     slam::HeadOptions o;
     o.interocular_m = head.geometry.interocular_m;

@@ -96,7 +96,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
                                            "script",
                                            "refixate",
                                            "initial_features",
-                                           "final_selection"};
+                                           "final_selection",
+                                           "slip_scale",
+                                           "odometry_noise"};
   try {
     for (const auto& kv : root) {
       const std::string key = kv.first.as<std::string>();
@@ -173,6 +175,25 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
         pl.label = e["label"].as<std::string>();
         if (e["sigma_m"]) pl.sigma_m = r.number_of(e["sigma_m"], "prior_landmarks.sigma_m", 0, 10);
         s.prior_landmarks.push_back(pl);
+      }
+    }
+    s.slip_scale = r.number("slip_scale", s.slip_scale, 0.0, 100.0);
+    if (const YAML::Node o = root["odometry_noise"]) {
+      if (!o.IsMap()) r.fail("odometry_noise", "must be a map");
+      for (const auto& kv : o) {
+        const std::string k = kv.first.as<std::string>();
+        const std::string key = "odometry_noise." + k;
+        if (k == "translation_fraction") {
+          s.odometry_translation_fraction = r.number_of(kv.second, key.c_str(), 0.0, 1.0);
+        } else if (k == "rotation_fraction") {
+          s.odometry_rotation_fraction = r.number_of(kv.second, key.c_str(), 0.0, 1.0);
+        } else if (k == "rotation_per_m_rad") {
+          s.odometry_rotation_per_m_rad = r.number_of(kv.second, key.c_str(), 0.0, 1.0);
+        } else {
+          r.fail("odometry_noise", "unknown key '" + k +
+                                       "' (expected translation_fraction, rotation_fraction, "
+                                       "rotation_per_m_rad)");
+        }
       }
     }
     if (const YAML::Node t = root["snapshot_times_s"]) {

@@ -36,9 +36,18 @@ double from_micro(std::int32_t value) {
 
 }  // namespace
 
+// The robot with its wheel slip noise scaled (a slippery floor, for the scenarios that need
+// odometry to drift visibly).
+static plant::RobotParams scaled_slip(plant::RobotParams robot, double scale) {
+  robot.vehicle.slip.longitudinal_sigma_sqrt_m *= scale;
+  robot.vehicle.slip.heading_sigma_rad_per_sqrt_m *= scale;
+  return robot;
+}
+
 struct SimRobot::Impl {
   explicit Impl(const SimRobotOptions& o)
-      : robot(emulator::with_seed(plant::load_robot_config(o.robot_file), o.seed)),
+      : robot(scaled_slip(emulator::with_seed(plant::load_robot_config(o.robot_file), o.seed),
+                          o.slip_scale)),
         emu(robot, make_options(o),
             emulator::core_firmware(emulator::controller_config_for(robot), nullptr,
                                     fw::NodeIdentity{.node_id = kNode})),

@@ -18,10 +18,14 @@
 //   obstacles: [bench_1]                        # labelled landmarks the plan's rules refer to
 //   stationary_measurements: 4                  # measurements at each stop of a step plan
 //   snapshot_times_s: [20, 40]                  # top views in the report (start/end always)
+//   slip_scale: 4                               # the robot file's wheel slip noise times this
+//   odometry_noise: {translation_fraction: 0.05, rotation_fraction: 0.05,
+//                    rotation_per_m_rad: 0.02}  # the host's odometry model (slam::OdometryOptions)
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -65,6 +69,11 @@ struct Scenario {
   std::string refixate;                          // kScripted: label measured again at the end
   int initial_features = 0;                      // acquired, standing, before setting off
   bool final_selection = false;                  // §V-A at the end (see pipeline.hpp)
+  double slip_scale = 1.0;                       // scales the plant's slip noise (simulation)
+  // The host's odometry noise model; unset keys keep slam::OdometryOptions' defaults.
+  std::optional<double> odometry_translation_fraction;
+  std::optional<double> odometry_rotation_fraction;
+  std::optional<double> odometry_rotation_per_m_rad;
 };
 
 // Throws ScenarioError naming the file, the key and what is wrong.

@@ -30,7 +30,8 @@ struct SimRobotOptions {
   std::filesystem::path world_file;          // config/worlds/*.yaml
   std::uint64_t seed = 1;
   double render_noise_sigma = 2.0;
-  bool realtime = false;  // pace the steps to the wall clock (--realtime)
+  bool realtime = false;    // pace the steps to the wall clock (--realtime)
+  double slip_scale = 1.0;  // multiplies the robot file's wheel slip noise (scenario slip_scale)
 };
 
 class SimRobot final : public RobotPort {
