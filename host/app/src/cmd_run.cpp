@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "vergence/app/command.hpp"
+#include "vergence/app/estop_guard.hpp"
 #include "vergence/app/link_options.hpp"
 #include "vergence/app/run/campus.hpp"
 #include "vergence/app/run/client_robot.hpp"
@@ -55,6 +56,7 @@ struct RunArgs {
   vergence::app::LinkOptions link;
   std::string left_camera = "0";
   std::string right_camera = "1";
+  std::string gpio_file;      // robot: the GPIO lines (the e-stop input)
   std::string head_geometry;  // the host's head model; default: the scenario's
   // Cooperative-grid scenarios: set by the parent for its two vehicle processes.
   std::string vehicle;
@@ -219,7 +221,21 @@ vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Sce
   const std::unique_ptr<app::Session> session = app::open_session(a.link);
   try {
     vergence::vision::VideoCaptureSource cameras{a.left_camera, a.right_camera};
-    app::ClientRobot robot{*session->client, cameras};
+    // The e-stop input (--gpio): an edge quick-stops every axis at once, and the run ends.
+    std::unique_ptr<app::EstopGuard> estop;
+    app::ClientRobotOptions ro;
+    if (!a.gpio_file.empty()) {
+      try {
+        const auto gpio = vergence::gpio::load_gpio_config(a.gpio_file);
+        if (gpio.estop) {
+          estop = std::make_unique<app::EstopGuard>(*gpio.estop, *session->client);
+          ro.motion_allowed = [&estop] { return estop->motion_allowed(); };
+        }
+      } catch (const vergence::gpio::GpioError& e) {
+        throw CommandError{e.what(), 2};
+      }
+    }
+    app::ClientRobot robot{*session->client, cameras, ro};
     if (sc.set_head_limits)
       robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
     std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
@@ -369,6 +385,9 @@ const vergence::app::CommandRegistration reg{
                     "or an image sequence such as frames/left_%04d.png")
           ->capture_default_str()
           ->group("Robot (instead of the simulation)");
+      c->add_option("--gpio", args->gpio_file,
+                    "robot: a YAML file with a gpio: section (host/gpio/lines.hpp); its estop "
+                    "line quick-stops every axis on its edge and ends the run");
       c->add_option("--right", args->right_camera, "right camera on a robot (as --left)")
           ->capture_default_str()
           ->group("Robot (instead of the simulation)");

@@ -4,7 +4,8 @@ file(GLOB _app_run_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.c
 # The slam tests' support gives report_test.cpp its chi^2 reference.
 vergence_add_gtest(app_run_test
   SOURCES ${_app_run_tests} ${CMAKE_CURRENT_SOURCE_DIR}/../slam/test_support.cpp
-  LIBS vergence::app_run vergence::emulator nlohmann_json::nlohmann_json yaml-cpp
+  LIBS vergence::app_run vergence::emulator vergence_emulator_bridges nlohmann_json::nlohmann_json
+       yaml-cpp
   TIMEOUT 300)
 target_include_directories(app_run_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../slam)
 target_compile_definitions(app_run_test PRIVATE VERGENCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -278,6 +278,7 @@ void ClientRobot::set_head_limits(double max_velocity_rad_s, double max_accel_ra
 }
 
 double ClientRobot::saccade(const vision::JointAngles& q) {
+  check_motion_allowed();
   const std::array<std::int32_t, headlink::kHeadAxisCount> target{
       to_micro(q.pan_rad), to_micro(q.elevation_rad), to_micro(q.vergence_left_rad),
       to_micro(q.vergence_right_rad)};
@@ -312,6 +313,7 @@ void ClientRobot::command(const char* what, F&& f) {
 }
 
 void ClientRobot::drive(double steering_rad, double speed_mps) {
+  check_motion_allowed();
   const std::int32_t steer = to_micro(steering_rad);
   const std::int32_t speed = to_micro(speed_mps);
   if (steer != last_steer_urad_) {
@@ -336,6 +338,12 @@ OdometryPose ClientRobot::odometry() const {
   if (!telemetry_->odometry) return {};
   const auto& o = *telemetry_->odometry;
   return {from_micro(o.x_um), from_micro(o.z_um), from_micro(o.heading_urad)};
+}
+
+void ClientRobot::check_motion_allowed() const {
+  if (options_.motion_allowed && !options_.motion_allowed()) {
+    throw EmergencyStop{"the e-stop is engaged (every axis was quick-stopped)"};
+  }
 }
 
 vision::StereoFrame ClientRobot::capture() {

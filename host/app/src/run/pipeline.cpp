@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -136,6 +137,10 @@ class Pipeline {
     } catch (const CamerasEnded&) {
       // A finite camera source (a recording) is over: the run ends here, outputs and all.
       record_.extra_metrics.emplace_back("ended_with_the_cameras", 1.0);
+    } catch (const EmergencyStop& e) {
+      // The e-stop stopped the robot: the run ends with what it has.
+      std::fprintf(stderr, "run: %s: the run ends here\n", e.what());
+      record_.extra_metrics.emplace_back("ended_by_emergency_stop", 1.0);
     }
     robot_.stop();
     robot_.wait_until(robot_.now_s() + 0.5);
@@ -222,6 +227,8 @@ class Pipeline {
       const double d = robot_.saccade(q);
       head_busy_until_ = robot_.now_s() + d + kSettleS;
       return true;
+    } catch (const EmergencyStop&) {
+      throw;  // ends the run (run())
     } catch (const std::exception&) {
       ++saccades_refused_;
       return false;  // outside the soft limits (or the head faulted): not fixated now

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -38,6 +39,9 @@ struct ClientRobotOptions {
   // The head controller's servo rate, for the host's copy of its saccade planner (the node
   // does not report it as a parameter).
   double servo_rate_hz = 10'000.0;
+  // False while the robot's e-stop is engaged (EstopGuard::motion_allowed): drive() and
+  // saccade() then throw EmergencyStop instead of commanding motion. Empty: always allowed.
+  std::function<bool()> motion_allowed;
 };
 
 // Counters of the session, for the summary and the tests.
@@ -82,6 +86,8 @@ class ClientRobot final : public RobotPort {
 
  private:
   struct Telemetry;
+  // Throws EmergencyStop while options_.motion_allowed says no.
+  void check_motion_allowed() const;
   // Runs a base command; a refusal becomes a RobotError naming the faults the node reported.
   template <class F>
   void command(const char* what, F&& f);

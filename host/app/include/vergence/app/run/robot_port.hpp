@@ -35,6 +35,14 @@ struct OdometryPose {
   double heading_rad = 0.0;
 };
 
+// Thrown by a RobotPort's motion commands (drive, saccade) while the robot's e-stop is engaged:
+// the head controller has already been quick-stopped (EstopGuard). run_pipeline ends the run
+// there, outputs and all.
+class EmergencyStop : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Thrown by RobotPort::capture() when the camera source has no more frames (a video file or an
 // image sequence at its end). run_pipeline ends the run there, as at the end of its plan.
 class CamerasEnded : public std::runtime_error {

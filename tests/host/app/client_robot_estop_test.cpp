@@ -1,0 +1,50 @@
+// The robot path's e-stop: while ClientRobotOptions::motion_allowed says no, ClientRobot
+// commands no motion (drive and saccade throw EmergencyStop, which ends the run), against the
+// emulated head controller (firmware core and plant) over a headlink session.
+#include <gtest/gtest.h>
+
+#include <atomic>
+
+#include "emulated_node.hpp"
+#include "vergence/app/run/client_robot.hpp"
+#include "vergence/link/channel.hpp"
+#include "vergence/plant/config.hpp"
+
+namespace vergence::app {
+namespace {
+
+class NoCameras final : public vision::CameraSource {
+ public:
+  std::optional<vision::StereoFrame> next() override { return std::nullopt; }
+  std::string describe() const override { return "no cameras"; }
+};
+
+TEST(ClientRobotEstop, NoMotionIsCommandedWhileTheEstopIsEngaged) {
+  test::EmulatedNode node(plant::default_robot_config_path(VERGENCE_SOURCE_DIR));
+  auto channel = link::make_stream_channel(node.host_end());
+  link::Client client(*channel);
+  client.connect();
+  NoCameras cameras;
+  std::atomic<bool> allowed{true};
+  ClientRobotOptions options;
+  options.motion_allowed = [&] { return allowed.load(); };
+  ClientRobot robot(client, cameras, options);
+  const double pan0 = robot.head_angles().pan_rad;  // the firmware's frame (homed)
+  const double truth0 = node.pan_rad();
+  allowed = false;
+  EXPECT_THROW(robot.drive(0.0, 0.2), EmergencyStop);
+  EXPECT_THROW(robot.saccade(vision::JointAngles{0.2, 0.0, 0.05, 0.05}), EmergencyStop);
+  robot.wait_until(robot.now_s() + 0.5);
+  EXPECT_NEAR(node.pan_rad(), truth0, 0.002);  // the head did not move
+  EXPECT_NEAR(robot.head_angles().pan_rad, pan0, 0.002);
+  EXPECT_EQ(robot.stats().saccades_planned, 0u);
+  EXPECT_NO_THROW(robot.stop());  // stopping is always allowed
+  allowed = true;
+  EXPECT_GT(robot.saccade(vision::JointAngles{0.2, 0.0, 0.05, 0.05}), 0.0);
+  robot.wait_until(robot.now_s() + 0.6);
+  EXPECT_NEAR(robot.head_angles().pan_rad, 0.2, 0.005);
+  EXPECT_NEAR(node.pan_rad() - truth0, 0.2 - pan0, 0.005);
+}
+
+}  // namespace
+}  // namespace vergence::app
