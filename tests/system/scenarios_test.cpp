@@ -41,10 +41,21 @@ double num(const nlohmann::json& j, const char* key) {
   return j[key].get<double>();
 }
 
-// The robot's NEES: mean over the run within a consistent filter's range. The steps of one
-// run are strongly correlated, so the bound is the chi^2 one for the 3 degrees of freedom of a
-// single step (9.35), not the much tighter one for independent steps.
+// The robot's NEES over the run: at least 95 % of the steps inside the single step's 95 % bound
+// (chi2inv(0.95, 3) = 7.81), and the mean below the single step's 97.5 % point (9.35). The steps
+// of one run are strongly correlated, so the much tighter bound of the mean of independent
+// steps (robot_nees_bound_95) is reported but not asserted.
 void expect_consistent(const nlohmann::json& m) {
+  EXPECT_GT(num(m, "nees_steps"), 10);
+  EXPECT_GE(num(m, "robot_nees_inside_95"), 0.95);
+  EXPECT_LT(num(m, "mean_robot_nees"), 9.35);
+}
+
+// known-landmarks: only the mean is asserted. With zero-covariance landmarks the filter is
+// overconfident on a fifth of the steps (robot_nees_inside_95 0.80, mean 6.3 at seed 1); the
+// suspected cause, a bias between a known landmark's stated position and where its patch is
+// measured, is open on issue #9.
+void expect_mean_consistent(const nlohmann::json& m) {
   EXPECT_GT(num(m, "nees_steps"), 10);
   EXPECT_LT(num(m, "mean_robot_nees"), 9.35);
 }
@@ -108,7 +119,7 @@ TEST(System, KnownLandmarksAreMeasuredAndKeepTheEstimateRight) {
   }
   EXPECT_EQ(known, 2);
   EXPECT_LT(num(m, "final_position_error_m"), 0.10);
-  expect_consistent(m);
+  expect_mean_consistent(m);
 }
 
 TEST(System, ObstaclesArePassedOnTheRequiredSide) {

@@ -181,6 +181,7 @@ TEST(Metrics, NeesOfAKnownCase) {
   EXPECT_EQ(m.nees_steps, 1U);
   EXPECT_NEAR(m.mean_robot_nees, 1.0, 1e-12);
   EXPECT_NEAR(m.robot_nees_bound_95, chi2_quantile_exact(0.975, 3), 0.03);
+  EXPECT_EQ(m.robot_nees_inside_95, 1.0);  // 1 <= chi2inv(0.95, 3) = 7.81
   EXPECT_NEAR(m.final_position_error_m, 0.1, 1e-12);
   EXPECT_NEAR(m.max_position_error_m, 0.1, 1e-12);
   EXPECT_NEAR(m.final_heading_error_rad, 0.0, 1e-12);
@@ -211,6 +212,18 @@ TEST(Metrics, SkipsZeroAndSingularCovariancesAndWrapsHeading) {
   // chi2inv(0.975, 300) / 100 = 3.4987 (independent reference above).
   EXPECT_NEAR(m.robot_nees_bound_95, chi2_quantile_exact(0.975, 300) / 100, 1e-4);
   EXPECT_NEAR(m.robot_nees_bound_95, 3.4987, 1e-3);
+  EXPECT_EQ(m.robot_nees_inside_95, 1.0);  // every NEES is 3
+}
+
+TEST(Metrics, TheShareOfStepsInsideTheSingleStepBound) {
+  RunRecord run;
+  const Eigen::Matrix3d p = Eigen::Matrix3d::Identity() * 0.01;
+  // NEES 1 (e = 0.1 m) on 15 steps, 16 (e = 0.4 m) on 5: 75 % inside 7.81.
+  for (int i = 0; i < 20; ++i)
+    run.steps.push_back(step(0.1 * i, {i < 15 ? 0.1 : 0.4, 0.0, 0.0}, {}, p));
+  const Metrics m = compute_metrics(run);
+  EXPECT_DOUBLE_EQ(m.robot_nees_inside_95, 0.75);
+  EXPECT_NEAR(chi2_quantile_exact(0.95, 3), 7.8147, 1e-3);
 }
 
 TEST(Metrics, CountersTimesAndEmptyRecord) {
@@ -228,6 +241,7 @@ TEST(Metrics, CountersTimesAndEmptyRecord) {
   EXPECT_EQ(e.nees_steps, 0U);
   EXPECT_TRUE(std::isnan(e.mean_robot_nees));
   EXPECT_TRUE(std::isnan(e.robot_nees_bound_95));
+  EXPECT_TRUE(std::isnan(e.robot_nees_inside_95));
   EXPECT_TRUE(std::isnan(e.final_position_error_m));
   EXPECT_DOUBLE_EQ(e.real_time_factor, 0.0);  // wall time 0
 }
@@ -357,11 +371,11 @@ TEST_F(TempDir, MetricsJsonHasEveryKey) {
   write_metrics_json(m, run, file);
   std::ifstream in(file);
   const nlohmann::json j = nlohmann::json::parse(in);
-  for (const char* key :
-       {"scenario", "seed", "final_position_error_m", "final_heading_error_rad",
-        "max_position_error_m", "mean_robot_nees", "robot_nees_bound_95", "nees_steps",
-        "features_initialised", "features_deleted", "measurements", "fixation_switches",
-        "sim_time_s", "wall_time_s", "real_time_factor", "obstacle_bench_1_side", "extra"}) {
+  for (const char* key : {"scenario", "seed", "final_position_error_m", "final_heading_error_rad",
+                          "max_position_error_m", "mean_robot_nees", "robot_nees_bound_95",
+                          "robot_nees_inside_95", "nees_steps", "features_initialised",
+                          "features_deleted", "measurements", "fixation_switches", "sim_time_s",
+                          "wall_time_s", "real_time_factor", "obstacle_bench_1_side", "extra"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["scenario"], "unit-sample");

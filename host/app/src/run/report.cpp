@@ -973,6 +973,7 @@ std::string metrics_table(const Metrics& m, const RunRecord& run) {
       {"max_position_error_m", human(m.max_position_error_m), "m"},
       {"mean_robot_nees", human(m.mean_robot_nees), ""},
       {"robot_nees_bound_95", human(m.robot_nees_bound_95), ""},
+      {"robot_nees_inside_95", human(m.robot_nees_inside_95), "of the steps"},
       {"nees_steps", count(m.nees_steps), "steps"},
       {"features_initialised", count(m.features_initialised), ""},
       {"features_deleted", count(m.features_deleted), ""},
@@ -1004,6 +1005,7 @@ constexpr std::string_view kStandardKeys[] = {"scenario",
                                               "max_position_error_m",
                                               "mean_robot_nees",
                                               "robot_nees_bound_95",
+                                              "robot_nees_inside_95",
                                               "nees_steps",
                                               "features_initialised",
                                               "features_deleted",
@@ -1041,12 +1043,15 @@ Metrics compute_metrics(const RunRecord& run) {
   m.max_position_error_m = kNaN;
   m.mean_robot_nees = kNaN;
   m.robot_nees_bound_95 = kNaN;
+  m.robot_nees_inside_95 = kNaN;
   if (!run.steps.empty()) {
     const auto& last = run.steps.back();
     m.final_position_error_m = position_error(last.truth, last.estimate);
     m.final_heading_error_rad = std::abs(heading_error(last.truth, last.estimate));
     double max_err = 0.0;
     double nees_sum = 0.0;
+    std::uint64_t inside = 0;
+    const double step_bound = chi2_quantile_wilson_hilferty(0.95, 3.0);
     for (const auto& s : run.steps) {
       const double e = position_error(s.truth, s.estimate);
       // A non-finite error anywhere makes the maximum undefined (null), never silently small.
@@ -1054,6 +1059,7 @@ Metrics compute_metrics(const RunRecord& run) {
       if (const auto nees = step_nees(s)) {
         nees_sum += *nees;
         ++m.nees_steps;
+        if (*nees <= step_bound) ++inside;
       }
     }
     m.max_position_error_m = max_err;
@@ -1061,6 +1067,7 @@ Metrics compute_metrics(const RunRecord& run) {
       const auto k = static_cast<double>(m.nees_steps);
       m.mean_robot_nees = nees_sum / k;
       m.robot_nees_bound_95 = chi2_quantile_wilson_hilferty(0.975, 3.0 * k) / k;
+      m.robot_nees_inside_95 = static_cast<double>(inside) / k;
     }
   }
   m.features_initialised = run.features_initialised;
@@ -1085,6 +1092,7 @@ void write_metrics_json(const Metrics& m, const RunRecord& run, const fs::path& 
   j["max_position_error_m"] = json_number(m.max_position_error_m);
   j["mean_robot_nees"] = json_number(m.mean_robot_nees);
   j["robot_nees_bound_95"] = json_number(m.robot_nees_bound_95);
+  j["robot_nees_inside_95"] = json_number(m.robot_nees_inside_95);
   j["nees_steps"] = m.nees_steps;
   j["features_initialised"] = m.features_initialised;
   j["features_deleted"] = m.features_deleted;

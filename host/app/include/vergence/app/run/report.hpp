@@ -24,6 +24,9 @@ struct Metrics {
   // chi2inv(0.975, 3 n) / n, by the Wilson-Hilferty approximation.
   double robot_nees_bound_95 = 0.0;
   std::uint64_t nees_steps = 0;  // steps whose pose covariance was positive definite and used
+  // Fraction of those steps whose NEES lies inside the single step's 95 % bound,
+  // chi2inv(0.95, 3) = 7.81: about 0.95 or more for a consistent (or cautious) filter.
+  double robot_nees_inside_95 = 0.0;
   std::uint64_t features_initialised = 0;
   std::uint64_t features_deleted = 0;
   std::uint64_t measurements = 0;
