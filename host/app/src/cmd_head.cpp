@@ -15,6 +15,7 @@
 #include "headlink/messages.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/app/link_options.hpp"
+#include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/link/connection.hpp"
 #include "vergence/link/decode.hpp"
@@ -732,6 +733,45 @@ void setup_head(CLI::App& top) {
           std::printf("parameters: not checked (no application was running before)\n");
         }
       });
+    });
+  }
+
+  // ---- reset (GPIO) -----------------------------------------------------------------------
+  {
+    auto* c = head->add_subcommand(
+        "reset",
+        "Reset the head controller through its NRST line (GPIO), optionally into the "
+        "MCU's ROM (USB DFU) bootloader through BOOT0, for recovery");
+    c->footer(
+        "The lines come from a YAML file with a gpio: section (head_reset, and head_boot0 for "
+        "--rom-bootloader), as host/gpio/lines.hpp describes. With --rom-bootloader, BOOT0 is "
+        "held active through the reset (the MCU samples it as reset ends) and the controller "
+        "then enumerates as an STM32 DFU device (dfu-util, docs/flashing.md); the command "
+        "releases the lines when it exits, so the next reset starts the application again.");
+    auto file = std::make_shared<std::string>();
+    auto rom = std::make_shared<bool>(false);
+    c->add_option("--gpio", *file, "the GPIO lines file")->required();
+    c->add_flag("--rom-bootloader", *rom, "hold BOOT0 active across the reset");
+    c->callback([=] {
+      vergence::gpio::GpioConfig gpio;
+      try {
+        gpio = vergence::gpio::load_gpio_config(*file);
+        if (!gpio.head_reset) throw CommandError{*file + ": gpio: has no head_reset line", 2};
+        if (*rom && !gpio.head_boot0)
+          throw CommandError{*file + ": gpio: has no head_boot0 line (needed by --rom-bootloader)",
+                             2};
+        vergence::gpio::HeadRecovery recovery{*gpio.head_reset, gpio.head_boot0, gpio.reset_hold};
+        if (*rom) {
+          recovery.reset_to_rom_bootloader();
+          std::this_thread::sleep_for(gpio.reset_hold);  // BOOT0 sampled well after NRST rises
+          std::printf("reset into the ROM bootloader\n");
+        } else {
+          recovery.reset_to_application();
+          std::printf("reset into the application\n");
+        }
+      } catch (const vergence::gpio::GpioError& e) {
+        throw CommandError{e.what()};
+      }
     });
   }
 

@@ -222,7 +222,9 @@ vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Sce
   try {
     vergence::vision::VideoCaptureSource cameras{a.left_camera, a.right_camera};
     // The e-stop input (--gpio): an edge quick-stops every axis at once, and the run ends.
+    // The camera trigger (--gpio): a pulse before each frame.
     std::unique_ptr<app::EstopGuard> estop;
+    std::unique_ptr<vergence::gpio::CameraTrigger> trigger;
     app::ClientRobotOptions ro;
     if (!a.gpio_file.empty()) {
       try {
@@ -230,6 +232,11 @@ vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Sce
         if (gpio.estop) {
           estop = std::make_unique<app::EstopGuard>(*gpio.estop, *session->client);
           ro.motion_allowed = [&estop] { return estop->motion_allowed(); };
+        }
+        if (gpio.camera_trigger) {
+          trigger = std::make_unique<vergence::gpio::CameraTrigger>(*gpio.camera_trigger,
+                                                                    gpio.trigger_pulse);
+          ro.trigger = [&trigger] { trigger->pulse(); };
         }
       } catch (const vergence::gpio::GpioError& e) {
         throw CommandError{e.what(), 2};
@@ -386,8 +393,9 @@ const vergence::app::CommandRegistration reg{
           ->capture_default_str()
           ->group("Robot (instead of the simulation)");
       c->add_option("--gpio", args->gpio_file,
-                    "robot: a YAML file with a gpio: section (host/gpio/lines.hpp); its estop "
-                    "line quick-stops every axis on its edge and ends the run");
+                    "robot: a YAML file with a gpio: section (host/gpio/lines.hpp): its estop "
+                    "line quick-stops every axis on its edge and ends the run, its "
+                    "camera_trigger line is pulsed before each frame");
       c->add_option("--right", args->right_camera, "right camera on a robot (as --left)")
           ->capture_default_str()
           ->group("Robot (instead of the simulation)");

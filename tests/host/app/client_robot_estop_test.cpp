@@ -1,6 +1,7 @@
-// The robot path's e-stop: while ClientRobotOptions::motion_allowed says no, ClientRobot
-// commands no motion (drive and saccade throw EmergencyStop, which ends the run), against the
-// emulated head controller (firmware core and plant) over a headlink session.
+// The robot path's GPIO wiring against the emulated head controller (firmware core and plant)
+// over a headlink session: while ClientRobotOptions::motion_allowed says no (the e-stop),
+// ClientRobot commands no motion (drive and saccade throw EmergencyStop, which ends the run);
+// the camera trigger fires before each frame.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -44,6 +45,20 @@ TEST(ClientRobotEstop, NoMotionIsCommandedWhileTheEstopIsEngaged) {
   robot.wait_until(robot.now_s() + 0.6);
   EXPECT_NEAR(robot.head_angles().pan_rad, 0.2, 0.005);
   EXPECT_NEAR(node.pan_rad() - truth0, 0.2 - pan0, 0.005);
+}
+
+TEST(ClientRobotTrigger, TheCameraTriggerFiresBeforeEachFrame) {
+  test::EmulatedNode node(plant::default_robot_config_path(VERGENCE_SOURCE_DIR));
+  auto channel = link::make_stream_channel(node.host_end());
+  link::Client client(*channel);
+  client.connect();
+  NoCameras cameras;
+  int pulses = 0;
+  ClientRobotOptions options;
+  options.trigger = [&] { ++pulses; };
+  ClientRobot robot(client, cameras, options);
+  EXPECT_THROW(robot.capture(), CamerasEnded);  // the trigger fired, then the source had none
+  EXPECT_EQ(pulses, 1);
 }
 
 }  // namespace

@@ -347,6 +347,7 @@ void ClientRobot::check_motion_allowed() const {
 }
 
 vision::StereoFrame ClientRobot::capture() {
+  if (options_.trigger) options_.trigger();
   std::optional<vision::StereoFrame> next = cameras_.next();
   if (!next) throw CamerasEnded{cameras_.describe() + " has no more frames"};
   vision::StereoFrame f = std::move(*next);

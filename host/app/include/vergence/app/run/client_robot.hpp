@@ -42,6 +42,9 @@ struct ClientRobotOptions {
   // False while the robot's e-stop is engaged (EstopGuard::motion_allowed): drive() and
   // saccade() then throw EmergencyStop instead of commanding motion. Empty: always allowed.
   std::function<bool()> motion_allowed;
+  // Fires the camera trigger (a GPIO pulse: the cameras expose and the firmware latches the
+  // head's angles on the same edge) before each frame is taken. Empty: free-running cameras.
+  std::function<void()> trigger;
 };
 
 // Counters of the session, for the summary and the tests.
