@@ -89,6 +89,7 @@ void Controller::start(const ControllerConfig& config, std::uint32_t initial_fau
   odometry_.configure(config.odometry, config.axes[axis_index(AxisId::drive)],
                       config.axes[axis_index(AxisId::steering)]);
   odometry_.reset();
+  odometry_queue_.reset();
   last_edges_ = in_.camera_trigger_edges;
   last_frame_taken_ = in_.camera_trigger_edges;
   now_us_ = in_.now_us;
@@ -103,8 +104,14 @@ void Controller::reconfigure(const ControllerConfig& config) {
     counts_per_rad_[i] = config.axes[i].counts_per_rad();
     axes_[i].set_tuning(derive_tuning(config.axes[i], config.servo_hz));
   }
+  // The ticks queued so far were measured with the old scales: integrate them with those.
+  drain_odometry(odometry_queue_.published());
+  const std::int64_t steering = odometry_.last_steering_counts();
   odometry_.configure(config.odometry, config.axes[axis_index(AxisId::drive)],
                       config.axes[axis_index(AxisId::steering)]);
+  // configure() computes the curvature for steering 0; the tick queues the steering only when
+  // it changes, so recompute it for where the steering is now.
+  odometry_.step(0, steering);
 }
 
 void Controller::tick() {
@@ -135,8 +142,9 @@ void Controller::tick() {
   if (any_fault != 0) gpio_out |= gpio_out::fault_led;
   out_.gpio_out = gpio_out;
 
-  odometry_.step(axes_[axis_index(AxisId::drive)].delta_counts(),
-                 axes_[axis_index(AxisId::steering)].position_counts());
+  // Integrated by the main loop (OdometryQueue): the tick only queues the sample.
+  odometry_queue_.push(axes_[axis_index(AxisId::drive)].delta_counts(),
+                       axes_[axis_index(AxisId::steering)].position_counts());
 
   if (in_.camera_trigger_edges != last_edges_) {
     last_edges_ = in_.camera_trigger_edges;
@@ -175,7 +183,9 @@ void Controller::read_consistent(F&& f) const {
 
 ControllerStatus Controller::status() const {
   ControllerStatus s;
+  std::uint32_t odometry_queued = 0;
   read_consistent([&] {
+    odometry_queued = odometry_queue_.published();
     s.tick = tick_.load(std::memory_order_relaxed);
     s.now_us = now_us_;
     s.faults = 0;
@@ -196,9 +206,12 @@ ControllerStatus Controller::status() const {
       st.position_counts = a.position_counts();
       s.faults |= st.faults;
     }
-    s.odometry = odometry_.state();
     s.gpio_in = in_.gpio_in;
   });
+  // The odometry up to the same tick as the rest of the snapshot (the main loop owns it).
+  drain_odometry(odometry_queued);
+  s.odometry = odometry_.state();
+  s.odometry_overflows = odometry_queue_.overflows();
   s.pose = odometry_.to_pose(s.odometry);
   return s;
 }
@@ -484,6 +497,7 @@ CommandResult Controller::set_velocity(AxisId axis, double velocity_rad_s,
 }
 
 void Controller::service() {
+  drain_odometry(odometry_queue_.published());
   for (std::size_t i = 0; i < kAxisCount; ++i) {
     if (!axes_[i].take_motion_late()) continue;
     const MainAxis m = main_[i];

@@ -122,5 +122,75 @@ TEST(Odometry, SteeringIsClampedTo60Degrees) {
   EXPECT_NEAR(odo.pose().heading_rad, expected, 1e-6 * expected);
 }
 
+// The controller's path: the tick queues, the main loop integrates. Drained at random
+// intervals within the capacity, the queued integration is the direct one, bit for bit.
+TEST(OdometryQueue, DrainedIntegrationEqualsTheDirectOne) {
+  AxisConfig drive, steer;
+  drive.gear_ratio = 20.0;
+  steer.gear_ratio = 50.0;
+  Odometry direct, queued;
+  direct.configure(OdometryConfig{}, drive, steer);
+  queued.configure(OdometryConfig{}, drive, steer);
+  OdometryQueue q;
+  q.reset();
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> wheel(-40, 60), steer_step(-3, 3), gap(1, 64), still(0, 3);
+  std::int64_t steering = 0;
+  int until_drain = gap(rng);
+  for (int t = 0; t < 200000; ++t) {
+    // Stretches of standstill and of steering without driving, as well as driving.
+    const std::int32_t delta = still(rng) == 0 ? 0 : wheel(rng);
+    if (still(rng) != 0) steering += steer_step(rng);
+    direct.step(delta, steering);
+    q.push(delta, steering);
+    if (--until_drain == 0) {
+      q.drain_into(queued);
+      until_drain = gap(rng);
+      ASSERT_EQ(queued.state().heading, direct.state().heading) << t;
+      ASSERT_EQ(queued.state().x_q31, direct.state().x_q31) << t;
+      ASSERT_EQ(queued.state().z_q31, direct.state().z_q31) << t;
+      ASSERT_EQ(queued.state().wheel_counts, direct.state().wheel_counts) << t;
+      ASSERT_EQ(queued.curvature(), direct.curvature()) << t;
+    }
+  }
+  EXPECT_EQ(q.overflows(), 0u);
+  EXPECT_NE(direct.state().heading, 0u);
+}
+
+// Samples that change nothing take no slot: a base at rest never fills the queue.
+TEST(OdometryQueue, StandstillQueuesNothing) {
+  OdometryQueue q;
+  q.reset();
+  for (int t = 0; t < 1000; ++t)
+    q.push(0, 0);
+  EXPECT_EQ(q.published(), 0u);
+  q.push(0, 5);  // the steering moved
+  q.push(0, 5);
+  q.push(3, 5);  // the wheel turned
+  EXPECT_EQ(q.published(), 2u);
+}
+
+// A stalled main loop: the samples that do not fit are merged and queued once a slot is free;
+// no wheel count is lost, and the overflow is counted.
+TEST(OdometryQueue, OverflowMergesIntoOneSampleWithoutLosingCounts) {
+  AxisConfig drive, steer;
+  Odometry odo;
+  odo.configure(OdometryConfig{}, drive, steer);
+  OdometryQueue q;
+  q.reset();
+  const int n = static_cast<int>(OdometryQueue::kCapacity) + 10;
+  for (int t = 0; t < n; ++t)
+    q.push(7, 100 + t);
+  EXPECT_EQ(q.published(), OdometryQueue::kCapacity);
+  EXPECT_EQ(q.overflows(), 10u);
+  q.drain_into(odo);
+  EXPECT_EQ(odo.state().wheel_counts, 7 * std::int64_t{OdometryQueue::kCapacity});
+  q.push(0, 100 + n);  // the next tick queues the carry (and itself)
+  EXPECT_EQ(q.published(), OdometryQueue::kCapacity + 1);
+  q.drain_into(odo);
+  EXPECT_EQ(odo.state().wheel_counts, 7 * std::int64_t{n});
+  EXPECT_EQ(odo.last_steering_counts(), 100 + n);
+}
+
 }  // namespace
 }  // namespace vergence::fw

@@ -70,6 +70,9 @@ struct ControllerStatus {
   OdometryPose pose{};
   std::uint32_t faults = 0;   ///< OR of every axis' fault bits
   std::uint32_t gpio_in = 0;  ///< the last tick's GPIO inputs (gpio_in:: bits)
+  /// Ticks whose odometry sample found the queue full (a stalled main loop, see
+  /// OdometryQueue): 0 when the odometry is exactly the per-tick integration.
+  std::uint32_t odometry_overflows = 0;
 };
 
 /// Positions of every axis at a camera-trigger edge.
@@ -136,7 +139,11 @@ class Controller {
 
   const ControllerConfig& config() const { return config_; }
   const Axis& axis(AxisId a) const { return axes_[axis_index(a)]; }
-  const Odometry& odometry() const { return odometry_; }
+  /// The odometry, with every tick queued so far integrated (main loop).
+  const Odometry& odometry() const {
+    drain_odometry(odometry_queue_.published());
+    return odometry_;
+  }
   std::uint32_t tick_count() const { return tick_.load(std::memory_order_acquire); }
 
  private:
@@ -164,13 +171,18 @@ class Controller {
   MotionLimits command_limits(std::size_t i, double v_rad_s, double a_rad_s2) const;
   template <typename F>
   void read_consistent(F&& f) const;
+  /// Main loop: integrates the ticks' odometry samples queued up to `up_to`.
+  void drain_odometry(std::uint32_t up_to) const { odometry_queue_.drain_into(odometry_, up_to); }
 
   Hal& hal_;
   ControllerConfig config_{};
   std::array<Axis, kAxisCount> axes_{};
   std::array<MainAxis, kAxisCount> main_{};
   std::array<double, kAxisCount> counts_per_rad_{};
-  Odometry odometry_{};
+  // The tick queues its odometry samples; the main loop integrates them, also from const
+  // readers (status(), odometry()): deferred work, the same state as if the tick had done it.
+  mutable Odometry odometry_{};
+  mutable OdometryQueue odometry_queue_{};
   ServoInputs in_{};
   ServoOutputs out_{};
   std::uint32_t heartbeat_timeout_us_ = 100000;
