@@ -282,6 +282,49 @@ TEST(Controller, DriveVelocityRampIsAccelerationLimited) {
   EXPECT_NEAR(pose.z_m, pose.distance_m, 1e-9);
 }
 
+// The tick queues the odometry's samples and the main loop integrates them: the controller's
+// odometry is exactly an Odometry stepped every tick with the same counts. A main loop that
+// stalls longer than the queue loses no wheel count and says so.
+TEST(Controller, OdometryFromTheQueueEqualsPerTickStepping) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  Odometry direct;
+  direct.configure(r.cfg.odometry, r.cfg.axes[axis_index(AxisId::drive)],
+                   r.cfg.axes[axis_index(AxisId::steering)]);
+  direct.reset();
+  // enable_all() ran ticks already: start from the controller's state (the base was still).
+  ASSERT_EQ(r.c.status().odometry.wheel_counts, 0);
+  const auto feed = [&] {
+    direct.step(r.c.axis(AxisId::drive).delta_counts(),
+                r.c.axis(AxisId::steering).position_counts());
+  };
+  ASSERT_EQ(r.c.set_velocity(AxisId::drive, 10.0), CommandResult::ok);
+  ASSERT_EQ(r.c.move_to(AxisId::steering, 0.4), CommandResult::ok);
+  r.run(1.0, feed);
+  ASSERT_EQ(r.c.move_to(AxisId::steering, -0.3), CommandResult::ok);
+  r.run(1.0, feed);
+  const ControllerStatus s = r.c.status();
+  EXPECT_GT(s.pose.distance_m, 0.5);
+  EXPECT_GT(std::fabs(s.pose.heading_rad), 0.1);
+  EXPECT_EQ(s.odometry.wheel_counts, direct.state().wheel_counts);
+  EXPECT_EQ(s.odometry.heading, direct.state().heading);
+  EXPECT_EQ(s.odometry.x_q31, direct.state().x_q31);
+  EXPECT_EQ(s.odometry.z_q31, direct.state().z_q31);
+  EXPECT_EQ(s.odometry_overflows, 0u);
+
+  // A main loop stalled for 200 ticks: the queue holds 64, the tick carries the rest.
+  for (int k = 0; k < 200; ++k) {
+    r.c.tick();
+    r.sim.advance_plant();
+    feed();
+  }
+  const ControllerStatus stalled = r.c.status();
+  EXPECT_GT(stalled.odometry_overflows, 0u);
+  r.run(0.01, feed);  // the carry is queued as soon as there is room
+  EXPECT_EQ(r.c.status().odometry.wheel_counts, direct.state().wheel_counts);
+}
+
 TEST(Controller, PositionAxisJogStopsAtTheSoftLimit) {
   Rig r;
   r.start();
