@@ -285,10 +285,13 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
       break;
     case DriveState::operating: {
       runner_.step();
-      const std::int64_t v = runner_.velocity_q32();
-      if (((gpio & gpio_in::limit_positive(i)) && v > 0) ||
-          ((gpio & gpio_in::limit_negative(i)) && v < 0)) {
-        raise(fault::limit_switch);  // controlled stop: keep the loop closed while braking
+      // Both switches in one test first (almost always open), the direction only then.
+      if ((gpio & (gpio_in::limit_positive(i) | gpio_in::limit_negative(i))) != 0) [[unlikely]] {
+        const std::int64_t v = runner_.velocity_q32();
+        if (((gpio & gpio_in::limit_positive(i)) && v > 0) ||
+            ((gpio & gpio_in::limit_negative(i)) && v < 0)) {
+          raise(fault::limit_switch);  // controlled stop: keep the loop closed while braking
+        }
       }
       out_q31 = control(position_loop);
       break;
