@@ -169,12 +169,17 @@ TEST(Fixed, HugeGainsKeepTheirSign) {
   }
 }
 
-// The tick's forms of saturate_i32, clamp_symmetric_i32 and Gain::apply are written for few
+// The tick's forms of saturate_i32, clamp_symmetric(_i32) and Gain::apply are written for few
 // Cortex-M4 instructions; they must equal, bit for bit, the plain definitions they replace.
 std::int32_t saturate_reference(std::int64_t x) {
   if (x > kQ31Max) return kQ31Max;
   if (x < kQ31Min) return kQ31Min;
   return static_cast<std::int32_t>(x);
+}
+std::int32_t clamp_reference(std::int32_t x, std::int32_t limit) {
+  if (x > limit) return limit;
+  if (x < -limit) return -limit;
+  return x;
 }
 std::int64_t apply_reference(const Gain& g, std::int32_t x) {
   const std::int64_t p = std::int64_t{x} * g.mantissa + g.bias;
@@ -202,6 +207,10 @@ TEST(Fixed, TickFormsEqualTheirDefinitions) {
     ASSERT_EQ(saturate_i32(x), saturate_reference(x)) << x;
     for (const std::int32_t limit : limits) {
       ASSERT_EQ(clamp_symmetric_i32(x, limit), clamp_symmetric64(x, limit)) << x << " " << limit;
+      // clamp_symmetric's selects equal the two branches for any limit, negative ones too.
+      const std::int32_t x32 = saturate_reference(x);
+      ASSERT_EQ(clamp_symmetric(x32, limit), clamp_reference(x32, limit)) << x32 << " " << limit;
+      ASSERT_EQ(clamp_symmetric(x32, -limit), clamp_reference(x32, -limit)) << x32 << " " << limit;
     }
   };
   for (const std::int64_t x : edges) {

@@ -40,9 +40,11 @@ VERGENCE_FW_HOT constexpr std::int32_t saturate_i32(std::int64_t x) {
 
 /// Clamps x to [-limit, +limit] (limit >= 0).
 VERGENCE_FW_HOT constexpr std::int32_t clamp_symmetric(std::int32_t x, std::int32_t limit) {
-  if (x > limit) return limit;
-  if (x < -limit) return -limit;
-  return x;
+  // The same answers as `x > limit ? limit : x < -limit ? -limit : x` for every input, as two
+  // selects (conditional moves) instead of two branches.
+  const std::int32_t low = -limit;
+  const std::int32_t above_low = x < low ? low : x;
+  return x > limit ? limit : above_low;
 }
 VERGENCE_FW_HOT constexpr std::int64_t clamp_symmetric64(std::int64_t x, std::int64_t limit) {
   if (x > limit) return limit;
