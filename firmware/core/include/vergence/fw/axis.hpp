@@ -264,7 +264,9 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
     apply_request(static_cast<AxisRequest>(request_.load(std::memory_order_acquire)), c);
     request_.store(0, std::memory_order_release);
   }
-  if (q_head_.load(std::memory_order_relaxed) != q_tail_.load(std::memory_order_acquire)) {
+  // A relaxed look, as for the request above: apply_motion() loads the tail again with acquire
+  // before it reads a slot, so the barrier is paid only when a motion is queued.
+  if (q_head_.load(std::memory_order_relaxed) != q_tail_.load(std::memory_order_relaxed)) {
     apply_motion(c);
   }
 
