@@ -29,13 +29,14 @@ using vergence::pil::QemuTarget;
 constexpr std::size_t kAxes = 6;
 constexpr double kDt = 1e-4;  // one servo tick at 10 kHz
 // Issue #4's budget is 1,500 guest instructions per tick. The core does not meet it yet (2,695
-// measured at -Os on 2026-12-14, 2,071 on 2026-12-15, 1,744 with the odometry integrated by the
+// measured at -Os on 2026-12-14, 2,071 on 2026-12-15, 1,738 with the odometry integrated by the
 // main loop; docs/firmware.md lists where the instructions go and what is next), so the test
-// holds the line at a regression ceiling just above the measurement and reports the gap to the
-// goal. Lower kInstructionCeiling as the tick
-// gets cheaper; the issue stays open until it is 1,500.
+// holds the line at a regression ceiling above the measurement and reports the gap to the
+// goal. The margin covers a tick in which a motion starts while the others run (~1,806),
+// which falls inside or outside the counted window with the main loop's timing. Lower
+// kInstructionCeiling as the tick gets cheaper; the issue stays open until it is 1,500.
 constexpr std::uint64_t kInstructionBudget = 1500;
-constexpr std::uint64_t kInstructionCeiling = 1790;
+constexpr std::uint64_t kInstructionCeiling = 1850;
 
 // One joint per axis: J θ'' = k·duty − b·θ' (a DC motor at the joint, time constant J/b).
 struct Joint {
