@@ -51,6 +51,20 @@ for ifc in vcan1 vcan0; do
   vergence_head_vm head flash /tmp/v3.bin --quiet --can "$ifc" | tee /tmp/flash.out
   grep -q "flashed 3.4.5" /tmp/flash.out
   vergence_head_vm head status --can "$ifc" | grep -q "firmware 3.4.5"
+  if [ "$ifc" = vcan0 ]; then
+    # can-utils as the peer of the emulated controller: a Hello sent with cansend is answered
+    # (the FD frame and identifiers of the fake_head case above), and what candump saw decodes.
+    candump -L vcan0 > /tmp/hil_vcan0.log &
+    dump_pid=$!
+    sleep 0.2
+    cansend vcan0 "${hello_id}##10100${zeros}E0"
+    i=0; while ! grep -q "vcan0 ${reply_id}##" /tmp/hil_vcan0.log && [ $((i += 1)) -lt 50 ]; do sleep 0.1; done
+    kill $dump_pid
+    grep -q "vcan0 ${reply_id}##" /tmp/hil_vcan0.log
+    vergence_head_vm head decode /tmp/hil_vcan0.log > /tmp/hil_decoded.out
+    grep -q "10->1 Hello" /tmp/hil_decoded.out
+    grep -q "10->1 AxisStates" /tmp/hil_decoded.out
+  fi
   kill $hil_pid
   wait $hil_pid || true
 done
