@@ -14,7 +14,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -68,15 +67,19 @@ TEST_F(CalibrateCli, CalibratesOpenCVsSamplePairsAsOpenCVsSampleDoes) {
                 " --board 9x6 --square 0.025 --model opencv-sample --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("pairs used: 13 of 13"), std::string::npos) << r.out;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex{"RMS reprojection error: ([0-9.]+) px"}))
-      << r.out;
-  EXPECT_NEAR(std::stod(m[1].str()), kReferenceRmsPx, 0.02);
+  // "RMS reprojection error: 0.634 px" (std::regex is avoided: GCC 12 warns inside it under
+  // the sanitizers, and warnings are errors).
+  const std::string label = "RMS reprojection error: ";
+  const auto at = r.out.find(label);
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double rms = std::stod(r.out.substr(at + label.size()));
+  EXPECT_NE(r.out.find(" px", at), std::string::npos) << r.out;
+  EXPECT_NEAR(rms, kReferenceRmsPx, 0.02);
   EXPECT_NE(r.out.find("wrote " + out.string()), std::string::npos);
   const vision::StereoModel model = vision::load_stereo_model(out.string());
   EXPECT_EQ(model.left.width_px, 640);
   EXPECT_EQ(model.right.height_px, 480);
-  EXPECT_NEAR(model.rms_px, std::stod(m[1].str()), 1e-3);
+  EXPECT_NEAR(model.rms_px, rms, 1e-3);
 }
 
 TEST_F(CalibrateCli, BadInputIsAClearErrorAndANonzeroExit) {
