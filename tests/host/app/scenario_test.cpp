@@ -48,10 +48,11 @@ TEST(Scenario, SlipScaleAndOdometryNoise) {
   const Scenario plain = parse_scenario(kMinimal, "/cfg/scenarios/t.yaml");
   EXPECT_EQ(plain.slip_scale, 1.0);
   EXPECT_FALSE(plain.odometry_translation_fraction);
-  const Scenario s = parse_scenario(
-      kMinimal + "slip_scale: 6\nodometry_noise: {translation_fraction: 0.3, "
-                 "rotation_per_m_rad: 0.2}\n",
-      "/cfg/scenarios/t.yaml");
+  const Scenario s =
+      parse_scenario(kMinimal +
+                         "slip_scale: 6\nodometry_noise: {translation_fraction: 0.3, "
+                         "rotation_per_m_rad: 0.2}\n",
+                     "/cfg/scenarios/t.yaml");
   EXPECT_EQ(s.slip_scale, 6.0);
   ASSERT_TRUE(s.odometry_translation_fraction);
   EXPECT_EQ(*s.odometry_translation_fraction, 0.3);
@@ -63,8 +64,7 @@ TEST(Scenario, SlipScaleAndOdometryNoise) {
   EXPECT_NE(error_of(kMinimal + "odometry_noise: {translation_fraction: 3}\n")
                 .find("odometry_noise.translation_fraction"),
             std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "odometry_noise: 0.1\n").find("must be a map"),
-            std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "odometry_noise: 0.1\n").find("must be a map"), std::string::npos);
 }
 
 TEST(Scenario, EveryShippedScenarioLoads) {
