@@ -11,7 +11,12 @@
  * With profile=FILE it also counts how often each guest PC in flash executes (inline, so
  * the run keeps its pace) and writes "0xPC count" lines to FILE at exit; addr2line -f -e ELF
  * maps them to functions and source lines. The counts cover the whole run, not only the
- * ticks: read those of the functions only the tick runs (Controller::tick and its callees). */
+ * ticks: read those of the functions only the tick runs (Controller::tick and its callees).
+ *
+ * With worst=FILE (and worst_after=N, worst_before=M) it records the PCs of every pass, in the
+ * order they ran, and writes those of the costliest pass after the N-th and before the M-th
+ * to FILE at exit, one "0xPC" a line after a "# pass P: C instructions" header: the trace of
+ * the worst tick, for addr2line. */
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,11 +40,24 @@ static FILE* out;
 static uint64_t* profile;
 static const char* profile_path;
 
+/* The worst pass's trace (worst=): the current pass's PCs and the costliest one's. */
+#define TRACE_MAX 16384u
+static const char* worst_path;
+static uint64_t worst_after, worst_before = UINT64_MAX;
+static uint64_t trace[TRACE_MAX], worst_trace[TRACE_MAX];
+static uint64_t trace_n, worst_n, worst_pass, worst_count;
+
+static void on_trace(unsigned int vcpu, void* udata) {
+  (void)vcpu;
+  if (inside && trace_n < TRACE_MAX) trace[trace_n++] = (uint64_t)(uintptr_t)udata;
+}
+
 static void on_begin(unsigned int vcpu, void* udata) {
   (void)vcpu;
   (void)udata;
   at_begin = executed;
   inside = 1;
+  trace_n = 0;
 }
 
 static void on_end(unsigned int vcpu, void* udata) {
@@ -48,7 +66,14 @@ static void on_end(unsigned int vcpu, void* udata) {
   if (!inside) return;
   inside = 0;
   ++passes;
-  fprintf(out, "%" PRIu64 "\n", executed - at_begin);
+  const uint64_t count = executed - at_begin;
+  fprintf(out, "%" PRIu64 "\n", count);
+  if (worst_path && passes > worst_after && passes < worst_before && count > worst_count) {
+    worst_count = count;
+    worst_pass = passes;
+    worst_n = trace_n;
+    memcpy(worst_trace, trace, trace_n * sizeof trace[0]);
+  }
   if (passes % 1024 == 0) fflush(out);
 }
 
@@ -68,6 +93,10 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb* tb) {
     if (profile && pc >= PROFILE_BASE && (pc - PROFILE_BASE) / 2u < PROFILE_SLOTS) {
       qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64,
                                                  &profile[(pc - PROFILE_BASE) / 2u], 1);
+    }
+    if (worst_path) {
+      qemu_plugin_register_vcpu_insn_exec_cb(insn, on_trace, QEMU_PLUGIN_CB_NO_REGS,
+                                             (void*)(uintptr_t)pc);
     }
   }
 }
@@ -92,6 +121,15 @@ static void on_exit_cb(qemu_plugin_id_t id, void* udata) {
     free(profile);
     profile = NULL;
   }
+  if (worst_path) {
+    FILE* f = fopen(worst_path, "w");
+    if (f) {
+      fprintf(f, "# pass %" PRIu64 ": %" PRIu64 " instructions\n", worst_pass, worst_count);
+      for (uint64_t i = 0; i < worst_n; ++i)
+        fprintf(f, "0x%08" PRIx64 "\n", worst_trace[i]);
+      fclose(f);
+    }
+  }
 }
 
 VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t* info,
@@ -107,9 +145,16 @@ VERGENCE_QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const q
       path = argv[i] + 4;
     } else if (strncmp(argv[i], "profile=", 8) == 0) {
       profile_path = argv[i] + 8;
+    } else if (strncmp(argv[i], "worst=", 6) == 0) {
+      worst_path = argv[i] + 6;
+    } else if (strncmp(argv[i], "worst_after=", 12) == 0) {
+      worst_after = strtoull(argv[i] + 12, NULL, 0);
+    } else if (strncmp(argv[i], "worst_before=", 13) == 0) {
+      worst_before = strtoull(argv[i] + 13, NULL, 0);
     } else {
       fprintf(stderr,
-              "insn_counter: unknown argument '%s' (expected begin=, end=, out=, profile=)\n",
+              "insn_counter: unknown argument '%s' (expected begin=, end=, out=, profile=,"
+              " worst=, worst_after=, worst_before=)\n",
               argv[i]);
       return -1;
     }

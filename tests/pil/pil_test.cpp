@@ -151,6 +151,17 @@ class Pil : public ::testing::Test {
       // VERGENCE_PIL_PROFILE=FILE: also per-PC counts of the whole run (insn_counter.c).
       const char* profile = std::getenv("VERGENCE_PIL_PROFILE");
       if (profile != nullptr && *profile != '\0') o.plugin += std::string(",profile=") + profile;
+      // VERGENCE_PIL_WORST=FILE (VERGENCE_PIL_WORST_AFTER=N, VERGENCE_PIL_WORST_BEFORE=M): the
+      // trace of the costliest tick after the N-th and before the M-th, one PC a line.
+      const char* worst = std::getenv("VERGENCE_PIL_WORST");
+      if (worst != nullptr && *worst != '\0') {
+        o.plugin += std::string(",worst=") + worst;
+        const char* after = std::getenv("VERGENCE_PIL_WORST_AFTER");
+        if (after != nullptr && *after != '\0') o.plugin += std::string(",worst_after=") + after;
+        const char* before = std::getenv("VERGENCE_PIL_WORST_BEFORE");
+        if (before != nullptr && *before != '\0')
+          o.plugin += std::string(",worst_before=") + before;
+      }
     }
     qemu_ = std::make_unique<QemuTarget>(o);
     const std::string err = qemu_->start();
