@@ -79,19 +79,6 @@ void Axis::raise_alarms(const TickConditions& c) {
 }
 
 void Axis::take_mail(const TickConditions& c) {
-  std::uint32_t mail = mail_.load(std::memory_order_relaxed);
-  if (mail == kMailWaiting) {
-    // Only the tick's own reminder of the motion at the head of the queue: nothing to do
-    // before its start tick. At that tick, if no mail came meanwhile (the compare-exchange;
-    // the emulator's main loop is another thread), start it: its slot was read (acquired)
-    // when the reminder was set.
-    if (c.tick != waiting_start_tick_) return;
-    if (state_ == DriveState::operating && tick_sync::compare_exchange(mail_, mail, 0u)) {
-      start_profile(*waiting_);
-      mail_again_if_queued();
-      return;
-    }
-  }
   // The exchange orders this tick's reads after the main loop's writes that came with the
   // mail, and a mail posted after it is kept for the next tick.
   tick_sync::exchange(mail_, 0u);
@@ -99,29 +86,39 @@ void Axis::take_mail(const TickConditions& c) {
     apply_request(static_cast<AxisRequest>(request_.load(std::memory_order_relaxed)), c);
     tick_sync::store_release(request_, std::uint8_t{0});
   }
-  if (q_head_.load(std::memory_order_relaxed) != tick_sync::load_acquire(q_tail_)) {
-    apply_motion(c);
+  const std::uint32_t head = q_head_.load(std::memory_order_relaxed);  // the tick's own
+  const std::uint32_t tail = tick_sync::load_acquire(q_tail_);
+  if (head != tail) apply_motion(c, head, tail);
+}
+
+void Axis::start_waiting(const TickConditions& c) {
+  // The reminder's start tick has come. Started at once if the axis still operates and no
+  // mail came since this tick read the reminder (the emulator's main loop is another
+  // thread); its slot was read (acquired) when the reminder was set. Otherwise the general
+  // path decides (it drops the queue of an axis that stopped operating).
+  if (state_ == DriveState::operating && tick_sync::replace_seen(mail_, kMailWaiting, 0u)) {
+    start_profile(*waiting_, q_head_.load(std::memory_order_relaxed));
+    return;
   }
-  mail_again_if_queued();
+  take_mail(c);
 }
 
-[[gnu::always_inline]] inline void Axis::mail_again_if_queued() {
-  // apply_motion() takes one motion a tick; the next tick looks at the rest (unless the head
-  // waits for its start tick and left the reminder).
-  if (q_head_.load(std::memory_order_relaxed) == q_tail_.load(std::memory_order_relaxed)) return;
-  std::uint32_t none = 0;
-  tick_sync::compare_exchange(mail_, none, 1u);
+[[gnu::always_inline]] inline void Axis::mail_again_if_queued(std::uint32_t head) {
+  // One motion is taken a tick; with more in the queue the next tick looks again. The mail
+  // word is 0 here (this tick cleared it); a mail the main loop posted since is kept.
+  if (head == q_tail_.load(std::memory_order_relaxed)) return;
+  tick_sync::replace_seen(mail_, 0u, 1u);
 }
 
-[[gnu::always_inline]] inline void Axis::start_profile(const PendingMotion& m) {
+[[gnu::always_inline]] inline void Axis::start_profile(const PendingMotion& m, std::uint32_t head) {
   // m is the slot at the head of the queue. The runner reads the profile in it: every slot
   // before it is free from now on.
   runner_.start(m.profile);
   active_plan_id_ = m.plan_id;
-  const std::uint32_t head = q_head_.load(std::memory_order_relaxed);
   tick_sync::fence_release();  // one barrier for both stores
   q_head_.store(head + 1, std::memory_order_relaxed);
   q_free_.store(head, std::memory_order_relaxed);
+  mail_again_if_queued(head + 1);
 }
 
 void Axis::apply_request(AxisRequest r, const TickConditions& c) {
@@ -188,9 +185,8 @@ void Axis::apply_request(AxisRequest r, const TickConditions& c) {
   }
 }
 
-[[gnu::always_inline]] inline void Axis::apply_motion(const TickConditions& c) {
-  const std::uint32_t head = q_head_.load(std::memory_order_relaxed);
-  const std::uint32_t tail = tick_sync::load_acquire(q_tail_);
+[[gnu::always_inline]] inline void Axis::apply_motion(const TickConditions& c, std::uint32_t head,
+                                                      std::uint32_t tail) {
   if (state_ != DriveState::operating) {
     // Dropped: no longer operating. The runner holds or ramps to a stop then, and neither
     // reads a profile, so every slot is free.
@@ -204,18 +200,18 @@ void Axis::apply_request(AxisRequest r, const TickConditions& c) {
     active_plan_id_ = m.plan_id;
     tick_sync::store_release(q_head_, head + 1);
     tick_sync::store_release(q_free_, head + 1);  // a ramp reads no profile
+    mail_again_if_queued(head + 1);
     return;
   }
   const auto ahead = static_cast<std::int32_t>(m.start_tick - c.tick);
   if (ahead > 0) {
     // Not yet: the old reference runs until the planned start tick, and the tick looks
-    // again only then (or when more mail comes).
-    // Only if no mail came meanwhile (which the next tick takes; the main loop may run on
-    // another thread in the emulator).
+    // again only then (start_waiting), or when more mail comes: only if none came since
+    // take_mail() cleared the word (the main loop may run on another thread in the
+    // emulator; that mail is taken next tick, and sets the reminder again).
     waiting_start_tick_ = m.start_tick;
     waiting_ = &m;
-    std::uint32_t none = 0;
-    tick_sync::compare_exchange(mail_, none, kMailWaiting);
+    tick_sync::replace_seen(mail_, 0u, kMailWaiting);
     return;
   }
   if (ahead < 0) {
@@ -228,7 +224,7 @@ void Axis::apply_request(AxisRequest r, const TickConditions& c) {
     }
     return;
   }
-  start_profile(m);
+  start_profile(m, head);
 }
 
 void Axis::homing_step(std::uint32_t gpio, std::size_t i) {

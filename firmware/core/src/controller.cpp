@@ -9,6 +9,13 @@ namespace vergence::fw {
 namespace {
 constexpr double kQ16 = 65536.0;
 constexpr double kQ32 = 4294967296.0;
+// Both limit switches of every axis (TickConditions::limit_switches).
+constexpr std::uint32_t kLimitSwitchBits = [] {
+  std::uint32_t m = 0;
+  for (std::size_t i = 0; i < kAxisCount; ++i)
+    m |= gpio_in::limit_negative(i) | gpio_in::limit_positive(i);
+  return m;
+}();
 
 bool finite(double x) {
   return std::isfinite(x);
@@ -128,6 +135,7 @@ void Controller::tick() {
       static_cast<std::uint32_t>(in_.now_us) - tick_sync::load_acquire(last_heartbeat_us_) >
       heartbeat_timeout_us_;
   c.emergency_stop = (in_.gpio_in & gpio_in::emergency_stop) != 0;
+  c.limit_switches = in_.gpio_in & kLimitSwitchBits;
 
   if (c.heartbeat_expired || c.emergency_stop) [[unlikely]] {
     for (Axis& a : axes_)

@@ -201,7 +201,12 @@ TEST(AxisFaults, EffortAtLimitTooLongDisables) {
     if (first_saturated < 0.0 && std::fabs(a.effort) >= r.cfg.axes[2].effort_limit - 1e-4) {
       first_saturated = t;
     }
-    if (tripped_at < 0.0 && a.faults != 0) tripped_at = t;
+    if (tripped_at < 0.0 && a.faults != 0) {
+      tripped_at = t;
+      // The tick that latches the fault already writes no drive.
+      EXPECT_EQ(r.sim.last_out.pwm_duty[2], 0);
+      EXPECT_EQ(r.sim.last_out.gpio_out & gpio_out::axis_enable(2), 0u);
+    }
   });
   ASSERT_GT(first_saturated, 0.0);
   ASSERT_GT(tripped_at, 0.0);

@@ -58,6 +58,9 @@ struct TickConditions {
   std::uint32_t tick = 0;          ///< servo tick counter
   bool heartbeat_expired = false;  ///< host heartbeat older than the timeout
   bool emergency_stop = false;     ///< e-stop input active
+  /// The limit-switch bits of the GPIO input word (every axis' switches), 0 while all are
+  /// open: each axis tests this first.
+  std::uint32_t limit_switches = 0;
 };
 
 /// A motion the main loop hands to the tick: a profile to start at a given tick, or a
@@ -182,10 +185,11 @@ class Axis {
   }
   void raise(std::uint32_t bits);
   void take_mail(const TickConditions& c);
-  void mail_again_if_queued();
-  void start_profile(const PendingMotion& m);
+  void start_waiting(const TickConditions& c);
+  void mail_again_if_queued(std::uint32_t head);
+  void start_profile(const PendingMotion& m, std::uint32_t head);
   void apply_request(AxisRequest r, const TickConditions& c);
-  void apply_motion(const TickConditions& c);
+  void apply_motion(const TickConditions& c, std::uint32_t head, std::uint32_t tail);
   void homing_step(std::uint32_t gpio, std::size_t i);
   VERGENCE_FW_HOT std::int32_t control(bool position_loop);
 
@@ -243,7 +247,9 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
   std::int32_t v_cmd = v_ref_q16;
   if (position_loop) {
     const std::int32_t pos_err_q16 = saturate_i32((runner_.position_q32() >> 16) - pos_est_q16_);
-    if (pos_err_q16 > t_.following_error_q16 || pos_err_q16 < -t_.following_error_q16) {
+    // |err| > limit as one unsigned compare (as for the encoder jump; 0 <= limit < 2^31).
+    const auto fe = static_cast<std::uint32_t>(t_.following_error_q16);
+    if (static_cast<std::uint32_t>(pos_err_q16) + fe > 2u * fe) {
       raise(fault::following_error);
       return 0;
     }
@@ -274,7 +280,10 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
   const std::int32_t out = clamp_symmetric_i32(p_and_ff + integrator, limit);
   // At the limit (|out| == limit after the clamp): |out| as a conditional negate.
   if ((out < 0 ? -out : out) >= limit) {
-    if (++effort_ticks_ > t_.effort_timeout_ticks) raise(fault::effort_limit);
+    if (++effort_ticks_ > t_.effort_timeout_ticks) {
+      raise(fault::effort_limit);  // disables at once: no drive from this tick on
+      return 0;
+    }
   } else {
     effort_ticks_ = 0;
   }
@@ -308,58 +317,63 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
   if (static_cast<std::uint32_t>(delta) + jump > 2u * jump) raise(fault::encoder_jump);
   // The e-stop and the heartbeat were raised by the controller before this tick
   // (raise_alarms). A relaxed look at the mail: take_mail() synchronises with the main loop,
-  // so the barrier is paid only when there is mail.
-  if (mail_.load(std::memory_order_relaxed) != 0) [[unlikely]]
-    take_mail(c);
+  // so the barrier is paid only when there is mail. The tick's own reminder of a waiting
+  // motion costs a compare until that motion's start tick.
+  if (const std::uint32_t mail = mail_.load(std::memory_order_relaxed); mail != 0) [[unlikely]] {
+    if (mail != kMailWaiting) {
+      take_mail(c);
+    } else if (c.tick == waiting_start_tick_) {
+      start_waiting(c);
+    }
+  }
 
   std::int32_t out_q31 = 0;
   const bool position_loop = t_.kind == AxisKind::position;
-  switch (state_) {
-    case DriveState::disabled:
-    case DriveState::ready:
-    case DriveState::fault:
-      hold_here();
-      integrator_q31_ = 0;
-      effort_ticks_ = 0;
-      break;
-    case DriveState::homing:
-      runner_.step();
-      homing_step(gpio, i);
-      if (state_ == DriveState::homing) out_q31 = control(true);
-      break;
-    case DriveState::operating: {
-      runner_.step();
-      // Both switches in one test first (almost always open), the direction only then. The
-      // shift brings axis i's two switch bits to those of axis 0 (one mask for every axis).
-      if (((gpio >> i) & (gpio_in::limit_positive(0) | gpio_in::limit_negative(0))) != 0)
-          [[unlikely]] {
-        const std::int64_t v = runner_.velocity_q32();
-        if (((gpio & gpio_in::limit_positive(i)) && v > 0) ||
-            ((gpio & gpio_in::limit_negative(i)) && v < 0)) {
-          raise(fault::limit_switch);  // controlled stop: keep the loop closed while braking
-        }
+  if (state_ == DriveState::operating) [[likely]] {
+    runner_.step();
+    // c.limit_switches: every axis' switches, one test (almost always open); then this
+    // axis' switches and the direction.
+    if (c.limit_switches != 0) [[unlikely]] {
+      const std::int64_t v = runner_.velocity_q32();
+      if (((gpio & gpio_in::limit_positive(i)) && v > 0) ||
+          ((gpio & gpio_in::limit_negative(i)) && v < 0)) {
+        raise(fault::limit_switch);  // controlled stop: keep the loop closed while braking
       }
-      out_q31 = control(position_loop);
-      break;
     }
-    case DriveState::quick_stop:
-    case DriveState::fault_reaction:
-      runner_.step();
-      if (runner_.at_rest()) {
-        if (state_ == DriveState::fault_reaction) {
-          enter_fault();
+    out_q31 = control(position_loop);
+  } else {
+    switch (state_) {
+      case DriveState::disabled:
+      case DriveState::ready:
+      case DriveState::fault:
+      case DriveState::operating:  // above
+        hold_here();
+        integrator_q31_ = 0;
+        effort_ticks_ = 0;
+        break;
+      case DriveState::homing:
+        runner_.step();
+        homing_step(gpio, i);
+        if (state_ == DriveState::homing) out_q31 = control(true);
+        break;
+      case DriveState::quick_stop:
+      case DriveState::fault_reaction:
+        runner_.step();
+        if (runner_.at_rest()) {
+          if (state_ == DriveState::fault_reaction) {
+            enter_fault();
+            break;
+          }
+        } else if (++stop_ticks_ > t_.stop_timeout_margin_ticks) {
+          raise(fault::stop_timeout);
           break;
         }
-      } else if (++stop_ticks_ > t_.stop_timeout_margin_ticks) {
-        raise(fault::stop_timeout);
+        out_q31 = control(position_loop);
         break;
-      }
-      out_q31 = control(position_loop);
-      break;
+    }
   }
-  // Only the driving states compute an output, so the one state that can end this tick with
-  // a nonzero output and the bridge off is a fault latched by control() itself.
-  if (state_ == DriveState::fault) out_q31 = 0;
+  // Only the driving states compute an output, and control() returns 0 when it latches a
+  // fault, so no tick ends with a nonzero output and the bridge off.
   // |out_q31| <= effort limit <= kEffortLimitMaxQ31, so the duty is within full scale.
   const std::int32_t duty = round_shift16(out_q31);
   duty_q15_ = static_cast<std::int16_t>(duty);

@@ -85,4 +85,18 @@ VERGENCE_FW_HOT bool compare_exchange(std::atomic<T>& a, T& expected,
   }
 }
 
+/// compare_exchange(seen, desired) for a value the tick itself read from `a` earlier in this
+/// tick. On the MCU the main loop cannot have written `a` since (the tick interrupts it), so it
+/// is only the store; on the host it is the compare-exchange, and false if the value changed.
+template <class T>
+VERGENCE_FW_HOT bool replace_seen(std::atomic<T>& a, std::type_identity_t<T> seen,
+                                  std::type_identity_t<T> desired) {
+  if constexpr (kSingleCore) {
+    a.store(desired, std::memory_order_relaxed);
+    return true;
+  } else {
+    return a.compare_exchange_strong(seen, desired, std::memory_order_relaxed);
+  }
+}
+
 }  // namespace vergence::fw::tick_sync
