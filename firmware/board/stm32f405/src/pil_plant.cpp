@@ -60,12 +60,12 @@ void PilServoIo::start(std::uint32_t apb1_hz) {
 }
 
 void PilServoIo::read_servo_inputs(fw::ServoInputs& in) {
-  const std::uint32_t edges = in.camera_trigger_edges;
-  const std::uint64_t edge_us = in.camera_trigger_time_us;
-  in = parser_.inputs();
-  in.now_us = clock_.now_us();
-  in.camera_trigger_edges = edges;
-  in.camera_trigger_time_us = edge_us;
+  // Called by the tick in on_irq(), right after the clock advanced. The plant sends no
+  // camera trigger: those fields keep what they hold.
+  const fw::ServoInputs& frame = parser_.inputs();
+  in.encoder_counts = frame.encoder_counts;
+  in.gpio_in = frame.gpio_in;
+  in.now_us = clock_.ticks_in_tick() * clock_.tick_period_us();
 }
 
 void PilServoIo::write_servo_outputs(const fw::ServoOutputs& out) {

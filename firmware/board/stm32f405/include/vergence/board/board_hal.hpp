@@ -23,6 +23,10 @@ class TickClock final : public fw::Clock {
   void advance() { ticks_ = ticks_ + 1; }
   [[nodiscard]] std::uint64_t now_us() const override;
   [[nodiscard]] std::uint64_t ticks() const;
+  /// ticks() for the interrupt that advances the clock: nothing else writes it, so the two
+  /// loads need no critical section there.
+  [[nodiscard]] std::uint64_t ticks_in_tick() const { return ticks_; }
+  [[nodiscard]] std::uint32_t tick_period_us() const { return tick_period_us_; }
 
  private:
   std::uint32_t tick_period_us_;
