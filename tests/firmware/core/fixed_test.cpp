@@ -207,10 +207,9 @@ TEST(Fixed, TickFormsEqualTheirDefinitions) {
     ASSERT_EQ(saturate_i32(x), saturate_reference(x)) << x;
     for (const std::int32_t limit : limits) {
       ASSERT_EQ(clamp_symmetric_i32(x, limit), clamp_symmetric64(x, limit)) << x << " " << limit;
-      // clamp_symmetric's selects equal the two branches for any limit, negative ones too.
+      // clamp_symmetric's unsigned range test equals the two compares for every limit >= 0.
       const std::int32_t x32 = saturate_reference(x);
       ASSERT_EQ(clamp_symmetric(x32, limit), clamp_reference(x32, limit)) << x32 << " " << limit;
-      ASSERT_EQ(clamp_symmetric(x32, -limit), clamp_reference(x32, -limit)) << x32 << " " << limit;
     }
   };
   for (const std::int64_t x : edges) {

@@ -257,15 +257,13 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
   }
   v_cmd = clamp_symmetric(v_cmd, t_.velocity_command_limit_q16);
   const std::int32_t v_err = sub_sat(v_cmd, vel_est_q16_);
-  const std::int64_t p_term = t_.velocity_kp.apply(v_err);
+  std::int64_t p_and_ff = t_.velocity_kp.apply(v_err);
   // Feed-forward terms are skipped when their gains are zero (the default): one test.
-  std::int64_t ff = 0;
   if (t_.feed_forward) [[unlikely]] {
-    ff = t_.velocity_ff.apply(v_ref_q16) +
-         t_.accel_ff.apply(saturate_i32(runner_.acceleration_q32() >> 8));
+    p_and_ff += t_.velocity_ff.apply(v_ref_q16) +
+                t_.accel_ff.apply(saturate_i32(runner_.acceleration_q32() >> 8));
   }
   const std::int32_t limit = t_.effort_limit_q31;
-  const std::int64_t p_and_ff = p_term + ff;
   // Saturated to int32 so the compares below are 32-bit; they give the same answers as on the
   // 64-bit sum, since 0 <= limit <= INT32_MAX.
   const std::int32_t unsaturated = saturate_i32(p_and_ff + integrator_q31_);
@@ -277,17 +275,18 @@ VERGENCE_FW_HOT std::int32_t Axis::control(bool position_loop) {
     integrator = clamp_symmetric_i32(std::int64_t{integrator} + increment, t_.integrator_limit_q31);
     integrator_q31_ = integrator;
   }
-  const std::int32_t out = clamp_symmetric_i32(p_and_ff + integrator, limit);
-  // At the limit (|out| == limit after the clamp): |out| as a conditional negate.
-  if ((out < 0 ? -out : out) >= limit) {
-    if (++effort_ticks_ > t_.effort_timeout_ticks) {
-      raise(fault::effort_limit);  // disables at once: no drive from this tick on
-      return 0;
-    }
-  } else {
+  // The output clamp and the at-limit test in one: |sum| >= limit is the clamp's own
+  // compare (the same as clamp_symmetric_i32 followed by |out| >= limit).
+  const std::int32_t sum = saturate_i32(p_and_ff + integrator);
+  if (sum > -limit && sum < limit) [[likely]] {
     effort_ticks_ = 0;
+    return sum;
   }
-  return out;
+  if (++effort_ticks_ > t_.effort_timeout_ticks) {
+    raise(fault::effort_limit);  // disables at once: no drive from this tick on
+    return 0;
+  }
+  return sum < 0 ? -limit : limit;
 }
 
 VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t gpio, std::size_t i,

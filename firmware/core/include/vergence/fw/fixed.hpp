@@ -43,13 +43,16 @@ VERGENCE_FW_HOT constexpr std::int32_t saturate_i32(std::int64_t x) {
   return x < 0 ? kQ31Min : kQ31Max;
 }
 
-/// Clamps x to [-limit, +limit] (limit >= 0).
+/// Clamps x to [-limit, +limit] (0 <= limit).
 VERGENCE_FW_HOT constexpr std::int32_t clamp_symmetric(std::int32_t x, std::int32_t limit) {
-  // The same answers as `x > limit ? limit : x < -limit ? -limit : x` for every input, as two
-  // selects (conditional moves) instead of two branches.
-  const std::int32_t low = -limit;
-  const std::int32_t above_low = x < low ? low : x;
-  return x > limit ? limit : above_low;
+  // The same answers as `x > limit ? limit : x < -limit ? -limit : x` for every x and every
+  // limit >= 0. Inside the range (almost always) it is one unsigned compare and no jump:
+  // x + limit lies in [0, 2·limit] exactly when -limit <= x <= limit (as for the encoder
+  // jump; 2·limit < 2^32).
+  const auto ulimit = static_cast<std::uint32_t>(limit);
+  if (static_cast<std::uint32_t>(x) + ulimit <= 2u * ulimit) [[likely]]
+    return x;
+  return x < 0 ? -limit : limit;
 }
 VERGENCE_FW_HOT constexpr std::int64_t clamp_symmetric64(std::int64_t x, std::int64_t limit) {
   if (x > limit) return limit;
