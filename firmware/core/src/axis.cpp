@@ -55,19 +55,28 @@ void Axis::reset(const AxisTuning& tuning, std::uint16_t raw_counts, bool homed_
 }
 
 void Axis::raise(std::uint32_t bits) {
+  // The state and the faults change together here, so output_bits_ is updated once, at the
+  // end (the heartbeat watchdog raises a fault on every axis in one tick).
   const std::uint32_t fresh = bits & ~faults_;
-  set_faults(faults_ | bits);
+  faults_ |= bits;
   if (bits & fault::encoder_jump) homed_ = false;
-  if (fresh == 0 && state_ == DriveState::fault) return;
+  if (fresh == 0 && state_ == DriveState::fault) {
+    update_output_bits();
+    return;
+  }
   constexpr std::uint32_t kControlledStop =
       fault::heartbeat_lost | fault::homing_failed | fault::limit_switch;
   const bool immediate = (bits & ~kControlledStop) != 0;
   if (immediate || !bridge_on(state_)) {
-    enter_fault();
+    state_ = DriveState::fault;
+    integrator_q31_ = 0;
     hold_here();
   } else if (state_ != DriveState::fault_reaction) {
-    start_controlled_stop(DriveState::fault_reaction);
+    state_ = DriveState::fault_reaction;
+    stop_ticks_ = 0;
+    runner_.ramp(0, t_.quick_stop_decel_q32);
   }
+  update_output_bits();
 }
 
 void Axis::raise_alarms(const TickConditions& c) {

@@ -156,7 +156,8 @@ class Axis {
   enum class HomingPhase : std::uint8_t { search, stopping };
 
   VERGENCE_FW_HOT void hold_here() { runner_.hold(pos_est_q16_ * kQ16One); }
-  /// Every change of state_ and faults_ goes through these, which keep output_bits_ with them.
+  /// Every change of state_ and faults_ goes through these, which keep output_bits_ with them
+  /// (or, in raise(), which changes both, is followed by update_output_bits()).
   void set_state(DriveState s) {
     state_ = s;
     update_output_bits();
