@@ -45,6 +45,7 @@ void Axis::reset(const AxisTuning& tuning, std::uint16_t raw_counts, bool homed_
   set_faults(0);
   hold_here();
   enter_idle();
+  if (!t_.fitted) set_state(DriveState::disabled);  // and it stays there (apply_request)
   request_.store(0, std::memory_order_relaxed);
   mail_.store(0, std::memory_order_relaxed);
   const std::uint32_t tail = q_tail_.load(std::memory_order_relaxed);
@@ -131,6 +132,7 @@ void Axis::start_waiting(const TickConditions& c) {
 }
 
 void Axis::apply_request(AxisRequest r, const TickConditions& c) {
+  if (!t_.fitted) return;  // the main loop refuses these too (not_fitted)
   switch (r) {
     case AxisRequest::none:
       return;

@@ -39,7 +39,9 @@ AxisTuning derive_tuning(const AxisConfig& c, double servo_hz) {
   t.fitted = c.fitted;
   t.kind = c.kind;
   t.direction = c.direction < 0 ? -1 : 1;
-  t.encoder_jump_counts = to_i32_sat(c.encoder_jump_counts);
+  // An axis that is not fitted gets a limit no 16-bit difference exceeds: its unconnected
+  // input cannot fault it (Axis::tick does not test `fitted`).
+  t.encoder_jump_counts = c.fitted ? to_i32_sat(c.encoder_jump_counts) : kEncoderJumpNever;
   // Tracking observer (type-2 PLL, critically damped): kp = 2ω, ki = ω² (ODrive's estimator).
   const double w = kTwoPi * c.observer_bandwidth_hz;
   t.observer_kp = Gain::from_double(2.0 * w * dt);

@@ -341,6 +341,32 @@ TEST(AxisHoming, FailsAfterMaxTravel) {
 // The tick replays a started profile from its queue slot (no copy): the slot stays the
 // profile's until the next motion takes over, so the main loop can queue
 // kMotionQueueDepth - 1 motions behind a running one without touching it.
+// An axis that is not fitted has no motor and, often, nothing on its encoder input: whatever
+// that input reads and whatever is asked of it, it never drives, never faults, never leaves
+// disabled (and lights no LED).
+TEST(AxisNotFitted, NeverDrivesNorFaultsWhateverItsEncoderReads) {
+  AxisConfig cfg;
+  cfg.fitted = false;
+  cfg.homing_method = HomingMethod::none;  // would be ready at once if it were fitted
+  const AxisTuning tuning = derive_tuning(cfg, 10000.0);
+  Axis a;
+  a.reset(tuning, 0, true, 0);
+  EXPECT_EQ(a.state(), DriveState::disabled);
+  TickConditions c;
+  std::uint16_t raw = 0;
+  const AxisRequest requests[] = {AxisRequest::home, AxisRequest::enable, AxisRequest::quick_stop,
+                                  AxisRequest::clear_faults};
+  for (int k = 0; k < 4000; ++k) {
+    if (k % 100 == 0) a.post_request(requests[(k / 100) % 4]);
+    raw = static_cast<std::uint16_t>(raw + (k % 2 == 0 ? 32768u : 12345u));  // a floating input
+    EXPECT_EQ(a.tick(raw, 0xFFFFFFFFu, 0, c), 0) << "tick " << k;
+    ++c.tick;
+    ASSERT_EQ(a.state(), DriveState::disabled) << "tick " << k;
+    ASSERT_EQ(a.faults(), 0u) << "tick " << k;
+    ASSERT_EQ(a.output_bits(), 0u) << "tick " << k;
+  }
+}
+
 TEST(AxisMotionQueue, QueuedMotionsNeverOverwriteTheRunningProfile) {
   AxisConfig cfg;
   cfg.following_error_rad = 1e3;  // the encoder stands still while the reference moves

@@ -306,11 +306,10 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
   pos_est_q16_ += t_.observer_kp.apply(err);
   vel_est_q16_ = saturate_i32(std::int64_t{vel_est_q16_} + t_.observer_ki.apply(err));
 
-  if (!t_.fitted) {
-    if (state_ != DriveState::disabled) set_state(DriveState::disabled);
-    duty_q15_ = 0;
-    return 0;
-  }
+  // An axis that is not fitted stays disabled (reset() puts it there, apply_request() takes
+  // no request for it, raise_alarms() skips it) and its encoder-jump limit is one no 16-bit
+  // difference exceeds (derive_tuning), so it runs this path without a test of its own and
+  // never drives or faults.
   // |delta| > jump as one unsigned compare: delta + jump wraps to above 2·jump exactly when
   // delta < -jump (delta is a 16-bit difference; jump >= 0, 1..30000 by the parameter table).
   const auto jump = static_cast<std::uint32_t>(t_.encoder_jump_counts);

@@ -69,12 +69,14 @@ struct AxisConfig {
 /// kPwmDutyFullScale, so the tick writes the duty without clamping it again. It is 1 - 2^-16
 /// of full scale (derive_tuning caps the effort limit there).
 inline constexpr std::int32_t kEffortLimitMaxQ31 = 0x7fff7fff;
+/// An encoder-jump limit no difference of two 16-bit counter readings exceeds (|Δ| <= 32768).
+inline constexpr std::int32_t kEncoderJumpNever = 32768;
 
 struct AxisTuning {
   bool fitted = false;
   AxisKind kind = AxisKind::position;
   std::int32_t direction = 1;
-  std::int32_t encoder_jump_counts = 0;
+  std::int32_t encoder_jump_counts = 0;  ///< kEncoderJumpNever for an axis not fitted
   Gain observer_kp;  ///< Q16 counts error -> Q16 counts position correction (2ω·dt)
   Gain observer_ki;  ///< Q16 counts error -> Q16 counts/tick velocity correction (ω²·dt²)
   Gain position_kp;  ///< Q16 counts -> Q16 counts/tick
