@@ -141,16 +141,15 @@ void Controller::tick() {
     for (Axis& a : axes_)
       a.raise_alarms(c);
   }
-  // Each axis keeps its enable bit and its share of the LEDs with its state and faults
-  // (Axis::output_bits), so the outputs are one OR per axis and no branch.
-  std::uint32_t gpio_out = 0;
   const std::uint32_t gpio_in = in_.gpio_in;  // a local: the axes' byte stores may alias in_
-  for (std::size_t i = 0; i < kAxisCount; ++i) {
-    Axis& a = axes_[i];
-    out_.pwm_duty[i] = a.tick(in_.encoder_counts[i], gpio_in, i, c);
-    gpio_out |= a.output_bits();
-  }
-  out_.gpio_out = gpio_out;
+  for (std::size_t i = 0; i < kAxisCount; ++i)
+    out_.pwm_duty[i] = axes_[i].tick(in_.encoder_counts[i], gpio_in, i, c);
+  // Each axis keeps its enable bit and its share of the LEDs with its state and faults
+  // (Axis::output_bits), so the outputs are one OR per axis and no branch; after the loop,
+  // which then keeps one register more.
+  static_assert(kAxisCount == 6);
+  out_.gpio_out = axes_[0].output_bits() | axes_[1].output_bits() | axes_[2].output_bits() |
+                  axes_[3].output_bits() | axes_[4].output_bits() | axes_[5].output_bits();
 
   // Integrated by the main loop (OdometryQueue): the tick only queues the sample.
   odometry_queue_.push(axes_[axis_index(AxisId::drive)].delta_counts(),
