@@ -3,6 +3,7 @@
 // a plant on this side, and the insn_counter plugin counting guest instructions per servo tick.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -12,7 +13,6 @@
 #include <iterator>
 #include <numeric>
 #include <string>
-#include <tuple>
 #include <type_traits>
 #include <vector>
 
@@ -29,19 +29,12 @@ using vergence::pil::QemuTarget;
 
 constexpr std::size_t kAxes = 6;
 constexpr double kDt = 1e-4;  // one servo tick at 10 kHz
-// Issue #4's budget is 1,500 guest instructions per tick. History at -Os (docs/firmware.md has
-// the details): 2,695 at worst on 2026-12-14, 1,738 on 2026-12-15 with the odometry in the main
-// loop, 1,488 on 2026-12-15 (second session; mean 1,386) over the ticks in which the joints
-// move. The ticks that accept and start motions are costlier and fall outside that window
-// while the joints are at rest: the tick in which six motions arrive costs ~1,517 and the one
-// in which the four head axes start a saccade ~1,608, so the true worst tick is still over the
-// budget and issue #4 stays open on it. Which of these ticks land inside the moving window
-// depends on where the main loop's commands land (the count is exact, the interleaving of
-// host frames with the main loop is not), so both are held at regression ceilings with a
-// margin; lower them as the tick gets cheaper.
+// Issue #4's budget: at most 1,500 guest instructions in every servo tick with the six axes
+// and their trajectories running, the ticks that take and start motions and the watchdog's
+// stop included. History at -Os (docs/firmware.md has the details): 2,695 at worst on
+// 2026-12-14, 1,738 on 2026-12-15 over the moving ticks only; 1,459 on 2026-12-15 (third
+// session) over every tick, the one in which five axes start their motions the costliest.
 constexpr std::uint64_t kInstructionBudget = 1500;
-constexpr std::uint64_t kInstructionCeiling = 1560;            // the moving ticks
-constexpr std::uint64_t kInstructionCeilingWithStarts = 1680;  // every tick, starts included
 
 // One joint per axis: J θ'' = k·duty − b·θ' (a DC motor at the joint, time constant J/b).
 struct Joint {
@@ -413,47 +406,46 @@ TEST_F(Pil, HelloSaccadeBaseMoveWatchdogAndInstructionsPerTick) {
     per_tick.push_back(v);
   ASSERT_GE(per_tick.size(), ticks_) << "the plugin saw fewer ticks than were run";
   ASSERT_FALSE(moving.empty());
-  // Ticks while trajectories run on the head axes and the base (index = tick number - 1).
-  std::uint64_t max = 0, sum = 0;
-  std::size_t n = 0;
-  for (const std::size_t t : moving) {
-    if (t < motion_start || t - 1 >= per_tick.size()) continue;
-    max = std::max(max, per_tick[t - 1]);
-    sum += per_tick[t - 1];
-    ++n;
-  }
-  ASSERT_GT(n, 1000u);
-  // Every tick from the motion commands to the last moving one, the ticks that accept and
-  // start the motions included (the joints are still at rest then, so `moving` leaves them
-  // out). VERGENCE_PIL_DUMP=FILE writes them as "tick count" lines.
-  std::uint64_t max_all = 0;
+  // Every tick from the motion commands to the end of the watchdog stop (index = tick number
+  // - 1): the ticks that take and start the motions, those in which the joints move, the
+  // holds and the drive's ramp, and the stop. VERGENCE_PIL_DUMP=FILE writes them as
+  // "tick count" lines.
+  std::uint64_t max = 0, sum = 0, max_moving = 0;
+  std::size_t n = 0, worst_tick = 0;
   std::FILE* dump = nullptr;
   if (const char* path = std::getenv("VERGENCE_PIL_DUMP"); path != nullptr && *path != '\0')
     dump = std::fopen(path, "w");
-  for (std::size_t t = motion_start + 1; t <= moving.back() && t - 1 < per_tick.size(); ++t) {
-    max_all = std::max(max_all, per_tick[t - 1]);
+  for (std::size_t t = motion_start + 1; t <= ticks_; ++t) {
+    const std::uint64_t count = per_tick[t - 1];
+    if (count > max) {
+      max = count;
+      worst_tick = t;
+    }
+    sum += count;
+    ++n;
     if (dump != nullptr)
-      std::fprintf(dump, "%zu %llu\n", t, static_cast<unsigned long long>(per_tick[t - 1]));
+      std::fprintf(dump, "%zu %llu\n", t, static_cast<unsigned long long>(count));
   }
   if (dump != nullptr) std::fclose(dump);
-  std::printf(
-      "instructions_per_tick=%llu (max over %zu ticks with 6 axes and trajectories "
-      "running; mean %.1f)\n",
-      static_cast<unsigned long long>(max), n, static_cast<double>(sum) / static_cast<double>(n));
-  std::printf("instructions_per_tick_with_starts=%llu (every tick from the commands on)\n",
-              static_cast<unsigned long long>(max_all));
-  for (const auto& [name, value, ceiling] :
-       {std::tuple{"instructions_per_tick", max, kInstructionCeiling},
-        std::tuple{"instructions_per_tick_with_starts", max_all, kInstructionCeilingWithStarts}}) {
-    if (value > kInstructionBudget)
-      std::printf("%s: %llu over the %llu budget of issue #4 (regression ceiling %llu)\n", name,
-                  static_cast<unsigned long long>(value - kInstructionBudget),
-                  static_cast<unsigned long long>(kInstructionBudget),
-                  static_cast<unsigned long long>(ceiling));
+  std::uint64_t sum_moving = 0;
+  for (const std::size_t t : moving) {
+    max_moving = std::max(max_moving, per_tick[t - 1]);
+    sum_moving += per_tick[t - 1];
   }
-  EXPECT_LE(max, kInstructionCeiling) << "servo tick cost regressed past its ceiling";
-  EXPECT_LE(max_all, kInstructionCeilingWithStarts)
-      << "the ticks that start motions regressed past their ceiling";
+  ASSERT_GT(n, 10000u);
+  std::printf(
+      "instructions_per_tick=%llu (max over %zu ticks from the motion commands to the end of the "
+      "watchdog stop, at tick %zu; mean %.1f)\n",
+      static_cast<unsigned long long>(max), n, worst_tick - motion_start,
+      static_cast<double>(sum) / static_cast<double>(n));
+  std::printf(
+      "instructions_per_tick_moving=%llu (max over the %zu ticks in which a joint moves; mean "
+      "%.1f)\n",
+      static_cast<unsigned long long>(max_moving), moving.size(),
+      static_cast<double>(sum_moving) / static_cast<double>(moving.size()));
+  EXPECT_LE(max, kInstructionBudget)
+      << "a servo tick is over issue #4's budget of " << kInstructionBudget
+      << " instructions (VERGENCE_PIL_WORST=FILE writes that tick's trace; docs/firmware.md)";
 }
 
 // The bootloader checks the slot before it jumps: a damaged application is not started, and
