@@ -353,16 +353,27 @@ TEST_F(Pil, HelloSaccadeBaseMoveWatchdogAndInstructionsPerTick) {
   drive.axis = headlink::AxisId::drive;
   drive.velocity = static_cast<std::int32_t>(std::lround(10.0 * wheel_radius_m * 1e6));  // µm/s
   send(drive);
-  // No tick until the node has answered all three: its main loop plans and posts them between
-  // two ticks, so the ticks that take and start the motions are the same in every run (with
-  // the host's frames landing between ticks at random, the counts of those ticks varied).
-  // The saccade's four axes and the steering then start in one tick: the costliest case.
-  for (int i = 0; i < 500 && (planned_.empty() || ack_for(3) == nullptr || ack_for(4) == nullptr);
-       ++i)
+  // Ticks only while the node has not answered all three: its main loop plans and posts them
+  // between two ticks, so the ticks that take and start the motions are the same in every run
+  // (with the host's frames landing between ticks at random, the counts of those ticks
+  // varied). The saccade's four axes and the steering then start in one tick: the costliest
+  // case. A tick every 100 ms: the main loop sleeps until an interrupt, and the byte that
+  // completes a frame may come in just before it does (on the board the next tick wakes it).
+  const auto answered = [&] {
+    return !planned_.empty() && ack_for(3) != nullptr && ack_for(4) != nullptr;
+  };
+  for (int i = 0; i < 200 && !answered(); ++i) {
     drain_host(std::chrono::milliseconds(20));
-  ASSERT_FALSE(planned_.empty()) << "no SaccadePlanned before the next tick";
-  ASSERT_NE(ack_for(3), nullptr) << "no Ack for MoveAxis before the next tick";
-  ASSERT_NE(ack_for(4), nullptr) << "no Ack for SetVelocity before the next tick";
+    if (!answered() && i % 5 == 4) {
+      tick();
+      ASSERT_FALSE(HasFatalFailure());
+    }
+  }
+  ASSERT_FALSE(planned_.empty()) << "no SaccadePlanned (" << messages_
+                                 << " messages from the node, " << acks_.size() << " Acks; see "
+                                 << qemu_->log_path() << ")";
+  ASSERT_NE(ack_for(3), nullptr) << "no Ack for MoveAxis";
+  ASSERT_NE(ack_for(4), nullptr) << "no Ack for SetVelocity";
 
   std::vector<std::size_t> moving;
   const std::size_t motion_start = ticks_;
