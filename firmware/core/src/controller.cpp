@@ -376,8 +376,21 @@ MotionState Controller::predict_counts(std::size_t i, std::uint32_t at_tick) con
   return MotionState{pos + vel * static_cast<double>(at_tick - now), vel};
 }
 
+std::uint32_t Controller::start_tick_for(std::uint32_t earliest, std::size_t n) const {
+  const std::size_t fits = n >= kMaxStartsPerTick ? 0 : kMaxStartsPerTick - n;
+  std::uint32_t t = earliest;
+  for (std::size_t k = 0; k < start_book_.size(); ++k, ++t) {
+    const StartBook& b = start_book_[t % start_book_.size()];
+    if (b.tick != t || b.starts <= fits) return t;
+  }
+  return t;  // the whole book is full of starts: not reached with six axes
+}
+
 void Controller::post_profile(std::size_t i, const TickProfile& p, std::uint32_t start_tick,
                               double target_counts, MotionLimits limits) {
+  StartBook& b = start_book_[start_tick % start_book_.size()];
+  if (b.tick != start_tick) b = StartBook{start_tick, 0};
+  ++b.starts;
   Axis& a = axes_[i];
   PendingMotion& slot = a.next_motion_slot();
   slot.profile = to_fixed(p);
@@ -408,7 +421,7 @@ CommandResult Controller::move_to(AxisId axis, double target_rad, double max_vel
   if (target_rad < cfg.soft_min_rad || target_rad > cfg.soft_max_rad) {
     return CommandResult::out_of_limits;
   }
-  const std::uint32_t start_tick = s.tick + config_.plan_latency_ticks;
+  const std::uint32_t start_tick = start_tick_for(s.tick + config_.plan_latency_ticks, 1);
   const MotionState from = predict_counts(i, start_tick);
   const double target_counts = target_rad * counts_per_rad_[i];
   const MotionLimits lim = command_limits(i, max_velocity_rad_s, max_accel_rad_s2);
@@ -426,7 +439,8 @@ CommandResult Controller::saccade(std::span<const SaccadeTarget> targets, double
   std::array<AxisMove, kAxisCount> moves{};
   std::array<TickProfile, kAxisCount> profiles{};
   std::uint32_t seen = 0;
-  const std::uint32_t start_tick = s.tick + config_.plan_latency_ticks;
+  const std::uint32_t start_tick =
+      start_tick_for(s.tick + config_.plan_latency_ticks, targets.size());
   for (std::size_t k = 0; k < targets.size(); ++k) {
     const std::size_t i = axis_index(targets[k].axis);
     if (i >= kAxisCount) return CommandResult::invalid_axis;
@@ -484,7 +498,7 @@ CommandResult Controller::set_velocity(AxisId axis, double velocity_rad_s,
   }
   // Position axis: jog towards the soft limit at that speed (the planner stops it there), or
   // stop as soon as the limits allow.
-  const std::uint32_t start_tick = s.tick + config_.plan_latency_ticks;
+  const std::uint32_t start_tick = start_tick_for(s.tick + config_.plan_latency_ticks, 1);
   const MotionState from = predict_counts(i, start_tick);
   const MotionLimits lim = command_limits(i, std::fabs(velocity_rad_s), max_accel_rad_s2);
   double target = 0.0;
@@ -515,7 +529,7 @@ void Controller::service() {
     if (s.axes[i].state != DriveState::operating) continue;
     // The queue was dropped: the reference continues whatever it was doing; replan from it.
     main_[i].posted = false;
-    const std::uint32_t start_tick = s.tick + 2 * config_.plan_latency_ticks;
+    const std::uint32_t start_tick = start_tick_for(s.tick + 2 * config_.plan_latency_ticks, 1);
     const MotionState from = predict_counts(i, start_tick);
     const auto plan = plan_move({from.position, from.velocity * config_.servo_hz}, m.target_counts,
                                 m.limits, config_.servo_hz);

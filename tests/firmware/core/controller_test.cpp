@@ -107,6 +107,61 @@ TEST(Controller, SaccadeAxesArriveTogetherAtThePlannedDuration) {
                             static_cast<int>(r.cfg.plan_latency_ticks) - 1 + 1);
 }
 
+// At most four profiles start in one servo tick (each start costs the tick ~50 instructions):
+// a move posted in the same main-loop pass as a four-axis saccade starts one tick after it,
+// and a second saccade one tick after that. Each still plays its plan from its own start.
+TEST(Controller, NoMoreThanFourProfilesStartInOneTick) {
+  Rig r;
+  r.start();
+  r.enable_all();
+  const std::array<SaccadeTarget, 4> head{{{AxisId::pan, 0.3},
+                                           {AxisId::elevation, -0.2},
+                                           {AxisId::vergence_left, 0.1},
+                                           {AxisId::vergence_right, 0.15}}};
+  ASSERT_EQ(r.c.saccade(head, nullptr), CommandResult::ok);
+  ASSERT_EQ(r.c.move_to(AxisId::steering, 0.2), CommandResult::ok);
+  std::array<int, kAxisCount> started{};
+  started.fill(-1);
+  int tick = 0;
+  r.run(0.01, [&] {
+    ++tick;
+    for (std::size_t i = 0; i < 5; ++i) {
+      if (started[i] < 0 &&
+          r.c.axis(static_cast<AxisId>(i)).reference().mode() == TrajectoryRunner::Mode::profile) {
+        started[i] = tick;
+      }
+    }
+  });
+  const int t0 = started[axis_index(AxisId::pan)];
+  ASSERT_GT(t0, 0);
+  for (const SaccadeTarget& t : head)
+    EXPECT_EQ(started[axis_index(t.axis)], t0) << "the saccade's axes start together";
+  EXPECT_EQ(started[axis_index(AxisId::steering)], t0 + 1);
+
+  // Both kinds of start fill the same book: a saccade of four after one move waits too.
+  Rig q;
+  q.start();
+  q.enable_all();
+  ASSERT_EQ(q.c.move_to(AxisId::steering, -0.2), CommandResult::ok);
+  ASSERT_EQ(q.c.saccade(head, nullptr), CommandResult::ok);
+  started.fill(-1);
+  tick = 0;
+  q.run(0.01, [&] {
+    ++tick;
+    for (std::size_t i = 0; i < 5; ++i) {
+      if (started[i] < 0 &&
+          q.c.axis(static_cast<AxisId>(i)).reference().mode() == TrajectoryRunner::Mode::profile) {
+        started[i] = tick;
+      }
+    }
+  });
+  ASSERT_GT(started[axis_index(AxisId::steering)], 0);
+  EXPECT_EQ(started[axis_index(AxisId::pan)], started[axis_index(AxisId::steering)] + 1);
+  q.run(1.0);
+  EXPECT_NEAR(q.axis(AxisId::pan).position_rad, 0.3, 1e-3);
+  EXPECT_NEAR(q.axis(AxisId::steering).position_rad, -0.2, 1e-3);
+}
+
 // A saccade replanned mid-move (new targets while every axis moves fast): the references
 // still reach their targets on one tick, at the replan's start plus its planned duration,
 // with no velocity jump at the replan.

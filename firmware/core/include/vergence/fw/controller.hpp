@@ -168,6 +168,11 @@ class Controller {
   MotionState predict_counts(std::size_t i, std::uint32_t at_tick) const;  // counts, counts/tick
   void post_profile(std::size_t i, const TickProfile& p, std::uint32_t start_tick,
                     double target_counts, MotionLimits limits);
+  /// The first tick at or after `earliest` at which `n` more profiles may start: at most
+  /// kMaxStartsPerTick start in one tick (a start costs the tick ~50 instructions), unless
+  /// `n` alone is more (a synchronised saccade starts its axes together). post_profile()
+  /// books each start.
+  std::uint32_t start_tick_for(std::uint32_t earliest, std::size_t n) const;
   MotionLimits command_limits(std::size_t i, double v_rad_s, double a_rad_s2) const;
   template <typename F>
   void read_consistent(F&& f) const;
@@ -178,6 +183,15 @@ class Controller {
   ControllerConfig config_{};
   std::array<Axis, kAxisCount> axes_{};
   std::array<MainAxis, kAxisCount> main_{};
+  /// Profiles booked to start, by start tick modulo the book's size; an entry for another
+  /// tick counts as empty (the starts still to come lie within two plan latencies of now,
+  /// which the book covers for plan_latency_ticks up to 30).
+  static constexpr std::size_t kMaxStartsPerTick = 4;
+  struct StartBook {
+    std::uint32_t tick = 0;
+    std::uint32_t starts = 0;
+  };
+  std::array<StartBook, 64> start_book_{};
   std::array<double, kAxisCount> counts_per_rad_{};
   // The tick queues its odometry samples; the main loop integrates them, also from const
   // readers (status(), odometry()): deferred work, the same state as if the tick had done it.
