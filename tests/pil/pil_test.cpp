@@ -32,8 +32,8 @@ constexpr double kDt = 1e-4;  // one servo tick at 10 kHz
 // Issue #4's budget: at most 1,500 guest instructions in every servo tick with the six axes
 // and their trajectories running, the ticks that take and start motions and the watchdog's
 // stop included. History at -Os (docs/firmware.md has the details): 2,695 at worst on
-// 2026-12-14, 1,738 on 2026-12-15 over the moving ticks only; 1,459 on 2026-12-15 (third
-// session) over every tick, the one in which five axes start their motions the costliest.
+// 2026-12-14, 1,738 on 2026-12-15 over the moving ticks only; 1,426 on 2026-12-15 (third
+// session) over every tick, the watchdog's stop of all six axes the costliest.
 constexpr std::uint64_t kInstructionBudget = 1500;
 
 // One joint per axis: J θ'' = k·duty − b·θ' (a DC motor at the joint, time constant J/b).
@@ -356,9 +356,10 @@ TEST_F(Pil, HelloSaccadeBaseMoveWatchdogAndInstructionsPerTick) {
   // Ticks only while the node has not answered all three: its main loop plans and posts them
   // between two ticks, so the ticks that take and start the motions are the same in every run
   // (with the host's frames landing between ticks at random, the counts of those ticks
-  // varied). The saccade's four axes and the steering then start in one tick: the costliest
-  // case. A tick every 100 ms: the main loop sleeps until an interrupt, and the byte that
-  // completes a frame may come in just before it does (on the board the next tick wakes it).
+  // varied). The saccade's four axes then start in one tick and the steering in the next (at
+  // most four profiles start in one tick). A tick every 100 ms: the main loop sleeps until an
+  // interrupt, and the byte that completes a frame may come in just before it does (on the board
+  // the next tick wakes it).
   const auto answered = [&] {
     return !planned_.empty() && ack_for(3) != nullptr && ack_for(4) != nullptr;
   };
