@@ -107,59 +107,56 @@ TEST(Controller, SaccadeAxesArriveTogetherAtThePlannedDuration) {
                             static_cast<int>(r.cfg.plan_latency_ticks) - 1 + 1);
 }
 
-// At most four profiles start in one servo tick (each start costs the tick ~50 instructions):
-// a move posted in the same main-loop pass as a four-axis saccade starts one tick after it,
-// and a second saccade one tick after that. Each still plays its plan from its own start.
-TEST(Controller, NoMoreThanFourProfilesStartInOneTick) {
-  Rig r;
-  r.start();
-  r.enable_all();
-  const std::array<SaccadeTarget, 4> head{{{AxisId::pan, 0.3},
-                                           {AxisId::elevation, -0.2},
-                                           {AxisId::vergence_left, 0.1},
-                                           {AxisId::vergence_right, 0.15}}};
-  ASSERT_EQ(r.c.saccade(head, nullptr), CommandResult::ok);
-  ASSERT_EQ(r.c.move_to(AxisId::steering, 0.2), CommandResult::ok);
-  std::array<int, kAxisCount> started{};
-  started.fill(-1);
+// The tick (counted from now) at which each of the five position axes' references starts to
+// play a profile, over the next 10 ms (-1: none started).
+std::array<int, 5> profile_start_ticks(Rig& r) {
+  std::array<int, 5> started{-1, -1, -1, -1, -1};
   int tick = 0;
   r.run(0.01, [&] {
     ++tick;
-    for (std::size_t i = 0; i < 5; ++i) {
+    for (std::size_t i = 0; i < started.size(); ++i) {
       if (started[i] < 0 &&
           r.c.axis(static_cast<AxisId>(i)).reference().mode() == TrajectoryRunner::Mode::profile) {
         started[i] = tick;
       }
     }
   });
-  const int t0 = started[axis_index(AxisId::pan)];
-  ASSERT_GT(t0, 0);
-  for (const SaccadeTarget& t : head)
-    EXPECT_EQ(started[axis_index(t.axis)], t0) << "the saccade's axes start together";
-  EXPECT_EQ(started[axis_index(AxisId::steering)], t0 + 1);
+  return started;
+}
 
-  // Both kinds of start fill the same book: a saccade of four after one move waits too.
-  Rig q;
-  q.start();
-  q.enable_all();
-  ASSERT_EQ(q.c.move_to(AxisId::steering, -0.2), CommandResult::ok);
-  ASSERT_EQ(q.c.saccade(head, nullptr), CommandResult::ok);
-  started.fill(-1);
-  tick = 0;
-  q.run(0.01, [&] {
-    ++tick;
-    for (std::size_t i = 0; i < 5; ++i) {
-      if (started[i] < 0 &&
-          q.c.axis(static_cast<AxisId>(i)).reference().mode() == TrajectoryRunner::Mode::profile) {
-        started[i] = tick;
-      }
-    }
-  });
-  ASSERT_GT(started[axis_index(AxisId::steering)], 0);
-  EXPECT_EQ(started[axis_index(AxisId::pan)], started[axis_index(AxisId::steering)] + 1);
-  q.run(1.0);
-  EXPECT_NEAR(q.axis(AxisId::pan).position_rad, 0.3, 1e-3);
-  EXPECT_NEAR(q.axis(AxisId::steering).position_rad, -0.2, 1e-3);
+// At most four profiles start in one servo tick (each start costs the tick ~50 instructions):
+// a move posted in the same main-loop pass as a four-axis saccade starts one tick after it,
+// and a four-axis saccade posted after a move one tick after the move. Each still plays its
+// plan from its own start and arrives.
+TEST(Controller, NoMoreThanFourProfilesStartInOneTick) {
+  const std::array<SaccadeTarget, 4> head{{{AxisId::pan, 0.3},
+                                           {AxisId::elevation, -0.2},
+                                           {AxisId::vergence_left, 0.1},
+                                           {AxisId::vergence_right, 0.15}}};
+  const std::size_t pan = axis_index(AxisId::pan), steering = axis_index(AxisId::steering);
+  {
+    Rig r;
+    r.start();
+    r.enable_all();
+    ASSERT_EQ(r.c.saccade(head, nullptr), CommandResult::ok);
+    ASSERT_EQ(r.c.move_to(AxisId::steering, 0.2), CommandResult::ok);
+    const auto started = profile_start_ticks(r);
+    ASSERT_GT(started[pan], 0);
+    for (const SaccadeTarget& t : head)
+      EXPECT_EQ(started[axis_index(t.axis)], started[pan]) << "the saccade's axes start together";
+    EXPECT_EQ(started[steering], started[pan] + 1);
+  }
+  Rig r;
+  r.start();
+  r.enable_all();
+  ASSERT_EQ(r.c.move_to(AxisId::steering, -0.2), CommandResult::ok);
+  ASSERT_EQ(r.c.saccade(head, nullptr), CommandResult::ok);
+  const auto started = profile_start_ticks(r);
+  ASSERT_GT(started[steering], 0);
+  EXPECT_EQ(started[pan], started[steering] + 1);
+  r.run(1.0);
+  EXPECT_NEAR(r.axis(AxisId::pan).position_rad, 0.3, 1e-3);
+  EXPECT_NEAR(r.axis(AxisId::steering).position_rad, -0.2, 1e-3);
 }
 
 // A saccade replanned mid-move (new targets while every axis moves fast): the references
