@@ -56,15 +56,13 @@ void Axis::reset(const AxisTuning& tuning, std::uint16_t raw_counts, bool homed_
 }
 
 void Axis::raise(std::uint32_t bits) {
-  // The state and the faults change together here, so output_bits_ is updated once, at the
-  // end (the heartbeat watchdog raises a fault on every axis in one tick).
+  // faults_ is set without set_faults(), and the state below without set_state(), so that
+  // output_bits_ is updated once, at the end (the heartbeat watchdog raises a fault on every
+  // axis in one tick; enter_fault() and start_controlled_stop() here cost that tick 18 more).
   const std::uint32_t fresh = bits & ~faults_;
   faults_ |= bits;
   if (bits & fault::encoder_jump) homed_ = false;
-  if (fresh == 0 && state_ == DriveState::fault) {
-    update_output_bits();
-    return;
-  }
+  if (fresh == 0 && state_ == DriveState::fault) return;  // nothing changed
   constexpr std::uint32_t kControlledStop =
       fault::heartbeat_lost | fault::homing_failed | fault::limit_switch;
   const bool immediate = (bits & ~kControlledStop) != 0;

@@ -157,7 +157,7 @@ class Axis {
 
   VERGENCE_FW_HOT void hold_here() { runner_.hold(pos_est_q16_ * kQ16One); }
   /// Every change of state_ and faults_ goes through these, which keep output_bits_ with them
-  /// (or, in raise(), which changes both, is followed by update_output_bits()).
+  /// (raise(), which changes both, sets them directly and updates once).
   void set_state(DriveState s) {
     state_ = s;
     update_output_bits();
@@ -342,10 +342,11 @@ VERGENCE_FW_HOT std::int16_t Axis::tick(std::uint16_t raw_counts, std::uint32_t 
     out_q31 = control(position_loop);
   } else {
     switch (state_) {
+      case DriveState::operating:  // taken above, not reached
+        break;
       case DriveState::disabled:
       case DriveState::ready:
       case DriveState::fault:
-      case DriveState::operating:  // above
         hold_here();
         integrator_q31_ = 0;
         effort_ticks_ = 0;
