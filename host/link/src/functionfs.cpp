@@ -109,6 +109,7 @@ struct FunctionFsDevice::Impl {
   iocb write_cb{};
   bool write_in_flight = false;
   std::vector<std::uint8_t> tx;  // accepted bytes waiting for the next IN transfer
+  bool submit_refused = false;   // io_submit refused a transfer in this pass
 
   ~Impl() {
     if (io_thread.joinable()) {
@@ -167,6 +168,7 @@ struct FunctionFsDevice::Impl {
     read_cb.aio_resfd = static_cast<std::uint32_t>(event_fd);
     iocb* list[1] = {&read_cb};
     read_in_flight = io_submit_(aio, 1, list) == 1;
+    if (!read_in_flight) submit_refused = true;
   }
 
   void submit_write() {
@@ -186,6 +188,7 @@ struct FunctionFsDevice::Impl {
     write_cb.aio_resfd = static_cast<std::uint32_t>(event_fd);
     iocb* list[1] = {&write_cb};
     write_in_flight = io_submit_(aio, 1, list) == 1;
+    if (!write_in_flight) submit_refused = true;
   }
 
   // Collects finished transfers without waiting.
@@ -224,9 +227,13 @@ struct FunctionFsDevice::Impl {
     [[maybe_unused]] auto r = ::write(kick_fd, &one, sizeof one);
   }
 
-  // The I/O thread: waits on ep0 events, transfer completions and kicks; never on a timer.
+  // The I/O thread: waits on ep0 events, transfer completions and kicks.
+  // A submission refused while the function is enabled (EAGAIN in the moment between an
+  // unbind and its DISABLE event) is tried again after kRetryMs, unless an event comes first.
   void run() {
+    constexpr int kRetryMs = 10;
     for (;;) {
+      bool retry = false;
       {
         std::lock_guard lock{mutex};
         if (stop) return;
@@ -234,12 +241,14 @@ struct FunctionFsDevice::Impl {
         [[maybe_unused]] auto r = ::read(kick_fd, &count, sizeof count);
         drain_ep0();
         reap();
+        submit_refused = false;
         submit_read();
         submit_write();
+        retry = submit_refused && enabled;
       }
       changed.notify_all();
       std::array<pollfd, 3> fds{{{ep0, POLLIN, 0}, {event_fd, POLLIN, 0}, {kick_fd, POLLIN, 0}}};
-      ::poll(fds.data(), fds.size(), -1);
+      ::poll(fds.data(), fds.size(), retry ? kRetryMs : -1);
     }
   }
 };
@@ -285,8 +294,13 @@ std::unique_ptr<FunctionFsDevice> FunctionFsDevice::open(const std::string& moun
 
   const int flags = fcntl(impl->ep0, F_GETFL);
   fcntl(impl->ep0, F_SETFL, flags | O_NONBLOCK);
-  impl->ep_out = ::open((mount_dir + "/ep1").c_str(), O_RDWR | O_CLOEXEC);
-  impl->ep_in = ::open((mount_dir + "/ep2").c_str(), O_RDWR | O_CLOEXEC);
+  // O_NONBLOCK matters for the AIO submissions: FunctionFS makes io_submit() on an endpoint
+  // the host has not enabled (or an unbind has just disabled) sleep until it is enabled again,
+  // and the I/O thread sleeps there holding its mutex, so nothing, not even the teardown after
+  // SIGTERM, gets past it. Non-blocking, the submission fails with EAGAIN and is tried again
+  // on the next ENABLE event.
+  impl->ep_out = ::open((mount_dir + "/ep1").c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK);
+  impl->ep_in = ::open((mount_dir + "/ep2").c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK);
   if (impl->ep_out < 0 || impl->ep_in < 0) throw_errno("cannot open " + mount_dir + "/ep1, ep2");
   impl->event_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (impl->event_fd < 0) throw_errno("eventfd");
