@@ -253,16 +253,32 @@ void Emulator::run_for_s(double seconds) {
 void Emulator::run_realtime(double seconds, const std::atomic<bool>& stop,
                             const std::function<void()>& between) {
   using clock = std::chrono::steady_clock;
-  const auto start_wall = clock::now();
+  // How far simulated time may lag the wall clock. An emulator that falls further behind (a
+  // loaded machine, a transport whose writes wait for a reader) lets simulated time slip
+  // rather than catch up later in a burst: a burst of simulated seconds in a few wall
+  // milliseconds would starve the host's heartbeats in simulated time and trip the watchdog.
+  constexpr std::uint64_t kMaxLagNs = 20'000'000;
+  auto start_wall = clock::now();
   const std::uint64_t start_ns = plant_.time_ns();
   const std::uint64_t end_ns =
       seconds > 0.0 ? start_ns + static_cast<std::uint64_t>(std::llround(seconds * 1e9))
                     : UINT64_MAX;
-  while (!stop.load(std::memory_order_relaxed) && plant_.time_ns() < end_ns) {
-    // Run every tick whose time has come, then give the wall clock a millisecond.
-    const auto wall_ns = static_cast<std::uint64_t>(
+  const auto running = [&] {
+    return !stop.load(std::memory_order_relaxed) && plant_.time_ns() < end_ns;
+  };
+  while (running()) {
+    auto wall_ns = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - start_wall).count());
-    while (plant_.time_ns() - start_ns <= wall_ns && plant_.time_ns() < end_ns) {
+    const std::uint64_t sim_ns = plant_.time_ns() - start_ns;
+    if (wall_ns > sim_ns + kMaxLagNs) {
+      const std::uint64_t slip_ns = wall_ns - sim_ns - kMaxLagNs;
+      start_wall += std::chrono::nanoseconds(slip_ns);
+      wall_ns -= slip_ns;
+      realtime_slip_ns_ += slip_ns;
+    }
+    // Every tick whose time has come (at most kMaxLagNs of them), the stop request seen between
+    // any two; then the wall clock gets half a millisecond.
+    while (running() && plant_.time_ns() - start_ns <= wall_ns) {
       step();
       if (between) between();
     }

@@ -3,6 +3,7 @@
 // Pairs the sorted left and right images, finds the chessboard (COLSxROWS inner corners) in
 // both, runs OpenCV's stereo calibration and writes the stereo model (host/vision camera.hpp
 // documents the keys). Prints the reprojection RMS and the mean epipolar error.
+#include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/vision/calibration.hpp"
 #include "vergence/vision/error.hpp"
@@ -35,7 +36,7 @@ void run_stereo(const CalibrateArgs& a) {
     if (a.model == "opencv-sample") {
       model = vision::CalibrationModel::kOpenCvSample;
     } else if (a.model != "joint") {
-      throw CommandError{"--model " + a.model + ": expected joint or opencv-sample"};
+      throw vergence::app::usage_error("--model " + a.model + ": expected joint or opencv-sample");
     }
     const auto r = vision::calibrate_stereo(left, right, board, 3, model);
     vision::save_stereo_model(a.out, r.model);
@@ -60,7 +61,9 @@ const vergence::app::CommandRegistration reg{
       st->add_option("--left", args->left, "glob of the left images, e.g. 'left*.jpg'")->required();
       st->add_option("--right", args->right, "glob of the right images")->required();
       st->add_option("--board", args->board, "inner corners COLSxROWS, e.g. 9x6")->required();
-      st->add_option("--square", args->square_m, "square size in metres")->required();
+      st->add_option("--square", args->square_m, "square size in metres")
+          ->required()
+          ->check(vergence::app::positive_number());
       st->add_option("--out", args->out, "output FileStorage YAML")->required();
       st->add_option("--model", args->model,
                      "joint (each camera, then jointly; default) or opencv-sample (the constraints "

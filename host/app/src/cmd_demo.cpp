@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "headlink/messages.hpp"
+#include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/link/connection.hpp"
@@ -156,7 +157,7 @@ void run_demo(const DemoOptions& o) {
     return true;
   };
   if (!latest.wait_for(settled_or_unhomed, 3s))
-    throw CommandError{"the head axes did not enable within 3 s"};
+    throw vergence::app::device_error("the head axes did not enable within 3 s");
   const auto axes_now = latest.axes();
   bool need_homing = false;
   for (std::size_t i = 0; i < 4; ++i)
@@ -167,7 +168,7 @@ void run_demo(const DemoOptions& o) {
     std::printf("home the head\n");
     client.home_axes(headlink::kHeadAxes);
     if (!latest.wait_for([&](const auto& st) { return head_settled(st, home, 20'000); }, 15s))
-      throw CommandError{"the head did not finish homing within 15 s"};
+      throw vergence::app::device_error("the head did not finish homing within 15 s");
   }
   std::printf("head ready\n");
 
@@ -177,7 +178,7 @@ void run_demo(const DemoOptions& o) {
   std::printf("saccade to pan 17.2°, elevation -5.7°, vergence 2.9°/2.9°: planned %.1f ms\n",
               plan.duration_us / 1000.0);
   if (!latest.wait_for([&](const auto& s) { return head_settled(s, target, 2'000); }, 5s))
-    throw CommandError{"the head did not reach the saccade target within 5 s"};
+    throw vergence::app::device_error("the head did not reach the saccade target within 5 s");
   const double took_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("saccade arrived (host saw it settle after %.1f ms, including telemetry latency)\n",
@@ -197,7 +198,7 @@ void run_demo(const DemoOptions& o) {
               static_cast<unsigned long long>(stats.received),
               static_cast<unsigned long long>(stats.lost),
               static_cast<unsigned long long>(stats.gaps));
-  if (stats.received == 0) throw CommandError{"no telemetry arrived"};
+  if (stats.received == 0) throw vergence::app::device_error("no telemetry arrived");
   client.enable_axes(headlink::kAllAxes, false);
   client.disconnect();
 }
@@ -212,17 +213,19 @@ const vergence::app::CommandRegistration kDemo{
                     "serial device or pty of the head controller "
                     "(scripts/demo starts `vergence-hil --pty`)")
           ->required();
-      c->add_option("--baud", o->baud, "serial baud rate")->capture_default_str();
+      c->add_option("--baud", o->baud, "serial baud rate")
+          ->capture_default_str()
+          ->check(vergence::app::unsigned_integer(50, 12'000'000));
       c->add_option("--drive-time", o->drive_s, "seconds of base motion")
           ->capture_default_str()
-          ->check(CLI::Range(0.0, 60.0));
+          ->check(vergence::app::finite_number(0.0, 60.0));
       c->callback([o] {
         try {
           run_demo(*o);
         } catch (const link::ClientError& e) {
-          throw CommandError{e.what()};
+          throw vergence::app::device_error(e.what());
         } catch (const link::LinkError& e) {
-          throw CommandError{e.what()};
+          throw vergence::app::device_error(e.what());
         }
       });
     }};

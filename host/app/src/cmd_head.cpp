@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "headlink/messages.hpp"
+#include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/app/link_options.hpp"
 #include "vergence/gpio/lines.hpp"
@@ -34,15 +35,16 @@ namespace link = vergence::link;
 using vergence::app::add_link_options;
 using vergence::app::LinkOptions;
 using vergence::app::open_session;
+using vergence::app::unsigned_integer;
 
 template <class F>
 void run(F&& f) {
   try {
     f();
   } catch (const link::ClientError& e) {
-    throw CommandError{e.what()};
+    throw vergence::app::device_error(e.what());
   } catch (const link::LinkError& e) {
-    throw CommandError{e.what()};
+    throw vergence::app::device_error(e.what());
   }
 }
 
@@ -55,8 +57,9 @@ std::optional<headlink::AxisId> axis_of(const std::string& name) {
 
 headlink::AxisId axis_or_throw(const std::string& name) {
   if (auto a = axis_of(name)) return *a;
-  throw CommandError{"unknown axis '" + name +
-                     "' (expected pan, elevation, vergence_left, vergence_right, steering, drive)"};
+  throw vergence::app::usage_error(
+      "unknown axis '" + name +
+      "' (expected pan, elevation, vergence_left, vergence_right, steering, drive)");
 }
 
 std::uint8_t mask_of(const std::vector<std::string>& names, std::uint8_t all) {
@@ -70,7 +73,7 @@ std::uint8_t mask_of(const std::vector<std::string>& names, std::uint8_t all) {
 std::int32_t micro(double value) {
   const double scaled = std::round(value * 1e6);
   if (!std::isfinite(scaled) || std::fabs(scaled) > 2.1e9)
-    throw CommandError{"value " + std::to_string(value) + " is out of range"};
+    throw vergence::app::usage_error("value " + std::to_string(value) + " is out of range");
   return static_cast<std::int32_t>(scaled);
 }
 
@@ -520,7 +523,7 @@ void setup_head(CLI::App& top) {
       auto* c = p->add_subcommand("get", "Print one parameter");
       auto id = std::make_shared<int>(0);
       add_link_options(c, *o);
-      c->add_option("id", *id, "parameter id")->required()->check(CLI::Range(0, 65534));
+      c->add_option("id", *id, "parameter id")->required()->check(unsigned_integer(0, 65534));
       c->callback([=] {
         run([&] {
           auto s = open_session(*o);
@@ -535,7 +538,7 @@ void setup_head(CLI::App& top) {
       auto id = std::make_shared<int>(0);
       auto value = std::make_shared<std::string>();
       add_link_options(c, *o);
-      c->add_option("id", *id, "parameter id")->required()->check(CLI::Range(0, 65534));
+      c->add_option("id", *id, "parameter id")->required()->check(unsigned_integer(0, 65534));
       c->add_option("value", *value, "new value (its type is the parameter's)")->required();
       c->callback([=] {
         run([&] {
@@ -545,7 +548,7 @@ void setup_head(CLI::App& top) {
           try {
             raw = link::parse_param_value(current.type, *value);
           } catch (const std::invalid_argument& e) {
-            throw CommandError{"parameter " + std::to_string(*id) + ": " + e.what()};
+            throw vergence::app::device_error("parameter " + std::to_string(*id) + ": " + e.what());
           }
           const auto v = s->client->param_set(static_cast<std::uint16_t>(*id), current.type, raw);
           std::printf("%d %s %s\n", *id, name_of(v.type).c_str(),
@@ -572,7 +575,7 @@ void setup_head(CLI::App& top) {
       c->add_option("--max-id", *max_id,
                     "read every id from 0 to this one (default: the node's and every axis' "
                     "parameters, as docs/firmware.md lays them out)")
-          ->check(CLI::Range(0, 65534));
+          ->check(unsigned_integer(0, 65534));
       c->callback([=] {
         run([&] {
           auto s = open_session(*o);
@@ -598,22 +601,23 @@ void setup_head(CLI::App& top) {
       c->callback([=] {
         run([&] {
           std::ifstream in{*file};
-          if (!in) throw CommandError{"cannot read " + *file};
+          if (!in) throw vergence::app::usage_error("cannot read " + *file);
           std::stringstream text;
           text << in.rdbuf();
           link::ParamSet params;
           try {
             params = link::params_from_yaml(text.str(), *file);
           } catch (const std::runtime_error& e) {
-            throw CommandError{e.what()};
+            throw vergence::app::usage_error(e.what());
           }
           auto s = open_session(*o);
           const auto refusals = link::write_params(*s->client, params);
           for (const auto& r : refusals)
             std::fprintf(stderr, "%s\n", r.c_str());
           if (!refusals.empty())
-            throw CommandError{std::to_string(refusals.size()) + " of " +
-                               std::to_string(params.size()) + " parameters were refused"};
+            throw vergence::app::device_error(std::to_string(refusals.size()) + " of " +
+                                              std::to_string(params.size()) +
+                                              " parameters were refused");
           std::printf("%zu parameters set (run `vergence head params save` to keep them)\n",
                       params.size());
         });
@@ -640,7 +644,8 @@ void setup_head(CLI::App& top) {
         if (auto st = first<headlink::NodeStatus>(*s->client, wait))
           std::printf("active faults: %s\n", fault_list(st->active_faults).c_str());
         else
-          throw CommandError{"no NodeStatus from the head controller within the timeout"};
+          throw vergence::app::device_error(
+              "no NodeStatus from the head controller within the timeout");
       });
     });
   }
@@ -791,7 +796,7 @@ void setup_head(CLI::App& top) {
       std::istream* in = &std::cin;
       if (*file != "-") {
         f.open(*file, std::ios::binary);
-        if (!f) throw CommandError{"cannot read " + *file};
+        if (!f) throw vergence::app::usage_error("cannot read " + *file);
         in = &f;
       }
       const auto sink = [&](const link::DecodedMessage& m) {
@@ -817,7 +822,8 @@ void setup_head(CLI::App& top) {
                      summary.first_bad_line.c_str());
       std::fprintf(stderr, "\n");
       if (summary.bad_lines != 0 && summary.messages == 0)
-        throw CommandError{*file + " is not a `candump -L` log: " + summary.first_bad_line};
+        throw vergence::app::usage_error(*file +
+                                         " is not a `candump -L` log: " + summary.first_bad_line);
     });
   }
 }

@@ -1,6 +1,7 @@
 // vergence merge A.yaml B.yaml [--init X,Y,THETA] [--out merged.yaml] [--json]
 // Aligns map B to map A with the genetic algorithm of Li & Nashashibi (§III) and prints the pose
 // of B's map frame in A's map frame (p_A = R(theta) p_B + (x, y)), the score and the time.
+#include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/grid/genetic_merger.hpp"
 #include "vergence/grid/map_io.hpp"
@@ -134,7 +135,9 @@ const vergence::app::CommandRegistration reg{
           "write the merged map here (map_server YAML + PGM) and the before/after overlay "
           "as <name>_overlay.png beside it");
       c->add_option("--overlay", args->overlay, "write the before/after overlay PNG here");
-      c->add_option("--seed", args->seed, "random seed of the genetic algorithm (default 1)");
+      c->add_option("--seed", args->seed, "random seed of the genetic algorithm")
+          ->capture_default_str()
+          ->check(vergence::app::unsigned_integer());
       c->add_flag("--json", args->json, "print one JSON object {x, y, theta, score, time_s, ...}");
       c->callback([args] { run_merge(*args); });
     }};

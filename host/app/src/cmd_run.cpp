@@ -22,7 +22,9 @@
 #include <string>
 #include <vector>
 
+#include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
+#include "vergence/app/console.hpp"
 #include "vergence/app/estop_guard.hpp"
 #include "vergence/app/link_options.hpp"
 #include "vergence/app/run/campus.hpp"
@@ -333,23 +335,24 @@ void run(const RunArgs& a) {
   in.plan = plan;
   in.head = head;
   in.seed = a.seed;
-  const bool tty = isatty(STDERR_FILENO) != 0;
+  auto& console = app::Console::err();
   double next_line = 0.0;
   if (!a.quiet) {
-    in.progress = [tty, on_robot, &next_line](const app::Progress& p) {
+    in.progress = [&console, on_robot, &next_line](const app::Progress& p) {
       const double rtf = p.wall_time_s > 0 ? p.sim_time_s / p.wall_time_s : 0.0;
-      if (!tty && p.sim_time_s < next_line) return;
+      if (!console.terminal() && p.sim_time_s < next_line) return;
       next_line = p.sim_time_s + 10.0;
-      std::fprintf(stderr,
-                   "%srun: t = %6.1f s %s  %5.1fx real time  %2zu features  fixating %-10s"
-                   "  waypoint %zu lap %d%s",
-                   tty ? "\r" : "", p.sim_time_s, on_robot ? "   " : "sim", rtf, p.features,
-                   p.fixation.c_str(), p.waypoint, p.lap + 1, tty ? "" : "\n");
-      std::fflush(stderr);
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "run: t = %6.1f s %s  %5.1fx real time  %2zu features  fixating %-10s"
+                    "  waypoint %zu lap %d",
+                    p.sim_time_s, on_robot ? "   " : "sim", rtf, p.features, p.fixation.c_str(),
+                    p.waypoint, p.lap + 1);
+      console.status(line);
     };
   }
   app::RunRecord record = on_robot ? run_on_robot(a, sc, in) : run_simulated(a, sc, in);
-  if (tty && !a.quiet) std::fprintf(stderr, "\n");
+  console.end_status();
   for (const auto& [name, value] : record.extra_metrics)
     if (name == "ended_with_the_cameras" && value > 0)
       std::fprintf(stderr, "run: the cameras have no more frames; the run ends there\n");
@@ -392,7 +395,9 @@ const vergence::app::CommandRegistration reg{
       c->add_option("--scenario", args->scenario,
                     "scenario name (config/scenarios/NAME.yaml) or path to a scenario file")
           ->required();
-      c->add_option("--seed", args->seed, "seed of every noise source (default 1)");
+      c->add_option("--seed", args->seed, "seed of every noise source")
+          ->capture_default_str()
+          ->check(vergence::app::unsigned_integer());
       c->add_option("--out", args->out, "output directory (default ./run-NAME)");
       c->add_option("--config", args->config_dir, "configuration directory")->capture_default_str();
       c->add_flag("--realtime", args->realtime, "pace the simulation to the wall clock");
@@ -400,7 +405,7 @@ const vergence::app::CommandRegistration reg{
                     "end the run after this many seconds (simulated, or on a robot of the "
                     "wall clock), whether or not the plan is done; default: the scenario's "
                     "max_sim_time_s")
-          ->check(CLI::PositiveNumber);
+          ->check(vergence::app::positive_number());
       c->add_flag("--quiet", args->quiet, "no progress line");
       vergence::app::add_link_options(c, args->link);
       for (auto* o : c->get_options()) {

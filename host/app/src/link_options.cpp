@@ -1,5 +1,6 @@
 #include "vergence/app/link_options.hpp"
 
+#include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/link/error.hpp"
 
@@ -19,11 +20,15 @@ void add_link_options(CLI::App* c, LinkOptions& o) {
   auto* serial = c->add_option("--serial", o.serial, "serial device, e.g. /dev/ttyACM0");
   can->excludes(usb)->excludes(serial);
   usb->excludes(serial);
-  c->add_option("--baud", o.baud, "serial baud rate")->capture_default_str();
+  c->add_option("--baud", o.baud, "serial baud rate")
+      ->capture_default_str()
+      ->check(unsigned_integer(50, 12'000'000));
   c->add_option("--node", o.node, "head controller node id")
       ->capture_default_str()
-      ->check(CLI::Range(1, 126));
-  c->add_option("--timeout", o.timeout_s, "seconds to wait for replies")->capture_default_str();
+      ->check(unsigned_integer(1, 126));
+  c->add_option("--timeout", o.timeout_s, "seconds to wait for replies")
+      ->capture_default_str()
+      ->check(finite_number(0.001, 3600.0));
 }
 
 bool link_given(const LinkOptions& o) {
@@ -44,9 +49,9 @@ link::LinkSpec spec_of(const LinkOptions& o, bool promiscuous) {
     s.kind = link::LinkSpec::Kind::serial;
     s.target = o.serial;
   } else {
-    throw CommandError{
+    throw usage_error(
         "say how to reach the head controller: --can IFACE, --usb [VID:PID[:SERIAL]] "
-        "or --serial DEV"};
+        "or --serial DEV");
   }
   return s;
 }
@@ -56,7 +61,7 @@ std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat) {
   try {
     s->connection = link::open_connection(spec_of(o));
   } catch (const link::LinkError& e) {
-    throw CommandError{e.what()};
+    throw device_error(e.what());
   }
   link::ClientOptions co;
   co.node_id = static_cast<std::uint8_t>(o.node);
@@ -68,7 +73,7 @@ std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat) {
   try {
     s->client->connect();
   } catch (const link::ClientError& e) {
-    throw CommandError{e.what(), e.kind() == link::ClientError::Kind::timeout ? 3 : 2};
+    throw device_error(e.what());  // silent, or refused us (version, schema): the device's side
   }
   return s;
 }

@@ -328,7 +328,8 @@ IoResult FunctionFsDevice::write(std::span<const std::uint8_t> bytes, Duration t
   while (done < bytes.size()) {
     const std::size_t room = s.options.max_pending_write_bytes -
                              std::min(s.tx.size(), s.options.max_pending_write_bytes);
-    if (s.enabled && room > 0) {
+    if (!s.enabled) break;  // no host: nothing to wait for (read() waits for one to come)
+    if (room > 0) {
       const std::size_t n = std::min(room, bytes.size() - done);
       const auto first = bytes.begin() + static_cast<std::ptrdiff_t>(done);
       s.tx.insert(s.tx.end(), first, first + static_cast<std::ptrdiff_t>(n));

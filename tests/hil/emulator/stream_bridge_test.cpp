@@ -5,6 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <future>
+#include <thread>
 #include <vector>
 
 #include "headlink/messages.hpp"
@@ -27,6 +32,28 @@ std::vector<std::uint8_t> frame(const M& m) {
       std::span<const std::uint8_t>(payload.data(), n.value), out);
   EXPECT_TRUE(f.ok());
   return {out.begin(), out.begin() + static_cast<std::ptrdiff_t>(f.value)};
+}
+
+// vergence-hil --ffs after the USB gadget was unbound: every write of the bridge waited its
+// timeout, the emulator fell behind the wall clock for good, and run_realtime() never left its
+// catch-up loop to see SIGTERM's stop request (vm.kernel's usb case: "did not exit within 10 s").
+TEST(RunRealtime, AStopEndsItEvenWhenTheEmulatorHasFallenBehind) {
+  using namespace std::chrono_literals;
+  HilRig rig;
+  std::atomic<bool> stop{false};
+  auto done = std::async(std::launch::async, [&] {
+    // 1 ms per servo tick of 0.1 ms: ten times slower than the wall clock, never catching up.
+    rig.emu->run_realtime(0.0, stop, [] { std::this_thread::sleep_for(1ms); });
+  });
+  // Three seconds in, the emulator is seconds behind: the old catch-up loop's pass then in
+  // progress ran for tens of seconds more before it looked at the stop request.
+  std::this_thread::sleep_for(3s);
+  stop = true;
+  if (done.wait_for(10s) != std::future_status::ready) {
+    ADD_FAILURE() << "run_realtime() did not return within 10 s of the stop request";
+    std::_Exit(1);  // the emulator thread cannot be joined; end the test process here
+  }
+  EXPECT_GT(rig.emu->ticks(), 0U);
 }
 
 TEST(StreamBridge, ServesHeadlinkOnAPty) {

@@ -61,10 +61,13 @@ metric() { tr ',{}' '\n\n\n' < /tmp/cam/metrics.json | sed -n "s/^ *\"$1\": *\([
 echo "frames $(metric camera_frames), axis states $(metric head_axis_states), sim time $(metric sim_time_s) s"
 at_least() { awk -v v="$1" -v min="$2" 'BEGIN { exit !(v + 0 >= min) }'; }
 # vivid's pattern gives no feature that survives acquisition, so the robot stays in "stop and
-# acquire": a frame per saccade (about 3 a second here), fewer than the scenario's 10 Hz.
-at_least "$(metric camera_frames)" 10
-# AxisStates stream at about 200 Hz.
-at_least "$(metric head_axis_states)" 500
+# acquire": a frame per saccade (about 3 a second on an idle machine, fewer than the
+# scenario's 10 Hz). The floors prove that both sources flowed for the whole run, not a rate:
+# under TCG on a loaded machine (a build beside it) the guest runs several times slower, and
+# 6 frames and 388 states in 8 s were seen there.
+at_least "$(metric camera_frames)" 4
+# AxisStates stream at about 200 Hz of the guest's clock.
+at_least "$(metric head_axis_states)" 150
 # --duration 8: the step in progress, then 0.5 s after the stop; TCG is slow.
 awk -v t="$(metric sim_time_s)" 'BEGIN { exit !(t >= 8 && t <= 11) }'
 free -m | sed -n 2p

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <optional>
 
+#include "vergence/app/console.hpp"
 #include "vergence/fw/trajectory.hpp"
 #include "vergence/slam/filter.hpp"
 #include "vergence/slam/head_model.hpp"
@@ -141,7 +142,7 @@ class Pipeline {
       record_.extra_metrics.emplace_back("ended_with_the_cameras", 1.0);
     } catch (const EmergencyStop& e) {
       // The e-stop stopped the robot: the run ends with what it has.
-      std::fprintf(stderr, "run: %s: the run ends here\n", e.what());
+      app::Console::err().message("run: %s: the run ends here", e.what());
       record_.extra_metrics.emplace_back("ended_by_emergency_stop", 1.0);
     }
     robot_.stop();
@@ -233,7 +234,8 @@ class Pipeline {
       throw;  // ends the run (run())
     } catch (const std::exception& e) {
       ++saccades_refused_;
-      std::fprintf(stderr, "run: saccade refused at t = %.2f s: %s\n", robot_.now_s(), e.what());
+      app::Console::err().message("run: saccade refused at t = %.2f s: %s", robot_.now_s(),
+                                  e.what());
       return false;  // outside the soft limits (or the head faulted): not fixated now
     }
   }

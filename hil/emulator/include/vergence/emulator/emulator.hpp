@@ -80,6 +80,8 @@ class Emulator {
   bool firmware_running() const { return firmware_ != nullptr; }
   bool in_bootloader() const { return firmware_ != nullptr && in_bootloader_; }
   std::uint32_t power_ons() const { return power_ons_; }
+  // Wall time run_realtime() let go by unsimulated because the emulator lagged too far behind.
+  std::uint64_t realtime_slip_ns() const { return realtime_slip_ns_; }
 
   plant::Plant& plant() { return plant_; }
   PlantHal& hal() { return hal_; }
@@ -111,6 +113,7 @@ class Emulator {
   std::optional<std::uint64_t> boot_at_us_;  // pending boot after a power-on
   std::uint64_t log_every_ticks_ = 1;
   std::uint32_t power_ons_ = 0;
+  std::uint64_t realtime_slip_ns_ = 0;
   bool boot_request_ = false;  // BootEnter's request, for the next start
   bool in_bootloader_ = false;
   headlink::image::Header running_image_{};
