@@ -3,6 +3,7 @@
 add_library(vergence_link
   src/transport.cpp
   src/error.cpp
+  src/owner_lock.cpp
   src/inprocess.cpp
   src/serial.cpp
   src/socketcan.cpp

@@ -23,6 +23,11 @@ Connection open_connection(const LinkSpec& spec) {
   const ChannelOptions options{headlink::kHostNodeId, spec.promiscuous};
   switch (spec.kind) {
     case LinkSpec::Kind::can: {
+      // A CAN bus is shared: listeners (candump) and programs on other nodes are welcome; a
+      // second program on the same node is not.
+      c.lock = OwnerLock::acquire(can_lock_key(spec.target, spec.node_id),
+                                  "can:" + spec.target + " node " + std::to_string(spec.node_id),
+                                  "stop it, or talk to another node with --node");
       auto can = SocketCanTransport::open(spec.target);
       c.channel = make_can_channel(*can, options);
       c.transport = std::move(can);

@@ -2,13 +2,16 @@
 
 #include <fcntl.h>
 #include <poll.h>
-#include <sys/ioctl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <array>
 #include <cerrno>
 #include <cstdlib>
+#include <optional>
 #include <utility>
 
 namespace vergence::link {
@@ -31,6 +34,32 @@ void make_raw(int fd, int baud, const std::string& name) {
     cfsetospeed(&tio, speed);
   }
   if (tcsetattr(fd, TCSANOW, &tio) != 0) throw_errno("tcsetattr " + name);
+}
+
+constexpr const char* kAdvice = "stop it or pass another device";
+
+// The owner lock of the line at `path`, keyed by its device number, so that every name of one
+// device (/dev/ttyACM0, a /dev/serial/by-id link to it) is one lock.
+OwnerLock lock_line(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw_errno("cannot open serial device " + path);
+  const std::string key =
+      S_ISCHR(st.st_mode) ? serial_lock_key(st.st_rdev)
+                          : "vergence-file-" + std::to_string(major(st.st_dev)) + "-" +
+                                std::to_string(minor(st.st_dev)) + "-" + std::to_string(st.st_ino);
+  return OwnerLock::acquire(key, "serial:" + path, kAdvice);
+}
+
+// The device itself is flocked too: that also keeps out a program that uses another lock
+// directory, and tools that flock the line (picocom does).
+void flock_device(int fd, const std::string& path) {
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return;
+  if (errno != EWOULDBLOCK) throw_errno("cannot lock serial device " + path);
+  struct stat st {};
+  std::optional<int> holder;
+  if (::fstat(fd, &st) == 0) holder = flock_holder(st.st_dev, st.st_ino);
+  const int pid = holder.value_or(0);
+  throw LinkBusyError{in_use_message("serial:" + path, pid, kAdvice), pid};
 }
 
 // read/write errors that mean the other end is gone (pty peer closed, USB CDC unplugged).
@@ -73,18 +102,26 @@ unsigned baud_constant(int baud) {
 
 std::unique_ptr<SerialTransport> SerialTransport::open(const std::string& path,
                                                        SerialOptions options) {
+  // The lock comes first, so that a line in use is not even opened (opening a serial line can
+  // raise DTR, which resets some boards).
+  OwnerLock lock = options.exclusive ? lock_line(path) : OwnerLock{};
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0 && errno == EBUSY)
+    throw LinkError{errno_text("cannot open serial device " + path) +
+                    " (another program holds it with TIOCEXCL; on a pty that flag outlives the "
+                    "program that set it until the other end, e.g. vergence-hil, is restarted)"};
   if (fd < 0) throw_errno("cannot open serial device " + path);
   try {
-    if (options.exclusive && ioctl(fd, TIOCEXCL) != 0)
-      throw_errno("cannot get exclusive access to " + path);
+    if (options.exclusive) flock_device(fd, path);
     make_raw(fd, options.baud, path);
     tcflush(fd, TCIOFLUSH);
   } catch (...) {
     ::close(fd);
     throw;
   }
-  return std::unique_ptr<SerialTransport>{new SerialTransport{fd, "serial:" + path}};
+  std::unique_ptr<SerialTransport> line{new SerialTransport{fd, "serial:" + path}};
+  line->lock_ = std::move(lock);
+  return line;
 }
 
 std::unique_ptr<SerialTransport> SerialTransport::adopt(int fd, std::string name) {

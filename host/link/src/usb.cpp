@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <shared_mutex>
 
+#include "vergence/link/owner_lock.hpp"
+
 namespace vergence::link {
 namespace {
 
@@ -70,6 +72,18 @@ std::optional<Endpoints> find_vendor_interface(libusb_device* device) {
   }
   libusb_free_config_descriptor(config);
   return found;
+}
+
+constexpr const char* kBusyAdvice = "stop it or pass another device (--usb VID:PID:SERIAL)";
+
+// The program that has the device's usbfs node open (libusb claims are exclusive, so when a
+// claim is refused that is its owner); 0 if none is visible (another user's, or a kernel
+// driver that libusb could not detach).
+int claimed_by(const UsbDeviceInfo& info) {
+  char node[32];
+  std::snprintf(node, sizeof node, "/dev/bus/usb/%03u/%03u", info.bus, info.address);
+  const auto pids = processes_with_open(node);
+  return pids.empty() ? 0 : pids.front();
 }
 
 struct Match {
@@ -183,9 +197,13 @@ struct UsbTransport::Impl {
     handle = nullptr;
   }
 
+  // Set when the last try_open found the interface claimed: the owner's pid, 0 if not visible.
+  std::optional<int> busy_owner;
+
   // Opens the device and claims its vendor interface; returns an error text or "".
   std::string try_open(std::vector<UsbDeviceInfo>* seen) {
     last_scan = SteadyClock::now();
+    busy_owner.reset();
     auto match = open_matching(ctx, selector, seen, true);
     if (!match) return "no USB device " + to_string(selector);
     auto found = find_vendor_interface(libusb_get_device(match->handle));
@@ -196,6 +214,11 @@ struct UsbTransport::Impl {
     }
     libusb_set_auto_detach_kernel_driver(match->handle, 1);
     const int r = libusb_claim_interface(match->handle, found->interface);
+    if (r == LIBUSB_ERROR_BUSY) {
+      libusb_close(match->handle);
+      busy_owner = claimed_by(match->info);
+      return in_use_message("usb:" + to_string(selector), *busy_owner, kBusyAdvice);
+    }
     if (r != 0) {
       libusb_close(match->handle);
       return usb_error("cannot claim interface " + std::to_string(found->interface) + " of " +
@@ -280,6 +303,7 @@ std::unique_ptr<UsbTransport> UsbTransport::open(const UsbSelector& selector, Us
   {
     std::unique_lock lock{impl->mutex};
     const auto failure = impl->try_open(&seen);
+    if (!failure.empty() && impl->busy_owner) throw LinkBusyError{failure, *impl->busy_owner};
     if (!failure.empty()) {
       std::string text = failure;
       if (!selector.serial.empty()) {

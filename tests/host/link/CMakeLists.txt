@@ -3,6 +3,9 @@ vergence_add_gtest(link_test
           clock_sync_test.cpp client_test.cpp decode_test.cpp
   LIBS vergence::link)
 
+# One owner per link: the lock, and the serial and CAN paths that take it.
+vergence_add_gtest(link_owner_lock_test SOURCES owner_lock_test.cpp LIBS vergence::link)
+
 # A stand-in head controller (FakeNode behind a real transport) for the CLI tests here and the
 # VM tests (tests/vm).
 add_executable(fake_head fake_head.cpp)

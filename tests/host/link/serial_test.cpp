@@ -78,17 +78,6 @@ TEST(SerialPty, ClosingTheSlaveIsSeenAsDisconnect) {
   EXPECT_EQ(pty.master->read(buffer, 1s).status, IoStatus::disconnected);
 }
 
-TEST(SerialPty, ExclusiveOpenRefusesASecondOpener) {
-  auto pty = open_pty();
-  auto first = SerialTransport::open(pty.slave_path);
-  // Root may override TIOCEXCL, so only a non-root run can see the refusal.
-  if (geteuid() != 0) {
-    EXPECT_THROW(SerialTransport::open(pty.slave_path), LinkError);
-  } else {
-    EXPECT_NO_THROW(SerialTransport::open(pty.slave_path, {.exclusive = false}));
-  }
-}
-
 TEST(Serial, MissingDeviceNamesThePath) {
   try {
     SerialTransport::open("/dev/does-not-exist-vergence");

@@ -6,19 +6,23 @@
 #include <string>
 
 #include "vergence/link/error.hpp"
+#include "vergence/link/owner_lock.hpp"
 #include "vergence/link/transport.hpp"
 
 namespace vergence::link {
 
 struct SerialOptions {
-  int baud = 1'000'000;   // ignored by ptys and USB CDC, but must be one termios knows
-  bool exclusive = true;  // TIOCEXCL: a second opener of the line fails instead of stealing bytes
+  int baud = 1'000'000;  // ignored by ptys and USB CDC, but must be one termios knows
+  // One owner (owner_lock.hpp): a second program that opens the line is refused, naming this one,
+  // instead of stealing its bytes. Nothing is left on the line when this one closes or dies.
+  bool exclusive = true;
 };
 
 // A byte stream over a file descriptor the transport owns (a tty, a pty master or slave).
 class SerialTransport final : public StreamTransport {
  public:
-  // Opens `path` in raw mode (8N1, no flow control, no echo). Throws LinkError on failure.
+  // Opens `path` in raw mode (8N1, no flow control, no echo). Throws LinkBusyError if another
+  // program owns the line, LinkError on any other failure.
   static std::unique_ptr<SerialTransport> open(const std::string& path, SerialOptions options = {});
   // Takes ownership of an already open descriptor (e.g. a pty master) and makes it raw.
   static std::unique_ptr<SerialTransport> adopt(int fd, std::string name);
@@ -33,6 +37,7 @@ class SerialTransport final : public StreamTransport {
   SerialTransport(int fd, std::string name) : fd_{fd}, name_{std::move(name)} {}
   int fd_;
   std::string name_;
+  OwnerLock lock_;  // released after fd_ is closed
 };
 
 // A new pseudo-terminal: `master` is the end a program keeps (e.g. the emulator), `slave_path`

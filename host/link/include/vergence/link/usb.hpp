@@ -48,8 +48,9 @@ struct UsbOptions {
 
 class UsbTransport final : public StreamTransport {
  public:
-  // Opens the first device that matches. Throws LinkError if none does (the message lists what
-  // was found instead) or its vendor interface cannot be claimed.
+  // Opens the first device that matches. Throws LinkBusyError naming the program that has claimed
+  // its vendor interface (pid 0 when that is not visible), LinkError if no device matches (the
+  // message lists what was found instead) or the interface cannot be claimed for another reason.
   static std::unique_ptr<UsbTransport> open(const UsbSelector& selector, UsbOptions options = {});
   ~UsbTransport() override;
 
