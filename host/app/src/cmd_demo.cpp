@@ -221,6 +221,8 @@ const vergence::app::CommandRegistration kDemo{
           run_demo(*o);
         } catch (const link::ClientError& e) {
           throw CommandError{e.what()};
+        } catch (const link::LinkBusyError& e) {
+          throw vergence::app::device_error(e.what());
         } catch (const link::LinkError& e) {
           throw CommandError{e.what()};
         }

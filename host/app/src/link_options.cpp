@@ -34,6 +34,7 @@ link::LinkSpec spec_of(const LinkOptions& o, bool promiscuous) {
   link::LinkSpec s;
   s.baud = o.baud;
   s.promiscuous = promiscuous;
+  s.node_id = static_cast<std::uint8_t>(o.node);
   if (!o.can.empty()) {
     s.kind = link::LinkSpec::Kind::can;
     s.target = o.can;
@@ -55,6 +56,8 @@ std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat) {
   auto s = std::make_unique<Session>();
   try {
     s->connection = link::open_connection(spec_of(o));
+  } catch (const link::LinkBusyError& e) {
+    throw device_error(e.what());  // another program owns the link
   } catch (const link::LinkError& e) {
     throw CommandError{e.what()};
   }

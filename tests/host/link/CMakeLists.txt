@@ -35,4 +35,10 @@ if(TARGET vergence AND TARGET vergence-hil)
     VERGENCE_FIRMWARE_DIR="${VERGENCE_FIRMWARE_DIR}"
     VERGENCE_VERSION_TEXT="${PROJECT_VERSION}")
   add_dependencies(head_hil_test vergence vergence-hil)
+
+  # One owner per link: commands one after another, a held link, another user.
+  vergence_add_gtest(link_owner_hil_test SOURCES owner_hil_test.cpp LABELS hil TIMEOUT 120)
+  target_compile_definitions(link_owner_hil_test PRIVATE
+    VERGENCE_EXE="$<TARGET_FILE:vergence>" VERGENCE_HIL_EXE="$<TARGET_FILE:vergence-hil>")
+  add_dependencies(link_owner_hil_test vergence vergence-hil)
 endif()

@@ -20,6 +20,19 @@ grep -q "firmware 1.2.3" /tmp/status.out
 grep -q "mode operational" /tmp/status.out
 vergence_head_vm head move pan 0.25 --can vcan0
 vergence_head_vm head saccade --pan 0.1 --elevation -0.05 --can vcan0 | grep -q "123.5 ms"
+# One owner per node: while a monitor holds node 10, a second program is refused with exit code
+# 3 naming it; candump (running since above) is not affected; once the monitor is gone the node
+# is free again.
+vergence_head_vm head monitor --json --can vcan0 > /tmp/monitor.out &
+mon_pid=$!
+i=0; while ! grep -q '{' /tmp/monitor.out && [ $((i += 1)) -lt 100 ]; do sleep 0.05; done
+rc=0; vergence_head_vm head status --can vcan0 > /tmp/busy.out 2>&1 || rc=$?
+kill $mon_pid; wait $mon_pid || true
+cat /tmp/busy.out
+[ "$rc" = 3 ]
+grep -q "can:vcan0 node 10 is in use by pid $mon_pid (vergence_head_vm head monitor" /tmp/busy.out
+kill -0 $dump_pid
+vergence_head_vm head status --can vcan0 | grep -q "mode operational"
 # A Hello sent with cansend is answered by a Hello from node 10. One FD frame: the 28-byte
 # payload (major 1, minor 0, the rest zero), 3 padding bytes (so the frame is a valid FD
 # length, 32), the tail byte E0 (start, end, toggle, transfer 0). Identifier: priority 5,

@@ -40,7 +40,8 @@ struct Session {
 };
 
 // Opens the link and handshakes. Throws CommandError naming what failed: exit code 1 for a
-// link that cannot be opened, 3 when the node did not answer, 2 for any other handshake failure
+// link that cannot be opened, 3 when another program owns the link (the message names it) or
+// the node did not answer, 2 for any other handshake failure
 // (a version or schema mismatch).
 std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat = true);
 
