@@ -39,6 +39,16 @@ vergence_head_vm head status --usb 1209:0001:VMTEST01 | tee /tmp/usb_status.out
 grep -q "firmware 1.2.3" /tmp/usb_status.out
 grep -q "on usb:1209:0001:VMTEST01" /tmp/usb_status.out
 vergence_head_vm head list --usb 1209:0001 | grep -q "usb:1209:0001:VMTEST01"
+# One owner: while a monitor has the device claimed, a second program is refused with exit code 3
+# naming it (not a raw LIBUSB_ERROR_BUSY).
+vergence_head_vm head monitor --json --usb 1209:0001:VMTEST01 > /tmp/usb_monitor.out &
+mon_pid=$!
+i=0; while ! grep -q '{' /tmp/usb_monitor.out && [ $((i += 1)) -lt 100 ]; do sleep 0.05; done
+rc=0; vergence_head_vm head status --usb 1209:0001:VMTEST01 > /tmp/usb_busy.out 2>&1 || rc=$?
+kill $mon_pid; wait $mon_pid || true
+cat /tmp/usb_busy.out
+[ "$rc" = 3 ]
+grep -q "usb:1209:0001:VMTEST01 is in use by pid $mon_pid (vergence_head_vm head monitor" /tmp/usb_busy.out
 echo "" > $G/UDC || true
 kill $fake_pid 2>/dev/null || true
 wait $fake_pid 2>/dev/null || true
