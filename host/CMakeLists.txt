@@ -1,3 +1,3 @@
-# The robot-PC side. Order follows the dependency directions: link, gpio, vision, slam, grid,
+# The robot-PC side. Order follows the dependency directions: common, link, gpio, vision, slam, grid,
 # nav, coop, app.
-vergence_add_subdirectories(link gpio vision slam grid nav coop app)
+vergence_add_subdirectories(common link gpio vision slam grid nav coop app)

@@ -10,6 +10,6 @@ add_library(vergence_world
   src/gps.cpp)
 add_library(vergence::world ALIAS vergence_world)
 target_include_directories(vergence_world PUBLIC include)
-target_link_libraries(vergence_world PUBLIC Eigen3::Eigen ${OpenCV_LIBS} PRIVATE yaml-cpp)
+target_link_libraries(vergence_world PUBLIC Eigen3::Eigen ${OpenCV_LIBS} PRIVATE vergence::plant yaml-cpp)
 target_include_directories(vergence_world SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 vergence_warnings(vergence_world)

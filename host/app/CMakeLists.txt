@@ -11,7 +11,7 @@ target_include_directories(vergence_app_run PUBLIC include)
 target_link_libraries(vergence_app_run
   PUBLIC vergence::slam vergence::nav vergence::vision vergence::world vergence::link
          vergence::grid vergence::coop Eigen3::Eigen
-  PRIVATE vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp
+  PRIVATE vergence::common vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp
           fmt::fmt)
 vergence_warnings(vergence_app_run)
 

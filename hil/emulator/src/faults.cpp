@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "vergence/plant/config.hpp"
+#include "vergence/plant/read_file.hpp"
 
 namespace vergence::emulator {
 
@@ -215,11 +216,9 @@ std::vector<FaultSpec> parse_faults_yaml(std::string_view yaml_text, std::string
 }
 
 std::vector<FaultSpec> load_faults_yaml(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path.string(), 0, "", "cannot open the file for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_faults_yaml(text.str(), path.string());
+  const plant::FileText file = plant::read_file_bounded(path, plant::kMaxYamlFileBytes);
+  if (!file.ok) throw ConfigError(path.string(), 0, "", "the fault schedule " + file.error);
+  return parse_faults_yaml(file.text, path.string());
 }
 
 FaultSpec parse_fault_flag(std::string_view text) {

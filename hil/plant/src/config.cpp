@@ -1,6 +1,7 @@
 #include "vergence/plant/config.hpp"
 
 #include "vergence/plant/axis.hpp"
+#include "vergence/plant/read_file.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -479,11 +480,9 @@ RobotParams parse_robot_config(std::string_view yaml_text, std::string_view sour
 }
 
 RobotParams load_robot_config(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path.string(), 0, "", "cannot open the file for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_robot_config(text.str(), path.string());
+  const FileText file = read_file_bounded(path, kMaxYamlFileBytes);
+  if (!file.ok) throw ConfigError(path.string(), 0, "", "the robot file " + file.error);
+  return parse_robot_config(file.text, path.string());
 }
 
 std::filesystem::path default_robot_config_path(const std::filesystem::path& source_dir) {

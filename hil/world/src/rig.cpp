@@ -1,5 +1,6 @@
 #include "vergence/world/rig.hpp"
 
+#include "vergence/plant/read_file.hpp"
 #include "vergence/world/error.hpp"
 
 #include <opencv2/core.hpp>
@@ -55,6 +56,11 @@ Eigen::Isometry3d HeadRig::right_in_robot(const RigJoints& q) const {
 }
 
 HeadRig load_head_rig(const std::string& path) {
+  // A FIFO or a device would block or exhaust FileStorage; refuse them before it opens the path.
+  if (const plant::FileText file = plant::read_file_bounded(path, plant::kMaxYamlFileBytes);
+      !file.ok) {
+    throw WorldError(path + ": the head geometry file " + file.error);
+  }
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);

@@ -1,5 +1,6 @@
 #include "vergence/world/scene.hpp"
 
+#include "vergence/plant/read_file.hpp"
 #include "vergence/world/error.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -386,11 +387,9 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source) {
 }
 
 Scene load_scene(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw WorldError(path + ": cannot open the scene file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_scene(ss.str(), path);
+  const plant::FileText file = plant::read_file_bounded(path, plant::kMaxYamlFileBytes);
+  if (!file.ok) throw WorldError(path + ": the world file " + file.error);
+  return parse_scene(file.text, path);
 }
 
 }  // namespace vergence::world

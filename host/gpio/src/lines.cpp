@@ -1,5 +1,7 @@
 #include "vergence/gpio/lines.hpp"
 
+#include "vergence/common/read_file.hpp"
+
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <unistd.h>
@@ -122,9 +124,11 @@ GpioConfig parse_gpio_config(const YAML::Node& gpio, const std::string& source) 
 }
 
 GpioConfig load_gpio_config(const std::string& yaml_file) {
+  const common::FileText file = common::read_file_bounded(yaml_file, common::kMaxYamlFileBytes);
+  if (!file.ok) throw GpioError{yaml_file + ": the GPIO file " + file.error};
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yaml_file);
+    root = YAML::Load(file.text);
   } catch (const YAML::Exception& e) {
     throw GpioError{yaml_file + ": " + e.what()};
   }

@@ -1,5 +1,7 @@
 #include "vergence/vision/camera.hpp"
 
+#include "vergence/common/read_file.hpp"
+
 #include "matrix_io.hpp"
 
 #include "vergence/vision/error.hpp"
@@ -396,11 +398,9 @@ StereoModel parse_stereo_model(const std::string& text, const std::string& sourc
 }
 
 StereoModel load_stereo_model(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw VisionError(path + ": cannot open the stereo calibration file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_stereo_model(ss.str(), path);
+  const common::FileText file = common::read_file_bounded(path, common::kMaxYamlFileBytes);
+  if (!file.ok) throw VisionError(path + ": the stereo calibration file " + file.error);
+  return parse_stereo_model(file.text, path);
 }
 
 }  // namespace vergence::vision

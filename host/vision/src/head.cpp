@@ -1,5 +1,7 @@
 #include "vergence/vision/head.hpp"
 
+#include "vergence/common/read_file.hpp"
+
 #include "matrix_io.hpp"
 
 #include "vergence/vision/error.hpp"
@@ -334,11 +336,9 @@ HeadModel parse_head_model(const std::string& text, const std::string& source) {
 }
 
 HeadModel load_head_model(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw VisionError(path + ": cannot open the head geometry file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_head_model(ss.str(), path);
+  const common::FileText file = common::read_file_bounded(path, common::kMaxYamlFileBytes);
+  if (!file.ok) throw VisionError(path + ": the head geometry file " + file.error);
+  return parse_head_model(file.text, path);
 }
 
 }  // namespace vergence::vision

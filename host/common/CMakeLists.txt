@@ -1,0 +1,7 @@
+# vergence::common — the few things every host library shares. For now one: reading a config or
+# map file with the checks every reader needs (a regular file, a bounded size). Header-only,
+# standard library only.
+add_library(vergence_common INTERFACE)
+add_library(vergence::common ALIAS vergence_common)
+target_include_directories(vergence_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(vergence_common INTERFACE cxx_std_20)
