@@ -30,4 +30,6 @@ vergence_warnings(vergence_emulator_bridges)
 
 add_executable(vergence-hil src/main.cpp)
 target_link_libraries(vergence-hil PRIVATE vergence_emulator_bridges CLI11::CLI11)
+# The default robot file is found from any working directory: $VERGENCE_CONFIG, else this.
+target_compile_definitions(vergence-hil PRIVATE VERGENCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 vergence_warnings(vergence-hil)

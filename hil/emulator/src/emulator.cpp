@@ -262,7 +262,10 @@ void Emulator::run_realtime(double seconds, const std::atomic<bool>& stop,
     // Run every tick whose time has come, then give the wall clock a millisecond.
     const auto wall_ns = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - start_wall).count());
-    while (plant_.time_ns() - start_ns <= wall_ns && plant_.time_ns() < end_ns) {
+    // The stop is checked between ticks too: when the machine is too loaded to keep up, one
+    // catch-up pass can run for seconds, and SIGTERM must not wait for it.
+    while (!stop.load(std::memory_order_relaxed) && plant_.time_ns() - start_ns <= wall_ns &&
+           plant_.time_ns() < end_ns) {
       step();
       if (between) between();
     }

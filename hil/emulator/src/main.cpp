@@ -5,8 +5,11 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -27,6 +30,49 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
+// The config folder: $VERGENCE_CONFIG when set, else the source tree's config/ (a compile-time
+// path), so that the default robot file is found from any working directory.
+std::filesystem::path config_dir() {
+  if (const char* env = std::getenv("VERGENCE_CONFIG"); env != nullptr && *env != '\0') return env;
+  return VERGENCE_CONFIG_DIR;
+}
+
+// A number option that must be finite and >= 0 (> 0 when `strict`). CLI11's own
+// NonNegativeNumber lets NaN through (every comparison with NaN is false): `--duration nan`
+// made the emulator spin at full CPU. CLI11 puts the option's name before the message.
+CLI::Validator finite_non_negative(bool strict) {
+  return CLI::Validator(
+      [strict](const std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) {
+          return "expected a number, got '" + text + "'";
+        }
+        if (!std::isfinite(v) || (strict ? v <= 0.0 : v < 0.0)) {
+          return std::string("expected a finite number ") + (strict ? "> 0" : ">= 0") + ", got '" +
+                 text + "'";
+        }
+        return {};
+      },
+      strict ? "NUMBER > 0" : "NUMBER >= 0");
+}
+
+// An unsigned integer option: digits only, so that "-1" does not wrap to 2^64 - 1.
+CLI::Validator unsigned_integer() {
+  return CLI::Validator(
+      [](const std::string& text) -> std::string {
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
+          return "expected an unsigned integer, got '" + text + "'";
+        }
+        if (text.size() > 20 || (text.size() == 20 && text > "18446744073709551615")) {
+          return "expected an unsigned integer below 2^64, got '" + text + "'";
+        }
+        return {};
+      },
+      "UINT");
+}
+
 void on_signal(int /*signal*/) {
   g_stop.store(true);
 }
@@ -39,7 +85,9 @@ encoders and switches and sets the PWM duties, and the plant advances by its sub
 a transport it runs as fast as the CPU allows for --duration seconds (a test or a report);
 with --pty, --serial or --ffs it serves headlink (COBS + CRC-32 stream framing), with --can
 IFACE headlink's CAN transfers (classic or FD, as the interface's MTU allows), and runs paced to
-the wall clock (--realtime is implied).
+the wall clock (--realtime is implied) until SIGINT/SIGTERM, or for --duration seconds if given.
+The default robot file is robot/default.yaml in $VERGENCE_CONFIG when set, else in the source
+tree's config/ folder, so vergence-hil starts from any working directory.
 
 Ground truth (--log FILE): CSV, '#' comment lines first, then one row per 1/--log-rate s:
   time_us, then per axis <axis>_rad, <axis>_rad_s, <axis>_a, <axis>_duty, then the vehicle's
@@ -57,9 +105,12 @@ keeps the slot between runs; --blank-slot starts without an application (in the 
 
 int main(int argc, char** argv) {
   CLI::App app{kDescription, "vergence-hil"};
-  std::string robot_path = "config/robot/default.yaml";
+  const std::filesystem::path default_robot = config_dir() / "robot" / "default.yaml";
+  std::string robot_path = default_robot.string();
   std::optional<std::uint64_t> seed;
-  double duration_s = 10.0;
+  // Unset: a served emulator (--pty, --serial, --can, --ffs) runs until SIGINT/SIGTERM; one
+  // without a transport runs 10 simulated seconds.
+  std::optional<double> duration_opt;
   bool realtime = false;
   std::string log_path;
   double log_rate_hz = 1000.0;
@@ -75,23 +126,26 @@ int main(int argc, char** argv) {
   std::string can_iface;
   int node_id = 10;
 
-  app.add_option("--robot", robot_path, "robot file (YAML, see config/robot/default.yaml)")
+  app.add_option("--robot", robot_path,
+                 "robot file (YAML); the default is robot/default.yaml in $VERGENCE_CONFIG, else "
+                 "in the source tree's config/")
       ->capture_default_str();
-  app.add_option("--seed", seed, "seed of every noise source (overrides simulation.seed)");
-  app.add_option("--duration", duration_s,
-                 "simulated seconds to run; 0 = until interrupted (SIGINT/SIGTERM)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "seed of every noise source (overrides simulation.seed)")
+      ->check(unsigned_integer());
+  app.add_option("--duration", duration_opt,
+                 "simulated seconds to run; 0 = until interrupted (SIGINT/SIGTERM) [default: "
+                 "until interrupted when serving (--pty, --serial, --can, --ffs), else 10]")
+      ->check(finite_non_negative(false));
   app.add_flag("--realtime", realtime, "pace the simulation to the wall clock");
   app.add_option("--log", log_path, "write the ground truth to this CSV file");
   app.add_option("--log-rate", log_rate_hz, "ground-truth rows per simulated second")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(finite_non_negative(true));
   app.add_option("--faults", faults_path, "fault schedule (YAML list under 'faults:')");
   app.add_option("--fault", fault_flags, "one fault, KIND,key=value,... (repeatable; see below)");
   app.add_option("--boot-time", boot_time_s, "seconds from power-on/reset until the firmware runs")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_non_negative(false));
   app.add_option("--flash", flash_path,
                  "keep the parameter sector (boot counter, parameters) in this file");
   app.add_option("--app-slot", app_slot_path,
@@ -108,7 +162,14 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 126));
   app.footer(vergence::emulator::fault_help());
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help ends with CLI11's success code; every other parse error is bad usage (2).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  const bool serving = pty || !serial_path.empty() || !ffs_dir.empty() || !can_iface.empty();
+  const double duration_s = duration_opt.value_or(serving ? 0.0 : 10.0);
 
   using namespace vergence;
   try {
@@ -179,6 +240,11 @@ int main(int argc, char** argv) {
                  static_cast<double>(emu.now_us()) * 1e-6, emu.power_ons());
   } catch (const plant::ConfigError& e) {
     std::fprintf(stderr, "vergence-hil: %s\n", e.what());
+    if (robot_path == default_robot.string()) {
+      std::fprintf(stderr,
+                   "vergence-hil: that is the default robot file; give one with --robot FILE, "
+                   "or set VERGENCE_CONFIG to the config folder that holds robot/default.yaml\n");
+    }
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vergence-hil: %s\n", e.what());
