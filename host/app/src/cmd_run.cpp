@@ -73,7 +73,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
   app::CampusScenario sc;
   try {
     sc = app::load_campus_scenario(file);
-    (void)vergence::world::load_scene(sc.world.string());  // a bad world fails here, once
+    (void)app::check_campus_references(sc);  // a bad world or reference fails here, once
   } catch (const std::exception& e) {
     throw CommandError{e.what(), 2};
   }
@@ -315,8 +315,12 @@ void run(const RunArgs& a) {
   vergence::nav::Plan plan;
   vergence::vision::HeadModel head;
   try {
-    sc = app::load_scenario(app::resolve_scenario(a.scenario, a.config_dir));
-    plan = vergence::nav::load_plan(sc.plan);
+    // Every file and label the scenario names is checked here, before anything starts.
+    app::CheckedScenario checked =
+        app::load_checked_scenario(app::resolve_scenario(a.scenario, a.config_dir),
+                                   /*head_geometry_overridden=*/!a.head_geometry.empty());
+    sc = std::move(checked.scenario);
+    plan = std::move(checked.plan);
     head = vergence::vision::load_head_model(a.head_geometry.empty() ? sc.head_geometry.string()
                                                                      : a.head_geometry);
   } catch (const std::exception& e) {

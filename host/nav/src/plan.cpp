@@ -1,11 +1,12 @@
 // Plan files (docs/nav.md): parsing, validation and the errors that name what is wrong.
 #include "vergence/nav/plan.hpp"
 
+#include "vergence/common/read_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <initializer_list>
 #include <limits>
 #include <sstream>
@@ -142,6 +143,7 @@ ObstacleRule read_rule(const Reader& r, const YAML::Node& node, const std::strin
   const YAML::Node of = node["of"];
   if (!of.IsDefined()) r.fail(node, key + ".of", "missing; expected a landmark label");
   rule.landmark = r.text(of, key + ".of");
+  if (const YAML::Mark mark = of.Mark(); !mark.is_null()) rule.line = mark.line + 1;
   if (const YAML::Node c = node["clearance_m"]; c.IsDefined()) {
     rule.clearance_m = r.number(c, key + ".clearance_m", 0.0, false);
   }
@@ -299,13 +301,12 @@ Plan parse_plan(const std::string& yaml_text, const std::string& source) {
 }
 
 Plan load_plan(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw NavError(path.string(), 0, "", "cannot open the plan file (plans live in config/plans/)");
+  const common::FileText file = common::read_file_bounded(path, kMaxBytes);
+  if (!file.ok) {
+    throw NavError(path.string(), 0, "",
+                   "the plan file " + file.error + "; plans live in config/plans/");
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_plan(text.str(), path.string());
+  return parse_plan(file.text, path.string());
 }
 
 }  // namespace vergence::nav

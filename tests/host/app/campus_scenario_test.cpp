@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <string>
+
+#include <unistd.h>
 
 namespace vergence::app {
 namespace {
@@ -114,8 +117,55 @@ TEST(CampusScenario, AMissingFileIsAnErrorNamingIt) {
     (void)scenario_kind("/nonexistent/s.yaml");
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/s.yaml: cannot open"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/s.yaml: the scenario file does not exist"),
+              std::string::npos)
+        << e.what();
   }
+}
+
+TEST(CampusScenario, ThePedestrianOfTheOvertakingNamesAMoverOfTheWorld) {
+  // A typo left the overtaking metrics without their pedestrian, silently.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("vergence-campus-xref-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string vehicles =
+      "vehicles:\n"
+      "  - {name: a, gps: {}, trajectory: [{t_s: 0, x_m: 0, z_m: 0}, {t_s: 1, x_m: 0, z_m: 1}]}\n"
+      "  - {name: b, gps: {}, trajectory: [{t_s: 0, x_m: 2, z_m: 0}, {t_s: 1, x_m: 2, z_m: 1}]}\n";
+  const std::string head =
+      "kind: cooperative-grid\nname: t\nworld: " + (kConfig / "worlds" / "campus.yaml").string() +
+      "\n";
+  std::ofstream{dir / "typo.yaml"}
+      << head
+      << "overtaking:\n  vehicle: a\n  from_s: 1\n  to_s: 2\n  pedestrian: pedestrian_hiden\n"
+      << vehicles;
+  try {
+    (void)check_campus_references(load_campus_scenario(dir / "typo.yaml"));
+    ADD_FAILURE() << "no error";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find((dir / "typo.yaml").string() +
+                     ":8: overtaking.pedestrian: 'pedestrian_hiden' names no mover"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("nearest: pedestrian_hidden"), std::string::npos) << m;
+  }
+  std::ofstream{dir / "ok.yaml"} << head
+                                 << "overtaking: {vehicle: a, from_s: 1, to_s: 2, "
+                                    "pedestrian: pedestrian_hidden}\n"
+                                 << vehicles;
+  EXPECT_NO_THROW((void)check_campus_references(load_campus_scenario(dir / "ok.yaml")));
+  std::ofstream{dir / "noworld.yaml"} << "kind: cooperative-grid\nname: t\nworld: nowhere.yaml\n"
+                                      << vehicles;
+  try {
+    (void)check_campus_references(load_campus_scenario(dir / "noworld.yaml"));
+    ADD_FAILURE() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: world: '" + (dir / "nowhere.yaml").string()),
+              std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,8 +1,14 @@
 // Scenario files: every file in config/scenarios loads and points at files that exist; bad
 // files are refused with the key named.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "cli_support.hpp"
 
 #include "vergence/app/run/campus.hpp"
 #include "vergence/app/run/scenario.hpp"
@@ -82,6 +88,164 @@ TEST(Scenario, EveryShippedScenarioLoads) {
   }
   EXPECT_GE(n, 1);
 }
+
+TEST(Scenario, EveryShippedScenarioPassesTheCrossReferenceChecks) {
+  const std::filesystem::path dir = std::filesystem::path{VERGENCE_CONFIG_DIR} / "scenarios";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator{dir}) {
+    if (e.path().extension() != ".yaml" || scenario_kind(e.path()) == "cooperative-grid") continue;
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW(static_cast<void>(load_checked_scenario(e.path())));
+    ++n;
+  }
+  EXPECT_GE(n, 1);
+}
+
+// A scenario and a plan of its own in a scratch folder, with the shipped world, robot and head.
+class CrossReferences : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("vergence-xref-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // The obstacle course's scenario, with `extra` lines appended and `world` as its world.
+  std::filesystem::path scenario(const std::string& extra,
+                                 const std::string& world = "worlds/corridor.yaml") const {
+    const std::string cfg = VERGENCE_CONFIG_DIR;
+    std::ofstream{dir_ / "s.yaml"} << "name: s\n"
+                                   << "world: " << cfg << "/" << world << "\n"
+                                   << "robot: " << cfg << "/robot/default.yaml\n"
+                                   << "head_geometry: " << cfg << "/robot/head-geometry.yaml\n"
+                                   << "plan: p.yaml\n"
+                                   << extra;
+    return dir_ / "s.yaml";
+  }
+  void plan(const std::string& rules) const {
+    std::ofstream{dir_ / "p.yaml"} << "waypoints: [[0.0, 16.5]]\nrules:\n" << rules;
+  }
+  std::string error_of(const std::filesystem::path& file) const {
+    try {
+      static_cast<void>(load_checked_scenario(file));
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(CrossReferences, ATypoInARuleLabelIsRefusedWithFileLineAndNearestName) {
+  // The case: `of: bench1` named no landmark, the rule never acted and the robot drove
+  // past the bench on the wrong side.
+  plan("  - {keep: right, of: bench_1, clearance_m: 0.9}\n  - {keep: left, of: bench1}\n");
+  const std::string e = error_of(scenario("obstacles: [bench_1, bench_2]\n"));
+  EXPECT_NE(e.find((dir_ / "p.yaml").string() + ":4: rules[1].of: 'bench1' names no landmark"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("corridor.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("nearest: bench_1, bench_2"), std::string::npos) << e;
+}
+
+TEST_F(CrossReferences, ARuleOnALandmarkThatIsNoObstacleOfTheScenarioIsRefused) {
+  // bench_2 is a landmark of the world, but the scenario does not hand it to the navigator.
+  plan("  - {keep: right, of: bench_1}\n  - {keep: left, of: bench_2}\n");
+  const std::string e = error_of(scenario("obstacles: [bench_1]\n"));
+  EXPECT_NE(e.find((dir_ / "p.yaml").string() +
+                   ":4: rules[1].of: 'bench_2' is not one of the "
+                   "obstacles of " +
+                   (dir_ / "s.yaml").string()),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("obstacles: [bench_2]"), std::string::npos) << e;
+}
+
+TEST_F(CrossReferences, EveryLabelOfTheScenarioNamesALandmark) {
+  plan("");
+  struct Case {
+    std::string extra;
+    std::string expected;
+  };
+  const Case cases[] = {
+      {"known_landmarks: [target_a, target_d]\n", ":6: known_landmarks[1]: 'target_d'"},
+      {"obstacles: [bench_3]\n", ":6: obstacles[0]: 'bench_3'"},
+      {"prior_landmarks:\n  - {label: target_b}\n  - {label: trget_c}\n",
+       ":8: prior_landmarks[1].label: 'trget_c'"},
+      {"fixation: scripted\nscript:\n  - [f01, f02]\n  - [f03, f4]\n", ":9: script[1][1]: 'f4'"},
+      {"refixate: f13\n", ":6: refixate: 'f13'"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.extra);
+    const std::string e = error_of(scenario(c.extra));
+    EXPECT_NE(e.find((dir_ / "s.yaml").string() + c.expected + " names no landmark of the world"),
+              std::string::npos)
+        << e;
+    EXPECT_NE(e.find("nearest: "), std::string::npos) << e;
+  }
+}
+
+TEST_F(CrossReferences, FilesTheScenarioNamesMustExistAndAreNamedWithTheirLine) {
+  plan("");
+  const std::string e = error_of(scenario("", "worlds/coridor.yaml"));
+  EXPECT_NE(e.find((dir_ / "s.yaml").string() + ":2: world: '" + VERGENCE_CONFIG_DIR +
+                   "/worlds/coridor.yaml' does not exist"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("nearest: corridor.yaml"), std::string::npos) << e;
+  std::ofstream{dir_ / "s2.yaml"} << "name: s\nworld: w.yaml\nrobot: r.yaml\n"
+                                     "head_geometry: h.yaml\nplan: sub\n";
+  std::filesystem::create_directories(dir_ / "sub");
+  std::ofstream{dir_ / "w.yaml"} << "x: 1\n";
+  std::ofstream{dir_ / "r.yaml"} << "x: 1\n";
+  std::ofstream{dir_ / "h.yaml"} << "x: 1\n";
+  const std::string folder = error_of(dir_ / "s2.yaml");
+  EXPECT_NE(folder.find(":5: plan: '" + (dir_ / "sub").string() + "' is not a regular file"),
+            std::string::npos)
+      << folder;
+}
+
+TEST_F(CrossReferences, NonRegularAndHugeScenarioFilesAreRefusedWithoutReading) {
+  const auto error = [](const std::filesystem::path& p) {
+    try {
+      static_cast<void>(read_scenario_file(p));
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("/dev/zero").find("/dev/zero: the scenario file is a character device"),
+            std::string::npos)
+      << error("/dev/zero");
+  const std::filesystem::path fifo = dir_ / "fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NE(error(fifo).find("is a FIFO, not a regular file"), std::string::npos) << error(fifo);
+  std::ofstream{dir_ / "big.yaml"} << std::string(2U << 20U, '#');
+  EXPECT_NE(error(dir_ / "big.yaml").find("is 2 MiB; files of this kind are at most 1 MiB"),
+            std::string::npos)
+      << error(dir_ / "big.yaml");
+}
+
+#ifdef VERGENCE_EXE
+TEST_F(CrossReferences, VergenceRunRefusesATypoBeforeItStartsWithExit2) {
+  plan("  - {keep: right, of: bench1}\n");
+  const std::filesystem::path s = scenario("obstacles: [bench_1]\n");
+  const testing::CliResult r = testing::run_cli(
+      VERGENCE_EXE, "run --quiet --scenario " + s.string() + " --out " + (dir_ / "out").string(),
+      dir_);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("rules[0].of: 'bench1' names no landmark"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out"));
+  const testing::CliResult zero = testing::run_cli(VERGENCE_EXE, "run --scenario /dev/zero", dir_);
+  EXPECT_EQ(zero.exit_code, 2) << zero.err;
+  EXPECT_NE(zero.err.find("/dev/zero: the scenario file is a character device"), std::string::npos)
+      << zero.err;
+}
+#endif
 
 TEST(Scenario, NamesResolveUnderTheConfigDirectory) {
   EXPECT_EQ(resolve_scenario("corridor-round-trip", "/c"),

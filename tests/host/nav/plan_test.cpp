@@ -3,7 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "vergence/nav/plan.hpp"
@@ -149,6 +153,43 @@ TEST(PlanErrors, MissingFileIsNamed) {
     EXPECT_THAT(std::string(e.what()), HasSubstr("/nonexistent/plans/nowhere.yaml"));
     EXPECT_THAT(std::string(e.what()), HasSubstr("cannot open"));
   }
+}
+
+TEST(PlanParse, RulesRememberTheLineOfTheirLabel) {
+  // The line is what a cross-reference error (app::check_references) points the user at.
+  const Plan plan = parse_plan(
+      "waypoints: [[0, 1]]\nrules:\n  - {keep: left, of: bench_1}\n  - keep: right\n"
+      "    of: bench_2\n",
+      "p.yaml");
+  ASSERT_EQ(plan.rules.size(), 2U);
+  EXPECT_EQ(plan.rules[0].line, 3);
+  EXPECT_EQ(plan.rules[1].line, 5);
+}
+
+TEST(PlanErrors, OnlyRegularFilesOfBoundedSizeAreRead) {
+  // /dev/zero would be read until memory runs out, a FIFO would block the reader forever.
+  const auto error_of = [](const std::filesystem::path& p) {
+    try {
+      static_cast<void>(load_plan(p));
+    } catch (const NavError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no NavError");
+  };
+  EXPECT_THAT(error_of("/dev/zero"), HasSubstr("/dev/zero"));
+  EXPECT_THAT(error_of("/dev/zero"), HasSubstr("is a character device, not a regular file"));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("vergence-plan-files-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path fifo = dir / "plan.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_THAT(error_of(fifo), HasSubstr("is a FIFO, not a regular file"));
+  EXPECT_THAT(error_of(dir), HasSubstr("is a folder, not a regular file"));
+  const std::filesystem::path big = dir / "big.yaml";
+  std::ofstream(big) << "waypoints: [[0, 1]]\n" << std::string(2U << 20U, '#') << "\n";
+  EXPECT_THAT(error_of(big), HasSubstr("at most 1 MiB"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PlanErrors, ValidateCatchesPlansBuiltInCode) {

@@ -2,10 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <system_error>
+#include <vector>
 
 namespace vergence::app {
 namespace {
@@ -165,6 +168,7 @@ CampusScenario parse_campus_scenario(const std::string& yaml_text,
     s.description = r.text(root, "description", "", false);
     const std::filesystem::path w = r.text(root, "world", "", true);
     s.world = w.is_absolute() ? w : (file.parent_path() / w).lexically_normal();
+    s.world_line = root["world"].Mark().is_null() ? 0 : root["world"].Mark().line + 1;
     s.duration_s = r.number(root, "duration_s", "", s.duration_s, 1.0, 3600.0);
     s.scan_period_s = r.number(root, "scan_period_s", "", s.scan_period_s, 0.01, 1.0);
     s.gps_period_s = r.number(root, "gps_period_s", "", s.gps_period_s, 0.01, 10.0);
@@ -243,6 +247,7 @@ CampusScenario parse_campus_scenario(const std::string& yaml_text,
       if (!(s.overtaking_to_s > s.overtaking_from_s))
         r.fail("overtaking.to_s", "must be later than from_s");
       s.overtaking_pedestrian = r.text(o, "pedestrian", "overtaking", true);
+      s.overtaking_pedestrian_line = o["pedestrian"].Mark().line + 1;
     }
     return s;
   } catch (const YAML::Exception& e) {
@@ -252,6 +257,30 @@ CampusScenario parse_campus_scenario(const std::string& yaml_text,
 
 CampusScenario load_campus_scenario(const std::filesystem::path& file) {
   return parse_campus_scenario(read_scenario_file(file), file);
+}
+
+world::Scene check_campus_references(const CampusScenario& sc) {
+  const auto at = [&](int line) {
+    return sc.file.string() + (line > 0 ? ":" + std::to_string(line) : std::string{});
+  };
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(sc.world, ec)) {
+    throw ScenarioError{at(sc.world_line) + ": world: '" + sc.world.string() +
+                        "' is not a file (paths are relative to the scenario file)"};
+  }
+  world::Scene scene = world::load_scene(sc.world.string());
+  if (!sc.overtaking_pedestrian.empty()) {
+    std::vector<std::string> movers;
+    for (const auto& m : scene.movers)
+      movers.push_back(m.name);
+    if (std::find(movers.begin(), movers.end(), sc.overtaking_pedestrian) == movers.end()) {
+      throw ScenarioError{at(sc.overtaking_pedestrian_line) + ": overtaking.pedestrian: '" +
+                          sc.overtaking_pedestrian + "' names no mover of the world " +
+                          sc.world.string() + " (" +
+                          nearest_names(sc.overtaking_pedestrian, movers) + ")"};
+    }
+  }
+  return scene;
 }
 
 }  // namespace vergence::app

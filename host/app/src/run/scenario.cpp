@@ -1,11 +1,16 @@
 #include "vergence/app/run/scenario.hpp"
 
+#include "vergence/common/read_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
+#include <system_error>
+#include <vector>
 
 namespace vergence::app {
 namespace {
@@ -41,16 +46,21 @@ class Reader {
     }
     return v;
   }
-  std::vector<std::string> labels(const char* key) const {
+  std::vector<std::string> labels(const char* key, std::map<std::string, int>& lines) const {
     std::vector<std::string> out;
     const YAML::Node n = root_[key];
     if (!n) return out;
     if (!n.IsSequence()) fail(key, "must be a list of landmark labels");
     for (const auto& e : n) {
       if (!e.IsScalar()) fail(key, "must be a list of landmark labels");
+      lines[std::string(key) + "[" + std::to_string(out.size()) + "]"] = line_of(e);
       out.push_back(e.as<std::string>());
     }
     return out;
+  }
+  static int line_of(const YAML::Node& n) {
+    const YAML::Mark mark = n.Mark();
+    return mark.is_null() ? 0 : mark.line + 1;
   }
   std::filesystem::path path(const char* key, const std::filesystem::path& dir) const {
     const std::filesystem::path p = text(key, true);
@@ -114,6 +124,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
     s.robot = r.path("robot", dir);
     s.head_geometry = r.path("head_geometry", dir);
     s.plan = r.path("plan", dir);
+    for (const char* key : {"world", "robot", "head_geometry", "plan", "refixate"}) {
+      if (const YAML::Node n = root[key]) s.lines[key] = Reader::line_of(n);
+    }
     s.max_sim_time_s = r.number("max_sim_time_s", s.max_sim_time_s, 1.0, 86400.0);
     s.frame_rate_hz = r.number("frame_rate_hz", s.frame_rate_hz, 1.0, 100.0);
     const std::string fixation = r.text("fixation", false);
@@ -133,6 +146,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
         std::vector<std::string> labels;
         for (const auto& l : leg) {
           if (!l.IsScalar()) r.fail("script", "labels must be strings");
+          s.lines["script[" + std::to_string(s.script.size()) + "][" +
+                  std::to_string(labels.size()) + "]"] = Reader::line_of(l);
           labels.push_back(l.as<std::string>());
         }
         s.script.push_back(std::move(labels));
@@ -164,14 +179,16 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
       s.head_max_accel_rad_s2 =
           r.number_of(h["max_accel_rad_s2"], "head_limits.max_accel_rad_s2", 0.1, 2000.0);
     }
-    s.known_landmarks = r.labels("known_landmarks");
-    s.obstacles = r.labels("obstacles");
+    s.known_landmarks = r.labels("known_landmarks", s.lines);
+    s.obstacles = r.labels("obstacles", s.lines);
     if (const YAML::Node p = root["prior_landmarks"]) {
       if (!p.IsSequence()) r.fail("prior_landmarks", "must be a list of {label, sigma_m}");
       for (const auto& e : p) {
         if (!e.IsMap() || !e["label"] || !e["label"].IsScalar())
           r.fail("prior_landmarks", "each entry needs a label");
         PriorLandmark pl;
+        s.lines["prior_landmarks[" + std::to_string(s.prior_landmarks.size()) + "].label"] =
+            Reader::line_of(e["label"]);
         pl.label = e["label"].as<std::string>();
         if (e["sigma_m"]) pl.sigma_m = r.number_of(e["sigma_m"], "prior_landmarks.sigma_m", 0, 10);
         s.prior_landmarks.push_back(pl);
@@ -208,15 +225,138 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
 }
 
 std::string read_scenario_file(const std::filesystem::path& file) {
-  std::ifstream in{file};
-  if (!in) throw ScenarioError{file.string() + ": cannot open the scenario file"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  // A scenario file is a few lines; parse_scenario refuses more than 1 MiB as well.
+  const common::FileText text = common::read_file_bounded(file, 1U << 20U);
+  if (!text.ok) throw ScenarioError{file.string() + ": the scenario file " + text.error};
+  return text.text;
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
   return parse_scenario(read_scenario_file(file), file);
+}
+
+namespace {
+
+// Levenshtein distance, for "did you mean" lists.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j)
+    row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string at(const std::filesystem::path& file, int line) {
+  return file.string() + (line > 0 ? ":" + std::to_string(line) : std::string{});
+}
+
+// A file the scenario names: it must be a regular file (the loaders say what is wrong inside).
+void check_named_file(const Scenario& sc, const char* key, const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) return;
+  const bool exists = std::filesystem::exists(path, ec);
+  const std::filesystem::path dir = path.parent_path();
+  std::vector<std::string> siblings;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".yaml") siblings.push_back(e.path().filename().string());
+  }
+  std::sort(siblings.begin(), siblings.end());
+  const std::string hint =
+      ec ? "its folder " + dir.string() + " does not exist either"
+         : nearest_names(path.filename().string(), siblings) + " in " + dir.string();
+  throw ScenarioError{at(sc.file, sc.line_of(key)) + ": " + key + ": '" + path.string() + "' " +
+                      (exists ? "is not a regular file" : "does not exist") + " (" + hint +
+                      "; paths are relative to the scenario file)"};
+}
+
+}  // namespace
+
+std::string nearest_names(const std::string& wrong, std::vector<std::string> names) {
+  if (names.empty()) return "there are none";
+  std::stable_sort(names.begin(), names.end(), [&](const std::string& x, const std::string& y) {
+    return edit_distance(wrong, x) < edit_distance(wrong, y);
+  });
+  const std::size_t close = std::max<std::size_t>(2, wrong.size() / 3);
+  std::vector<std::string> shown;
+  for (const auto& n : names) {
+    if (edit_distance(wrong, n) <= close && shown.size() < 3) shown.push_back(n);
+  }
+  const bool nearest = !shown.empty();
+  if (!nearest) {
+    shown.assign(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(
+                                                    std::min<std::size_t>(names.size(), 8)));
+  }
+  std::string out = nearest ? "nearest: " : "valid: ";
+  for (std::size_t i = 0; i < shown.size(); ++i)
+    out += (i == 0 ? "" : ", ") + shown[i];
+  if (!nearest && names.size() > shown.size()) out += ", ...";
+  return out;
+}
+
+void check_references(const Scenario& sc, const nav::Plan& plan,
+                      const std::vector<world::Landmark>& landmarks) {
+  std::vector<std::string> labels;
+  for (const auto& l : landmarks)
+    labels.push_back(l.label);
+  const auto known = [&](const std::string& label) {
+    return std::find(labels.begin(), labels.end(), label) != labels.end();
+  };
+  const auto check = [&](const std::string& key, const std::string& label) {
+    if (known(label)) return;
+    throw ScenarioError{at(sc.file, sc.line_of(key)) + ": " + key + ": '" + label +
+                        "' names no landmark of the world " + sc.world.string() + " (" +
+                        nearest_names(label, labels) + ")"};
+  };
+  for (std::size_t i = 0; i < sc.known_landmarks.size(); ++i)
+    check("known_landmarks[" + std::to_string(i) + "]", sc.known_landmarks[i]);
+  for (std::size_t i = 0; i < sc.prior_landmarks.size(); ++i)
+    check("prior_landmarks[" + std::to_string(i) + "].label", sc.prior_landmarks[i].label);
+  for (std::size_t i = 0; i < sc.obstacles.size(); ++i)
+    check("obstacles[" + std::to_string(i) + "]", sc.obstacles[i]);
+  for (std::size_t i = 0; i < sc.script.size(); ++i) {
+    for (std::size_t j = 0; j < sc.script[i].size(); ++j)
+      check("script[" + std::to_string(i) + "][" + std::to_string(j) + "]", sc.script[i][j]);
+  }
+  if (!sc.refixate.empty()) check("refixate", sc.refixate);
+  // The plan's rules: a label that names nothing, or a landmark the scenario does not hand the
+  // navigator as an obstacle, would turn the rule off without a word.
+  for (std::size_t i = 0; i < plan.rules.size(); ++i) {
+    const nav::ObstacleRule& rule = plan.rules[i];
+    const std::string where =
+        at(sc.plan, rule.line) + ": rules[" + std::to_string(i) + "].of: '" + rule.landmark + "' ";
+    if (!known(rule.landmark)) {
+      throw ScenarioError{where + "names no landmark of the world " + sc.world.string() + " (" +
+                          nearest_names(rule.landmark, labels) + ")"};
+    }
+    if (std::find(sc.obstacles.begin(), sc.obstacles.end(), rule.landmark) == sc.obstacles.end()) {
+      throw ScenarioError{where + "is not one of the obstacles of " + at(sc.file, 0) +
+                          ", so the rule would never act: add it to that file's obstacles: [" +
+                          rule.landmark + "]"};
+    }
+  }
+}
+
+CheckedScenario load_checked_scenario(const std::filesystem::path& file,
+                                      bool head_geometry_overridden) {
+  CheckedScenario out;
+  out.scenario = load_scenario(file);
+  const Scenario& sc = out.scenario;
+  check_named_file(sc, "world", sc.world);
+  check_named_file(sc, "robot", sc.robot);
+  if (!head_geometry_overridden) check_named_file(sc, "head_geometry", sc.head_geometry);
+  check_named_file(sc, "plan", sc.plan);
+  out.plan = nav::load_plan(sc.plan);
+  out.landmarks = world::load_scene(sc.world.string()).landmarks;
+  check_references(sc, out.plan, out.landmarks);
+  return out;
 }
 
 std::filesystem::path resolve_scenario(const std::string& name_or_path,

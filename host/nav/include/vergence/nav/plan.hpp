@@ -42,6 +42,7 @@ struct ObstacleRule {
   std::string landmark;      // label of a landmark in the map
   Side side = Side::kLeft;   // the side of the landmark that the robot keeps to
   double clearance_m = 0.6;  // distance from the landmark of the point steered at to pass it
+  int line = 0;              // 1-based line of `of` in the plan file (0: built in code)
 };
 
 enum class MotionMode {

@@ -89,6 +89,8 @@ struct CampusScenario {
   double overtaking_to_s = 0.0;
   std::string overtaking_pedestrian;
   std::vector<CampusVehicle> vehicles;  // exactly two
+  int world_line = 0;                   // 1-based lines of the cross-references, for errors
+  int overtaking_pedestrian_line = 0;
 
   const CampusVehicle* find_vehicle(const std::string& name) const;
 };
@@ -101,6 +103,12 @@ std::string scenario_kind(const std::filesystem::path& file);
 CampusScenario parse_campus_scenario(const std::string& yaml_text,
                                      const std::filesystem::path& file);
 CampusScenario load_campus_scenario(const std::filesystem::path& file);
+
+// load_campus_scenario, then its cross-references checked before anything starts: the world
+// file exists and is valid, and overtaking.pedestrian names one of its movers (a typo used to
+// leave the overtaking metrics without their pedestrian). Returns the world's scene. Throws
+// ScenarioError "FILE:LINE: KEY: 'bad' ... (nearest: ...)"; WorldError passes through.
+world::Scene check_campus_references(const CampusScenario& sc);
 
 }  // namespace vergence::app
 

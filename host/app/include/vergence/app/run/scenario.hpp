@@ -23,8 +23,12 @@
 //                    rotation_per_m_rad: 0.02}  # the host's odometry model (slam::OdometryOptions)
 #pragma once
 
+#include "vergence/nav/plan.hpp"
+#include "vergence/world/scene.hpp"
+
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -74,11 +78,45 @@ struct Scenario {
   std::optional<double> odometry_translation_fraction;
   std::optional<double> odometry_rotation_fraction;
   std::optional<double> odometry_rotation_per_m_rad;
+  // Where each cross-reference stands in the file, for the errors of check_references: the
+  // 1-based line by key path ("world", "plan", "obstacles[1]", "prior_landmarks[0].label",
+  // "script[0][2]", "refixate", ...).
+  std::map<std::string, int> lines;
+  int line_of(const std::string& key) const {
+    const auto it = lines.find(key);
+    return it == lines.end() ? 0 : it->second;
+  }
+};
+
+// A scenario with what it names: the plan, and the landmarks of its world file.
+struct CheckedScenario {
+  Scenario scenario;
+  nav::Plan plan;
+  std::vector<world::Landmark> landmarks;
 };
 
 // Throws ScenarioError naming the file, the key and what is wrong.
 Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file);
 Scenario load_scenario(const std::filesystem::path& file);
+// load_scenario, then every cross-reference checked at load time, before anything starts: the
+// files it names (world, robot, head_geometry, plan) exist, the plan and the world are valid,
+// every landmark label (known_landmarks, prior_landmarks, obstacles, script, refixate, and the
+// plan's rules[].of) names a landmark of the world, and every rule's landmark is one of the
+// scenario's obstacles (otherwise the navigator never sees it and the rule is silently off).
+// Throws ScenarioError "FILE:LINE: KEY: 'bad' ... (nearest: a, b)" naming the file that holds
+// the bad reference; NavError and WorldError of the plan and world pass through.
+// `head_geometry_overridden` (vergence run --head-geometry): the scenario's own head file is not
+// used, so it need not exist.
+CheckedScenario load_checked_scenario(const std::filesystem::path& file,
+                                      bool head_geometry_overridden = false);
+// The label checks of load_checked_scenario on parts already loaded.
+void check_references(const Scenario& sc, const nav::Plan& plan,
+                      const std::vector<world::Landmark>& landmarks);
+
+// "nearest: a, b" (up to three names close to `wrong` by edit distance), else "valid: ..." (the
+// first eight), else "there are none": the hint of a cross-reference error.
+std::string nearest_names(const std::string& wrong, std::vector<std::string> names);
+
 // The text of a scenario file; ScenarioError when it cannot be read.
 std::string read_scenario_file(const std::filesystem::path& file);
 // NAME → config/scenarios/NAME.yaml under `config_dir`; a path to a file is taken as it is.
