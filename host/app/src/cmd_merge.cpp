@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -58,8 +59,28 @@ grid::OccupancyGrid load(const std::string& path) {
   try {
     return grid::load_map(path);
   } catch (const grid::MapFileError& e) {
-    throw CommandError{e.what()};
+    throw vergence::app::usage_error(e.what());
   }
+}
+
+// Before the search: the merged map of any pose the search can return must fit, so that a huge
+// resolution or a far origin is refused in a second, naming the files, not after the search.
+void check_merge_fits(const MergeArgs& args, const grid::OccupancyGrid& a,
+                      const grid::OccupancyGrid& b, const grid::Pose2& prior, double spread_m) {
+  const grid::MergeExtent e = grid::merge_extent_bound(a, b, prior, spread_m);
+  if (e.fits()) return;
+  char size[64];
+  std::snprintf(size, sizeof size, "%.3g x %.3g", e.width_cells, e.height_cells);
+  char a_res[32];
+  char b_res[32];
+  std::snprintf(a_res, sizeof a_res, "%.3g", a.resolution_m());
+  std::snprintf(b_res, sizeof b_res, "%.3g", b.resolution_m());
+  throw vergence::app::usage_error(
+      args.map_a + " and " + args.map_b + ": the merged map could be " + size + " cells of " +
+      a_res + " m (at most " + std::to_string(grid::kMaxMergeCells) + " a side, " +
+      std::to_string(static_cast<long long>(grid::kMaxMergedCells)) +
+      " in all): check both files' resolution (A " + a_res + " m, B " + b_res +
+      " m) and origin, and --init");
 }
 
 void run_merge(const MergeArgs& args) {
@@ -68,6 +89,7 @@ void run_merge(const MergeArgs& args) {
   const grid::Pose2 prior = args.init.empty() ? grid::Pose2{} : parse_init(args.init);
   grid::GeneticMergerOptions ga;
   ga.seed = args.seed;
+  check_merge_fits(args, a, b, prior, ga.init_spread_xy_m);
   const auto t0 = std::chrono::steady_clock::now();
   const grid::MergeObjective objective(a, b);
   if (objective.point_count() == 0) {
@@ -100,6 +122,8 @@ void run_merge(const MergeArgs& args) {
       grid::save_map(grid::merge_grids(a, b, r.b_in_a), args.out);
     } catch (const grid::MapFileError& e) {
       throw CommandError{e.what()};
+    } catch (const std::length_error& e) {
+      throw vergence::app::job_error(args.out + ": " + e.what());
     }
   }
   std::string overlay = args.overlay;

@@ -1,13 +1,18 @@
 #include "vergence/grid/map_io.hpp"
 
+#include "vergence/common/read_file.hpp"
+
 #include <yaml-cpp/yaml.h>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+#include <string_view>
 
 namespace vergence::grid {
 namespace {
@@ -31,6 +36,16 @@ double read_number(const YAML::Node& doc, const char* key, const std::string& so
 
 }  // namespace
 
+void check_map_cells(int width, int height, const std::string& source) {
+  const auto cells = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
+  if (cells > kMaxMapCells) {
+    fail(source, "the map has " + std::to_string(width) + " x " + std::to_string(height) + " = " +
+                     std::to_string(cells) + " cells; at most " + std::to_string(kMaxMapCells) +
+                     " (4096 x 4096) are read: downsample it (e.g. a coarser resolution) or crop "
+                     "it to the area to merge");
+  }
+}
+
 MapMetadata parse_map_yaml(std::string_view yaml_text, const std::string& source) {
   YAML::Node doc;
   try {
@@ -40,6 +55,18 @@ MapMetadata parse_map_yaml(std::string_view yaml_text, const std::string& source
   }
   if (!doc.IsMap())
     fail(source, "expected a YAML mapping with keys image, resolution, origin, ...");
+  // map_server's keys and no others: a misspelt key would otherwise be dropped silently and its
+  // default taken instead.
+  static constexpr std::string_view kKeys[] = {
+      "image", "resolution", "origin", "occupied_thresh", "free_thresh", "negate", "mode"};
+  for (const auto& entry : doc) {
+    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string{};
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
+      fail(source, "unknown key '" + key +
+                       "' (a map_server map has image, resolution, origin, occupied_thresh, "
+                       "free_thresh, negate and mode)");
+    }
+  }
   MapMetadata meta;
   const YAML::Node image = doc["image"];
   if (!image || !image.IsScalar() || image.Scalar().empty()) {
@@ -70,14 +97,13 @@ MapMetadata parse_map_yaml(std::string_view yaml_text, const std::string& source
   }
   const YAML::Node negate = doc["negate"];
   if (!negate) fail(source, "missing key 'negate' (0 or 1)");
-  try {
-    meta.negate = negate.as<int>() != 0;
-  } catch (const YAML::Exception&) {
-    try {
-      meta.negate = negate.as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(source, "key 'negate' must be 0, 1, true or false");
-    }
+  const std::string negate_text = negate.IsScalar() ? negate.Scalar() : std::string{};
+  if (negate_text == "0" || negate_text == "false") {
+    meta.negate = false;
+  } else if (negate_text == "1" || negate_text == "true") {
+    meta.negate = true;
+  } else {
+    fail(source, "key 'negate' must be 0, 1, true or false, got '" + negate_text + "'");
   }
   if (const YAML::Node mode = doc["mode"]) {
     const std::string m = mode.IsScalar() ? mode.Scalar() : std::string{};
@@ -135,6 +161,7 @@ GrayImage decode_pgm(std::span<const std::uint8_t> bytes, const std::string& sou
     fail(source, "PGM size " + std::to_string(img.width) + " x " + std::to_string(img.height) +
                      " is outside 1.." + std::to_string(kMaxMapDimension));
   }
+  check_map_cells(img.width, img.height, source);
   if (maxval <= 0 || maxval > 65535) fail(source, "PGM maximum value must be in 1..65535");
   const std::size_t n = static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height);
   const std::size_t sample_bytes = maxval > 255 ? 2 : 1;
@@ -226,26 +253,35 @@ std::vector<std::int8_t> cells_from_grid(const OccupancyGrid& grid) {
 
 OccupancyGrid load_map(const std::filesystem::path& yaml_path) {
   const std::string src = yaml_path.string();
-  std::ifstream yin(yaml_path);
-  if (!yin) fail(src, "cannot open the map YAML file");
-  std::stringstream ss;
-  ss << yin.rdbuf();
-  const MapMetadata meta = parse_map_yaml(ss.str(), src);
+  const common::FileText yaml = common::read_file_bounded(yaml_path, common::kMaxYamlFileBytes);
+  if (!yaml.ok) fail(src, "the map YAML file " + yaml.error);
+  const MapMetadata meta = parse_map_yaml(yaml.text, src);
   std::filesystem::path image_path(meta.image);
   if (image_path.is_relative()) image_path = yaml_path.parent_path() / image_path;
   const std::string isrc = image_path.string();
-  std::ifstream iin(image_path, std::ios::binary);
-  if (!iin) fail(src, "key 'image': cannot open '" + isrc + "'");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(iin)),
-                                        std::istreambuf_iterator<char>());
+  const common::FileText image = common::read_file_bounded(image_path, kMaxMapImageBytes);
+  if (!image.ok) fail(src, "key 'image': '" + isrc + "' " + image.error);
+  if (image.text.empty()) {
+    fail(src, "key 'image': '" + isrc + "' is empty; expected a PGM or PNG image");
+  }
+  const std::span<const std::uint8_t> bytes{
+      reinterpret_cast<const std::uint8_t*>(image.text.data()), image.text.size()};
   GrayImage img;
   if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')) {
     img = decode_pgm(bytes, isrc);
   } else {
     // Other formats (PNG, BMP, ...) through OpenCV, averaged to grey as map_server does.
-    const cv::Mat m = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+    cv::Mat m;
+    try {
+      const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8U,
+                        const_cast<std::uint8_t*>(bytes.data()));
+      m = cv::imdecode(raw, cv::IMREAD_GRAYSCALE);
+    } catch (const cv::Exception& e) {
+      fail(isrc, "not an image that can be read (expected a PGM or PNG): " + e.msg);
+    }
     if (m.empty()) fail(isrc, "not an image that can be read (expected a PGM or PNG)");
     if (m.cols > kMaxMapDimension || m.rows > kMaxMapDimension) fail(isrc, "image too large");
+    check_map_cells(m.cols, m.rows, isrc);
     img.width = m.cols;
     img.height = m.rows;
     img.pixels.assign(m.datastart, m.dataend);

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace vergence::grid {
 namespace {
@@ -24,16 +27,57 @@ void extend_bounds(const OccupancyGrid& a, const OccupancyGrid& b, const Pose2& 
   }
 }
 
+bool extent_fits(double w, double h) {
+  return std::isfinite(w) && std::isfinite(h) && w <= kMaxMergeCells && h <= kMaxMergeCells &&
+         w * h <= kMaxMergedCells;
+}
+
 }  // namespace
+
+bool MergeExtent::fits() const {
+  return extent_fits(width_cells, height_cells);
+}
+
+MergeExtent merge_extent_bound(const OccupancyGrid& a, const OccupancyGrid& b, const Pose2& prior,
+                               double spread_xy_m) {
+  // B's content lies within radius_m of B's map frame origin, which lies within the square of
+  // half-side spread_xy_m around prior: a disc of radius radius_m + sqrt(2) spread around it.
+  double radius_m = 0.0;
+  const double bw = b.width();
+  const double bh = b.height();
+  for (const Eigen::Vector2d& c : {Eigen::Vector2d{0, 0}, Eigen::Vector2d{bw, 0},
+                                   Eigen::Vector2d{0, bh}, Eigen::Vector2d{bw, bh}}) {
+    radius_m = std::max(radius_m, b.grid_to_map(c).norm());
+  }
+  radius_m += std::sqrt(2.0) * std::abs(spread_xy_m);
+  const Eigen::Vector2d centre = a.map_to_grid({prior.x, prior.y});
+  const double r = radius_m / a.resolution_m();
+  const double lo_x = std::min(0.0, centre.x() - r);
+  const double lo_y = std::min(0.0, centre.y() - r);
+  const double hi_x = std::max(static_cast<double>(a.width()), centre.x() + r);
+  const double hi_y = std::max(static_cast<double>(a.height()), centre.y() + r);
+  return {std::ceil(hi_x - lo_x) + 1.0, std::ceil(hi_y - lo_y) + 1.0};
+}
 
 OccupancyGrid merge_grids(const OccupancyGrid& a, const OccupancyGrid& b, const Pose2& b_in_a) {
   Eigen::Vector2d lo;
   Eigen::Vector2d hi;
   extend_bounds(a, b, b_in_a, lo, hi);
-  const int x0 = static_cast<int>(std::floor(lo.x()));
-  const int y0 = static_cast<int>(std::floor(lo.y()));
-  const int w = std::min(static_cast<int>(std::ceil(hi.x())) - x0, kMaxMergeCells);
-  const int h = std::min(static_cast<int>(std::ceil(hi.y())) - y0, kMaxMergeCells);
+  // In double first: a huge resolution or a far origin must not wrap an int.
+  const double lo_x = std::floor(lo.x());
+  const double lo_y = std::floor(lo.y());
+  const double w_cells = std::ceil(hi.x()) - lo_x;
+  const double h_cells = std::ceil(hi.y()) - lo_y;
+  if (!extent_fits(w_cells, h_cells)) {
+    throw std::length_error(
+        "the merged map would be " + std::to_string(w_cells) + " x " + std::to_string(h_cells) +
+        " cells; at most " + std::to_string(kMaxMergeCells) + " a side and " +
+        std::to_string(static_cast<long long>(kMaxMergedCells)) + " in all are made");
+  }
+  const int x0 = static_cast<int>(lo_x);
+  const int y0 = static_cast<int>(lo_y);
+  const int w = static_cast<int>(w_cells);
+  const int h = static_cast<int>(h_cells);
   const Pose2 origin = a.origin().compose(Pose2{x0 * a.resolution_m(), y0 * a.resolution_m(), 0.0});
   OccupancyGrid out(w, h, a.resolution_m(), origin);
   const Pose2 a_in_b = b_in_a.inverse();

@@ -114,6 +114,53 @@ TEST_F(MergeCli, BadInputFilesAreClearErrorsWithANonzeroExit) {
   EXPECT_NE(r.err.find("--init"), std::string::npos) << r.err;
 }
 
+TEST_F(MergeCli, AMergedMapTooLargeIsRefusedBeforeTheSearchNamingTheFiles) {
+  // A huge resolution or a far origin of B: the merged map would not fit in an int a side. It
+  // used to fail after the whole search ("width and height must be positive, got 0 x
+  // -2147483648"), without a file name; now before it, with exit 2 and nothing on stdout.
+  const grid::MergeCase c = grid::make_merge_case(6);
+  grid::save_map(c.a, dir_ / "a.yaml");
+  grid::save_map(c.b, dir_ / "b.yaml");
+  const std::string a = (dir_ / "a.yaml").string();
+  const std::string tail = "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  std::ofstream{dir_ / "coarse.yaml"} << "image: b.pgm\nresolution: 1e6\norigin: [0, 0, 0]\n"
+                                      << tail;
+  std::ofstream{dir_ / "far.yaml"} << "image: b.pgm\nresolution: 0.1\norigin: [1e12, -3e11, 0]\n"
+                                   << tail;
+  for (const char* b : {"coarse.yaml", "far.yaml"}) {
+    SCOPED_TRACE(b);
+    const CliResult r =
+        merge(a + " " + (dir_ / b).string() + " --json --out " + (dir_ / "merged.yaml").string());
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;  // refused before the search printed a pose
+    EXPECT_NE(r.err.find(b), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("a.yaml"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("the merged map could be"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("2147483648"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "merged.yaml"));
+  }
+}
+
+TEST_F(MergeCli, AMapBeyondTheCellLimitIsRefusedWithTheLimitAndTheFile) {
+  // 5000 x 5000 cells (25 M; the limit is 2^24 = 16.8 M, docs/grid.md): refused at load, with
+  // the file named and what to do, instead of gigabytes and a minute of merging.
+  const grid::MergeCase c = grid::make_merge_case(7);
+  grid::save_map(c.a, dir_ / "a.yaml");
+  {
+    std::ofstream pgm{dir_ / "big.pgm", std::ios::binary};
+    pgm << "P5\n5000 5000\n255\n" << std::string(5000U * 5000U, '\xfe');
+  }
+  std::ofstream{dir_ / "big.yaml"} << "image: big.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n"
+                                      "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  const CliResult r =
+      merge((dir_ / "a.yaml").string() + " " + (dir_ / "big.yaml").string() + " --json");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find("big.pgm"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at most 16777216"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("downsample"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace vergence::app
 #endif

@@ -4,7 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
+#include <vector>
 
 namespace vergence::grid {
 namespace {
@@ -20,6 +22,18 @@ fs::path temp_dir(const std::string& name) {
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
+}
+
+std::string message_of_pgm(const fs::path& pgm) {
+  std::ifstream in(pgm, std::ios::binary);
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  try {
+    (void)decode_pgm(bytes, pgm.string());
+  } catch (const MapFileError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 std::string message_of(const fs::path& yaml) {
@@ -171,6 +185,58 @@ TEST(MapIo, BadFilesGiveClearErrors) {
   write(dir / "junk.pgm", "hello");
   write(dir / "junk.yaml", "image: junk.pgm\n" + ok_tail);
   EXPECT_NE(message_of(dir / "junk.yaml").find("junk.pgm"), std::string::npos);
+}
+
+TEST(MapIo, UnknownKeysAndBadNegateAreRefusedNamingKeyAndFile) {
+  const fs::path dir = temp_dir("keys");
+  write(dir / "good.pgm", "P5 2 2 255\n" + std::string(4, '\xfe'));
+  const std::string base =
+      "image: good.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n"
+      "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  write(dir / "typo.yaml", base + "negate: 0\nsmallhdr: 1\n");
+  const std::string typo = message_of(dir / "typo.yaml");
+  EXPECT_NE(typo.find("typo.yaml"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("unknown key 'smallhdr'"), std::string::npos) << typo;
+  write(dir / "negate.yaml", base + "negate: 2\n");
+  const std::string negate = message_of(dir / "negate.yaml");
+  EXPECT_NE(negate.find("negate.yaml"), std::string::npos) << negate;
+  EXPECT_NE(negate.find("'negate' must be 0, 1, true or false, got '2'"), std::string::npos)
+      << negate;
+  for (const char* ok : {"negate: 1\n", "negate: true\n", "negate: false\n"}) {
+    write(dir / "ok.yaml", base + ok);
+    EXPECT_EQ(message_of(dir / "ok.yaml"), "") << ok;
+  }
+}
+
+TEST(MapIo, ImagesThatAreFoldersEmptyOrTooLargeAreNamed) {
+  const fs::path dir = temp_dir("images");
+  const std::string tail =
+      "resolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  fs::create_directories(dir / "folder.pgm");
+  write(dir / "folder.yaml", "image: folder.pgm\n" + tail);
+  const std::string folder = message_of(dir / "folder.yaml");
+  EXPECT_NE(folder.find("folder.yaml"), std::string::npos) << folder;
+  EXPECT_NE(folder.find((dir / "folder.pgm").string() + "' is a folder"), std::string::npos)
+      << folder;
+  write(dir / "empty.pgm", "");
+  write(dir / "empty.yaml", "image: empty.pgm\n" + tail);
+  const std::string empty = message_of(dir / "empty.yaml");
+  EXPECT_NE(empty.find((dir / "empty.pgm").string() + "' is empty"), std::string::npos) << empty;
+  // A PNG that OpenCV cannot decode: named, not a raw library error.
+  write(dir / "broken.png", "\x89PNG\r\n\x1a\n not really");
+  write(dir / "broken.yaml", "image: broken.png\n" + tail);
+  const std::string broken = message_of(dir / "broken.yaml");
+  EXPECT_NE(broken.find("broken.png"), std::string::npos) << broken;
+  // The YAML itself must be a regular file: /dev/zero is not read until memory runs out.
+  const std::string zero = message_of("/dev/zero");
+  EXPECT_NE(zero.find("/dev/zero: the map YAML file is a character device"), std::string::npos)
+      << zero;
+  // More cells than kMaxMapCells: refused before the pixels are decoded.
+  write(dir / "cells.pgm", "P5 4097 4097 255\n" + std::string(4097U * 4097U, '\xfe'));
+  const std::string cells = message_of_pgm(dir / "cells.pgm");
+  EXPECT_NE(cells.find("cells.pgm"), std::string::npos) << cells;
+  EXPECT_NE(cells.find("4097 x 4097 = 16785409 cells; at most 16777216"), std::string::npos)
+      << cells;
 }
 
 TEST(MapIo, CellsOfGridFollowNavMsgs) {

@@ -44,8 +44,17 @@ struct GrayImage {
   std::vector<std::uint8_t> pixels;  // row-major, width * height
 };
 
-// Limits that keep a hostile file from exhausting memory.
+// Limits that keep a hostile or oversized file from exhausting memory (docs/grid.md): a side
+// of at most 20000 cells, and at most 2^24 cells in all (4096 x 4096; 205 m square at 5 cm).
+// Reading and merging cost some 30 bytes a cell, so the largest map takes about 0.5 GB;
+// a 20000 x 20000 map took 11 GB and a minute, and is refused with a hint to downsample.
 inline constexpr int kMaxMapDimension = 20000;
+inline constexpr std::uint64_t kMaxMapCells = std::uint64_t{1} << 24U;
+// The image file: 16-bit ASCII PGM needs up to 6 bytes a cell; PNG far less.
+inline constexpr std::uintmax_t kMaxMapImageBytes = 8 * kMaxMapCells;
+
+// Throws MapFileError naming `source` when width x height is more than kMaxMapCells.
+void check_map_cells(int width, int height, const std::string& source);
 
 // Parses the YAML text; `source` names the file in errors.
 MapMetadata parse_map_yaml(std::string_view yaml_text, const std::string& source);
