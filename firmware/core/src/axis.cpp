@@ -155,26 +155,36 @@ void Axis::apply_request(AxisRequest r, const TickConditions& c) {
         enter_idle();
       }
       return;
-    case AxisRequest::home:
-      if (faults_ != 0 || !(state_ == DriveState::disabled || state_ == DriveState::ready)) return;
+    case AxisRequest::home: {
+      // An enabled axis homes too, from where it holds at rest (not while a motion runs or
+      // waits), and operates again afterwards; an idle one ends ready.
+      const bool from_operating =
+          state_ == DriveState::operating && runner_.mode() == TrajectoryRunner::Mode::hold &&
+          q_head_.load(std::memory_order_relaxed) == tick_sync::load_acquire(q_tail_);
+      if (faults_ != 0 ||
+          !(state_ == DriveState::disabled || state_ == DriveState::ready || from_operating)) {
+        return;
+      }
       if (t_.homing_method == HomingMethod::none) {
         const std::int64_t offset = t_.homing_offset_counts - position_counts_;
         position_counts_ += offset;
         pos_est_q16_ += offset * kQ16One;
         homed_ = true;
         hold_here();
-        enter_idle();
+        if (!from_operating) enter_idle();
         return;
       }
       homed_ = false;
+      homing_resume_ = from_operating;
       hold_here();
-      integrator_q31_ = 0;
+      if (!from_operating) integrator_q31_ = 0;  // an operating axis keeps what holds it
       homing_phase_ = HomingPhase::search;
       homing_start_counts_ = position_counts_;
       prev_index_ = true;  // an index already high at the start is not an edge
       runner_.ramp(t_.homing_velocity_q32, t_.ramp_accel_q32);
       set_state(DriveState::homing);
       return;
+    }
     case AxisRequest::quick_stop:
       if (state_ == DriveState::operating || state_ == DriveState::homing) {
         if (state_ == DriveState::homing) homed_ = false;
@@ -240,7 +250,12 @@ void Axis::homing_step(std::uint32_t gpio, std::size_t i) {
   if (homing_phase_ == HomingPhase::stopping) {
     if (runner_.at_rest()) {
       homed_ = true;
-      enter_idle();
+      if (homing_resume_) {
+        runner_.hold(runner_.position_q32());  // hold where the search stopped
+        set_state(DriveState::operating);
+      } else {
+        enter_idle();
+      }
     }
     return;
   }

@@ -285,12 +285,23 @@ CommandResult Controller::request(AxisId axis, AxisRequest r, std::uint32_t clea
       if (!bridge_on(a.state)) return CommandResult::ok;
       if (a.state == DriveState::fault_reaction) return CommandResult::invalid_state;
       break;
-    case AxisRequest::home:
+    case AxisRequest::home: {
       if (a.faults != 0) return CommandResult::faulted;
-      if (a.state != DriveState::disabled && a.state != DriveState::ready) {
+      if (a.state == DriveState::operating) {
+        // An enabled axis homes from rest and operates again afterwards; not while a motion
+        // runs or waits to start (the tick checks the same).
+        TrajectoryRunner::Mode mode{};
+        read_consistent([&] { mode = axes_[i].reference().mode(); });
+        if (mode != TrajectoryRunner::Mode::hold || !axes_[i].motion_queue_empty()) {
+          return CommandResult::busy;
+        }
+      } else if (a.state != DriveState::disabled && a.state != DriveState::ready) {
         return CommandResult::invalid_state;
       }
+      // A search turns the bridge on: like enabling, it starts the watchdog afresh.
+      if (config_.axes[i].homing_method != HomingMethod::none) heartbeat();
       break;
+    }
     case AxisRequest::quick_stop:
       if (a.state != DriveState::operating && a.state != DriveState::homing) {
         return bridge_on(a.state) ? CommandResult::ok : CommandResult::invalid_state;

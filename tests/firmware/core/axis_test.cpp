@@ -269,8 +269,86 @@ TEST(AxisStates, DisableAndTransitions) {
   r.run(0.001);
   EXPECT_EQ(r.axis(AxisId::pan).state, DriveState::ready);
   EXPECT_FALSE(bridge(r, 0));
-  EXPECT_EQ(r.c.home(AxisId::elevation), CommandResult::invalid_state);  // operating
+  EXPECT_EQ(r.c.quick_stop(AxisId::elevation), CommandResult::ok);
+  r.run(0.001);
+  EXPECT_EQ(r.c.home(AxisId::elevation), CommandResult::invalid_state);  // quick_stop
   EXPECT_STREQ(to_string(DriveState::fault_reaction), "fault_reaction");
+}
+
+// `vergence head home` on an enabled head: an operating axis at rest homes without being
+// disabled first (its bridge stays on, so nothing sags) and operates again once homed; while
+// a motion runs the request is refused as busy.
+TEST(AxisHoming, OperatingAxisHomesFromRestAndOperatesAgain) {
+  Rig r;
+  AxisConfig& pan = r.cfg.axes[0];
+  pan.homing_method = HomingMethod::index_pulse;
+  pan.homing_direction = -1;
+  pan.homing_speed_rad_s = 0.2;
+  pan.homing_offset_rad = 0.25;
+  r.sim.index_at_rad[0] = -0.1;
+  r.start();
+  ASSERT_EQ(r.c.home(AxisId::pan), CommandResult::ok);
+  r.run(1.5);
+  ASSERT_EQ(r.axis(AxisId::pan).state, DriveState::ready);
+  ASSERT_EQ(r.c.enable(AxisId::pan), CommandResult::ok);
+  r.run(0.001);
+  ASSERT_EQ(r.c.move_to(AxisId::pan, 0.4), CommandResult::ok);
+  r.run(0.01);
+  EXPECT_EQ(r.c.home(AxisId::pan), CommandResult::busy);  // moving
+  r.run(0.5);
+  ASSERT_EQ(r.c.home(AxisId::pan), CommandResult::ok);  // holding at 0.4
+  r.run(0.01);
+  EXPECT_EQ(r.axis(AxisId::pan).state, DriveState::homing);
+  EXPECT_FALSE(r.axis(AxisId::pan).homed);
+  bool bridge_always_on = true;
+  r.run(2.0, [&] { bridge_always_on = bridge_always_on && bridge(r, 0); });
+  EXPECT_TRUE(bridge_always_on);
+  const AxisStatus a = r.axis(AxisId::pan);
+  EXPECT_EQ(a.state, DriveState::operating);
+  EXPECT_TRUE(a.homed);
+  EXPECT_EQ(a.faults, 0u);
+  EXPECT_NEAR(a.position_rad - r.sim.motors[0].joint_rad(), 0.25 - (-0.1), 3e-4);
+  // It holds (no ramp left running) and takes motions at once.
+  EXPECT_EQ(r.axis(AxisId::pan).reference_velocity_rad_s, 0.0);
+  ASSERT_EQ(r.c.move_to(AxisId::pan, 0.25), CommandResult::ok);
+  r.run(0.5);
+  EXPECT_NEAR(r.sim.motors[0].joint_rad(), -0.1, 5e-4);
+}
+
+// Homing method none on an operating axis re-zeroes where it holds, without a step.
+TEST(AxisHoming, MethodNoneRezeroesAnOperatingAxisInPlace) {
+  Rig r;
+  r.cfg.axes[1].homing_offset_rad = 0.1;
+  r.start();
+  r.enable_all();
+  ASSERT_EQ(r.c.move_to(AxisId::elevation, 0.3), CommandResult::ok);
+  r.run(0.5);
+  const double joint = r.sim.motors[1].joint_rad();
+  ASSERT_EQ(r.c.home(AxisId::elevation), CommandResult::ok);
+  r.run(0.2);
+  const AxisStatus a = r.axis(AxisId::elevation);
+  EXPECT_EQ(a.state, DriveState::operating);
+  EXPECT_EQ(a.faults, 0u);
+  EXPECT_NEAR(a.position_rad, 0.1, 2e-4);
+  EXPECT_NEAR(r.sim.motors[1].joint_rad(), joint, 2e-4);
+}
+
+// A homing search turns the bridge on, so like enabling it gives the host a fresh heartbeat
+// timeout: a host that sent its last heartbeat a while ago is not faulted on the first tick.
+TEST(AxisHoming, HomingStartsTheWatchdogAfresh) {
+  Rig r;
+  r.cfg.axes[0].homing_method = HomingMethod::index_pulse;
+  r.cfg.axes[0].homing_speed_rad_s = 0.2;
+  r.sim.index_at_rad[0] = -0.5;  // far: the search outlasts the timeout
+  r.start();
+  r.send_heartbeats = false;
+  r.run(0.5);
+  ASSERT_EQ(r.c.home(AxisId::pan), CommandResult::ok);
+  r.run(0.05);
+  EXPECT_EQ(r.axis(AxisId::pan).state, DriveState::homing);
+  EXPECT_EQ(r.axis(AxisId::pan).faults, 0u);
+  r.run(0.2);  // no heartbeat since: the watchdog stops the search
+  EXPECT_NE(r.axis(AxisId::pan).faults & fault::heartbeat_lost, 0u);
 }
 
 // Homing on the index pulse: the search runs at the homing speed in the homing direction;

@@ -4,6 +4,7 @@
 //
 // Drive states (CiA 402 in spirit; docs/firmware.md has the diagram):
 //   disabled --home--> homing --found--> ready --enable--> operating
+//   operating (at rest) --home--> homing --found--> operating
 //   operating --quick_stop--> quick_stop --(at rest, holds)--enable--> operating
 //   any driving state --fault--> fault_reaction (controlled stop) or fault (bridge off at once)
 //   fault --clear (causes gone)--> ready (homed) / disabled (not homed)
@@ -215,6 +216,7 @@ class Axis {
   // Homing.
   HomingPhase homing_phase_ = HomingPhase::search;
   bool prev_index_ = false;
+  bool homing_resume_ = false;  ///< homing started from operating: operate again when homed
   std::int64_t homing_start_counts_ = 0;
   // Mailboxes.
   // Set by the main loop with every request and motion, so the tick looks at one word; the
