@@ -1,14 +1,20 @@
 // `vergence head ...` — the head controller from the command line. Every command talks over
 // `--can IFACE`, `--usb [VID:PID[:SERIAL]]` or `--serial DEV`; the logic is in vergence::link.
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
+#include <tuple>
+#include <vector>
 
 #include <unistd.h>
 
@@ -46,6 +52,18 @@ void run(F&& f) {
   }
 }
 
+// The motion commands: a refusal, a timeout or a lost link is the device's (Exit::device).
+template <class F>
+void run_motion(F&& f) {
+  try {
+    f();
+  } catch (const link::ClientError& e) {
+    throw vergence::app::device_error(e.what());
+  } catch (const link::LinkError& e) {
+    throw vergence::app::device_error(e.what());
+  }
+}
+
 std::optional<headlink::AxisId> axis_of(const std::string& name) {
   const auto& names = headlink::EnumTraits<headlink::AxisId>::kNames;
   for (std::size_t i = 0; i < names.size(); ++i)
@@ -55,8 +73,9 @@ std::optional<headlink::AxisId> axis_of(const std::string& name) {
 
 headlink::AxisId axis_or_throw(const std::string& name) {
   if (auto a = axis_of(name)) return *a;
-  throw CommandError{"unknown axis '" + name +
-                     "' (expected pan, elevation, vergence_left, vergence_right, steering, drive)"};
+  throw vergence::app::usage_error(
+      "unknown axis '" + name +
+      "' (expected pan, elevation, vergence_left, vergence_right, steering, drive)");
 }
 
 std::uint8_t mask_of(const std::vector<std::string>& names, std::uint8_t all) {
@@ -70,7 +89,8 @@ std::uint8_t mask_of(const std::vector<std::string>& names, std::uint8_t all) {
 std::int32_t micro(double value) {
   const double scaled = std::round(value * 1e6);
   if (!std::isfinite(scaled) || std::fabs(scaled) > 2.1e9)
-    throw CommandError{"value " + std::to_string(value) + " is out of range"};
+    throw vergence::app::usage_error("value " + std::to_string(value) +
+                                     " is out of range (at most ±2100 rad or m)");
   return static_cast<std::int32_t>(scaled);
 }
 
@@ -114,9 +134,12 @@ std::optional<M> first(link::Client& client, link::Duration timeout) {
 // One-shot motion from the command line. The head controller's watchdog stops every axis
 // heartbeat_timeout_s (0.1 s) after the last heartbeat, that is right after a command exits, and
 // latches watchdog_expired. So the motion commands (move, saccade, home) first clear that fault
-// if the previous command left it, enable the axes they drive if they are off, and keep the
-// session (and its heartbeat) until the motion has finished, plus --hold seconds. For continuous
-// control, a program keeps one session (vergence::link::Client, or `vergence run`).
+// if the previous command left it, enable the axes they drive if they are off (not home: the
+// firmware homes idle axes, and an axis that homes on its index cannot be enabled before), keep
+// the session (and its heartbeat) until the outcome is known, plus --hold seconds, and exit
+// with it: 0 when every axis got there (where each ended is printed), Exit::device naming the
+// fault and where each axis stopped when one did not. For continuous control, a program keeps
+// one session (vergence::link::Client, or `vergence run`).
 // FaultClear for one code (or all). The node refuses to clear watchdog_expired while it has not
 // heard a heartbeat within its timeout, and a new session's first heartbeats may still be on
 // their way: the refusal is retried for a few heartbeat periods before it stands.
@@ -136,63 +159,291 @@ void clear_faults(link::Client& client, std::optional<headlink::FaultCode> code 
   }
 }
 
-void prepare_motion(link::Client& client, std::uint8_t mask, link::Duration timeout) {
-  const auto states = first<headlink::AxisStates>(client, timeout);
-  if (!states) return;  // the node sends no axis states: leave it to refuse what it must
-  std::uint8_t off = 0;
-  bool faulted = false;
-  for (std::size_t i = 0; i < headlink::kAxisCount; ++i) {
-    if ((mask & (1U << i)) == 0) continue;
-    const auto mode = headlink::status_mode(states->status[i]);
-    faulted = faulted || mode == headlink::AxisMode::fault;
-    if (mode == headlink::AxisMode::disabled || mode == headlink::AxisMode::fault)
-      off = static_cast<std::uint8_t>(off | (1U << i));
+// An axis has arrived when the node holds it (its profile has ended) within this of the target.
+// The firmware has no arrival tolerance of its own (its position loop settles to a few encoder
+// counts, 1e-4 rad on the default head); 1 mrad is what the vision's fixation needs.
+constexpr double kArrivalToleranceRad = 1e-3;
+constexpr std::int32_t kArrivalToleranceWire = 1000;  // µrad (µm on drive)
+// An axis held off its target this long after its profile ended has not arrived.
+constexpr auto kSettleTime = 500ms;
+// No AxisStates for this long (the node sends 100 a second): the node or the link is gone.
+constexpr auto kTelemetrySilence = 1s;
+
+// The session's latest AxisStates and the faults the node reported since the command started.
+class MotionWatch {
+ public:
+  explicit MotionWatch(link::Client& client) : client_(client) {
+    states_id_ = client.subscribe<headlink::AxisStates>(
+        [this](const headlink::AxisStates& m, const link::TelemetryMeta&) {
+          std::lock_guard lock{m_};
+          latest_ = m;
+          ++count_;
+          cv_.notify_all();
+        });
+    faults_id_ = client.subscribe<headlink::FaultReport>(
+        [this](const headlink::FaultReport& m, const link::TelemetryMeta&) {
+          std::lock_guard lock{m_};
+          if (m.active) reports_.push_back(m);
+        });
   }
-  if (faulted) clear_faults(client, headlink::FaultCode::watchdog_expired);
-  if (off != 0) {
-    client.enable_axes(off, true);
-    const auto deadline = link::SteadyClock::now() + timeout;
-    while (link::SteadyClock::now() < deadline) {
-      const auto now = first<headlink::AxisStates>(client, timeout);
-      bool ready = now.has_value();
-      for (std::size_t i = 0; ready && i < headlink::kAxisCount; ++i) {
-        if ((off & (1U << i)) == 0) continue;
-        const auto mode = headlink::status_mode(now->status[i]);
-        ready = mode != headlink::AxisMode::disabled && mode != headlink::AxisMode::fault;
+  ~MotionWatch() {
+    client_.unsubscribe(states_id_);
+    client_.unsubscribe(faults_id_);
+  }
+  MotionWatch(const MotionWatch&) = delete;
+  MotionWatch& operator=(const MotionWatch&) = delete;
+
+  // AxisStates received so far.
+  std::uint64_t count() const {
+    std::lock_guard lock{m_};
+    return count_;
+  }
+  // Waits for an AxisStates received after the first `after` ones for which done(states)
+  // holds. Returns it with true, or the latest with false once `deadline` passes. Throws
+  // Exit::device when none arrives for kTelemetrySilence.
+  template <class Done>
+  std::pair<headlink::AxisStates, bool> wait(std::uint64_t after,
+                                             link::SteadyClock::time_point deadline, Done&& done) {
+    std::unique_lock lock{m_};
+    std::uint64_t seen = 0;
+    auto last_rx = link::SteadyClock::now();
+    for (;;) {
+      const auto silent_at = last_rx + kTelemetrySilence;
+      cv_.wait_until(lock, std::min(deadline, silent_at), [&] { return count_ != seen; });
+      const auto now = link::SteadyClock::now();
+      if (count_ != seen) {
+        seen = count_;
+        last_rx = now;
+        if (count_ > after && done(latest_)) return {latest_, true};
       }
-      if (ready) return;
+      if (now >= deadline && count_ > 0) return {latest_, false};
+      if (now >= silent_at)
+        throw vergence::app::device_error(
+            "no telemetry from the head controller for " +
+            std::to_string(std::chrono::duration<double>(kTelemetrySilence).count()).substr(0, 3) +
+            " s: it stopped answering or the link was lost (check it with `vergence head "
+            "status`)");
     }
+  }
+  // The faults reported on axis i (or on the node) since the command started, by name.
+  std::string faults_of(std::size_t i, std::uint8_t status) const {
+    std::vector<std::string> names;
+    {
+      std::lock_guard lock{m_};
+      for (const auto& r : reports_) {
+        if (r.axis != i && r.axis != headlink::kNoAxis) continue;
+        auto n = name_of(r.code);
+        if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+      }
+    }
+    // The status bits, for a fault the node reported before this session (or a lost report).
+    namespace af = headlink::axis_fault;
+    const auto bits = headlink::status_faults(status);
+    const std::pair<std::uint16_t, const char*> known[] = {{af::kLimitSwitch, "limit_switch"},
+                                                           {af::kFollowingError, "following_error"},
+                                                           {af::kOvercurrent, "overcurrent"},
+                                                           {af::kEncoder, "encoder"}};
+    for (const auto& [bit, n] : known)
+      if ((bits & bit) != 0 && std::find(names.begin(), names.end(), n) == names.end())
+        names.emplace_back(n);
+    std::string out;
+    for (const auto& n : names)
+      out += (out.empty() ? "" : ", ") + n;
+    return out;
+  }
+
+ private:
+  link::Client& client_;
+  int states_id_ = -1;
+  int faults_id_ = -1;
+  mutable std::mutex m_;
+  std::condition_variable cv_;
+  headlink::AxisStates latest_{};
+  std::uint64_t count_ = 0;
+  std::vector<headlink::FaultReport> reports_;
+};
+
+headlink::AxisMode mode_of(const headlink::AxisStates& s, std::size_t i) {
+  return headlink::status_mode(s.status[i]);
+}
+bool homed(const headlink::AxisStates& s, std::size_t i) {
+  return (headlink::status_faults(s.status[i]) & headlink::axis_fault::kNotHomed) == 0;
+}
+bool driving(headlink::AxisMode m) {
+  return m == headlink::AxisMode::holding || m == headlink::AxisMode::moving ||
+         m == headlink::AxisMode::velocity;
+}
+std::string axis_name(std::size_t i) {
+  return name_of(static_cast<headlink::AxisId>(i));
+}
+double position_of(const headlink::AxisStates& s, std::size_t i) {
+  return s.position[i] * 1e-6;
+}
+template <class F>
+void for_axes(std::uint8_t mask, F&& f) {
+  for (std::size_t i = 0; i < headlink::kAxisCount; ++i)
+    if ((mask & (1U << i)) != 0) f(i);
+}
+
+// "pan at 0.500012 (holding, faults: following_error)" — one axis as a sentence part.
+std::string axis_report(const MotionWatch& w, const headlink::AxisStates& s, std::size_t i) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s at %.6f", axis_name(i).c_str(), position_of(s, i));
+  std::string out = std::string{buf} + " (" + name_of(mode_of(s, i));
+  if (const auto f = w.faults_of(i, s.status[i]); !f.empty()) out += ", faults: " + f;
+  return out + ")";
+}
+
+// Clears the watchdog fault the previous command left on the axes of `mask`, then, with
+// `enable`, enables those that are off and waits until the node holds them. Every other
+// obstacle ends the command with Exit::device and what to do.
+void prepare_motion(link::Client& client, MotionWatch& w, std::uint8_t mask, link::Duration timeout,
+                    bool enable = true) {
+  using vergence::app::device_error;
+  const auto deadline = link::SteadyClock::now() + std::max<link::Duration>(timeout, 1s);
+  const auto any = [](const headlink::AxisStates&) { return true; };
+  auto [s, got] = w.wait(0, deadline, any);
+  if (!got)
+    throw device_error("no AxisStates from the head controller within the timeout (--timeout)");
+  for_axes(mask, [&](std::size_t i) {
+    if (mode_of(s, i) == headlink::AxisMode::absent)
+      throw vergence::app::usage_error(axis_name(i) + " is not fitted on this head controller");
+  });
+  bool faulted = false;
+  for_axes(mask,
+           [&](std::size_t i) { faulted = faulted || mode_of(s, i) == headlink::AxisMode::fault; });
+  if (faulted) {
+    clear_faults(client, headlink::FaultCode::watchdog_expired);
+    const auto after = w.count();
+    std::tie(s, got) = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
+      bool clear = true;
+      for_axes(mask, [&](std::size_t i) {
+        clear = clear && mode_of(now, i) != headlink::AxisMode::fault;
+      });
+      return clear;
+    });
+    if (!got) {
+      std::string which;
+      for_axes(mask, [&](std::size_t i) {
+        if (mode_of(s, i) == headlink::AxisMode::fault)
+          which += (which.empty() ? "" : "; ") + axis_report(w, s, i);
+      });
+      throw device_error("a latched fault that a motion command does not clear: " + which +
+                         ". Find its cause, then `vergence head faults --clear`");
+    }
+  }
+  if (!enable) return;
+  std::uint8_t off = 0;
+  std::string unhomed;
+  for_axes(mask, [&](std::size_t i) {
+    if (driving(mode_of(s, i))) return;
+    off = static_cast<std::uint8_t>(off | (1U << i));
+    if (!homed(s, i)) unhomed += (unhomed.empty() ? "" : ", ") + axis_name(i);
+  });
+  if (!unhomed.empty()) throw device_error(unhomed + " not homed: run `vergence head home` first");
+  if (off == 0) return;
+  client.enable_axes(off, true);
+  const auto after = w.count();
+  std::tie(s, got) = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
+    bool on = true;
+    for_axes(off, [&](std::size_t i) { on = on && driving(mode_of(now, i)); });
+    return on;
+  });
+  if (!got) {
+    std::string which;
+    for_axes(off, [&](std::size_t i) {
+      if (!driving(mode_of(s, i))) which += (which.empty() ? "" : "; ") + axis_report(w, s, i);
+    });
+    throw device_error("the head controller did not enable " + which);
   }
 }
 
-// Keeps the session until no axis of `mask` is moving or homing (at most `timeout`), then for
-// `hold` more.
-void wait_for_motion(link::Client& client, std::uint8_t mask, link::Duration timeout,
-                     double hold_s) {
+// Keeps the session until every axis of `mask` holds within kArrivalToleranceRad of its
+// `target` (wire units, µrad), or one stopped short (a fault, a quick stop, a disable, or held
+// off its target for kSettleTime), or `timeout` passed. Prints where each axis ended, then
+// keeps it `hold_s` more; throws Exit::device naming the faults and where each axis stopped
+// when one did not arrive or faulted while held.
+void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
+                      const std::array<std::int32_t, headlink::kAxisCount>& target,
+                      std::uint64_t after, link::Duration timeout, double hold_s) {
+  using vergence::app::device_error;
   const auto deadline = link::SteadyClock::now() + timeout;
-  std::this_thread::sleep_for(50ms);  // let the motion start
-  while (link::SteadyClock::now() < deadline) {
-    const auto states = first<headlink::AxisStates>(client, 200ms);
-    if (!states) break;
-    bool busy = false;
-    for (std::size_t i = 0; i < headlink::kAxisCount; ++i) {
-      if ((mask & (1U << i)) == 0) continue;
-      const auto mode = headlink::status_mode(states->status[i]);
-      busy = busy || mode == headlink::AxisMode::moving || mode == headlink::AxisMode::homing;
-    }
-    if (!busy) break;
+  std::array<std::optional<link::SteadyClock::time_point>, headlink::kAxisCount> held_off{};
+  const auto at_target = [&](const headlink::AxisStates& s, std::size_t i) {
+    return mode_of(s, i) == headlink::AxisMode::holding &&
+           std::abs(std::int64_t{s.position[i]} - target[i]) <= kArrivalToleranceWire;
+  };
+  auto [s, got] = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
+    bool all = true, stopped = false;
+    const auto t = link::SteadyClock::now();
+    for_axes(mask, [&](std::size_t i) {
+      const auto m = mode_of(now, i);
+      if (at_target(now, i)) return;
+      all = false;
+      if (m == headlink::AxisMode::holding) {
+        if (!held_off[i]) held_off[i] = t;
+        stopped = stopped || t - *held_off[i] > kSettleTime;
+      } else if (m == headlink::AxisMode::moving) {
+        held_off[i].reset();
+      } else {
+        stopped = true;  // fault, quick stop, disabled
+      }
+    });
+    return all || stopped;
+  });
+  bool arrived = true;
+  for_axes(mask, [&](std::size_t i) { arrived = arrived && at_target(s, i); });
+  if (!arrived) {
+    // Let the axes that stop come to rest, for their final positions and fault reports.
+    std::tie(s, got) =
+        w.wait(w.count(), link::SteadyClock::now() + 1s, [&](const headlink::AxisStates& now) {
+          bool rest = true;
+          for_axes(mask, [&](std::size_t i) {
+            const auto m = mode_of(now, i);
+            rest = rest && m != headlink::AxisMode::moving && m != headlink::AxisMode::quick_stop;
+          });
+          return rest;
+        });
+    std::string what;
+    for_axes(mask, [&](std::size_t i) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%s target %.6f: ", axis_name(i).c_str(), target[i] * 1e-6);
+      what += std::string{"\n  "} + buf + (at_target(s, i) ? "arrived, " : "NOT REACHED, ") +
+              axis_report(w, s, i);
+    });
+    throw device_error("the head did not reach its target (within " +
+                       std::to_string(kArrivalToleranceRad).substr(0, 5) + " rad):" + what +
+                       "\n  `vergence head faults` shows the latched faults; clear them with "
+                       "`--clear` once their cause is gone");
   }
-  if (hold_s > 0)
-    std::this_thread::sleep_for(
-        std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{hold_s}));
+  for_axes(mask, [&](std::size_t i) {
+    std::printf("%s at %.6f (target %.6f)\n", axis_name(i).c_str(), position_of(s, i),
+                target[i] * 1e-6);
+  });
+  std::fflush(stdout);
+  if (hold_s <= 0) return;
+  const auto until = link::SteadyClock::now() + std::chrono::duration_cast<link::Duration>(
+                                                    std::chrono::duration<double>{hold_s});
+  std::tie(s, got) = w.wait(w.count(), until, [&](const headlink::AxisStates& now) {
+    bool lost = false;
+    for_axes(mask, [&](std::size_t i) { lost = lost || !driving(mode_of(now, i)); });
+    return lost;
+  });
+  if (got) {
+    std::string what;
+    for_axes(mask, [&](std::size_t i) { what += "\n  " + axis_report(w, s, i); });
+    throw device_error("the head stopped holding during --hold:" + what);
+  }
 }
 
 constexpr const char* kMotionFooter =
     "The head controller stops every axis 0.1 s after the last heartbeat (its watchdog), so this "
     "command clears a watchdog fault the previous command left, enables the axes it drives, "
-    "waits until they have arrived, holds them --hold seconds more and exits; the watchdog then "
-    "stops them. Keep one session (vergence::link::Client, `vergence run`) for continuous "
-    "control.";
+    "waits until they have arrived (held within 0.001 rad of the target), prints where each "
+    "axis ended, holds them --hold seconds more and exits; the watchdog then stops them. Exit "
+    "status 0: every axis arrived; 3: an axis faulted, stopped short or the head controller was "
+    "lost (the message names the fault and where each axis stopped); 2: bad usage. Keep one "
+    "session (vergence::link::Client, `vergence run`) for continuous control.";
 
 void print_hello(const headlink::Hello& h, const std::string& where) {
   std::printf("head controller node %u on %s\n", h.node_id, where.c_str());
@@ -378,16 +629,23 @@ void setup_head(CLI::App& top) {
         ->check(CLI::NonNegativeNumber);
     c->footer(kMotionFooter);
     c->callback([=] {
-      run([&] {
+      run_motion([&] {
         const auto a = axis_or_throw(*axis);
+        const auto i = static_cast<std::size_t>(a);
+        std::array<std::int32_t, headlink::kAxisCount> t{};
+        t[i] = micro(*target);
+        const auto v = micro(*velocity);
+        const auto acc = micro(*accel);
         auto s = open_session(*o);
+        MotionWatch w{*s->client};
         const auto timeout =
             std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s});
-        prepare_motion(*s->client, headlink::axis_bit(a), timeout);
-        s->client->move_axis(a, micro(*target), micro(*velocity), micro(*accel));
+        prepare_motion(*s->client, w, headlink::axis_bit(a), timeout);
+        const auto after = w.count();
+        s->client->move_axis(a, t[i], v, acc);
         std::printf("%s moving to %.6f\n", axis->c_str(), *target);
         std::fflush(stdout);
-        wait_for_motion(*s->client, headlink::axis_bit(a), 30s, *hold);
+        wait_for_arrival(w, headlink::axis_bit(a), t, after, 30s, *hold);
       });
     });
   }
@@ -406,26 +664,30 @@ void setup_head(CLI::App& top) {
         ->check(CLI::NonNegativeNumber);
     c->footer(kMotionFooter);
     c->callback([=] {
-      run([&] {
+      run_motion([&] {
         std::array<std::int32_t, headlink::kHeadAxisCount> t{};
+        std::array<std::int32_t, headlink::kAxisCount> all{};
         std::uint8_t mask = 0;
         for (std::size_t i = 0; i < 4; ++i)
           if ((*targets)[i]) {
-            t[i] = micro(*(*targets)[i]);
+            t[i] = all[i] = micro(*(*targets)[i]);
             mask = static_cast<std::uint8_t>(mask | (1U << i));
           }
         if (mask == 0)
-          throw CommandError{
-              "give at least one target: --pan, --elevation, --vergence-left, --vergence-right"};
+          throw vergence::app::usage_error(
+              "give at least one target: --pan, --elevation, --vergence-left, --vergence-right");
         auto s = open_session(*o);
-        prepare_motion(*s->client, mask,
+        MotionWatch w{*s->client};
+        prepare_motion(*s->client, w, mask,
                        std::chrono::duration_cast<link::Duration>(
                            std::chrono::duration<double>{o->timeout_s}));
+        const auto after = w.count();
         const auto plan = s->client->saccade(mask, t);
         std::printf("saccade planned: %.1f ms (starts at node time %u µs)\n",
                     plan.duration_us / 1000.0, plan.start_us);
         std::fflush(stdout);
-        wait_for_motion(*s->client, mask, std::chrono::microseconds{plan.duration_us} + 2s, *hold);
+        wait_for_arrival(w, mask, all, after, std::chrono::microseconds{plan.duration_us} + 2s,
+                         *hold);
       });
     });
   }
@@ -463,7 +725,8 @@ void setup_head(CLI::App& top) {
           }
         }
         if (enable) {
-          prepare_motion(*s->client, mask,
+          MotionWatch w{*s->client};
+          prepare_motion(*s->client, w, mask,
                          std::chrono::duration_cast<link::Duration>(
                              std::chrono::duration<double>{o->timeout_s}));
         } else {
@@ -471,42 +734,121 @@ void setup_head(CLI::App& top) {
         }
         std::printf("%s\n", enable ? "enabled" : "disabled");
         std::fflush(stdout);
-        if (*hold > 0) wait_for_motion(*s->client, 0, 0s, *hold);
+        if (*hold > 0)
+          std::this_thread::sleep_for(
+              std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{*hold}));
       });
     });
   }
   {
-    auto* c = head->add_subcommand("home", "Run the homing sequence (default: the head axes)");
+    auto* c = head->add_subcommand(
+        "home", "Run the homing sequence of idle or holding axes (default: the head axes)");
+    c->footer(
+        "Clears a watchdog fault the previous command left, then homes the axes as they are: "
+        "idle ones (the firmware homes only an idle or a holding axis, and an axis that homes on "
+        "its index cannot be enabled before) end homed and idle, holding ones home from where "
+        "they hold and hold again. Waits until every axis has homed and prints where each "
+        "ended. Exit status 0: all homed; 3: the search faulted or did not finish (the message "
+        "names the fault and where each axis stopped), or the head controller was lost; 2: bad "
+        "usage.");
     auto o = std::make_shared<LinkOptions>();
     auto axes = std::make_shared<std::vector<std::string>>();
     add_link_options(c, *o);
     c->add_option("axes", *axes, "axes to home");
     c->callback([=] {
-      run([&] {
+      run_motion([&] {
         const auto mask = mask_of(*axes, headlink::kHeadAxes);
         auto s = open_session(*o);
-        prepare_motion(*s->client, mask,
-                       std::chrono::duration_cast<link::Duration>(
-                           std::chrono::duration<double>{o->timeout_s}));
+        MotionWatch w{*s->client};
+        prepare_motion(
+            *s->client, w, mask,
+            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s}),
+            false);
+        const auto after = w.count();
         s->client->home_axes(mask);
         std::printf("homing started\n");
         std::fflush(stdout);
-        wait_for_motion(*s->client, mask, 60s, 0.0);
+        // Done when no axis searches any more and each is homed; an axis still idle and not
+        // homed a while after the request never started.
+        const auto started = link::SteadyClock::now();
+        const auto finished = [&](const headlink::AxisStates& now) {
+          bool done = true, stopped = false;
+          for_axes(mask, [&](std::size_t i) {
+            const auto m = mode_of(now, i);
+            if (m == headlink::AxisMode::homing) {
+              done = false;
+            } else if (m == headlink::AxisMode::fault || m == headlink::AxisMode::quick_stop) {
+              stopped = true;
+            } else if (!homed(now, i)) {
+              done = false;
+              stopped = stopped || link::SteadyClock::now() - started > kSettleTime;
+            }
+          });
+          return done || stopped;
+        };
+        // The first AxisStates after the request may predate it: judge from the second on.
+        auto [st, got] = w.wait(after + 1, started + 60s, finished);
+        bool ok = got;
+        for_axes(mask, [&](std::size_t i) {
+          const auto m = mode_of(st, i);
+          ok = ok && homed(st, i) && (m == headlink::AxisMode::disabled || driving(m));
+        });
+        if (!ok) {
+          std::string what;
+          for_axes(mask, [&](std::size_t i) {
+            what += std::string{"\n  "} + (homed(st, i) ? "homed, " : "NOT HOMED, ") +
+                    axis_report(w, st, i);
+          });
+          throw vergence::app::device_error(
+              std::string{got ? "homing failed:" : "homing did not finish within 60 s:"} + what +
+              "\n  `vergence head faults` shows the latched faults; clear them with `--clear` "
+              "once their cause is gone, then home again");
+        }
+        for_axes(mask, [&](std::size_t i) {
+          std::printf("%s homed, at %.6f (%s)\n", axis_name(i).c_str(), position_of(st, i),
+                      name_of(mode_of(st, i)).c_str());
+        });
       });
     });
   }
   {
     auto* c = head->add_subcommand("stop", "Quick-stop every axis (or the ones named)");
+    c->footer(
+        "Brakes every moving axis at its quick-stop deceleration, waits until they are at rest "
+        "and prints where each stopped (and the faults of any axis a fault stopped). Exit status "
+        "0: every axis at rest; 3: one did not come to rest or the head controller did not "
+        "answer; 2: bad usage.");
     auto o = std::make_shared<LinkOptions>();
     auto axes = std::make_shared<std::vector<std::string>>();
     add_link_options(c, *o);
     c->add_option("axes", *axes, "axes to stop (default: all)");
     c->callback([=] {
-      run([&] {
-        const auto mask = mask_of(*axes, headlink::kAllAxes);
+      run_motion([&] {
+        auto mask = mask_of(*axes, headlink::kAllAxes);
         auto s = open_session(*o);
+        MotionWatch w{*s->client};
+        const auto after = w.count();
         s->client->quick_stop(mask);
-        std::printf("stopped\n");
+        const auto at_rest = [&](const headlink::AxisStates& now) {
+          bool rest = true;
+          for_axes(mask, [&](std::size_t i) {
+            const auto m = mode_of(now, i);
+            rest = rest && m != headlink::AxisMode::moving && m != headlink::AxisMode::velocity &&
+                   m != headlink::AxisMode::quick_stop;
+          });
+          return rest;
+        };
+        // A quick stop holds once at rest: judge from the second AxisStates on.
+        auto [st, got] = w.wait(after + 1, link::SteadyClock::now() + 10s, at_rest);
+        // An axis in fault is at rest too (its bridge is off): stopping was done, and the
+        // report names its faults.
+        std::string report;
+        for_axes(mask, [&](std::size_t i) {
+          if (mode_of(st, i) != headlink::AxisMode::absent)
+            report += "\n  " + axis_report(w, st, i);
+        });
+        if (!got) throw vergence::app::device_error("the axes did not come to rest:" + report);
+        std::printf("stopped:%s\n", report.c_str());
       });
     });
   }

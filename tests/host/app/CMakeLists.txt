@@ -1,6 +1,7 @@
 # Tests of the `vergence run` library: scenario files, the outputs, and the pipeline on the
 # simulated robot (short runs; the whole scenarios are the system tests in tests/system).
 file(GLOB _app_run_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+list(REMOVE_ITEM _app_run_tests "${CMAKE_CURRENT_SOURCE_DIR}/head_motion_test.cpp")
 # The slam tests' support gives report_test.cpp its chi^2 reference.
 vergence_add_gtest(app_run_test
   SOURCES ${_app_run_tests} ${CMAKE_CURRENT_SOURCE_DIR}/../slam/test_support.cpp
@@ -18,4 +19,16 @@ endif()
 if(TARGET vergence)
   target_compile_definitions(app_run_test PRIVATE VERGENCE_EXE="$<TARGET_FILE:vergence>")
   add_dependencies(app_run_test vergence)
+endif()
+
+# `vergence head move/saccade/home/stop` against the firmware core in `vergence-hil --pty`.
+if(TARGET vergence-hil AND TARGET vergence)
+  vergence_add_gtest(head_motion_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/head_motion_test.cpp
+    LABELS hil
+    TIMEOUT 120)
+  target_compile_definitions(head_motion_test PRIVATE
+    VERGENCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+    VERGENCE_HIL_EXE="$<TARGET_FILE:vergence-hil>" VERGENCE_EXE="$<TARGET_FILE:vergence>")
+  add_dependencies(head_motion_test vergence-hil vergence)
 endif()
