@@ -294,6 +294,22 @@ std::string axis_report(const MotionWatch& w, const headlink::AxisStates& s, std
   return out + ")";
 }
 
+// Sends a motion request; when the node refuses it, says where each axis of `mask` is and
+// what its faults are (an axis may fault between the preparation and the request).
+template <class F>
+auto request_motion(MotionWatch& w, std::uint8_t mask, F&& send) {
+  try {
+    return send();
+  } catch (const link::ClientError& e) {
+    if (e.kind() != link::ClientError::Kind::refused) throw;
+    const auto [s, got] = w.wait(w.count(), link::SteadyClock::now() + 200ms,
+                                 [](const headlink::AxisStates&) { return true; });
+    std::string what;
+    for_axes(mask, [&](std::size_t i) { what += "\n  " + axis_report(w, s, i); });
+    throw vergence::app::device_error(std::string{e.what()} + what);
+  }
+}
+
 // Clears the watchdog fault the previous command left on the axes of `mask`, then, with
 // `enable`, enables those that are off and waits until the node holds them. Every other
 // obstacle ends the command with Exit::device and what to do.
@@ -642,7 +658,7 @@ void setup_head(CLI::App& top) {
             std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s});
         prepare_motion(*s->client, w, headlink::axis_bit(a), timeout);
         const auto after = w.count();
-        s->client->move_axis(a, t[i], v, acc);
+        request_motion(w, headlink::axis_bit(a), [&] { s->client->move_axis(a, t[i], v, acc); });
         std::printf("%s moving to %.6f\n", axis->c_str(), *target);
         std::fflush(stdout);
         wait_for_arrival(w, headlink::axis_bit(a), t, after, 30s, *hold);
@@ -682,7 +698,7 @@ void setup_head(CLI::App& top) {
                        std::chrono::duration_cast<link::Duration>(
                            std::chrono::duration<double>{o->timeout_s}));
         const auto after = w.count();
-        const auto plan = s->client->saccade(mask, t);
+        const auto plan = request_motion(w, mask, [&] { return s->client->saccade(mask, t); });
         std::printf("saccade planned: %.1f ms (starts at node time %u µs)\n",
                     plan.duration_us / 1000.0, plan.start_us);
         std::fflush(stdout);
@@ -765,7 +781,7 @@ void setup_head(CLI::App& top) {
             std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s}),
             false);
         const auto after = w.count();
-        s->client->home_axes(mask);
+        request_motion(w, mask, [&] { s->client->home_axes(mask); });
         std::printf("homing started\n");
         std::fflush(stdout);
         // Done when no axis searches any more and each is homed; an axis still idle and not

@@ -34,6 +34,16 @@ vergence::test::Output vergence_head(const Hil& hil, const std::string& args) {
                              hil.pty());
 }
 
+// For the tests whose subject is not the watchdog: the node's heartbeat timeout (parameter 1,
+// heartbeat_timeout_s) from 0.1 s to 0.5 s. The emulator runs its simulated time in bursts to
+// catch up when the machine is loaded (run_realtime), and a burst longer than 0.1 s without the
+// host's heartbeats, which arrive at the wall clock's pace, trips heartbeat_lost: on a machine
+// with a load of 12 on 2 cores that happened twice in about 100 commands.
+void relax_watchdog(const Hil& hil) {
+  const auto r = vergence_head(hil, "params set 1 0.5");
+  ASSERT_EQ(r.status, 0) << r.text;
+}
+
 // The position printed for `axis` in a "<axis> at <position>" line, NaN if none.
 double printed_at(const std::string& text, const std::string& axis) {
   std::smatch m;
@@ -55,6 +65,7 @@ TEST(HeadMotion, MoveWaitsForArrivalAndScriptsCanChainMoves) {
 TEST(HeadMotion, MoveOfAJammedAxisExitsDeviceNamingTheFault) {
   Hil hil{{"--fault", "motor_jam,axis=pan"}};
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  relax_watchdog(hil);
   const auto r = vergence_head(hil, "move pan 1.0");
   EXPECT_EQ(r.status, 3) << r.text;
   EXPECT_NE(r.text.find("pan target 1.000000: NOT REACHED"), std::string::npos) << r.text;
@@ -66,6 +77,7 @@ TEST(HeadMotion, MoveOfAJammedAxisExitsDeviceNamingTheFault) {
 TEST(HeadMotion, MoveWithADeadEncoderExitsDevice) {
   Hil hil{{"--fault", "encoder_dead,axis=elevation"}};
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  relax_watchdog(hil);
   const auto r = vergence_head(hil, "move elevation 0.4");
   EXPECT_EQ(r.status, 3) << r.text;
   EXPECT_NE(r.text.find("elevation target 0.400000: NOT REACHED"), std::string::npos) << r.text;
@@ -75,6 +87,7 @@ TEST(HeadMotion, MoveWithADeadEncoderExitsDevice) {
 TEST(HeadMotion, MoveIntoAStuckLimitSwitchExitsDevice) {
   Hil hil{{"--fault", "limit_stuck,axis=pan,switch=max,state=active"}};
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  relax_watchdog(hil);
   const auto r = vergence_head(hil, "move pan 1.0");
   EXPECT_EQ(r.status, 3) << r.text;
   EXPECT_NE(r.text.find("limit_switch"), std::string::npos) << r.text;
@@ -99,6 +112,7 @@ TEST(HeadMotion, SaccadeOnAFreshEmulatorArrivesEveryTime) {
 TEST(HeadMotion, SaccadeOfAJammedAxisExitsDevice) {
   Hil hil{{"--fault", "motor_jam,axis=elevation"}};
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  relax_watchdog(hil);
   const auto r = vergence_head(hil, "saccade --pan 0.3 --elevation 0.3");
   EXPECT_EQ(r.status, 3) << r.text;
   EXPECT_NE(r.text.find("elevation target 0.300000: NOT REACHED"), std::string::npos) << r.text;
@@ -107,6 +121,7 @@ TEST(HeadMotion, SaccadeOfAJammedAxisExitsDevice) {
 TEST(HeadMotion, HomeOnAFreshEmulatorAndAfterAMove) {
   Hil hil;
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  relax_watchdog(hil);
   auto r = vergence_head(hil, "home");
   ASSERT_EQ(r.status, 0) << r.text;
   for (const char* axis : {"pan", "elevation", "vergence_left", "vergence_right"})
@@ -131,6 +146,7 @@ class IndexHoming : public ::testing::Test {
     // 0x100·(axis+1) + field: pan's homing_method (0x16) = 1 (index).
     const auto set = vergence_head(hil, "params set 278 1");
     ASSERT_EQ(set.status, 0) << set.text;
+    relax_watchdog(hil);  // saved with it
     const auto save = vergence_head(hil, "params save");
     ASSERT_EQ(save.status, 0) << save.text;
   }
