@@ -167,7 +167,7 @@ constexpr std::int32_t kArrivalToleranceWire = 1000;  // µrad (µm on drive)
 // An axis held off its target this long after its profile ended has not arrived.
 constexpr auto kSettleTime = 500ms;
 // No AxisStates for this long (the node sends 100 a second): the node or the link is gone.
-constexpr auto kTelemetrySilence = 1s;
+constexpr auto kTelemetrySilence = 1s;  // (the message below says so)
 
 // The session's latest AxisStates and the faults the node reported since the command started.
 class MotionWatch {
@@ -219,10 +219,8 @@ class MotionWatch {
       if (now >= deadline && count_ > 0) return {latest_, false};
       if (now >= silent_at)
         throw vergence::app::device_error(
-            "no telemetry from the head controller for " +
-            std::to_string(std::chrono::duration<double>(kTelemetrySilence).count()).substr(0, 3) +
-            " s: it stopped answering or the link was lost (check it with `vergence head "
-            "status`)");
+            "no telemetry from the head controller for 1 s: it stopped answering or the link "
+            "was lost (check it with `vergence head status`)");
     }
   }
   // The faults reported on axis i (or on the node) since the command started, by name.
@@ -427,8 +425,10 @@ void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
       what += std::string{"\n  "} + buf + (at_target(s, i) ? "arrived, " : "NOT REACHED, ") +
               axis_report(w, s, i);
     });
-    throw device_error("the head did not reach its target (within " +
-                       std::to_string(kArrivalToleranceRad).substr(0, 5) + " rad):" + what +
+    char tolerance[32];
+    std::snprintf(tolerance, sizeof tolerance, "%g", kArrivalToleranceRad);
+    throw device_error(std::string{"the head did not reach its target (within "} + tolerance +
+                       " rad):" + what +
                        "\n  `vergence head faults` shows the latched faults; clear them with "
                        "`--clear` once their cause is gone");
   }

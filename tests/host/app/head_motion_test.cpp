@@ -51,11 +51,15 @@ double printed_at(const std::string& text, const std::string& axis) {
   return std::regex_search(text, m, line) ? std::stod(m[1].str()) : std::nan("");
 }
 
+// With the node's own 0.1 s watchdog: each move after the first finds the watchdog fault the
+// previous one left when its session ended (a new process takes longer than 0.1 s to start),
+// clears it and moves. A first session lets the emulator catch up with the wall clock after
+// the time its pty had no reader (see relax_watchdog).
 TEST(HeadMotion, MoveWaitsForArrivalAndScriptsCanChainMoves) {
   Hil hil;
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
-  // The second move clears the watchdog fault the first one left when its session ended.
-  for (const double target : {0.5, -0.3}) {
+  ASSERT_EQ(vergence_head(hil, "status").status, 0);
+  for (const double target : {0.5, -0.3, 0.1}) {
     const auto r = vergence_head(hil, "move pan " + std::to_string(target));
     ASSERT_EQ(r.status, 0) << r.text;
     EXPECT_NEAR(printed_at(r.text, "pan"), target, 1e-3) << r.text;
@@ -93,9 +97,23 @@ TEST(HeadMotion, MoveIntoAStuckLimitSwitchExitsDevice) {
   EXPECT_NE(r.text.find("limit_switch"), std::string::npos) << r.text;
 }
 
+// The link goes silent 3 s into the emulator's run, while a slow move (8 s) is under way.
+TEST(HeadMotion, MoveExitsDeviceWhenTheHeadControllerFallsSilent) {
+  Hil hil{{"--fault", "bus_off,start_s=3"}};
+  ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  relax_watchdog(hil);
+  const auto r = vergence_head(hil, "move pan 2.5 --velocity 0.3");
+  EXPECT_EQ(r.status, 3) << r.text;
+  EXPECT_NE(r.text.find("no telemetry from the head controller for 1 s"), std::string::npos)
+      << r.text;
+}
+
+// The case: three saccades on a fresh emulator, each refused before (the watchdog
+// fault) or returning before the head arrived.
 TEST(HeadMotion, SaccadeOnAFreshEmulatorArrivesEveryTime) {
   Hil hil;
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  relax_watchdog(hil);
   for (int k = 0; k < 3; ++k) {
     const double pan = k % 2 == 0 ? 0.5 : -0.2;
     const auto r = vergence_head(hil, "saccade --pan " + std::to_string(pan) +
@@ -184,6 +202,7 @@ TEST_F(IndexHoming, ASearchWithAJammedMotorExitsDeviceNamingTheFault) {
 TEST(HeadMotion, StopPrintsWhereTheAxesStopped) {
   Hil hil;
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  relax_watchdog(hil);
   const auto r = vergence_head(hil, "stop pan elevation");
   ASSERT_EQ(r.status, 0) << r.text;
   EXPECT_FALSE(std::isnan(printed_at(r.text, "pan"))) << r.text;
