@@ -12,11 +12,6 @@ namespace image = headlink::image;
 
 constexpr std::uint32_t kHeaderBytes = static_cast<std::uint32_t>(image::kHeaderAreaBytes);
 
-std::uint32_t read_u32(std::span<const std::uint8_t> b, std::size_t at) {
-  return std::uint32_t{b[at]} | (std::uint32_t{b[at + 1]} << 8) | (std::uint32_t{b[at + 2]} << 16) |
-         (std::uint32_t{b[at + 3]} << 24);
-}
-
 }  // namespace
 
 std::uint32_t Updater::capacity() const {
@@ -39,28 +34,17 @@ SlotCheck Updater::check_slot() const {
   if (out.check != image::Check::ok) return out;
   out.check = image::check_header(decoded.header, config_.slot);
   if (out.check != image::Check::ok) return out;
-  const auto payload = flash_.read(config_.slot.address + kHeaderBytes, decoded.header.image_size);
-  if (payload.size() != decoded.header.image_size) {
+  // check_header bounds image_size by the slot: the whole image is inside the flash read.
+  const auto whole = flash_.read(config_.slot.address, kHeaderBytes + decoded.header.image_size);
+  if (whole.size() != kHeaderBytes + decoded.header.image_size) {
     out.check = image::Check::truncated;
     return out;
   }
-  out.check = image::check_payload(decoded.header, payload);
-  if (out.check != image::Check::ok) return out;
-  // The vector table: word 0 the initial stack pointer, word 1 the reset handler.
-  if (payload.size() < 8) {
-    out.check = image::Check::bad_vector_table;
-    return out;
-  }
-  out.initial_sp = read_u32(payload, 0);
-  out.reset_vector = read_u32(payload, 4);
-  const std::uint32_t code_begin = config_.slot.address + kHeaderBytes;
-  const std::uint32_t code_end = code_begin + decoded.header.image_size;
-  const std::uint32_t entry = out.reset_vector & ~1u;
-  const bool sp_ok = out.initial_sp > config_.ram_base &&
-                     out.initial_sp - config_.ram_base <= config_.ram_bytes &&
-                     out.initial_sp % 8 == 0;
-  const bool pc_ok = (out.reset_vector & 1u) != 0 && entry >= code_begin && entry < code_end;
-  if (!sp_ok || !pc_ok) out.check = image::Check::bad_vector_table;
+  // The one check the host runs on the file too (headlink/image.hpp).
+  out.check = image::check_image(whole, target()).check;
+  const image::VectorTable vt = image::vector_table(whole.subspan(kHeaderBytes));
+  out.initial_sp = vt.initial_sp;
+  out.reset_vector = vt.reset_vector;
   return out;
 }
 
@@ -162,6 +146,9 @@ headlink::BootAck Updater::verify(const headlink::BootVerify& m) {
     check = image::Check::bad_size;
   }
   if (check == image::Check::ok) check = image::check_payload(decoded.header, payload);
+  // The jump's own check, before the header makes the slot look valid.
+  if (check == image::Check::ok)
+    check = image::check_vector_table(decoded.header, payload, target());
   if (check != image::Check::ok) {
     return ack(m.tag, MessageId::boot_verify, BootError::bad_image,
                static_cast<std::uint32_t>(check));

@@ -531,6 +531,68 @@ headlink::BootAck Client::boot_step(BootStep step, Duration timeout) {
                     std::string{"unexpected reply to "} + std::string{BootStep::kInfo.name}};
 }
 
+template <class Request>
+std::uint16_t Client::send_request(Request request) {
+  const char* what = Request::kInfo.name.data();
+  if (!running_)
+    throw ClientError{ClientError::Kind::not_connected,
+                      std::string{"cannot send "} + what + ": not connected (call connect())"};
+  std::uint16_t tag = 0;
+  {
+    std::lock_guard lock{mutex_};
+    if (!session_error_.empty())
+      throw ClientError{ClientError::Kind::version_mismatch, session_error_};
+    tag = next_tag_++;
+    if (next_tag_ == 0) next_tag_ = 1;
+    pending_[tag] = std::nullopt;
+  }
+  request.tag = tag;
+  const auto status = channel_.send_message(request, options_.node_id, options_.command_timeout);
+  if (status != IoStatus::ok) {
+    std::lock_guard lock{mutex_};
+    pending_.erase(tag);
+    send_or_throw(status, what);
+  }
+  return tag;
+}
+
+std::optional<ReceivedMessage> Client::await_reply(std::uint16_t tag, Duration timeout) {
+  std::unique_lock lock{mutex_};
+  const auto it = pending_.find(tag);
+  if (it == pending_.end()) return std::nullopt;
+  changed_.wait_for(lock, timeout, [&] { return stop_ || pending_[tag].has_value(); });
+  auto reply = std::move(pending_[tag]);
+  if (reply) pending_.erase(tag);
+  return reply;
+}
+
+std::optional<std::pair<std::uint16_t, ReceivedMessage>> Client::await_any(
+    const std::vector<std::uint16_t>& tags, Duration timeout) {
+  std::unique_lock lock{mutex_};
+  std::optional<std::pair<std::uint16_t, ReceivedMessage>> out;
+  const auto take = [&] {
+    for (const std::uint16_t tag : tags) {
+      const auto it = pending_.find(tag);
+      if (it == pending_.end() || !it->second) continue;
+      out.emplace(tag, std::move(*it->second));
+      pending_.erase(it);
+      return true;
+    }
+    return stop_;
+  };
+  changed_.wait_for(lock, timeout, take);
+  return out;
+}
+
+void Client::forget(std::uint16_t tag) {
+  std::lock_guard lock{mutex_};
+  pending_.erase(tag);
+}
+
+template std::uint16_t Client::send_request(headlink::BootWrite);
+template std::uint16_t Client::send_request(headlink::ParamGet);
+template std::uint16_t Client::send_request(headlink::ParamSet);
+
 template headlink::BootAck Client::boot_step(headlink::BootEnter, Duration);
 template headlink::BootAck Client::boot_step(headlink::BootErase, Duration);
 template headlink::BootAck Client::boot_step(headlink::BootWrite, Duration);

@@ -205,6 +205,33 @@ struct Slot {
   std::uint32_t capacity = 0;  ///< bytes in the slot, header area included
 };
 
+/// A board as an image must fit it: its application slot and the RAM its stack may use.
+struct Target {
+  Slot slot{};
+  std::uint32_t ram_base = 0;  ///< where the initial stack pointer may point: (base, base+bytes]
+  std::uint32_t ram_bytes = 0;
+};
+
+/// The boards this release knows. firmware/board/stm32f405's flash_layout.hpp states the same
+/// numbers (a static_assert there keeps them equal); the host checks an image against the entry
+/// of its board before anything is sent, the bootloader against its own before it writes.
+inline constexpr Target kHeadControllerTarget{
+    {BoardId::stm32f405_head_controller, 0x0801'0000u, 192u * 1024u}, 0x2000'0000u, 128u * 1024u};
+
+/// The target of a board id, or nullptr for a board this release does not know.
+constexpr const Target* target_for(std::uint32_t board_id) {
+  if (board_id == static_cast<std::uint32_t>(kHeadControllerTarget.slot.board)) {
+    return &kHeadControllerTarget;
+  }
+  return nullptr;
+}
+
+/// Word 0 (initial stack pointer) and word 1 (reset handler) of the payload's vector table.
+struct VectorTable {
+  std::uint32_t initial_sp = 0;
+  std::uint32_t reset_vector = 0;
+};
+
 /// Checks a decoded header against the slot: board, address and size.
 constexpr Check check_header(const Header& h, const Slot& slot) {
   if (h.board_id != static_cast<std::uint32_t>(slot.board)) return Check::wrong_board;
@@ -225,7 +252,49 @@ constexpr Check check_payload(const Header& h, std::span<const std::uint8_t> pay
   return Check::ok;
 }
 
-/// The whole check of an image file or a slot's content (header area followed by payload).
+/// Reads the vector table at the start of the payload (zeros if it is shorter than 8 bytes).
+constexpr VectorTable vector_table(std::span<const std::uint8_t> payload) {
+  if (payload.size() < 8) return {};
+  return {detail::get_u32(payload, 0), detail::get_u32(payload, 4)};
+}
+
+/// Checks the payload's vector table as the bootloader's jump will use it: the initial stack
+/// pointer inside the target's RAM (its top included) and 8-byte aligned, the reset vector a
+/// Thumb address (bit 0 set) inside the image's own payload.
+constexpr Check check_vector_table(const Header& h, std::span<const std::uint8_t> payload,
+                                   const Target& target) {
+  if (payload.size() < 8 || h.image_size < 8) return Check::bad_vector_table;
+  const VectorTable vt = vector_table(payload);
+  const std::uint64_t code_begin = std::uint64_t{target.slot.address} + kHeaderAreaBytes;
+  const std::uint64_t code_end = code_begin + h.image_size;
+  const std::uint32_t entry = vt.reset_vector & ~1u;
+  const bool sp_ok = vt.initial_sp > target.ram_base &&
+                     vt.initial_sp - target.ram_base <= target.ram_bytes && vt.initial_sp % 8 == 0;
+  const bool pc_ok = (vt.reset_vector & 1u) != 0 && entry >= code_begin && entry < code_end;
+  return sp_ok && pc_ok ? Check::ok : Check::bad_vector_table;
+}
+
+/// Everything the bootloader checks before it writes a header or jumps, for an image file or a
+/// slot's content (header area followed by payload): the record, board, load address, size,
+/// CRC-32, SHA-256 and vector table. The host's updater runs the very same function on the file
+/// before it erases anything, so nothing it sends can be refused after the erase.
+constexpr Decoded check_image(std::span<const std::uint8_t> image, const Target& target) {
+  Decoded d = decode(image);
+  if (d.check != Check::ok) return d;
+  d.check = check_header(d.header, target.slot);
+  if (d.check != Check::ok) return d;
+  if (image.size() < kHeaderAreaBytes) {
+    d.check = Check::truncated;
+    return d;
+  }
+  const auto payload = image.subspan(kHeaderAreaBytes);
+  d.check = check_payload(d.header, payload);
+  if (d.check != Check::ok) return d;
+  d.check = check_vector_table(d.header, payload, target);
+  return d;
+}
+
+/// The check of header and payload only, without the vector table (no RAM range given).
 constexpr Decoded check_image(std::span<const std::uint8_t> image, const Slot& slot) {
   Decoded d = decode(image);
   if (d.check != Check::ok) return d;

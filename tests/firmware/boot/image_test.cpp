@@ -126,6 +126,48 @@ TEST(Image, ImageForAnotherBoardOrSlotIsRefused) {
             image::Check::wrong_load_address);
 }
 
+// The full check (the one the host runs on a file and the bootloader before it writes a header
+// or jumps) includes the vector table, against the board's target.
+TEST(Image, TheFullCheckRefusesAVectorTableThatCannotStart) {
+  const image::Target& target = image::kHeadControllerTarget;
+  EXPECT_EQ(image::target_for(1), &image::kHeadControllerTarget);
+  EXPECT_EQ(image::target_for(0), nullptr);
+  EXPECT_EQ(image::target_for(7), nullptr);
+  EXPECT_EQ(target.slot.address, kSlot.address);
+  EXPECT_EQ(target.slot.capacity, kSlot.capacity);
+  const auto good = make_image(1024);
+  EXPECT_EQ(image::check_image(good, target).check, image::Check::ok);
+  const std::uint32_t code = kSlot.address + image::kHeaderAreaBytes;
+  struct Case {
+    std::size_t word;
+    std::uint32_t value;
+    bool ok;
+  };
+  const Case cases[] = {
+      {0, 0x2002'0000u, true},         // the top of RAM (the stack grows down from it)
+      {0, 0x2000'0008u, true},         //
+      {0, 0x2000'0000u, false},        // no room below it
+      {0, 0x2002'0008u, false},        // above RAM
+      {0, 0x2000'1004u, false},        // not 8-byte aligned
+      {0, 0x1000'8000u, false},        // CCM, not the RAM the target names
+      {1, code + 1u, true},            // the first byte of the payload, Thumb
+      {1, code + 1023u, true},         // its last
+      {1, code + 0x100u, false},       // even: not Thumb
+      {1, code + 1025u, false},        // past the payload
+      {1, kSlot.address + 1u, false},  // in the header area
+      {1, 0x0800'0101u, false},        // in the bootloader
+  };
+  for (const Case& c : cases) {
+    auto img = good;
+    vergence::boot::test::put_u32(img, image::kHeaderAreaBytes + 4 * c.word, c.value);
+    ASSERT_EQ(image::stamp(img, kSlot, {1, 2, 3}, "x"), image::Check::ok);
+    EXPECT_EQ(image::check_image(img, kSlot).check, image::Check::ok);  // no target: not checked
+    EXPECT_EQ(image::check_image(img, target).check,
+              c.ok ? image::Check::ok : image::Check::bad_vector_table)
+        << "word " << c.word << " = 0x" << std::hex << c.value;
+  }
+}
+
 TEST(Image, OversizeImageCannotBeStamped) {
   std::vector<std::uint8_t> big(image::kHeaderAreaBytes + kSlot.capacity, 0x11);
   EXPECT_EQ(image::stamp(big, kSlot, {}, "x"), image::Check::bad_size);

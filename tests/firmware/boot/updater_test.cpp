@@ -276,6 +276,9 @@ TEST(Updater, BadVectorTableIsRefused) {
   EXPECT_EQ(a.error, BootError::bad_image);
   EXPECT_EQ(a.detail, static_cast<std::uint32_t>(image::Check::bad_vector_table));
   EXPECT_FALSE(u.check_slot().valid());
+  // Refused before the header was written: the slot has no header at all, not one that a later
+  // check would have to catch.
+  EXPECT_EQ(u.check_slot().check, image::Check::bad_magic);
 }
 
 TEST(Updater, WritesMustBeInOrderAndAfterAnErase) {

@@ -161,8 +161,11 @@ TEST(Updater, AnInterruptedUpdateResumesWhereTheBootloaderStopped) {
 
   const link::UpdateResult r = link::update_firmware(host.client, img);
   EXPECT_TRUE(r.was_in_bootloader);
-  EXPECT_EQ(r.resumed_at, written);
-  EXPECT_EQ(r.bytes_sent, img.bytes.size() - written);
+  // The writes still in flight when it stopped landed too: it resumes at or after the last
+  // acknowledged byte, within one window of chunks.
+  EXPECT_GE(r.resumed_at, written);
+  EXPECT_LE(r.resumed_at, written + link::UpdateOptions{}.window * headlink::kBootChunkBytes);
+  EXPECT_EQ(r.bytes_sent, img.bytes.size() - r.resumed_at);
   EXPECT_EQ(r.after, (image::Version{3, 1, 0}));
   EXPECT_EQ(r.params_checked, 0u);  // no application ran to read them from
   EXPECT_EQ(node.running_major(), 3);
@@ -184,19 +187,98 @@ TEST(Updater, ResumingWithAnotherImageStartsOver) {
   EXPECT_EQ(node.running_major(), 5);
 }
 
-TEST(Updater, AnImageForAnotherBoardIsRefusedAndTheOldApplicationRunsOn) {
+// What the bootloader would refuse after its erase is refused in the file check, before
+// anything is sent (the one check both run: headlink::image::check_image).
+TEST(FirmwareImageFile, WhatTheBootloaderWouldRefuseIsRefusedBeforeAnythingIsSent) {
+  using vergence::boot::test::kSlot;
+  const auto refusal = [](std::vector<std::uint8_t> bytes) -> std::string {
+    try {
+      link::check_firmware_image(std::move(bytes), "x.bin");
+    } catch (const link::UpdateError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  // Re-stamps an image after its payload was changed (the file is consistent in itself).
+  const auto restamp = [](std::vector<std::uint8_t> img, image::Slot slot = kSlot) {
+    EXPECT_EQ(image::stamp(img, slot, {1, 0, 0}, "head-controller"), image::Check::ok);
+    return img;
+  };
+  const auto set_word = [](std::vector<std::uint8_t> img, std::size_t word, std::uint32_t v) {
+    vergence::boot::test::put_u32(img, image::kHeaderAreaBytes + 4 * word, v);
+    return img;
+  };
+  const auto good = test_image({1, 0, 0}, 4096);
+  EXPECT_EQ(refusal(good), "accepted");
+
+  const image::Slot elsewhere{kSlot.board, 0x0800'8000u, kSlot.capacity};
+  const std::string at = refusal(vergence::boot::test::make_image(4096, 1, elsewhere));
+  EXPECT_NE(at.find("linked for flash address 0x08008000"), std::string::npos) << at;
+  EXPECT_NE(at.find("slot is at 0x08010000"), std::string::npos) << at;
+
+  const std::string board = refusal(test_image({1, 0, 0}, 4096, 9));
+  EXPECT_NE(board.find("built for board 9, which this vergence does not know"), std::string::npos)
+      << board;
+
+  for (const std::uint32_t sp : {0x1000'1000u, 0x2002'0008u, 0x2000'1004u, 0x0u}) {
+    const std::string r = refusal(restamp(set_word(good, 0, sp)));
+    EXPECT_NE(r.find("vector table cannot start"), std::string::npos) << std::hex << sp << r;
+  }
+  EXPECT_EQ(refusal(restamp(set_word(good, 0, 0x2002'0000u))), "accepted");  // top of RAM
+  const std::uint32_t code = kSlot.address + image::kHeaderAreaBytes;
+  for (const std::uint32_t pc : {code + 0x200u,       // even: not Thumb
+                                 kSlot.address + 1u,  // in the header area
+                                 code + 4096u + 1u,   // past the image's end
+                                 0x0800'0101u}) {     // in the bootloader
+    const std::string r = refusal(restamp(set_word(good, 1, pc)));
+    EXPECT_NE(r.find("reset vector"), std::string::npos) << std::hex << pc << r;
+  }
+  EXPECT_EQ(refusal(restamp(set_word(good, 1, code + 4095u))), "accepted");  // its last byte
+
+  // Larger than the slot: stamped for a bigger slot at the same address.
+  const image::Slot big{kSlot.board, kSlot.address, 1024u * 1024u};
+  const std::string size = refusal(vergence::boot::test::make_image(kSlot.capacity, 1, big));
+  EXPECT_NE(size.find("larger than the 196096 bytes the application slot holds"), std::string::npos)
+      << size;
+}
+
+// The node refuses before its erase (an image built for another board than the bootloader's,
+// one too large for its slot): the updater sends it back to its application, which answers.
+// The images are handed to the updater without the file check, as if host and node disagreed.
+TEST(Updater, ARefusalBeforeTheEraseReturnsTheNodeToItsApplication) {
   Node node;
   Host host(node);
-  const auto img = link::check_firmware_image(test_image({6, 0, 0}, 4096, 9), "other board");
-  try {
-    link::update_firmware(host.client, img);
-    FAIL() << "accepted";
-  } catch (const link::UpdateError& e) {
-    EXPECT_NE(std::string(e.what()).find("built for board 9"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("nothing was written"), std::string::npos);
+  const auto unchecked = [](std::vector<std::uint8_t> bytes) {
+    link::FirmwareImage img;
+    img.header = image::decode(bytes).header;
+    img.bytes = std::move(bytes);
+    return img;
+  };
+  const image::Slot big{image::BoardId::stm32f405_head_controller, 0x0801'0000u, 1024u * 1024u};
+  const auto oversize = unchecked(vergence::boot::test::make_image(192u * 1024u, 3, big));
+  const auto other_board = unchecked(test_image({6, 0, 0}, 4096, 9));
+  for (const auto* img : {&oversize, &other_board}) {
+    try {
+      link::update_firmware(host.client, *img);
+      FAIL() << "accepted";
+    } catch (const link::UpdateError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("nothing was erased: the head controller runs its application " +
+                          link::version_string({VERGENCE_VERSION_MAJOR, VERGENCE_VERSION_MINOR,
+                                                VERGENCE_VERSION_PATCH}) +
+                          " again"),
+                std::string::npos)
+          << what;
+    }
+    // The application answers Hello (not the bootloader), and the old image still runs.
+    EXPECT_FALSE(node.in_bootloader());
+    const headlink::Hello h = host.client.request_hello(1s);
+    EXPECT_EQ(h.firmware_major, VERGENCE_VERSION_MAJOR);
+    EXPECT_EQ(node.running_major(), VERGENCE_VERSION_MAJOR);
+    headlink::BootWrite probe;
+    probe.offset = 0xFFFF'FFFFu;
+    EXPECT_EQ(host.client.boot_step(probe, 1s).error, headlink::BootError::not_in_bootloader);
   }
-  EXPECT_TRUE(wait_until([&] { return !node.in_bootloader(); }));
-  EXPECT_EQ(node.running_major(), VERGENCE_VERSION_MAJOR);
 }
 
 TEST(Updater, APowerLossMidUpdateLeavesABootloaderThatTakesTheUpdateAgain) {

@@ -81,6 +81,9 @@ class Updater {
   headlink::BootAck ack(std::uint16_t tag, headlink::MessageId request, headlink::BootError error,
                         std::uint32_t detail = 0) const;
   [[nodiscard]] std::uint32_t capacity() const;
+  [[nodiscard]] headlink::image::Target target() const {
+    return {config_.slot, config_.ram_base, config_.ram_bytes};
+  }
 
   FlashDevice& flash_;
   UpdaterConfig config_;

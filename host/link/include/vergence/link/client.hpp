@@ -125,6 +125,22 @@ class Client {
   template <class BootStep>
   headlink::BootAck boot_step(BootStep step, Duration timeout = Duration::zero());
 
+  // ---- pipelined requests (the updater keeps several in flight) ------------------------------
+  // Sends a request (BootWrite, ParamGet, ParamSet) with a fresh tag and returns the tag at
+  // once; the reply is taken with await_reply(). Throws ClientError as a command would when the
+  // request cannot be sent.
+  template <class Request>
+  std::uint16_t send_request(Request request);
+  // The reply to a tag from send_request(), waiting up to `timeout`; nothing if none came (the
+  // tag stays open: wait again or forget() it). A reply taken closes its tag.
+  std::optional<ReceivedMessage> await_reply(std::uint16_t tag, Duration timeout);
+  // The first reply to any of `tags` (with its tag), waiting up to `timeout`; nothing if none
+  // came. The tag whose reply is returned is closed, the others stay open.
+  std::optional<std::pair<std::uint16_t, ReceivedMessage>> await_any(
+      const std::vector<std::uint16_t>& tags, Duration timeout);
+  // Gives up on a tag: a reply that still comes is dropped.
+  void forget(std::uint16_t tag);
+
   // ---- telemetry ---------------------------------------------------------------------------
   // Subscribes to one node-to-host message type; returns an id for unsubscribe().
   template <headlink::Message M>
@@ -146,6 +162,7 @@ class Client {
   bool wait_for_time_sync(std::size_t n, Duration timeout);
 
   MessageChannel& channel() { return channel_; }
+  Duration command_timeout() const { return options_.command_timeout; }
 
  private:
   using RawCallback = std::function<void(const ReceivedMessage&, const TelemetryMeta&)>;

@@ -88,5 +88,12 @@ static_assert(sector_of(kAppSlotBase + kAppSlotBytes - 1)->number == 5);
 static_assert(sector_of(kParamsABase)->number == 2 && sector_of(kParamsBBase)->number == 3);
 static_assert(kBootBase + kBootBytes == kParamsABase);
 static_assert(kAppVectorsBase % 512 == 0, "vector table alignment (VTOR)");
+// The host checks images against headlink's table of boards: it must describe this board.
+static_assert(headlink::image::kHeadControllerTarget.slot.board == kAppSlot.board &&
+                  headlink::image::kHeadControllerTarget.slot.address == kAppSlot.address &&
+                  headlink::image::kHeadControllerTarget.slot.capacity == kAppSlot.capacity &&
+                  headlink::image::kHeadControllerTarget.ram_base == kSramBase &&
+                  headlink::image::kHeadControllerTarget.ram_bytes == kSramBytes,
+              "headlink/image.hpp's kHeadControllerTarget and this layout disagree");
 
 }  // namespace vergence::board::layout
