@@ -1,6 +1,7 @@
 #include "vergence/emulator/bootloader.hpp"
 
 #include <algorithm>
+#include <exception>
 
 #include "headlink/crc.hpp"
 #include "headlink/sha256.hpp"
@@ -35,6 +36,16 @@ SlotFlash::SlotFlash(std::filesystem::path backing_file)
     : bytes_(load_flash_file(backing_file, kSlotBytes, "application slot image")),
       backing_file_(std::move(backing_file)) {}
 
+SlotFlash::~SlotFlash() {
+  // A clean exit keeps every programmed word (a kill keeps what the last persist() stored).
+  if (unstored_programs_ == 0) return;
+  try {
+    persist();
+  } catch (const std::exception&) {
+    // Nothing to report to from a destructor; the file holds the last stored state.
+  }
+}
+
 bool SlotFlash::erase_sector(std::uint32_t sector_base) {
   for (const auto& s : kSlotSectors) {
     if (s.base != sector_base) continue;
@@ -56,7 +67,15 @@ bool SlotFlash::program(std::uint32_t address, std::span<const std::uint8_t> dat
   }
   std::copy(data.begin(), data.end(), begin);
   ++program_count_;
-  persist();
+  // Each store is a whole snapshot, so the file always holds the slot as it was at one moment.
+  // Erases and the header (written last, by verify: it makes the slot valid) are stored at once;
+  // payload words every kProgramsPerStore programs, as a power cut a moment earlier would have
+  // left them (the bootloader's session does not survive a restart: the update starts over).
+  ++unstored_programs_;
+  if (address < kSlotBase + headlink::image::kHeaderAreaBytes ||
+      unstored_programs_ >= kProgramsPerStore) {
+    persist();
+  }
   return true;
 }
 
@@ -65,8 +84,9 @@ std::span<const std::uint8_t> SlotFlash::read(std::uint32_t address, std::size_t
   return std::span<const std::uint8_t>(bytes_).subspan(address - kSlotBase, bytes);
 }
 
-void SlotFlash::persist() const {
+void SlotFlash::persist() {
   store_flash_file(backing_file_, bytes_);
+  unstored_programs_ = 0;
 }
 
 boot::UpdaterConfig head_controller_updater_config() {

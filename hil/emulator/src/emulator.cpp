@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -56,11 +57,15 @@ Emulator::Emulator(plant::RobotParams robot, EmulatorOptions options, FirmwareFa
   if (!options_.log_path.empty()) {
     log_.open(options_.log_path, plant_, rate / static_cast<double>(log_every_ticks_));
   }
-  // The factory's image: only into a slot that was never programmed (an interrupted update
-  // must leave the node in its bootloader, as it would the board).
+  // The factory's image: only into a slot that was never programmed — no slot file yet, or
+  // none kept. A kept slot that reads erased is an update interrupted after its erase: it must
+  // leave the node in its bootloader, as it would the board.
   const auto erased = app_slot_.read(head_controller_updater_config().slot.address,
                                      head_controller_updater_config().slot.capacity);
-  if (!options_.blank_slot &&
+  std::error_code ec;
+  const bool never_programmed =
+      options_.app_slot_file.empty() || !std::filesystem::exists(options_.app_slot_file, ec);
+  if (!options_.blank_slot && never_programmed &&
       std::all_of(erased.begin(), erased.end(), [](std::uint8_t b) { return b == 0xFF; })) {
     boot::Updater factory(app_slot_, head_controller_updater_config());
     if (!program_image(factory, stand_in_image(options_.version))) {

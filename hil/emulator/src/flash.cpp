@@ -1,6 +1,11 @@
 #include "vergence/emulator/flash.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -27,9 +32,39 @@ std::vector<std::uint8_t> load_flash_file(const std::filesystem::path& file, std
 
 void store_flash_file(const std::filesystem::path& file, std::span<const std::uint8_t> bytes) {
   if (file.empty()) return;
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes.data()),
-            static_cast<std::streamsize>(bytes.size()));
+  // Crash-safe: the new content goes to a file beside it, reaches the disk, and is renamed over
+  // the old one, so the file holds the old bytes or the new ones whenever the process dies
+  // (kill -9 included), never a truncated mix.
+  const std::filesystem::path tmp = file.string() + ".new";
+  const auto fail = [&](const std::string& what) {
+    throw std::runtime_error(file.string() + ": cannot store the emulated flash (" + what + ": " +
+                             std::strerror(errno) + "); check the disk and the folder's rights");
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("open " + tmp.string());
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      fail("write " + tmp.string());
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    fail("fsync " + tmp.string());
+  }
+  if (::close(fd) != 0) fail("close " + tmp.string());
+  if (::rename(tmp.c_str(), file.c_str()) != 0) fail("rename " + tmp.string());
+  // The rename itself reaches the disk with the folder's entry.
+  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : ".";
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
 }
 
 SimulatedFlash::SimulatedFlash(std::size_t size_bytes, std::filesystem::path backing_file)

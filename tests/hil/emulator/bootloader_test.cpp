@@ -230,5 +230,37 @@ TEST(EmulatedBootloader, ABlankSlotStartsInTheBootloaderAndTheSlotFileKeepsAnUpd
   std::filesystem::remove_all(dir);
 }
 
+// A kept slot that an update erased (the emulator stopped before the new image's header) is not
+// a new slot: the next run waits in its bootloader instead of programming its factory image over
+// it, as the board would. Only a slot file that does not exist yet gets the factory image.
+TEST(EmulatedBootloader, AKeptSlotLeftErasedByAnUpdateStartsInTheBootloader) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("vergence-bootloader-erased-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  EmulatorOptions options;
+  options.app_slot_file = dir / "slot.bin";
+  {
+    HilRig rig(robot_at_zero(), options);  // no file yet: the factory image
+    Received rx;
+    run(rig, 0.01, rx);
+    ASSERT_FALSE(rig.emu->in_bootloader());
+    enter_bootloader(rig);
+    headlink::BootErase e;
+    e.image_size = 4096;
+    ASSERT_EQ(step(rig, e).error, BootError::ok);
+  }
+  ASSERT_EQ(std::filesystem::file_size(options.app_slot_file), 192u * 1024u);
+  {
+    HilRig rig(robot_at_zero(), options);
+    Received rx;
+    run(rig, 0.01, rx);
+    EXPECT_TRUE(rig.emu->in_bootloader());
+    ASSERT_EQ(rx.hellos.size(), 1u);
+    EXPECT_NE(rx.hellos[0].capabilities & headlink::capability::kBootloader, 0u);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace vergence::emulator::test

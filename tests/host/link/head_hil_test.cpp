@@ -4,6 +4,13 @@
 // synthetic image of another version and the real head-controller.bin of the firmware build),
 // and the client's reconnection after the emulated controller resets.
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <csignal>
 
 #include <cmath>
 #include <cstdio>
@@ -115,6 +122,139 @@ TEST_F(HeadFlash, ABadImageIsRefusedBeforeAnythingIsSent) {
   const Output status = run(head("status"));
   ASSERT_EQ(status.status, 0) << status.text;
   EXPECT_NE(status.text.find("firmware " VERGENCE_VERSION_TEXT), std::string::npos) << status.text;
+}
+
+// A child process whose stdout and stderr are read line by line (`vergence head flash`, whose
+// progress lines say how far the update is).
+class Child {
+ public:
+  explicit Child(std::vector<std::string> args) {
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+    posix_spawn_file_actions_addclose(&actions, fds[1]);
+    std::vector<char*> argv;
+    for (auto& a : args)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    close(fds[1]);
+    out_ = fds[0];
+  }
+  ~Child() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      wait();
+    }
+    if (out_ >= 0) close(out_);
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  // Reads until a line containing `text` arrived (true) or the output ended or `timeout` passed.
+  bool wait_for_line(const std::string& text, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (text_.find(text, scanned_) != std::string::npos) {
+        scanned_ = text_.find(text, scanned_) + text.size();
+        return true;
+      }
+      pollfd p{out_, POLLIN, 0};
+      if (poll(&p, 1, 100) <= 0) continue;
+      std::array<char, 512> buffer{};
+      const ssize_t n = read(out_, buffer.data(), buffer.size());
+      if (n <= 0) return false;
+      text_.append(buffer.data(), static_cast<std::size_t>(n));
+    }
+    return false;
+  }
+  // The exit status (after reading the rest of the output); -1 if it did not exit normally.
+  int wait() {
+    while (wait_for_line("\x01never\x01", std::chrono::milliseconds(30000))) {
+    }
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  pid_t pid_ = -1;
+  int out_ = -1;
+  std::string text_;
+  std::size_t scanned_ = 0;
+};
+
+// `vergence-hil` killed (SIGKILL, the real process) at several points of a flash and started
+// again with the same --app-slot file: it always starts, the slot file keeps its size, and the
+// node runs the old image or the new one — or, killed between the erase and the verify, waits
+// in its bootloader and takes the same flash again. Never a truncated slot that stops the
+// emulator from starting.
+TEST(HeadFlashKilled, TheEmulatorKilledMidFlashStartsAgainWithTheOldOrTheNewImage) {
+  const fs::path dir = fresh_dir("head_flash_killed");
+  const fs::path slot = dir / "slot.bin";
+  const std::vector<std::string> slot_args{"--app-slot", slot.string()};
+  const std::string robot = VERGENCE_SOURCE_DIR "/config/robot/default.yaml";
+  // Where each run is killed: the line of `vergence head flash` (a log: a line per phase and per
+  // 10 % of the writing) after which SIGKILL goes to the emulator.
+  const std::vector<std::string> kill_after{"flash: entering the bootloader",
+                                            "flash: erasing",
+                                            "flash: writing",
+                                            "]  10%",
+                                            "]  30%",
+                                            "]  50%",
+                                            "]  70%",
+                                            "]  90%",
+                                            "flash: verifying",
+                                            "flash: rebooting"};
+  std::string running = VERGENCE_VERSION_TEXT;  // the factory image
+  int major = 20;
+  for (const std::string& point : kill_after) {
+    SCOPED_TRACE("killed after \"" + point + "\"");
+    const std::string version = std::to_string(++major) + ".0.0";
+    const auto img =
+        write_image(dir / (version + ".bin"), {static_cast<std::uint8_t>(major), 0, 0}, 150000);
+    {
+      vergence::test::HilProcess hil(VERGENCE_HIL_EXE, robot, 120.0, slot_args);
+      ASSERT_FALSE(hil.pty().empty()) << hil.output();
+      Child flash({VERGENCE_EXE, "head", "flash", img.string(), "--serial", hil.pty()});
+      const bool reached = flash.wait_for_line(point, std::chrono::milliseconds(60000));
+      ASSERT_EQ(kill(hil.pid(), SIGKILL), 0);
+      flash.wait();
+      if (!reached) {
+        // The flash finished before that line (the last ones come fast): killed after it.
+        EXPECT_NE(flash.text().find("flashed " + version), std::string::npos) << flash.text();
+      }
+    }
+    // The same slot file, a fresh process: it must start, whatever the kill interrupted.
+    ASSERT_EQ(fs::file_size(slot), 192u * 1024u);
+    vergence::test::HilProcess hil(VERGENCE_HIL_EXE, robot, 120.0, slot_args);
+    ASSERT_FALSE(hil.pty().empty()) << "the emulator did not start again: " << hil.output();
+    const std::string head = std::string(VERGENCE_EXE) + " head ";
+    const std::string on = " --serial " + hil.pty();
+    const Output status = run(head + "status" + on);
+    ASSERT_EQ(status.status, 0) << status.text;
+    if (status.text.find("mode bootloader") != std::string::npos) {
+      // Between the erase and the header: no image in the slot, and the update goes through.
+      const Output again = run(head + "flash --quiet " + img.string() + on);
+      ASSERT_EQ(again.status, 0) << again.text;
+      EXPECT_NE(again.text.find("flashed " + version), std::string::npos) << again.text;
+      running = version;
+    } else {
+      const bool old_image = status.text.find("firmware " + running + ",") != std::string::npos;
+      const bool new_image = status.text.find("firmware " + version + ",") != std::string::npos;
+      EXPECT_TRUE(old_image || new_image)
+          << "neither " << running << " nor " << version << ": " << status.text;
+      if (new_image) running = version;
+    }
+  }
+  fs::remove_all(dir);
 }
 
 using HeadOnEmulator = HeadFlash;

@@ -23,10 +23,17 @@
 namespace vergence::emulator {
 
 // The application slot's flash: erased bytes read 0xFF, programming only into erased words,
-// erase by whole sector. With a backing file, the slot survives emulator runs.
+// erase by whole sector. With a backing file, the slot survives emulator runs: the file is
+// replaced crash-safely (store_flash_file), at every erase, when the header is programmed, every
+// kProgramsPerStore programs and at a clean exit, so a killed emulator restarts with the slot as
+// it was at one of those moments (the old image, the new one, or an interrupted update that the
+// bootloader takes again), never a truncated file.
 class SlotFlash final : public boot::FlashDevice {
  public:
   explicit SlotFlash(std::filesystem::path backing_file = {});
+  ~SlotFlash();
+  SlotFlash(const SlotFlash&) = delete;
+  SlotFlash& operator=(const SlotFlash&) = delete;
 
   bool erase_sector(std::uint32_t sector_base) override;
   bool program(std::uint32_t address, std::span<const std::uint8_t> data) override;
@@ -36,12 +43,17 @@ class SlotFlash final : public boot::FlashDevice {
   std::uint32_t program_count() const { return program_count_; }
 
  private:
-  void persist() const;
+  // Programs between two stores of the backing file (each store is written, fsynced and renamed
+  // over the file: ~13 ms on a disk, too slow for every 128-byte chunk).
+  static constexpr std::uint32_t kProgramsPerStore = 64;
+
+  void persist();
 
   std::vector<std::uint8_t> bytes_;
   std::filesystem::path backing_file_;
   std::uint32_t erase_count_ = 0;
   std::uint32_t program_count_ = 0;
+  std::uint32_t unstored_programs_ = 0;
 };
 
 // The updater's view of the head controller's slot (its sectors and the RAM the vector table's

@@ -16,7 +16,9 @@ namespace vergence::emulator {
 
 // A flash area's backing file: its bytes if the file exists (it must have exactly `bytes`;
 // otherwise std::runtime_error names the file, `what` it holds and both sizes), else erased
-// bytes. store_flash_file() writes it back.
+// bytes. store_flash_file() writes it back crash-safely: a new file beside it (FILE.new),
+// fsynced and renamed over FILE, so FILE holds the old or the new bytes whenever the process
+// dies; it throws std::runtime_error naming the file when the disk refuses.
 std::vector<std::uint8_t> load_flash_file(const std::filesystem::path& file, std::size_t bytes,
                                           const char* what);
 void store_flash_file(const std::filesystem::path& file, std::span<const std::uint8_t> bytes);
