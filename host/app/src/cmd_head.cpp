@@ -676,7 +676,9 @@ void setup_head(CLI::App& top) {
         try {
           img = link::load_firmware_image(*file);
         } catch (const link::UpdateError& e) {
-          throw CommandError{e.what()};
+          // Nothing was sent: the application runs on.
+          throw vergence::app::usage_error(std::string{e.what()} +
+                                           "; nothing was sent to the head controller");
         }
         std::printf("image: %.*s %s, %zu bytes, board %u\n",
                     static_cast<int>(strnlen(img.header.name.data(), img.header.name.size())),
@@ -685,6 +687,11 @@ void setup_head(CLI::App& top) {
         std::fflush(stdout);
         auto s = open_session(*o);
         link::UpdateOptions options;
+        // Each step's first wait is short (a lost frame is asked again soon, the wait growing
+        // each time: docs/flashing.md); --timeout bounds it.
+        options.reply_timeout = std::min<link::Duration>(
+            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s}),
+            std::chrono::milliseconds{250});
         options.resume = !*no_resume;
         options.keep_params = !*no_params;
         g_interrupted = 0;
@@ -713,9 +720,18 @@ void setup_head(CLI::App& top) {
         link::UpdateResult r;
         try {
           r = link::update_firmware(*s->client, img, options);
+        } catch (const link::UpdateInterrupted& e) {
+          if (!*quiet && tty) std::fprintf(stderr, "\n");
+          throw CommandError{e.what(), vergence::app::code(vergence::app::Exit::interrupted)};
         } catch (const link::UpdateError& e) {
           if (!*quiet && tty) std::fprintf(stderr, "\n");
-          throw CommandError{e.what()};
+          throw vergence::app::device_error(e.what());
+        } catch (const link::ClientError& e) {
+          if (!*quiet && tty) std::fprintf(stderr, "\n");
+          throw vergence::app::device_error(
+              std::string{e.what()} +
+              "; if the update had started, the head controller waits in its "
+              "bootloader: run the same `vergence head flash` again");
         }
         if (!*quiet && tty) std::fprintf(stderr, "\n");
         const double secs =

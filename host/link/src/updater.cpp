@@ -95,10 +95,10 @@ class Session {
   }
   void check_cancelled(std::size_t at) const {
     if (options_.cancelled && options_.cancelled()) {
-      throw UpdateError("update interrupted at " + std::to_string(at) + " of " +
-                        std::to_string(image_.bytes.size()) +
-                        " bytes; the head controller stays in its bootloader — run the same "
-                        "`vergence head flash` again to resume");
+      throw UpdateInterrupted("update interrupted at " + std::to_string(at) + " of " +
+                              std::to_string(image_.bytes.size()) +
+                              " bytes; the head controller stays in its bootloader — run the same "
+                              "`vergence head flash` again to resume");
     }
   }
   // Calls `f(timeout)` until it returns without a timeout, at most retries_ times, the timeout

@@ -124,6 +124,58 @@ TEST_F(HeadFlash, ABadImageIsRefusedBeforeAnythingIsSent) {
   EXPECT_NE(status.text.find("firmware " VERGENCE_VERSION_TEXT), std::string::npos) << status.text;
 }
 
+// Images the bootloader would refuse only after erasing the application (linked for another
+// address, a vector table that cannot start, a board this release does not know) are refused
+// before anything is sent (exit 2), and the application answers as before.
+TEST_F(HeadFlash, AnImageTheBootloaderWouldRefuseNeverErasesTheApplication) {
+  ASSERT_FALSE(hil_.pty().empty()) << hil_.output();
+  const auto save = [&](const char* name, const std::vector<std::uint8_t>& img) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary)
+        .write(reinterpret_cast<const char*>(img.data()), static_cast<std::streamsize>(img.size()));
+    return p;
+  };
+  using vergence::boot::test::kSlot;
+  auto bad_sp = vergence::boot::test::make_image({9, 0, 0}, 4096);
+  vergence::boot::test::put_u32(bad_sp, image::kHeaderAreaBytes, 0x3000'0000u);
+  EXPECT_EQ(image::stamp(bad_sp, kSlot, {9, 0, 0}, "head-controller"), image::Check::ok);
+  const std::vector<std::pair<fs::path, std::string>> images{
+      {save("address.bin", vergence::boot::test::make_image(
+                               4096, 1, image::Slot{kSlot.board, 0x0802'0000u, kSlot.capacity})),
+       "linked for flash address 0x08020000"},
+      {save("sp.bin", bad_sp), "vector table cannot start"},
+      {save("board.bin", vergence::boot::test::make_image({9, 0, 0}, 4096, 7)),
+       "built for board 7"},
+  };
+  for (const auto& [img, why] : images) {
+    const Output flash = run(head("flash " + img.string()));
+    EXPECT_EQ(flash.status, 2) << flash.text;
+    EXPECT_NE(flash.text.find(why), std::string::npos) << flash.text;
+    EXPECT_NE(flash.text.find("nothing was sent"), std::string::npos) << flash.text;
+    const Output status = run(head("status"));
+    ASSERT_EQ(status.status, 0) << status.text;
+    EXPECT_NE(status.text.find("firmware " VERGENCE_VERSION_TEXT ","), std::string::npos)
+        << status.text;
+    EXPECT_NE(status.text.find("mode operational"), std::string::npos) << status.text;
+  }
+}
+
+// 5 % of the frames lost each way: the default flash (parameters kept) still goes through.
+class HeadFlashLossy : public HeadFlash {
+ protected:
+  HeadFlashLossy() : HeadFlash({"--fault", "frame_loss,probability=0.05"}) {}
+};
+
+TEST_F(HeadFlashLossy, TheDefaultFlashGoesThroughWithFivePercentFrameLoss) {
+  ASSERT_FALSE(hil_.pty().empty()) << hil_.output();
+  const auto img = write_image(dir_ / "v3.bin", {3, 0, 0}, 60000);
+  const Output flash = run(head("flash --quiet " + img.string()));
+  ASSERT_EQ(flash.status, 0) << flash.text;
+  EXPECT_NE(flash.text.find("flashed 3.0.0"), std::string::npos) << flash.text;
+  EXPECT_NE(flash.text.find("parameters: "), std::string::npos) << flash.text;
+  EXPECT_EQ(flash.text.find("not checked"), std::string::npos) << flash.text;
+}
+
 // A child process whose stdout and stderr are read line by line (`vergence head flash`, whose
 // progress lines say how far the update is).
 class Child {

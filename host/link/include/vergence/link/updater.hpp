@@ -34,6 +34,12 @@ class UpdateError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// The update was stopped by UpdateOptions::cancelled (the node stays in its bootloader, the
+// same update resumes it).
+class UpdateInterrupted : public UpdateError {
+ public:
+  using UpdateError::UpdateError;
+};
 
 struct FirmwareImage {
   std::vector<std::uint8_t> bytes;  // header area + payload, as the slot holds it
