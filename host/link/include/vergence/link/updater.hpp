@@ -1,16 +1,21 @@
 // The host's firmware updater (`vergence head flash`): writes an image file to the head
 // controller through its bootloader, over whichever transport the client runs on.
 //
-//   1. The image file is checked before anything is sent (header, board, size, CRC-32,
-//      SHA-256: headlink/image.hpp), and the application's parameters are read.
+//   1. The image file is checked before anything is sent, by the very check the bootloader runs
+//      after its erase (headlink::image::check_image against the target of the image's board:
+//      header, board, load address, size, CRC-32, SHA-256, vector table), and the
+//      application's parameters are read.
 //   2. BootEnter; the node reboots into its bootloader (a new Hello, boot_* steps answered).
-//      The bootloader's board must be the image's; if not, it is sent back to its application
-//      (BootJump) and nothing is erased.
-//   3. BootErase, BootWrite in order (128-byte chunks, each acknowledged with the next
-//      offset; a lost ack is recovered by asking again), BootVerify (CRC-32 and SHA-256 over
-//      what the node wrote), BootJump.
+//      The bootloader's board must be the image's; if not — or if BootErase is refused as too
+//      large — nothing was erased: the node is sent back to its application (BootJump), the
+//      updater waits until the application answers and fails saying so.
+//   3. BootErase, BootWrite in order (128-byte chunks, up to `window` in flight, each
+//      acknowledged with the next offset; go-back-N from the offset the node names), BootVerify
+//      (CRC-32 and SHA-256 over what the node wrote), BootJump.
 //   4. After the reboot the node's Hello must report the image's version; its parameters are
 //      compared with those read in step 1 and any that differ are set back and saved.
+// Every step is asked again when its answer does not come, each wait half as long again as the
+// one before (all of them are safe to repeat: docs/flashing.md).
 // Resuming: when the node is already in its bootloader with part of an image written (the
 // previous run was interrupted), writing continues at the node's next offset; if the bytes
 // already there were of another image, the verify fails and the update starts over once.
