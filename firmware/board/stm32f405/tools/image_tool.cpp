@@ -20,9 +20,10 @@ namespace {
 
 namespace image = headlink::image;
 
-// The application slot of the STM32F405 head controller (firmware/board/stm32f405's
-// flash_layout.hpp; the host tool does not include board headers).
-constexpr image::Slot kSlot{image::BoardId::stm32f405_head_controller, 0x0801'0000u, 192u * 1024u};
+// The application slot of the STM32F405 head controller, from headlink's table of boards
+// (firmware/board/stm32f405's flash_layout.hpp asserts the same numbers; the host tool does not
+// include board headers).
+constexpr image::Slot kSlot = image::kHeadControllerTarget.slot;
 
 bool read_file(const char* path, std::vector<std::uint8_t>& out) {
   std::ifstream f(path, std::ios::binary);
@@ -97,7 +98,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "check" && argc == 3) {
-    const auto d = image::check_image(bytes, kSlot);
+    // The bootloader's own check, vector table included.
+    const auto d = image::check_image(bytes, image::kHeadControllerTarget);
     if (d.check == image::Check::ok || d.check >= image::Check::wrong_board) {
       print_header(d.header);
     }
