@@ -104,10 +104,10 @@ class Session {
   // Calls `f(timeout)` until it returns without a timeout, at most retries_ times, the timeout
   // growing from `first` (backoff()). Any other error ends it at once.
   template <class F>
-  auto with_retries(Duration first, const char* what, F f) {
+  auto with_retries(Duration first, const char* what, F f, bool grow = true) {
     for (int attempt = 0;; ++attempt) {
       try {
-        return f(backoff(first, attempt));
+        return f(grow ? backoff(first, attempt) : first);
       } catch (const ClientError& e) {
         if (e.kind() != ClientError::Kind::timeout) throw;
         if (attempt + 1 >= retries_) {
@@ -119,11 +119,14 @@ class Session {
     }
   }
   // A boot step with retries on a missing answer (every boot step may be repeated: see
-  // docs/flashing.md).
+  // docs/flashing.md). A step with a timeout of its own (erase, verify: already what the
+  // slowest board needs) keeps it; the others start at reply_timeout_ and grow.
   template <class M>
-  headlink::BootAck step(M m, Duration first = Duration::zero()) {
-    return with_retries(first == Duration::zero() ? reply_timeout_ : first, M::kInfo.name.data(),
-                        [&](Duration t) { return client_.boot_step(m, t); });
+  headlink::BootAck step(M m, Duration own_timeout = Duration::zero()) {
+    const bool own = own_timeout != Duration::zero();
+    return with_retries(
+        own ? own_timeout : reply_timeout_, M::kInfo.name.data(),
+        [&](Duration t) { return client_.boot_step(m, t); }, !own);
   }
   // The bootloader's next expected offset, or nothing when the application answers.
   std::optional<std::uint32_t> probe(Duration timeout) {
