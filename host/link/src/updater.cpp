@@ -232,7 +232,10 @@ bool Session::write_from(std::size_t offset) {
     if (next < acked) rewind(acked);
   };
   while (acked < bytes.size()) {
-    check_cancelled(acked);
+    if (options_.cancelled && options_.cancelled()) {
+      rewind(acked);  // the answers still to come are dropped
+      check_cancelled(acked);
+    }
     while (flight.size() < window_ && next < bytes.size()) {
       const std::size_t n = std::min<std::size_t>(headlink::kBootChunkBytes, bytes.size() - next);
       headlink::BootWrite w;
