@@ -389,6 +389,27 @@ TEST_F(TempDir, MetricsJsonHasEveryKey) {
   EXPECT_DOUBLE_EQ(j["real_time_factor"].get<double>(), 7.5);
 }
 
+// How a run ended early: not at all (false and null), or by a signal and a lost head controller.
+TEST_F(TempDir, MetricsJsonSaysHowTheRunEnded) {
+  RunRecord run = sample_run();
+  write_metrics_json(compute_metrics(run), run, dir_ / "plain.json");
+  std::ifstream plain_file(dir_ / "plain.json");
+  const nlohmann::json plain = nlohmann::json::parse(plain_file);
+  EXPECT_EQ(plain["interrupted"], false);
+  EXPECT_TRUE(plain["interrupted_by"].is_null());
+  EXPECT_EQ(plain["head_link_lost"], false);
+  EXPECT_TRUE(plain["head_link_lost_at_s"].is_null());
+  run.interrupted_by = "SIGTERM";
+  run.head_link_lost_at_s = 3.25;
+  write_metrics_json(compute_metrics(run), run, dir_ / "ended.json");
+  std::ifstream ended_file(dir_ / "ended.json");
+  const nlohmann::json ended = nlohmann::json::parse(ended_file);
+  EXPECT_EQ(ended["interrupted"], true);
+  EXPECT_EQ(ended["interrupted_by"], "SIGTERM");
+  EXPECT_EQ(ended["head_link_lost"], true);
+  EXPECT_DOUBLE_EQ(ended["head_link_lost_at_s"].get<double>(), 3.25);
+}
+
 TEST_F(TempDir, MetricsJsonOfAnEmptyRecordUsesNull) {
   const RunRecord run;
   write_metrics_json(compute_metrics(run), run, dir_ / "metrics.json");

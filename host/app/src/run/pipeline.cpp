@@ -94,7 +94,7 @@ class Pipeline {
     double next_progress = 0.0;
     double t = robot_.now_s();
     try {
-      while (t < sc_.max_sim_time_s) {
+      while (t < sc_.max_sim_time_s && !stop_requested()) {
         t += period_s_;
         robot_.wait_until(t);
         predict();
@@ -143,9 +143,21 @@ class Pipeline {
       // The e-stop stopped the robot: the run ends with what it has.
       std::fprintf(stderr, "run: %s: the run ends here\n", e.what());
       record_.extra_metrics.emplace_back("ended_by_emergency_stop", 1.0);
+    } catch (const LinkLost& e) {
+      // The head controller is gone: nothing can be commanded or waited for; its watchdog has
+      // stopped the axes. The run ends with what was known until then.
+      record_.head_link_lost_at_s = e.at_s();
+      record_.head_link_lost_message = e.what();
     }
-    robot_.stop();
-    robot_.wait_until(robot_.now_s() + 0.5);
+    if (!record_.head_link_lost_at_s) {
+      try {
+        robot_.stop();
+        robot_.wait_until(robot_.now_s() + 0.5);
+      } catch (const LinkLost& e) {
+        record_.head_link_lost_at_s = e.at_s();
+        record_.head_link_lost_message = e.what();
+      }
+    }
     predict();
     snapshot("end");
     record_.final_map = features_snapshot();
@@ -181,6 +193,8 @@ class Pipeline {
     o.head_height_m = head.geometry.head_height_m;
     return o;
   }
+
+  bool stop_requested() const { return in_.stop_requested && in_.stop_requested(); }
 
   double wall_s() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
@@ -230,6 +244,8 @@ class Pipeline {
       head_busy_until_ = robot_.now_s() + d + kSettleS;
       return true;
     } catch (const EmergencyStop&) {
+      throw;  // ends the run (run())
+    } catch (const LinkLost&) {
       throw;  // ends the run (run())
     } catch (const std::exception& e) {
       ++saccades_refused_;
@@ -296,7 +312,7 @@ class Pipeline {
     // Up to seven directions, and none once the run's time is up (an acquisition can take
     // seconds: --duration must not overrun by that much).
     while (visible_count() < static_cast<std::size_t>(wanted) && tries < 7 &&
-           robot_.now_s() < sc_.max_sim_time_s) {
+           robot_.now_s() < sc_.max_sim_time_s && !stop_requested()) {
       ++tries;
       // The direction farthest (in pan) from every visible feature.
       double best_pan = 0.0, best_gap = -1.0;

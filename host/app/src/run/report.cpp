@@ -1015,6 +1015,10 @@ constexpr std::string_view kStandardKeys[] = {"scenario",
                                               "sim_time_s",
                                               "wall_time_s",
                                               "real_time_factor",
+                                              "interrupted",
+                                              "interrupted_by",
+                                              "head_link_lost",
+                                              "head_link_lost_at_s",
                                               "extra"};
 
 }  // namespace
@@ -1102,6 +1106,13 @@ void write_metrics_json(const Metrics& m, const RunRecord& run, const fs::path& 
   j["sim_time_s"] = json_number(m.sim_time_s);
   j["wall_time_s"] = json_number(m.wall_time_s);
   j["real_time_factor"] = json_number(m.real_time_factor);
+  // How the run ended: stopped by a signal, or with the head controller lost.
+  j["interrupted"] = !run.interrupted_by.empty();
+  j["interrupted_by"] = run.interrupted_by.empty() ? nlohmann::ordered_json{}
+                                                   : nlohmann::ordered_json(run.interrupted_by);
+  j["head_link_lost"] = run.head_link_lost_at_s.has_value();
+  j["head_link_lost_at_s"] =
+      run.head_link_lost_at_s ? json_number(*run.head_link_lost_at_s) : nlohmann::ordered_json{};
   auto extra = nlohmann::ordered_json::object();
   for (const auto& [name, v] : m.extra)
     extra[name] = json_number(v);

@@ -45,6 +45,9 @@ struct PipelineInputs {
   std::vector<world::Landmark> landmarks;
   std::uint64_t seed = 1;
   std::function<void(const Progress&)> progress;  // called about once per simulated second
+  // Asked once per step (and between the looks of an acquisition): true ends the run there,
+  // as at the end of its plan, with what was known (SIGINT/SIGTERM of `vergence run`).
+  std::function<bool()> stop_requested;
 };
 
 class PipelineError : public std::runtime_error {
@@ -52,7 +55,8 @@ class PipelineError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Runs the scenario to the end of its plan (or max_sim_time_s) and returns what happened.
+// Runs the scenario to the end of its plan (or max_sim_time_s, or until stop_requested, or the
+// robot's LinkLost, recorded in head_link_lost_at_s) and returns what happened.
 RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs);
 
 }  // namespace vergence::app

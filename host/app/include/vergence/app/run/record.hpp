@@ -83,6 +83,12 @@ struct RunRecord {
   std::uint64_t fixation_switches = 0;    // saccades from one feature to another
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
+  // How the run ended early, if it did (metrics.json "interrupted", "head_link_lost"):
+  // stopped by a signal ("SIGINT", "SIGTERM"; empty: not interrupted), or the head controller
+  // lost at this robot time (the message says where and for how long).
+  std::string interrupted_by;
+  std::optional<double> head_link_lost_at_s;
+  std::string head_link_lost_message;
   // Scenario-specific numbers (e.g. "obstacle_bench_1_side": +1 left, -1 right) that the system
   // tests assert on; written into metrics.json next to the standard ones.
   std::vector<std::pair<std::string, double>> extra_metrics;

@@ -52,6 +52,22 @@ class CamerasEnded : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Thrown by a RobotPort when the link to the head controller is lost: nothing arrived from the
+// node for the robot's link timeout (the node, its power or the cable is gone, or the transport
+// reports it down). run_pipeline ends the run there, outputs and all, and records when
+// (RunRecord::head_link_lost_at_s); the message says where, when and for how long.
+class LinkLost : public std::runtime_error {
+ public:
+  LinkLost(const std::string& message, double at_s, double silent_s)
+      : std::runtime_error{message}, at_s_{at_s}, silent_s_{silent_s} {}
+  double at_s() const { return at_s_; }          // robot time of the loss (now_s())
+  double silent_s() const { return silent_s_; }  // how long nothing had arrived
+
+ private:
+  double at_s_;
+  double silent_s_;
+};
+
 class RobotPort {
  public:
   virtual ~RobotPort() = default;
