@@ -9,6 +9,8 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 #include "headlink/messages.hpp"
 #include "vergence/app/run/head_params.hpp"
@@ -75,6 +77,10 @@ struct ClientRobot::Telemetry {
   std::uint64_t odometry_count = 0;
   std::uint64_t capture_count = 0;
   std::uint64_t lost = 0;
+  // Arrival of the latest AxisStates or Odometry: the node is lost when this is too old.
+  Clock::time_point last_telemetry{};
+  std::optional<headlink::NodeStatus> status;
+  std::uint64_t status_count = 0;
   std::string faults;  // the faults raised since the start, for messages ("drive following_error")
 
   // Waits until pred() holds under the lock (or the deadline passes); returns pred().
@@ -102,6 +108,7 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
           t->axes = m;
           ++t->axis_count;
           t->lost += meta.lost_before;
+          t->last_telemetry = Clock::now();
         }
         t->changed.notify_all();
       }));
@@ -112,6 +119,7 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
           t->odometry = m;
           ++t->odometry_count;
           t->lost += meta.lost_before;
+          t->last_telemetry = Clock::now();
         }
         t->changed.notify_all();
       }));
@@ -122,6 +130,16 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
           t->capture = m;
           t->capture_time = meta.host_time;
           ++t->capture_count;
+        }
+        t->changed.notify_all();
+      }));
+
+  subscriptions_.push_back(client_.subscribe<headlink::NodeStatus>(
+      [t](const headlink::NodeStatus& m, const link::TelemetryMeta&) {
+        {
+          std::lock_guard lock{t->mutex};
+          t->status = m;
+          ++t->status_count;
         }
         t->changed.notify_all();
       }));
@@ -180,7 +198,12 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
       return RobotError{what + " (axes: " + describe_axes(*tm.axes, headlink::kAxisCount) + ")"};
     };
 
-    // 2. Enable: homed axes start holding, unhomed ones say so (and stay disabled).
+    // 2. A watchdog fault that the previous session left (every session's end lets the node's
+    //    heartbeat watchdog expire and latch it) is cleared, as `vergence head move` does; any
+    //    other latched fault is the user's to look at, and refused here by name.
+    clear_left_watchdog_fault();
+
+    // 3. Enable: homed axes start holding, unhomed ones say so (and stay disabled).
     // The node refuses the request as a whole only if no axis could take it (all unhomed).
     std::string enable_refusal;
     try {
@@ -197,7 +220,7 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
     if (!tm.wait_until(deadline, enabled_or_unhomed) || faulted())
       throw fail("the head did not enable" + enable_refusal);
 
-    // 3. Home where the node says it is needed; homing ends with the axes idle: enable again.
+    // 4. Home where the node says it is needed; homing ends with the axes idle: enable again.
     bool need_homing = false;
     {
       std::lock_guard lock{tm.mutex};
@@ -216,7 +239,7 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
       client_.enable_axes(headlink::kAllAxes, true);
     }
 
-    // 4. Ready: every head axis homed and holding.
+    // 5. Ready: every head axis homed and holding.
     if (!tm.wait_until(deadline, [&] { return any_fault() || head_state(holding); }) || faulted())
       throw fail("the head is not holding after enabling" +
                  std::string{need_homing ? " and homing" : ""});
@@ -226,6 +249,87 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
     throw;
   }
   epoch_ = Clock::now();
+}
+
+namespace {
+
+// "watchdog_expired, following_error": the names of the fault bits of NodeStatus::active_faults.
+std::string fault_names(std::uint32_t bits) {
+  std::string out;
+  for (std::size_t i = 1; i < 32; ++i) {
+    if ((bits & (1U << i)) == 0) continue;
+    if (!out.empty()) out += ", ";
+    out += name_of(static_cast<headlink::FaultCode>(i));
+  }
+  return out;
+}
+
+constexpr std::uint32_t fault_bit(headlink::FaultCode c) {
+  return 1U << static_cast<unsigned>(c);
+}
+
+}  // namespace
+
+void ClientRobot::clear_left_watchdog_fault() {
+  Telemetry& tm = *telemetry_;
+  // The node's status (10 Hz) says which faults are latched.
+  const auto status_after = [&](std::uint64_t count) {
+    if (!tm.wait_until(Clock::now() + options_.telemetry_timeout,
+                       [&] { return tm.status_count > count; }))
+      throw RobotError{"no NodeStatus from the head controller within " +
+                       std::to_string(options_.telemetry_timeout.count()) +
+                       " ms (is the stream switched off? see `vergence head monitor`)"};
+    std::lock_guard lock{tm.mutex};
+    return std::pair{tm.status->active_faults, tm.status_count};
+  };
+  auto [faults, count] = status_after(0);
+  if ((faults & fault_bit(headlink::FaultCode::watchdog_expired)) != 0) {
+    // The node refuses the clear until it has heard this session's heartbeats within its
+    // timeout: a refusal is retried for a few heartbeat periods before it stands.
+    for (int attempt = 0;; ++attempt) {
+      try {
+        client_.fault_clear(static_cast<std::uint16_t>(headlink::FaultCode::watchdog_expired));
+        break;
+      } catch (const link::ClientError& e) {
+        if (e.kind() != link::ClientError::Kind::refused || attempt >= 5)
+          throw RobotError{std::string{"cannot clear the watchdog fault the last session left: "} +
+                           e.what()};
+        std::this_thread::sleep_for(std::chrono::milliseconds{50});
+      }
+    }
+    std::tie(faults, count) = status_after(count);
+  }
+  faults &= ~fault_bit(headlink::FaultCode::watchdog_expired);
+  if (faults != 0)
+    throw RobotError{"the head controller has latched faults: " + fault_names(faults) +
+                     "; see `vergence head faults`, and clear them with `vergence head faults "
+                     "--clear` once their cause is gone"};
+}
+
+std::string ClientRobot::link_lost_message(double silent_s, const std::string& why) const {
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "lost the head controller on %s at t = %.2f s: no telemetry for %.2f s",
+                client_.channel().transport().name().c_str(), now_s(), silent_s);
+  return std::string{text} + (why.empty() ? "" : " (" + why + ")") +
+         " (is the node powered, its cable or the emulator still there? `vergence head monitor` "
+         "shows when it answers again)";
+}
+
+void ClientRobot::check_link(const link::ClientError* error) const {
+  Clock::time_point last;
+  {
+    std::lock_guard lock{telemetry_->mutex};
+    last = telemetry_->last_telemetry;
+  }
+  const auto silent = Clock::now() - last;
+  // The transport itself reporting the link down (a closed pty, an unplugged adapter) is a
+  // loss at once; a refusal or a late answer is one only when the telemetry has stopped too.
+  const bool down = error != nullptr && error->kind() == link::ClientError::Kind::link;
+  if (down || silent > options_.link_timeout) {
+    const double s = std::chrono::duration<double>(silent).count();
+    throw LinkLost{link_lost_message(s, down ? error->what() : std::string{}), now_s(), s};
+  }
 }
 
 ClientRobot::~ClientRobot() {
@@ -243,8 +347,22 @@ double ClientRobot::now_s() const {
 }
 
 void ClientRobot::wait_until(double t_s) {
-  std::this_thread::sleep_until(
-      epoch_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>{t_s}));
+  const auto target =
+      epoch_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>{t_s});
+  Telemetry& t = *telemetry_;
+  std::unique_lock lock{t.mutex};
+  // Each message moves the moment of silence on; wake at the target or when the link has been
+  // silent for the timeout, whichever comes first.
+  for (;;) {
+    const auto silent_from = t.last_telemetry + options_.link_timeout;
+    const auto now = Clock::now();
+    if (now > silent_from) {
+      lock.unlock();
+      check_link();  // throws LinkLost
+    }
+    if (now >= target) return;
+    t.changed.wait_until(lock, std::min(target, silent_from + std::chrono::milliseconds{1}));
+  }
 }
 
 HeadLimits ClientRobot::head_limits() {
@@ -286,7 +404,8 @@ double ClientRobot::saccade(const vision::JointAngles& q) {
     const link::SaccadePlan plan = client_.saccade(headlink::kHeadAxes, target);
     ++saccades_planned_;
     return static_cast<double>(plan.duration_us) * 1e-6;
-  } catch (const link::ClientError&) {
+  } catch (const link::ClientError& e) {
+    check_link(&e);       // not answered because the node is gone: LinkLost ends the run
     ++saccades_refused_;  // outside the soft limits, or not answered: the caller decides
     throw;
   }
@@ -302,6 +421,7 @@ void ClientRobot::command(const char* what, F&& f) {
   try {
     f();
   } catch (const link::ClientError& e) {
+    check_link(&e);  // not answered because the node is gone: LinkLost ends the run
     std::string faults;
     {
       std::lock_guard lock{telemetry_->mutex};
@@ -372,6 +492,8 @@ vision::StereoFrame ClientRobot::capture() {
     f.joints_latched = false;
   }
   ++frames_;
+  lock.unlock();
+  check_link();  // frames without the head controller are not measurements
   return f;
 }
 

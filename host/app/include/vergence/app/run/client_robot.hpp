@@ -36,6 +36,10 @@ struct ClientRobotOptions {
   std::chrono::milliseconds telemetry_timeout{2'000};
   // A CaptureEvent this close (host arrival time) to a frame's is the frame's trigger.
   std::chrono::milliseconds capture_pairing{50};
+  // The link is lost when no AxisStates or Odometry arrived for this long (the client's own
+  // "node offline" time, headlink::kNodeOfflineAfterUs; the node streams them at 200 Hz):
+  // wait_until(), capture() and refused commands then throw LinkLost.
+  std::chrono::milliseconds link_timeout{headlink::kNodeOfflineAfterUs / 1000};
   // The head controller's servo rate, for the host's copy of its saccade planner (the node
   // does not report it as a parameter).
   double servo_rate_hz = 10'000.0;
@@ -60,9 +64,10 @@ struct ClientRobotStats {
 
 class ClientRobot final : public RobotPort {
  public:
-  // Subscribes to the telemetry, enables every axis, homes the head if the node says it is not
-  // homed and waits (bounded) until it holds. Throws RobotError naming what did not happen, or
-  // the client's ClientError. `client` must be connected; both must outlive the robot.
+  // Subscribes to the telemetry, clears the watchdog fault a previous session left (any other
+  // latched fault is refused, by name), enables every axis, homes the head if the node says it
+  // is not homed and waits (bounded) until it holds. Throws RobotError naming what did not happen,
+  // or the client's ClientError. `client` must be connected; both must outlive the robot.
   ClientRobot(link::Client& client, vision::CameraSource& cameras, ClientRobotOptions options = {});
   // Stops the base (best effort) and unsubscribes.
   ~ClientRobot() override;
@@ -89,6 +94,13 @@ class ClientRobot final : public RobotPort {
 
  private:
   struct Telemetry;
+  // Clears the watchdog_expired fault a previous session left; throws RobotError naming any
+  // other latched fault.
+  void clear_left_watchdog_fault();
+  // Throws LinkLost when nothing arrived from the node for options_.link_timeout, or when
+  // `error` (a failed command) says the transport is down.
+  void check_link(const link::ClientError* error = nullptr) const;
+  std::string link_lost_message(double silent_s, const std::string& why) const;
   // Throws EmergencyStop while options_.motion_allowed says no.
   void check_motion_allowed() const;
   // Runs a base command; a refusal becomes a RobotError naming the faults the node reported.
