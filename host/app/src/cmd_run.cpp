@@ -8,15 +8,20 @@
 // (on a robot the metrics that need the ground truth are null).
 // A scenario of kind cooperative-grid (two-vehicles-campus) runs two vehicle processes instead,
 // each `vergence run --vehicle NAME` (a hidden option), meeting over Cyclone DDS on loopback.
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -67,6 +72,79 @@ struct RunArgs {
 
 extern "C" char** environ;
 
+// --out is a folder the run can write into, or one that can be created: checked before the run
+// starts, so that minutes of a run are not lost to a typo at the end. Nothing is left behind:
+// the probe (a file in an existing folder, a folder in the nearest existing parent) is removed.
+void check_output_dir(const std::string& out) {
+  namespace fs = std::filesystem;
+  const fs::path dir{out};
+  const std::string probe_name = ".vergence-write-probe-" + std::to_string(::getpid());
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st)) {
+      const std::string what = fs::is_regular_file(st)     ? "a file"
+                               : fs::is_character_file(st) ? "a character device"
+                               : fs::is_block_file(st)     ? "a block device"
+                               : fs::is_fifo(st)           ? "a FIFO"
+                               : fs::is_socket(st)         ? "a socket"
+                                                           : "not a folder";
+      throw vergence::app::usage_error(
+          "--out " + out + ": is " + what +
+          "; give a folder for metrics.json and the other outputs (it is created if missing)");
+    }
+    const std::string probe = (dir / probe_name).string();
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd < 0)
+      throw vergence::app::usage_error("--out " + out + ": cannot write into this folder (" +
+                                       std::strerror(errno) +
+                                       "); give a folder you can write into");
+    ::close(fd);
+    ::unlink(probe.c_str());
+    return;
+  }
+  // Missing: the nearest existing parent must be a folder the run can create it in.
+  fs::path parent = fs::absolute(dir, ec).parent_path();
+  while (!parent.empty() && parent != parent.root_path() && !fs::exists(parent, ec))
+    parent = parent.parent_path();
+  if (!fs::is_directory(parent, ec))
+    throw vergence::app::usage_error("--out " + out + ": cannot be created: " + parent.string() +
+                                     " is not a folder");
+  const std::string probe = (parent / probe_name).string();
+  if (::mkdir(probe.c_str(), 0700) != 0)
+    throw vergence::app::usage_error("--out " + out + ": cannot be created in " + parent.string() +
+                                     " (" + std::strerror(errno) +
+                                     "); give a folder you can write into");
+  ::rmdir(probe.c_str());
+}
+
+// SIGINT and SIGTERM of a run: the first asks the pipeline to stop at its next step (the
+// outputs are then written with what was known, and the run exits 4); a second one ends the
+// process at once, as the default action would have.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop_signal != 0) {
+    ::signal(sig, SIG_DFL);
+    ::raise(sig);
+    return;
+  }
+  g_stop_signal = sig;
+}
+
+void catch_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+const char* signal_name(int sig) {
+  return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
+}
+
 // The parent of a cooperative-grid run: DDS confined to loopback, one process per vehicle.
 void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
   namespace app = vergence::app;
@@ -78,6 +156,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
     throw CommandError{e.what(), 2};
   }
   const std::string out = a.out.empty() ? "run-" + sc.name : a.out;
+  check_output_dir(out);
   if (!a.vehicle.empty()) {
     app::CampusVehicleOptions vo;
     vo.seed = a.seed;
@@ -271,9 +350,9 @@ vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Sce
   } catch (const vergence::vision::VisionError& e) {
     throw CommandError{e.what()};
   } catch (const app::RobotError& e) {
-    throw CommandError{e.what()};
+    throw vergence::app::device_error(e.what());  // the head refused, faulted or did not answer
   } catch (const vergence::link::ClientError& e) {
-    throw CommandError{e.what()};
+    throw vergence::app::device_error(e.what());
   }
 }
 
@@ -324,6 +403,7 @@ void run(const RunArgs& a) {
   }
   if (a.duration_s > 0.0) sc.max_sim_time_s = a.duration_s;
   const std::string out = a.out.empty() ? "run-" + sc.name : a.out;
+  check_output_dir(out);
   std::fprintf(stderr, "run: scenario %s (seed %llu): %s\n", sc.name.c_str(),
                static_cast<unsigned long long>(a.seed), sc.description.c_str());
 
@@ -333,6 +413,8 @@ void run(const RunArgs& a) {
   in.plan = plan;
   in.head = head;
   in.seed = a.seed;
+  catch_stop_signals();
+  in.stop_requested = [] { return g_stop_signal != 0; };
   const bool tty = isatty(STDERR_FILENO) != 0;
   double next_line = 0.0;
   if (!a.quiet) {
@@ -350,11 +432,29 @@ void run(const RunArgs& a) {
   }
   app::RunRecord record = on_robot ? run_on_robot(a, sc, in) : run_simulated(a, sc, in);
   if (tty && !a.quiet) std::fprintf(stderr, "\n");
+  const int stop_signal = g_stop_signal;
+  if (stop_signal != 0) record.interrupted_by = signal_name(stop_signal);
   for (const auto& [name, value] : record.extra_metrics)
     if (name == "ended_with_the_cameras" && value > 0)
       std::fprintf(stderr, "run: the cameras have no more frames; the run ends there\n");
-  app::write_run_outputs(record, out);
+  try {
+    app::write_run_outputs(record, out);
+  } catch (const std::exception& e) {
+    throw vergence::app::job_error(e.what());
+  }
   const app::Metrics m = app::compute_metrics(record);
+  if (record.head_link_lost_at_s) {
+    throw vergence::app::device_error(record.head_link_lost_message +
+                                      "; the run ended there, outputs with what was known in " +
+                                      out);
+  }
+  if (stop_signal != 0) {
+    char when[64];
+    std::snprintf(when, sizeof when, "%.1f", m.sim_time_s);
+    throw CommandError{std::string{"interrupted by "} + signal_name(stop_signal) +
+                           " at t = " + when + " s; outputs with what was known in " + out,
+                       vergence::app::code(vergence::app::Exit::interrupted)};
+  }
   if (on_robot) {
     std::printf(
         "run: %s done on the robot: %.1f s; no ground truth; %llu features, %llu measurements, "
