@@ -1,5 +1,6 @@
 // `vergence head ...` — the head controller from the command line. Every command talks over
 // `--can IFACE`, `--usb [VID:PID[:SERIAL]]` or `--serial DEV`; the logic is in vergence::link.
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -283,7 +284,12 @@ void setup_head(CLI::App& top) {
 
   // ---- monitor ----------------------------------------------------------------------------
   {
-    auto* c = head->add_subcommand("monitor", "Live axes, modes, faults and link statistics");
+    auto* c = head->add_subcommand(
+        "monitor",
+        "Live axes, modes, faults and link statistics. A node that sends nothing for 0.5 s "
+        "(the host's node-offline time) is shown as LINK LOST (--json: an object "
+        "{\"event\": \"link_lost\", ...}); when nothing arrives for --timeout seconds (at least "
+        "0.5), monitor exits 3");
     auto o = std::make_shared<LinkOptions>();
     auto json = std::make_shared<bool>(false);
     auto duration = std::make_shared<double>(0);
@@ -296,6 +302,8 @@ void setup_head(CLI::App& top) {
         std::mutex out;
         headlink::AxisStates latest{};
         headlink::NodeStatus status{};
+        // The arrival of the node's latest telemetry: the link is lost when it is too old.
+        auto last_rx = link::SteadyClock::now();
         const auto emit = [&](std::uint8_t id, const auto& msg, const link::TelemetryMeta& meta) {
           std::array<std::uint8_t, headlink::kMaxPayloadBytes> buf{};
           const auto enc = headlink::encode(msg, buf);
@@ -311,12 +319,14 @@ void setup_head(CLI::App& top) {
               if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
               std::lock_guard lock{out};
               latest = m;
+              last_rx = link::SteadyClock::now();
             });
         s->client->subscribe<headlink::NodeStatus>(
             [&](const headlink::NodeStatus& m, const link::TelemetryMeta& meta) {
               if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
               std::lock_guard lock{out};
               status = m;
+              last_rx = link::SteadyClock::now();
             });
         s->client->subscribe<headlink::FaultReport>(
             [&](const headlink::FaultReport& m, const link::TelemetryMeta& meta) {
@@ -325,13 +335,51 @@ void setup_head(CLI::App& top) {
         std::signal(SIGINT, [](int) { g_interrupted = 1; });
         const auto end = link::SteadyClock::now() + std::chrono::duration_cast<link::Duration>(
                                                         std::chrono::duration<double>{*duration});
+        // Lost after the host's node-offline time without telemetry (the node streams axis
+        // states at 200 Hz and its status at 10 Hz); given up after --timeout (at least that).
+        const auto lost_after = std::chrono::microseconds{headlink::kNodeOfflineAfterUs};
+        const auto give_up_after =
+            std::max<link::Duration>(lost_after, std::chrono::duration_cast<link::Duration>(
+                                                     std::chrono::duration<double>{o->timeout_s}));
+        const std::string where = s->connection.transport->name();
+        bool lost = false;
         while (g_interrupted == 0 && (*duration <= 0 || link::SteadyClock::now() < end)) {
-          std::this_thread::sleep_for(200ms);  // the refresh period of a table a person reads
-          if (*json) continue;
+          // The refresh period of a table a person reads, and of the link's check.
+          std::this_thread::sleep_for(*json ? 50ms : 200ms);
           std::lock_guard lock{out};
+          const double silent_s =
+              std::chrono::duration<double>(link::SteadyClock::now() - last_rx).count();
+          const bool now_lost = link::SteadyClock::now() - last_rx > lost_after;
+          if (*json && now_lost != lost) {
+            nlohmann::json j;
+            j["event"] = now_lost ? "link_lost" : "link_restored";
+            j["node"] = o->node;
+            j["link"] = where;
+            if (now_lost) j["silent_s"] = silent_s;
+            j["host_time_s"] =
+                std::chrono::duration<double>(link::SteadyClock::now().time_since_epoch()).count();
+            std::cout << j.dump() << "\n" << std::flush;
+          }
+          lost = now_lost;
+          if (lost && link::SteadyClock::now() - last_rx > give_up_after) {
+            char text[64];
+            std::snprintf(text, sizeof text, "%.1f", silent_s);
+            throw vergence::app::device_error(
+                "lost the head controller node " + std::to_string(o->node) + " on " + where +
+                ": no telemetry for " + text +
+                " s (is it powered, its cable or the emulator still there?)");
+          }
+          if (*json) continue;
           const auto stats = s->client->stream_stats(headlink::MessageId::axis_states);
           const auto link_stats = s->connection.transport->stats();
-          std::printf("\033[H\033[2Jnode %u  mode %s  health %s  faults: %s\n", o->node,
+          std::printf("\033[H\033[2J");
+          if (lost)
+            std::printf(
+                "LINK LOST: no telemetry for %.1f s from node %u on %s; last known values "
+                "below (monitor exits 3 after %.1f s without telemetry)\n",
+                silent_s, o->node, where.c_str(),
+                std::chrono::duration<double>(give_up_after).count());
+          std::printf("node %u  mode %s  health %s  faults: %s\n", o->node,
                       name_of(status.mode).c_str(), name_of(status.health).c_str(),
                       fault_list(status.active_faults).c_str());
           std::printf("%-15s %-10s %14s %12s %6s\n", "axis", "mode", "position", "velocity",
@@ -352,6 +400,7 @@ void setup_head(CLI::App& top) {
               static_cast<unsigned long long>(link_stats.bytes_received),
               static_cast<unsigned long long>(link_stats.error_frames),
               static_cast<unsigned long long>(link_stats.bus_off_count));
+          std::fflush(stdout);
         }
       });
     });
