@@ -62,8 +62,9 @@ struct RunArgs {
   vergence::app::LinkOptions link;
   std::string left_camera = "0";
   std::string right_camera = "1";
-  std::string gpio_file;      // robot: the GPIO lines (the e-stop input)
-  std::string head_geometry;  // the host's head model; default: the scenario's
+  std::string gpio_file;              // robot: the GPIO lines (the e-stop input)
+  std::string head_geometry;          // the host's head model; default: the scenario's
+  std::string on_link_loss = "stop";  // robot: "stop" (exit 3) or "pause" (wait, go on)
   // Cooperative-grid scenarios: set by the parent for its two vehicle processes.
   std::string vehicle;
   std::uint32_t dds_domain = 0;
@@ -309,6 +310,8 @@ vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Sce
     std::unique_ptr<app::EstopGuard> estop;
     std::unique_ptr<vergence::gpio::CameraTrigger> trigger;
     app::ClientRobotOptions ro;
+    ro.pause_on_link_loss = a.on_link_loss == "pause";
+    ro.stop_requested = in.stop_requested;
     if (!a.gpio_file.empty()) {
       try {
         const auto gpio = vergence::gpio::load_gpio_config(a.gpio_file);
@@ -346,6 +349,8 @@ vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Sce
     record.extra_metrics.emplace_back("head_axis_states", static_cast<double>(st.axis_states));
     record.extra_metrics.emplace_back("head_telemetry_lost",
                                       static_cast<double>(st.telemetry_lost));
+    record.extra_metrics.emplace_back("head_link_pauses", static_cast<double>(st.link_pauses));
+    record.extra_metrics.emplace_back("head_link_paused_s", st.link_paused_s);
     return record;
   } catch (const vergence::vision::VisionError& e) {
     throw CommandError{e.what()};
@@ -443,17 +448,17 @@ void run(const RunArgs& a) {
     throw vergence::app::job_error(e.what());
   }
   const app::Metrics m = app::compute_metrics(record);
-  if (record.head_link_lost_at_s) {
-    throw vergence::app::device_error(record.head_link_lost_message +
-                                      "; the run ended there, outputs with what was known in " +
-                                      out);
-  }
   if (stop_signal != 0) {
     char when[64];
     std::snprintf(when, sizeof when, "%.1f", m.sim_time_s);
     throw CommandError{std::string{"interrupted by "} + signal_name(stop_signal) +
                            " at t = " + when + " s; outputs with what was known in " + out,
                        vergence::app::code(vergence::app::Exit::interrupted)};
+  }
+  if (record.head_link_lost_at_s) {
+    throw vergence::app::device_error(record.head_link_lost_message +
+                                      "; the run ended there, outputs with what was known in " +
+                                      out);
   }
   if (on_robot) {
     std::printf(
@@ -519,6 +524,14 @@ const vergence::app::CommandRegistration reg{
                     "line quick-stops every axis on its edge and ends the run, its "
                     "camera_trigger line is pulsed before each frame");
       c->add_option("--right", args->right_camera, "right camera on a robot (as --left)")
+          ->capture_default_str()
+          ->group("Robot (instead of the simulation)");
+      c->add_option("--on-link-loss", args->on_link_loss,
+                    "robot: what a lost head controller (no telemetry for 0.5 s) does: stop "
+                    "(the run ends there, outputs written, exit 3) or pause (hold the run until "
+                    "the node answers again, make the head ready again and go on; SIGINT or "
+                    "SIGTERM ends the wait)")
+          ->check(CLI::IsMember({"stop", "pause"}))
           ->capture_default_str()
           ->group("Robot (instead of the simulation)");
       c->add_option("--head-geometry", args->head_geometry,

@@ -380,6 +380,34 @@ TEST(RunStop, KilledHeadControllerEndsTheRunWithExitThree) {
   if (!HasFailure()) fs::remove_all(dir);
 }
 
+// `vergence run --on-link-loss pause`: the emulator stalled (SIGSTOP) until the run says it
+// has paused, then let go on (SIGCONT): the run waits, makes the head ready again (its watchdog
+// has stopped every axis meanwhile) and ends as it would have, exit 0, the pause counted.
+TEST(RunStop, PauseHoldsTheRunUntilTheHeadControllerIsBack) {
+  const fs::path dir = fresh_dir("run_link_pause");
+  write_frames(dir, 600);
+  HilProcess hil{120.0};
+  ASSERT_FALSE(hil.pty().empty()) << "vergence-hil printed no pty line: " << hil.output();
+  relax_watchdog(hil.pty());
+  auto args = robot_run_args(hil.pty(), dir, "out");
+  args.insert(args.end(), {"--on-link-loss", "pause", "--duration", "8"});
+  Child run{args};
+  ASSERT_TRUE(run.read_until("run: t =", 60s)) << run.output();
+  ASSERT_EQ(kill(hil.pid(), SIGSTOP), 0);
+  const bool paused = run.read_until("paused (--on-link-loss pause)", 30s);
+  ASSERT_EQ(kill(hil.pid(), SIGCONT), 0);
+  ASSERT_TRUE(paused) << run.output();
+  EXPECT_TRUE(run.read_until("the head controller is back after", 30s)) << run.output();
+  EXPECT_EQ(run.wait_exit(60s), 0) << run.output();
+  const auto m = read_json(dir / "out" / "metrics.json");
+  ASSERT_TRUE(m.is_object()) << run.output();
+  EXPECT_EQ(m["head_link_lost"], false) << m.dump();
+  EXPECT_EQ(m["head_link_pauses"], 1.0) << m.dump();
+  EXPECT_GT(m["head_link_paused_s"].get<double>(), 0.0) << m.dump();
+  EXPECT_GE(m["sim_time_s"].get<double>(), 8.0) << m.dump();
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
 // `vergence head monitor` on a node that is gone: the JSON stream says link_lost within the
 // host's node-offline time (0.5 s), and monitor exits 3 after --timeout without telemetry.
 TEST(RunStop, MonitorShowsTheLossAndExitsThree) {

@@ -175,74 +175,7 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
                            " axis: `vergence run` needs the base as well as the head"};
     }
 
-    const auto deadline = Clock::now() + options_.ready_timeout;
-    const auto head_state = [&](auto per_axis) {
-      for (std::size_t i = 0; i < headlink::kHeadAxisCount; ++i)
-        if (!per_axis(tm.axes->status[i])) return false;
-      return true;
-    };
-    const auto any_fault = [&] {
-      for (std::size_t i = 0; i < headlink::kAxisCount; ++i)
-        if (headlink::status_mode(tm.axes->status[i]) == headlink::AxisMode::fault) return true;
-      return false;
-    };
-    const auto holding = [](std::uint8_t s) {
-      return headlink::status_mode(s) == headlink::AxisMode::holding && !unhomed(s);
-    };
-    const auto faulted = [&] {
-      std::lock_guard lock{tm.mutex};
-      return any_fault();
-    };
-    const auto fail = [&](const std::string& what) {
-      std::lock_guard lock{tm.mutex};
-      return RobotError{what + " (axes: " + describe_axes(*tm.axes, headlink::kAxisCount) + ")"};
-    };
-
-    // 2. A watchdog fault that the previous session left (every session's end lets the node's
-    //    heartbeat watchdog expire and latch it) is cleared, as `vergence head move` does; any
-    //    other latched fault is the user's to look at, and refused here by name.
-    clear_left_watchdog_fault();
-
-    // 3. Enable: homed axes start holding, unhomed ones say so (and stay disabled).
-    // The node refuses the request as a whole only if no axis could take it (all unhomed).
-    std::string enable_refusal;
-    try {
-      client_.enable_axes(headlink::kAllAxes, true);
-    } catch (const link::ClientError& e) {
-      if (e.kind() != link::ClientError::Kind::refused) throw;
-      enable_refusal = std::string{": "} + e.what();
-    }
-    const auto enabled_or_unhomed = [&] {
-      return any_fault() || head_state([](std::uint8_t s) {
-               return headlink::status_mode(s) == headlink::AxisMode::holding || unhomed(s);
-             });
-    };
-    if (!tm.wait_until(deadline, enabled_or_unhomed) || faulted())
-      throw fail("the head did not enable" + enable_refusal);
-
-    // 4. Home where the node says it is needed; homing ends with the axes idle: enable again.
-    bool need_homing = false;
-    {
-      std::lock_guard lock{tm.mutex};
-      need_homing = !head_state([](std::uint8_t s) { return !unhomed(s); });
-    }
-    if (need_homing) {
-      client_.home_axes(headlink::kHeadAxes);
-      const auto homed = [&] {
-        return any_fault() || head_state([](std::uint8_t s) {
-                 return !unhomed(s) && headlink::status_mode(s) != headlink::AxisMode::homing;
-               });
-      };
-      if (!tm.wait_until(deadline, homed) || faulted())
-        throw fail("the head did not finish homing within " +
-                   std::to_string(options_.ready_timeout.count() / 1000) + " s");
-      client_.enable_axes(headlink::kAllAxes, true);
-    }
-
-    // 5. Ready: every head axis homed and holding.
-    if (!tm.wait_until(deadline, [&] { return any_fault() || head_state(holding); }) || faulted())
-      throw fail("the head is not holding after enabling" +
-                 std::string{need_homing ? " and homing" : ""});
+    make_ready();
   } catch (...) {
     for (const int id : subscriptions_)
       client_.unsubscribe(id);
@@ -270,6 +203,80 @@ constexpr std::uint32_t fault_bit(headlink::FaultCode c) {
 
 }  // namespace
 
+// Steps 2 to 5 of the constructor, again after a pause for a lost link (the node may have
+// rebooted, and its watchdog has latched): clear the watchdog fault, enable, home, hold.
+void ClientRobot::make_ready() {
+  Telemetry& tm = *telemetry_;
+  const auto deadline = Clock::now() + options_.ready_timeout;
+  const auto head_state = [&](auto per_axis) {
+    for (std::size_t i = 0; i < headlink::kHeadAxisCount; ++i)
+      if (!per_axis(tm.axes->status[i])) return false;
+    return true;
+  };
+  const auto any_fault = [&] {
+    for (std::size_t i = 0; i < headlink::kAxisCount; ++i)
+      if (headlink::status_mode(tm.axes->status[i]) == headlink::AxisMode::fault) return true;
+    return false;
+  };
+  const auto holding = [](std::uint8_t s) {
+    return headlink::status_mode(s) == headlink::AxisMode::holding && !unhomed(s);
+  };
+  const auto faulted = [&] {
+    std::lock_guard lock{tm.mutex};
+    return any_fault();
+  };
+  const auto fail = [&](const std::string& what) {
+    std::lock_guard lock{tm.mutex};
+    return RobotError{what + " (axes: " + describe_axes(*tm.axes, headlink::kAxisCount) + ")"};
+  };
+
+  // 2. A watchdog fault that the previous session left (every session's end lets the node's
+  //    heartbeat watchdog expire and latch it) is cleared, as `vergence head move` does; any
+  //    other latched fault is the user's to look at, and refused here by name.
+  clear_left_watchdog_fault();
+
+  // 3. Enable: homed axes start holding, unhomed ones say so (and stay disabled).
+  // The node refuses the request as a whole only if no axis could take it (all unhomed).
+  std::string enable_refusal;
+  try {
+    client_.enable_axes(headlink::kAllAxes, true);
+  } catch (const link::ClientError& e) {
+    if (e.kind() != link::ClientError::Kind::refused) throw;
+    enable_refusal = std::string{": "} + e.what();
+  }
+  const auto enabled_or_unhomed = [&] {
+    return any_fault() || head_state([](std::uint8_t s) {
+             return headlink::status_mode(s) == headlink::AxisMode::holding || unhomed(s);
+           });
+  };
+  if (!tm.wait_until(deadline, enabled_or_unhomed) || faulted())
+    throw fail("the head did not enable" + enable_refusal);
+
+  // 4. Home where the node says it is needed; homing ends with the axes idle: enable again.
+  bool need_homing = false;
+  {
+    std::lock_guard lock{tm.mutex};
+    need_homing = !head_state([](std::uint8_t s) { return !unhomed(s); });
+  }
+  if (need_homing) {
+    client_.home_axes(headlink::kHeadAxes);
+    const auto homed = [&] {
+      return any_fault() || head_state([](std::uint8_t s) {
+               return !unhomed(s) && headlink::status_mode(s) != headlink::AxisMode::homing;
+             });
+    };
+    if (!tm.wait_until(deadline, homed) || faulted())
+      throw fail("the head did not finish homing within " +
+                 std::to_string(options_.ready_timeout.count() / 1000) + " s");
+    client_.enable_axes(headlink::kAllAxes, true);
+  }
+
+  // 5. Ready: every head axis homed and holding.
+  if (!tm.wait_until(deadline, [&] { return any_fault() || head_state(holding); }) || faulted())
+    throw fail("the head is not holding after enabling" +
+               std::string{need_homing ? " and homing" : ""});
+}
+
 void ClientRobot::clear_left_watchdog_fault() {
   Telemetry& tm = *telemetry_;
   // The node's status (10 Hz) says which faults are latched.
@@ -282,7 +289,12 @@ void ClientRobot::clear_left_watchdog_fault() {
     std::lock_guard lock{tm.mutex};
     return std::pair{tm.status->active_faults, tm.status_count};
   };
-  auto [faults, count] = status_after(0);
+  std::uint64_t seen = 0;
+  {
+    std::lock_guard lock{tm.mutex};
+    seen = tm.status_count;
+  }
+  auto [faults, count] = status_after(seen);  // a fresh one (after a pause: not the old one)
   if ((faults & fault_bit(headlink::FaultCode::watchdog_expired)) != 0) {
     // The node refuses the clear until it has heard this session's heartbeats within its
     // timeout: a refusal is retried for a few heartbeat periods before it stands.
@@ -316,7 +328,7 @@ std::string ClientRobot::link_lost_message(double silent_s, const std::string& w
          "shows when it answers again)";
 }
 
-void ClientRobot::check_link(const link::ClientError* error) const {
+bool ClientRobot::check_link(const link::ClientError* error) {
   Clock::time_point last;
   {
     std::lock_guard lock{telemetry_->mutex};
@@ -328,8 +340,50 @@ void ClientRobot::check_link(const link::ClientError* error) const {
   const bool down = error != nullptr && error->kind() == link::ClientError::Kind::link;
   if (down || silent > options_.link_timeout) {
     const double s = std::chrono::duration<double>(silent).count();
-    throw LinkLost{link_lost_message(s, down ? error->what() : std::string{}), now_s(), s};
+    const std::string message = link_lost_message(s, down ? error->what() : std::string{});
+    if (!options_.pause_on_link_loss) throw LinkLost{message, now_s(), s};
+    pause_until_back(message, s);
+    return true;
   }
+  return false;
+}
+
+void ClientRobot::pause_until_back(const std::string& message, double silent_s) {
+  const double at_s = now_s();
+  const auto paused = Clock::now();
+  std::fprintf(stderr, "\nrun: %s: paused (--on-link-loss pause) until it answers again\n",
+               message.c_str());
+  Telemetry& t = *telemetry_;
+  {
+    std::unique_lock lock{t.mutex};
+    // Back when telemetry arrives again; a stop request (SIGINT/SIGTERM) ends the wait, and the
+    // run with it, as a lost link would have.
+    while (!t.changed.wait_for(lock, std::chrono::milliseconds{100},
+                               [&] { return t.last_telemetry > paused; })) {
+      if (options_.stop_requested && options_.stop_requested())
+        throw LinkLost{message, at_s, silent_s};
+    }
+  }
+  // The node's watchdog has stopped every axis and latched its fault (or the node rebooted):
+  // make the head ready again, and send the base's commands afresh.
+  // A node catching up after a stall may latch its watchdog again while it is being made
+  // ready: a few tries before the pause ends the run as a lost link would have.
+  for (int attempt = 1;; ++attempt) {
+    try {
+      make_ready();
+      break;
+    } catch (const std::exception& e) {  // RobotError, link::ClientError
+      if (attempt >= 3)
+        throw LinkLost{message + "; it answered again, but the head did not get ready: " + e.what(),
+                       at_s, silent_s};
+    }
+  }
+  last_steer_urad_ = std::numeric_limits<std::int32_t>::min();
+  last_speed_umps_ = std::numeric_limits<std::int32_t>::min();
+  const double s = std::chrono::duration<double>(Clock::now() - paused).count();
+  ++link_pauses_;
+  link_paused_s_ += s;
+  std::fprintf(stderr, "run: the head controller is back after %.1f s; the run goes on\n", s);
 }
 
 ClientRobot::~ClientRobot() {
@@ -358,7 +412,9 @@ void ClientRobot::wait_until(double t_s) {
     const auto now = Clock::now();
     if (now > silent_from) {
       lock.unlock();
-      check_link();  // throws LinkLost
+      check_link();  // throws LinkLost, or pauses until the node is back
+      lock.lock();
+      continue;
     }
     if (now >= target) return;
     t.changed.wait_until(lock, std::min(target, silent_from + std::chrono::milliseconds{1}));
@@ -421,7 +477,9 @@ void ClientRobot::command(const char* what, F&& f) {
   try {
     f();
   } catch (const link::ClientError& e) {
-    check_link(&e);  // not answered because the node is gone: LinkLost ends the run
+    // Not answered because the node is gone: LinkLost ends the run, or after a pause until the
+    // node was back, the command is sent once more.
+    if (check_link(&e)) return command(what, f);
     std::string faults;
     {
       std::lock_guard lock{telemetry_->mutex};
@@ -515,6 +573,8 @@ ClientRobotStats ClientRobot::stats() const {
   s.axis_states = telemetry_->axis_count;
   s.odometry = telemetry_->odometry_count;
   s.telemetry_lost = telemetry_->lost;
+  s.link_pauses = link_pauses_;
+  s.link_paused_s = link_paused_s_;
   return s;
 }
 

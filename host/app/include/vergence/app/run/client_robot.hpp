@@ -40,6 +40,12 @@ struct ClientRobotOptions {
   // "node offline" time, headlink::kNodeOfflineAfterUs; the node streams them at 200 Hz):
   // wait_until(), capture() and refused commands then throw LinkLost.
   std::chrono::milliseconds link_timeout{headlink::kNodeOfflineAfterUs / 1000};
+  // What a lost link does. false (`--on-link-loss stop`): throw LinkLost, the run ends. true
+  // (`pause`): wait until telemetry is back, make the head ready again (clear the watchdog
+  // fault, enable, home if needed: the constructor's steps) and go on; `stop_requested`
+  // returning true ends the wait with LinkLost.
+  bool pause_on_link_loss = false;
+  std::function<bool()> stop_requested;
   // The head controller's servo rate, for the host's copy of its saccade planner (the node
   // does not report it as a parameter).
   double servo_rate_hz = 10'000.0;
@@ -60,6 +66,8 @@ struct ClientRobotStats {
   std::uint64_t axis_states = 0;     // AxisStates received
   std::uint64_t odometry = 0;        // Odometry received
   std::uint64_t telemetry_lost = 0;  // AxisStates and Odometry missing by sequence number
+  std::uint64_t link_pauses = 0;     // pauses for a lost link (pause_on_link_loss)
+  double link_paused_s = 0.0;        // their total length
 };
 
 class ClientRobot final : public RobotPort {
@@ -97,9 +105,12 @@ class ClientRobot final : public RobotPort {
   // Clears the watchdog_expired fault a previous session left; throws RobotError naming any
   // other latched fault.
   void clear_left_watchdog_fault();
-  // Throws LinkLost when nothing arrived from the node for options_.link_timeout, or when
-  // `error` (a failed command) says the transport is down.
-  void check_link(const link::ClientError* error = nullptr) const;
+  // When nothing arrived from the node for options_.link_timeout, or `error` (a failed command)
+  // says the transport is down: throws LinkLost, or with pause_on_link_loss waits until the
+  // node is back and returns true. False: the link is fine.
+  bool check_link(const link::ClientError* error = nullptr);
+  void pause_until_back(const std::string& message, double silent_s);
+  void make_ready();
   std::string link_lost_message(double silent_s, const std::string& why) const;
   // Throws EmergencyStop while options_.motion_allowed says no.
   void check_motion_allowed() const;
@@ -118,6 +129,8 @@ class ClientRobot final : public RobotPort {
   std::uint64_t saccades_refused_ = 0;
   std::uint64_t frames_ = 0;
   std::uint64_t frames_latched_ = 0;
+  std::uint64_t link_pauses_ = 0;
+  double link_paused_s_ = 0.0;
 };
 
 }  // namespace vergence::app
