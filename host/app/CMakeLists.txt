@@ -4,13 +4,20 @@
 #   target_link_libraries(vergence PRIVATE vergence::<lib> ...)
 # The pipeline of `vergence run` (scenario, simulated robot, active SLAM loop, outputs) as a
 # library, so that tests and benchmarks drive it without the CLI.
+# The stderr console (a status line redrawn in place, messages on lines of their own), shared by
+# the pipeline and the commands.
+add_library(vergence_app_console STATIC src/console.cpp)
+add_library(vergence::app_console ALIAS vergence_app_console)
+target_include_directories(vergence_app_console PUBLIC include)
+vergence_warnings(vergence_app_console)
+
 file(GLOB _vergence_run_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/run/*.cpp")
 add_library(vergence_app_run STATIC ${_vergence_run_sources})
 add_library(vergence::app_run ALIAS vergence_app_run)
 target_include_directories(vergence_app_run PUBLIC include)
 target_link_libraries(vergence_app_run
   PUBLIC vergence::slam vergence::nav vergence::vision vergence::world vergence::link
-         vergence::grid vergence::coop Eigen3::Eigen
+         vergence::grid vergence::coop vergence::app_console Eigen3::Eigen
   PRIVATE vergence::common vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp
           fmt::fmt)
 vergence_warnings(vergence_app_run)
@@ -27,7 +34,7 @@ endif()
 
 add_executable(vergence src/main.cpp)
 target_include_directories(vergence PRIVATE include)
-target_link_libraries(vergence PRIVATE CLI11::CLI11)
+target_link_libraries(vergence PRIVATE CLI11::CLI11 vergence::app_console)
 vergence_warnings(vergence)
 file(GLOB _vergence_cmd_fragments CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cmake")
 list(SORT _vergence_cmd_fragments)

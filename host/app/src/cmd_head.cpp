@@ -21,6 +21,7 @@
 #include "headlink/messages.hpp"
 #include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
+#include "vergence/app/console.hpp"
 #include "vergence/app/link_options.hpp"
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
@@ -563,7 +564,9 @@ void setup_head(CLI::App& top) {
     auto duration = std::make_shared<double>(0);
     add_link_options(c, *o);
     c->add_flag("--json", *json, "one JSON object per message on stdout");
-    c->add_option("--duration", *duration, "stop after this many seconds (0: until Ctrl-C)");
+    c->add_option("--duration", *duration, "stop after this many seconds (0: until Ctrl-C)")
+        ->capture_default_str()
+        ->check(vergence::app::non_negative_number());
     c->callback([o, json, duration] {
       run([&] {
         auto s = open_session(*o);
@@ -687,12 +690,15 @@ void setup_head(CLI::App& top) {
         ->required();
     c->add_option("target", *target, "target position (rad; m for drive)")
         ->required()
+        ->check(vergence::app::finite_number())
         ->allow_extra_args(false);
-    c->add_option("--velocity", *velocity, "profile velocity limit (rad/s; 0 = axis default)");
-    c->add_option("--acceleration", *accel, "profile acceleration limit (rad/s²; 0 = default)");
+    c->add_option("--velocity", *velocity, "profile velocity limit (rad/s; 0 = axis default)")
+        ->check(vergence::app::non_negative_number());
+    c->add_option("--acceleration", *accel, "profile acceleration limit (rad/s²; 0 = default)")
+        ->check(vergence::app::non_negative_number());
     auto hold = std::make_shared<double>(0);
     c->add_option("--hold", *hold, "seconds to hold the target after arriving")
-        ->check(CLI::NonNegativeNumber);
+        ->check(vergence::app::non_negative_number());
     c->footer(kMotionFooter);
     c->callback([=] {
       run_motion([&] {
@@ -724,10 +730,11 @@ void setup_head(CLI::App& top) {
                                            "--vergence-right"};
     for (std::size_t i = 0; i < 4; ++i)
       c->add_option_function<double>(
-          names[i], [targets, i](double v) { (*targets)[i] = v; }, "target (rad)");
+           names[i], [targets, i](double v) { (*targets)[i] = v; }, "target (rad)")
+          ->check(vergence::app::finite_number());
     auto hold = std::make_shared<double>(0);
     c->add_option("--hold", *hold, "seconds to hold the targets after arriving")
-        ->check(CLI::NonNegativeNumber);
+        ->check(vergence::app::non_negative_number());
     c->footer(kMotionFooter);
     c->callback([=] {
       run_motion([&] {
@@ -769,7 +776,7 @@ void setup_head(CLI::App& top) {
     add_link_options(c, *o);
     if (enable) {
       c->add_option("--hold", *hold, "seconds to keep the session (and the axes enabled)")
-          ->check(CLI::NonNegativeNumber);
+          ->check(vergence::app::non_negative_number());
       c->footer(kMotionFooter);
     }
     c->add_option("axes", *axes, "axes (pan, elevation, vergence_left, vergence_right, ...)");
@@ -1107,7 +1114,8 @@ void setup_head(CLI::App& top) {
         g_interrupted = 0;
         std::signal(SIGINT, [](int) { g_interrupted = 1; });
         options.cancelled = [] { return g_interrupted != 0; };
-        const bool tty = isatty(STDERR_FILENO) != 0;
+        auto& console = vergence::app::Console::err();
+        const bool tty = console.terminal();
         const auto start = std::chrono::steady_clock::now();
         int last_percent = -1;
         auto last_phase = link::UpdateProgress::Phase::entering;
@@ -1122,28 +1130,29 @@ void setup_head(CLI::App& top) {
           last_phase = p.phase;
           constexpr int kWidth = 30;
           const int filled = percent * kWidth / 100;
-          std::fprintf(stderr, "%sflash: %-24s [%.*s%*s] %3d%%  %zu/%zu bytes%s", tty ? "\r" : "",
-                       link::to_string(p.phase), filled, "##############################",
-                       kWidth - filled, "", percent, p.bytes_done, p.bytes_total, tty ? "" : "\n");
-          std::fflush(stderr);
+          char line[160];
+          std::snprintf(line, sizeof line, "flash: %-24s [%.*s%*s] %3d%%  %zu/%zu bytes",
+                        link::to_string(p.phase), filled, "##############################",
+                        kWidth - filled, "", percent, p.bytes_done, p.bytes_total);
+          console.status(line);
         };
         link::UpdateResult r;
         try {
           r = link::update_firmware(*s->client, img, options);
         } catch (const link::UpdateInterrupted& e) {
-          if (!*quiet && tty) std::fprintf(stderr, "\n");
+          console.end_status();
           throw CommandError{e.what(), vergence::app::code(vergence::app::Exit::interrupted)};
         } catch (const link::UpdateError& e) {
-          if (!*quiet && tty) std::fprintf(stderr, "\n");
+          console.end_status();
           throw vergence::app::device_error(e.what());
         } catch (const link::ClientError& e) {
-          if (!*quiet && tty) std::fprintf(stderr, "\n");
+          console.end_status();
           throw vergence::app::device_error(
               std::string{e.what()} +
               "; if the update had started, the head controller waits in its "
               "bootloader: run the same `vergence head flash` again");
         }
-        if (!*quiet && tty) std::fprintf(stderr, "\n");
+        console.end_status();
         const double secs =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::printf(
