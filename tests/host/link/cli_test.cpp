@@ -76,11 +76,15 @@ TEST(HeadCli, StatusMoveSaccadeStopOverAPty) {
   EXPECT_NE(status.text.find("firmware 1.2.3"), std::string::npos) << status.text;
   EXPECT_NE(status.text.find("mode operational"), std::string::npos) << status.text;
   EXPECT_NE(status.text.find("pan"), std::string::npos) << status.text;
+  // The fake node accepts motions but its axes never move: the motion commands wait for the
+  // outcome and say so, exit 3 (head_motion_test.cpp drives the firmware core, which moves).
   auto move = run(kVergence + " head move pan 0.25" + link);
-  EXPECT_EQ(move.status, 0) << move.text;
+  EXPECT_EQ(move.status, 3) << move.text;
+  EXPECT_NE(move.text.find("pan target 0.250000: NOT REACHED"), std::string::npos) << move.text;
   auto saccade = run(kVergence + " head saccade --pan 0.1 --vergence-left 0.05" + link);
-  EXPECT_EQ(saccade.status, 0) << saccade.text;
+  EXPECT_EQ(saccade.status, 3) << saccade.text;
   EXPECT_NE(saccade.text.find("123.5 ms"), std::string::npos) << saccade.text;
+  EXPECT_NE(saccade.text.find("NOT REACHED"), std::string::npos) << saccade.text;
   EXPECT_EQ(run(kVergence + " head stop" + link).status, 0);
   EXPECT_EQ(run(kVergence + " head home pan elevation" + link).status, 0);
   auto bad_axis = run(kVergence + " head move tilt 1" + link);
