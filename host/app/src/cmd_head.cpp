@@ -693,11 +693,14 @@ void setup_head(CLI::App& top) {
         ->check(vergence::app::finite_number())
         ->allow_extra_args(false);
     c->add_option("--velocity", *velocity, "profile velocity limit (rad/s; 0 = axis default)")
+        ->capture_default_str()
         ->check(vergence::app::non_negative_number());
     c->add_option("--acceleration", *accel, "profile acceleration limit (rad/s²; 0 = default)")
+        ->capture_default_str()
         ->check(vergence::app::non_negative_number());
     auto hold = std::make_shared<double>(0);
     c->add_option("--hold", *hold, "seconds to hold the target after arriving")
+        ->capture_default_str()
         ->check(vergence::app::non_negative_number());
     c->footer(kMotionFooter);
     c->callback([=] {
@@ -734,6 +737,7 @@ void setup_head(CLI::App& top) {
           ->check(vergence::app::finite_number());
     auto hold = std::make_shared<double>(0);
     c->add_option("--hold", *hold, "seconds to hold the targets after arriving")
+        ->capture_default_str()
         ->check(vergence::app::non_negative_number());
     c->footer(kMotionFooter);
     c->callback([=] {
@@ -776,6 +780,7 @@ void setup_head(CLI::App& top) {
     add_link_options(c, *o);
     if (enable) {
       c->add_option("--hold", *hold, "seconds to keep the session (and the axes enabled)")
+          ->capture_default_str()
           ->check(vergence::app::non_negative_number());
       c->footer(kMotionFooter);
     }

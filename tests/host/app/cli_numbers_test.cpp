@@ -30,7 +30,7 @@ TEST(CliChecks, FiniteNumberRefusesNanInfinityJunkAndOutOfRange) {
        {"nan", "NaN", "inf", "-inf", "infinity", "60.0001", "-1", "", "1x", "1e999"}) {
     const std::string e = check(v, bad);
     EXPECT_NE(e, "") << "accepted '" << bad << "'";
-    EXPECT_NE(e.find("[0, 60]"), std::string::npos) << e;
+    EXPECT_NE(e.find("in [0, 60]"), std::string::npos) << e;
   }
 }
 
@@ -41,6 +41,7 @@ TEST(CliChecks, PositiveAndNonNegative) {
   EXPECT_EQ(check(non_negative_number(), "0"), "");
   EXPECT_NE(check(non_negative_number(), "-0.5"), "");
   EXPECT_NE(check(non_negative_number(), "inf"), "");
+  EXPECT_NE(check(non_negative_number(), "-1").find("a finite number >=0"), std::string::npos);
 }
 
 TEST(CliChecks, UnsignedIntegerRefusesSignsOverflowAndExponents) {

@@ -18,8 +18,15 @@ dump_pid=$!
 vergence_head_vm head status --can vcan0 | tee /tmp/status.out
 grep -q "firmware 1.2.3" /tmp/status.out
 grep -q "mode operational" /tmp/status.out
-vergence_head_vm head move pan 0.25 --can vcan0
-vergence_head_vm head saccade --pan 0.1 --elevation -0.05 --can vcan0 | grep -q "123.5 ms"
+# The stand-in's axes never move: the motions cross the bus and are answered, and the commands,
+# which wait for the outcome, say the target was not reached (exit 3). The emulator below moves.
+rc=0; vergence_head_vm head move pan 0.25 --can vcan0 > /tmp/move.out 2>&1 || rc=$?
+cat /tmp/move.out
+[ "$rc" = 3 ]
+grep -q "pan target 0.250000: NOT REACHED" /tmp/move.out
+rc=0; vergence_head_vm head saccade --pan 0.1 --elevation -0.05 --can vcan0 > /tmp/saccade.out 2>&1 || rc=$?
+[ "$rc" = 3 ]
+grep -q "123.5 ms" /tmp/saccade.out
 # One owner per node: while a monitor holds node 10, a second program is refused with exit code
 # 3 naming it; candump (running since above) is not affected; once the monitor is gone the node
 # is free again.
@@ -61,6 +68,9 @@ for ifc in vcan1 vcan0; do
   grep -q "can: $ifc node 10" /tmp/hil.out
   vergence_head_vm head status --can "$ifc" | tee /tmp/hil_status.out
   grep -q "board 2" /tmp/hil_status.out
+  # The firmware core moves: a move over CAN waits for the arrival and exits 0 saying where.
+  vergence_head_vm head move pan 0.2 --can "$ifc" | tee /tmp/hil_move.out
+  grep -Eq "pan at 0\.(199|200|201)[0-9]* \(target 0\.200000\)" /tmp/hil_move.out
   vergence_head_vm head flash /tmp/v3.bin --quiet --can "$ifc" | tee /tmp/flash.out
   grep -q "flashed 3.4.5" /tmp/flash.out
   vergence_head_vm head status --can "$ifc" | grep -q "firmware 3.4.5"

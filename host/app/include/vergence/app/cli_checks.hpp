@@ -52,24 +52,27 @@ inline std::optional<std::uint64_t> parse_unsigned(const std::string& text, std:
 
 }  // namespace detail
 
-// A finite number in [lo, hi] (either bound may be left open with ±infinity).
+// A finite number in [lo, hi] (either bound may be left open with ±infinity). --help shows the
+// bounds after the type (FLOAT:[0, 60], FLOAT:>=0).
 inline CLI::Validator finite_number(double lo = -std::numeric_limits<double>::infinity(),
                                     double hi = std::numeric_limits<double>::infinity()) {
-  std::string what = "a finite number";
+  std::string bounds;
   if (std::isfinite(lo) && std::isfinite(hi)) {
-    what += " in [" + detail::short_number(lo) + ", " + detail::short_number(hi) + "]";
+    bounds = "[" + detail::short_number(lo) + ", " + detail::short_number(hi) + "]";
   } else if (std::isfinite(lo)) {
-    what += " >= " + detail::short_number(lo);
+    bounds = ">=" + detail::short_number(lo);
   } else if (std::isfinite(hi)) {
-    what += " <= " + detail::short_number(hi);
+    bounds = "<=" + detail::short_number(hi);
   }
+  std::string what = "a finite number";
+  if (!bounds.empty()) what += (bounds[0] == '[' ? " in " : " ") + bounds;
   return CLI::Validator{[lo, hi, what](std::string& text) -> std::string {
                           const auto v = detail::parse_finite(text);
                           if (!v || *v < lo || *v > hi)
                             return "must be " + what + ", got '" + text + "'";
                           return {};
                         },
-                        "FINITE"};
+                        bounds.empty() ? std::string{"FINITE"} : bounds};
 }
 
 // A finite number > 0.
@@ -77,10 +80,10 @@ inline CLI::Validator positive_number() {
   return CLI::Validator{[](std::string& text) -> std::string {
                           const auto v = detail::parse_finite(text);
                           if (!v || !(*v > 0))
-                            return "must be a finite number > 0, got '" + text + "'";
+                            return "must be a finite number >0, got '" + text + "'";
                           return {};
                         },
-                        "POSITIVE"};
+                        ">0"};
 }
 
 // A finite number >= 0.
@@ -91,13 +94,15 @@ inline CLI::Validator non_negative_number() {
 // An unsigned decimal integer in [lo, hi]: no sign, no exponent, no overflow.
 inline CLI::Validator unsigned_integer(
     std::uint64_t lo = 0, std::uint64_t hi = std::numeric_limits<std::uint64_t>::max()) {
-  const std::string what = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  const bool bounded = lo != 0 || hi != std::numeric_limits<std::uint64_t>::max();
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  const std::string what = "an integer in " + range;
   return CLI::Validator{[lo, hi, what](std::string& text) -> std::string {
                           const auto v = detail::parse_unsigned(text, hi);
                           if (!v || *v < lo) return "must be " + what + ", got '" + text + "'";
                           return {};
                         },
-                        "UINT"};
+                        bounded ? range : std::string{"UINT"}};
 }
 
 }  // namespace vergence::app
