@@ -462,6 +462,11 @@ void run(const RunArgs& a) {
                            " at t = " + when + " s; outputs with what was known in " + out,
                        vergence::app::code(vergence::app::Exit::interrupted)};
   }
+  if (record.head_faulted_at_s) {
+    throw vergence::app::device_error(record.head_faulted_message +
+                                      "; the run ended there, outputs with what was known in " +
+                                      out);
+  }
   if (record.head_link_lost_at_s) {
     throw vergence::app::device_error(record.head_link_lost_message +
                                       "; the run ended there, outputs with what was known in " +

@@ -227,8 +227,9 @@ TEST(RunStop, SigtermWritesWhatIsKnownAndExitsFour) {
 
 class HilProcess : public vergence::test::HilProcess {
  public:
-  explicit HilProcess(double duration_s)
-      : vergence::test::HilProcess(VERGENCE_HIL_EXE, kConfig + "/robot/default.yaml", duration_s) {}
+  explicit HilProcess(double duration_s, const std::vector<std::string>& extra = {})
+      : vergence::test::HilProcess(VERGENCE_HIL_EXE, kConfig + "/robot/default.yaml", duration_s,
+                                   extra) {}
 };
 
 // `count` stereo PNG pairs for `vergence run --left/--right`: one X-junction target at the
@@ -376,6 +377,31 @@ TEST(RunStop, KilledHeadControllerEndsTheRunWithExitThree) {
   EXPECT_EQ(m["interrupted"], false) << m.dump();
   EXPECT_GE(data_lines(dir / "out" / "trajectory_est.tum"), 1);  // the steps until the loss
   EXPECT_TRUE(fs::exists(dir / "out" / "map.yaml"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "report.html"));
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// A head axis that faults during a run (the pan motor jams 12 s into the emulator's time, when
+// the pipeline is saccading): the node refuses every later saccade "faulted", and the run ends
+// there with exit 3 naming the axis and the fault, its outputs written, head_faulted counted.
+// Before, the run went on refusing saccades to its end and exited 0.
+TEST(RunStop, AHeadAxisThatFaultsEndsTheRunWithExitThree) {
+  const fs::path dir = fresh_dir("run_head_faulted");
+  write_frames(dir, 600);
+  HilProcess hil{120.0, {"--fault", "motor_jam,axis=pan,start_s=12"}};
+  ASSERT_FALSE(hil.pty().empty()) << "vergence-hil printed no pty line: " << hil.output();
+  relax_watchdog(hil.pty());
+  Child run{robot_run_args(hil.pty(), dir, "out")};
+  const int status = run.wait_exit(120s);
+  EXPECT_EQ(status, 3) << run.output();
+  EXPECT_NE(run.output().find("the head controller faulted at t = "), std::string::npos)
+      << run.output();
+  EXPECT_NE(run.output().find("pan in fault"), std::string::npos) << run.output();
+  const auto m = read_json(dir / "out" / "metrics.json");
+  ASSERT_TRUE(m.is_object()) << run.output();
+  EXPECT_EQ(m["head_faulted"], true) << m.dump();
+  ASSERT_TRUE(m["head_faulted_at_s"].is_number()) << m.dump();
+  EXPECT_EQ(m["head_link_lost"], false) << m.dump();
   EXPECT_TRUE(fs::exists(dir / "out" / "report.html"));
   if (!HasFailure()) fs::remove_all(dir);
 }

@@ -463,8 +463,31 @@ double ClientRobot::saccade(const vision::JointAngles& q) {
   } catch (const link::ClientError& e) {
     check_link(&e);       // not answered because the node is gone: LinkLost ends the run
     ++saccades_refused_;  // outside the soft limits, or not answered: the caller decides
+    check_head_faults();  // refused because a head axis faulted: HeadFaulted ends the run
     throw;
   }
+}
+
+void ClientRobot::check_head_faults() {
+  std::string faulted;
+  std::string faults;
+  {
+    std::lock_guard lock{telemetry_->mutex};
+    if (!telemetry_->axes) return;
+    for (std::size_t i = 0; i < headlink::kHeadAxisCount; ++i) {
+      if (headlink::status_mode(telemetry_->axes->status[i]) != headlink::AxisMode::fault) continue;
+      faulted += (faulted.empty() ? "" : ", ") + name_of(static_cast<headlink::AxisId>(i));
+    }
+    faults = telemetry_->faults;
+  }
+  if (faulted.empty()) return;
+  char when[32];
+  std::snprintf(when, sizeof when, "%.2f", now_s());
+  throw HeadFaulted{"the head controller faulted at t = " + std::string{when} + " s: " + faulted +
+                        " in fault" + (faults.empty() ? "" : " (" + faults + ")") +
+                        "; `vergence head faults` shows them, `--clear` clears them once their "
+                        "cause is gone",
+                    now_s()};
 }
 
 vision::JointAngles ClientRobot::head_angles() const {

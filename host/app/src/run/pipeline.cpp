@@ -149,6 +149,10 @@ class Pipeline {
       // stopped the axes. The run ends with what was known until then.
       record_.head_link_lost_at_s = e.at_s();
       record_.head_link_lost_message = e.what();
+    } catch (const HeadFaulted& e) {
+      // A head axis faulted: it will not move again until the fault is cleared by hand.
+      record_.head_faulted_at_s = e.at_s();
+      record_.head_faulted_message = e.what();
     }
     if (!record_.head_link_lost_at_s) {
       try {
@@ -247,6 +251,8 @@ class Pipeline {
     } catch (const EmergencyStop&) {
       throw;  // ends the run (run())
     } catch (const LinkLost&) {
+      throw;  // ends the run (run())
+    } catch (const HeadFaulted&) {
       throw;  // ends the run (run())
     } catch (const std::exception& e) {
       ++saccades_refused_;

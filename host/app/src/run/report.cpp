@@ -1019,6 +1019,8 @@ constexpr std::string_view kStandardKeys[] = {"scenario",
                                               "interrupted_by",
                                               "head_link_lost",
                                               "head_link_lost_at_s",
+                                              "head_faulted",
+                                              "head_faulted_at_s",
                                               "extra"};
 
 }  // namespace
@@ -1113,6 +1115,9 @@ void write_metrics_json(const Metrics& m, const RunRecord& run, const fs::path& 
   j["head_link_lost"] = run.head_link_lost_at_s.has_value();
   j["head_link_lost_at_s"] =
       run.head_link_lost_at_s ? json_number(*run.head_link_lost_at_s) : nlohmann::ordered_json{};
+  j["head_faulted"] = run.head_faulted_at_s.has_value();
+  j["head_faulted_at_s"] =
+      run.head_faulted_at_s ? json_number(*run.head_faulted_at_s) : nlohmann::ordered_json{};
   auto extra = nlohmann::ordered_json::object();
   for (const auto& [name, v] : m.extra)
     extra[name] = json_number(v);

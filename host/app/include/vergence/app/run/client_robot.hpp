@@ -105,6 +105,8 @@ class ClientRobot final : public RobotPort {
   // Clears the watchdog_expired fault a previous session left; throws RobotError naming any
   // other latched fault.
   void clear_left_watchdog_fault();
+  // Throws HeadFaulted when the latest AxisStates show a head axis in fault.
+  void check_head_faults();
   // When nothing arrived from the node for options_.link_timeout, or `error` (a failed command)
   // says the transport is down: throws LinkLost, or with pause_on_link_loss waits until the
   // node is back and returns true. False: the link is fine.

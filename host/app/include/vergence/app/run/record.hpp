@@ -89,6 +89,10 @@ struct RunRecord {
   std::string interrupted_by;
   std::optional<double> head_link_lost_at_s;
   std::string head_link_lost_message;
+  // The head controller latched a fault on a head axis at this robot time (metrics.json
+  // "head_faulted"); the message names the axes and faults.
+  std::optional<double> head_faulted_at_s;
+  std::string head_faulted_message;
   // Scenario-specific numbers (e.g. "obstacle_bench_1_side": +1 left, -1 right) that the system
   // tests assert on; written into metrics.json next to the standard ones.
   std::vector<std::pair<std::string, double>> extra_metrics;

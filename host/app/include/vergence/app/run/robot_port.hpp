@@ -68,6 +68,18 @@ class LinkLost : public std::runtime_error {
   double silent_s_;
 };
 
+// Thrown by a robot whose head controller has latched a fault on a head axis during the run
+// (the axis no longer moves: every saccade would be refused "faulted"). The run ends with
+// what it knew (RunRecord::head_faulted_at_s); the message names the axes and the faults.
+class HeadFaulted : public std::runtime_error {
+ public:
+  HeadFaulted(const std::string& message, double at_s) : std::runtime_error{message}, at_s_{at_s} {}
+  double at_s() const { return at_s_; }  // robot time at which the fault was seen (now_s())
+
+ private:
+  double at_s_;
+};
+
 class RobotPort {
  public:
   virtual ~RobotPort() = default;
