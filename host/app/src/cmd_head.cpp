@@ -44,20 +44,9 @@ using vergence::app::LinkOptions;
 using vergence::app::open_session;
 using vergence::app::unsigned_integer;
 
+// Every head command: a refusal, a timeout or a lost link is the device's (Exit::device).
 template <class F>
 void run(F&& f) {
-  try {
-    f();
-  } catch (const link::ClientError& e) {
-    throw vergence::app::device_error(e.what());
-  } catch (const link::LinkError& e) {
-    throw vergence::app::device_error(e.what());
-  }
-}
-
-// The motion commands: a refusal, a timeout or a lost link is the device's (Exit::device).
-template <class F>
-void run_motion(F&& f) {
   try {
     f();
   } catch (const link::ClientError& e) {
@@ -704,7 +693,7 @@ void setup_head(CLI::App& top) {
         ->check(vergence::app::non_negative_number());
     c->footer(kMotionFooter);
     c->callback([=] {
-      run_motion([&] {
+      run([&] {
         const auto a = axis_or_throw(*axis);
         const auto i = static_cast<std::size_t>(a);
         std::array<std::int32_t, headlink::kAxisCount> t{};
@@ -741,7 +730,7 @@ void setup_head(CLI::App& top) {
         ->check(vergence::app::non_negative_number());
     c->footer(kMotionFooter);
     c->callback([=] {
-      run_motion([&] {
+      run([&] {
         std::array<std::int32_t, headlink::kHeadAxisCount> t{};
         std::array<std::int32_t, headlink::kAxisCount> all{};
         std::uint8_t mask = 0;
@@ -834,7 +823,7 @@ void setup_head(CLI::App& top) {
     add_link_options(c, *o);
     c->add_option("axes", *axes, "axes to home");
     c->callback([=] {
-      run_motion([&] {
+      run([&] {
         const auto mask = mask_of(*axes, headlink::kHeadAxes);
         auto s = open_session(*o);
         MotionWatch w{*s->client};
@@ -901,7 +890,7 @@ void setup_head(CLI::App& top) {
     add_link_options(c, *o);
     c->add_option("axes", *axes, "axes to stop (default: all)");
     c->callback([=] {
-      run_motion([&] {
+      run([&] {
         auto mask = mask_of(*axes, headlink::kAllAxes);
         auto s = open_session(*o);
         MotionWatch w{*s->client};

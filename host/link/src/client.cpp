@@ -377,9 +377,8 @@ bool Client::wait_for_time_sync(std::size_t n, Duration timeout) {
   return changed_.wait_for(lock, timeout, [&] { return time_syncs_ >= n; });
 }
 
-template <headlink::Message Command>
-ReceivedMessage Client::request(Command command, const char* what, Duration timeout) {
-  if (timeout == Duration::zero()) timeout = options_.command_timeout;
+template <class Request>
+std::uint16_t Client::send_tagged(Request& request, const char* what) {
   if (!running_)
     throw ClientError{ClientError::Kind::not_connected,
                       std::string{"cannot send "} + what + ": not connected (call connect())"};
@@ -392,13 +391,20 @@ ReceivedMessage Client::request(Command command, const char* what, Duration time
     if (next_tag_ == 0) next_tag_ = 1;
     pending_[tag] = std::nullopt;
   }
-  command.tag = tag;
-  const auto status = channel_.send_message(command, options_.node_id, options_.command_timeout);
+  request.tag = tag;
+  const auto status = channel_.send_message(request, options_.node_id, options_.command_timeout);
   if (status != IoStatus::ok) {
     std::lock_guard lock{mutex_};
     pending_.erase(tag);
     send_or_throw(status, what);
   }
+  return tag;
+}
+
+template <headlink::Message Command>
+ReceivedMessage Client::request(Command command, const char* what, Duration timeout) {
+  if (timeout == Duration::zero()) timeout = options_.command_timeout;
+  const std::uint16_t tag = send_tagged(command, what);
   std::unique_lock lock{mutex_};
   const bool answered =
       changed_.wait_for(lock, timeout, [&] { return stop_ || pending_[tag].has_value(); });
@@ -533,27 +539,7 @@ headlink::BootAck Client::boot_step(BootStep step, Duration timeout) {
 
 template <class Request>
 std::uint16_t Client::send_request(Request request) {
-  const char* what = Request::kInfo.name.data();
-  if (!running_)
-    throw ClientError{ClientError::Kind::not_connected,
-                      std::string{"cannot send "} + what + ": not connected (call connect())"};
-  std::uint16_t tag = 0;
-  {
-    std::lock_guard lock{mutex_};
-    if (!session_error_.empty())
-      throw ClientError{ClientError::Kind::version_mismatch, session_error_};
-    tag = next_tag_++;
-    if (next_tag_ == 0) next_tag_ = 1;
-    pending_[tag] = std::nullopt;
-  }
-  request.tag = tag;
-  const auto status = channel_.send_message(request, options_.node_id, options_.command_timeout);
-  if (status != IoStatus::ok) {
-    std::lock_guard lock{mutex_};
-    pending_.erase(tag);
-    send_or_throw(status, what);
-  }
-  return tag;
+  return send_tagged(request, Request::kInfo.name.data());
 }
 
 std::optional<ReceivedMessage> Client::await_reply(std::uint16_t tag, Duration timeout) {

@@ -175,6 +175,10 @@ class Client {
   // Sends a command with a fresh tag and waits for the reply carrying that tag.
   template <headlink::Message Command>
   ReceivedMessage request(Command command, const char* what, Duration timeout = Duration::zero());
+  // Gives `request` a fresh tag, opens the tag and sends it; throws ClientError naming `what`
+  // when it cannot be sent. The tag is returned open (request() and send_request() share it).
+  template <class Request>
+  std::uint16_t send_tagged(Request& request, const char* what);
   void expect_ack(const ReceivedMessage& reply, const char* what) const;
   void send_or_throw(IoStatus status, const char* what) const;
 
