@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <regex>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -44,11 +44,30 @@ void relax_watchdog(const Hil& hil) {
   ASSERT_EQ(r.status, 0) << r.text;
 }
 
-// The position printed for `axis` in a "<axis> at <position>" line, NaN if none.
+// The position printed for `axis` in a "<axis> at <position>" or "<axis> homed, at <position>"
+// line, NaN if none. (No <regex>: GCC 12 warns inside it under the asan preset.)
 double printed_at(const std::string& text, const std::string& axis) {
-  std::smatch m;
-  const std::regex line{axis + R"( (?:homed, )?at (-?[0-9.]+))"};
-  return std::regex_search(text, m, line) ? std::stod(m[1].str()) : std::nan("");
+  for (const std::string& lead : {axis + " at ", axis + " homed, at "}) {
+    const auto at = text.find(lead);
+    if (at == std::string::npos) continue;
+    const char* begin = text.c_str() + at + lead.size();
+    char* end = nullptr;
+    const double v = std::strtod(begin, &end);
+    if (end != begin) return v;
+  }
+  return std::nan("");
+}
+
+// True if `text` has "faults: " followed later on the same line by one of `names`.
+bool names_fault(const std::string& text, std::initializer_list<const char*> names) {
+  for (auto at = text.find("faults: "); at != std::string::npos;
+       at = text.find("faults: ", at + 1)) {
+    const auto eol = text.find('\n', at);
+    const std::string line = text.substr(at, eol == std::string::npos ? eol : eol - at);
+    for (const char* name : names)
+      if (line.find(name) != std::string::npos) return true;
+  }
+  return false;
 }
 
 // With the node's own 0.1 s watchdog: each move after the first finds the watchdog fault the
@@ -73,8 +92,7 @@ TEST(HeadMotion, MoveOfAJammedAxisExitsDeviceNamingTheFault) {
   const auto r = vergence_head(hil, "move pan 1.0");
   EXPECT_EQ(r.status, 3) << r.text;
   EXPECT_NE(r.text.find("pan target 1.000000: NOT REACHED"), std::string::npos) << r.text;
-  EXPECT_TRUE(std::regex_search(r.text, std::regex{"faults: .*(following_error|overcurrent)"}))
-      << r.text;
+  EXPECT_TRUE(names_fault(r.text, {"following_error", "overcurrent"})) << r.text;
   EXPECT_NEAR(printed_at(r.text, "pan"), 0.0, 0.1) << r.text;  // it stayed near its start
 }
 
@@ -195,8 +213,7 @@ TEST_F(IndexHoming, ASearchWithAJammedMotorExitsDeviceNamingTheFault) {
   EXPECT_EQ(r.status, 3) << r.text;
   EXPECT_NE(r.text.find("homing failed:"), std::string::npos) << r.text;
   EXPECT_NE(r.text.find("NOT HOMED, pan at"), std::string::npos) << r.text;
-  EXPECT_TRUE(std::regex_search(r.text, std::regex{"faults: .*(following_error|overcurrent)"}))
-      << r.text;
+  EXPECT_TRUE(names_fault(r.text, {"following_error", "overcurrent"})) << r.text;
 }
 
 TEST(HeadMotion, StopPrintsWhereTheAxesStopped) {
