@@ -73,7 +73,13 @@ for ifc in vcan1 vcan0; do
   grep -Eq "pan at 0\.(199|200|201)[0-9]* \(target 0\.200000\)" /tmp/hil_move.out
   vergence_head_vm head flash /tmp/v3.bin --quiet --can "$ifc" | tee /tmp/flash.out
   grep -q "flashed 3.4.5" /tmp/flash.out
-  vergence_head_vm head status --can "$ifc" | grep -q "firmware 3.4.5"
+  # Each step after the update bounded, so that a hang fails here, named (one such hang, step
+  # unknown, was seen once in eleven runs beside a loaded machine).
+  hil_log() { echo "--- vergence-hil's output:"; cat /tmp/hil.out; }
+  if ! timeout 30 vergence_head_vm head status --can "$ifc" > /tmp/hil_status2.out 2>&1; then
+    echo "can: head status after the update failed or hung (30 s)"; cat /tmp/hil_status2.out; hil_log; exit 1
+  fi
+  grep -q "firmware 3.4.5" /tmp/hil_status2.out
   if [ "$ifc" = vcan0 ]; then
     # can-utils as the peer of the emulated controller: a Hello sent with cansend is answered
     # (the FD frame and identifiers of the fake_head case above), and what candump saw decodes.
@@ -84,10 +90,16 @@ for ifc in vcan1 vcan0; do
     i=0; while ! grep -q "vcan0 ${reply_id}##" /tmp/hil_vcan0.log && [ $((i += 1)) -lt 50 ]; do sleep 0.1; done
     kill $dump_pid
     grep -q "vcan0 ${reply_id}##" /tmp/hil_vcan0.log
-    vergence_head_vm head decode /tmp/hil_vcan0.log > /tmp/hil_decoded.out
+    if ! timeout 30 vergence_head_vm head decode /tmp/hil_vcan0.log > /tmp/hil_decoded.out 2>&1; then
+      echo "can: head decode failed or hung (30 s)"; tail -n 5 /tmp/hil_decoded.out; exit 1
+    fi
     grep -q "10->1 Hello" /tmp/hil_decoded.out
     grep -q "10->1 AxisStates" /tmp/hil_decoded.out
   fi
   kill $hil_pid
+  i=0; while kill -0 $hil_pid 2>/dev/null && [ $((i += 1)) -lt 100 ]; do sleep 0.1; done
+  if kill -0 $hil_pid 2>/dev/null; then
+    echo "can: vergence-hil --can $ifc did not exit within 10 s of SIGTERM"; hil_log; exit 1
+  fi
   wait $hil_pid || true
 done
