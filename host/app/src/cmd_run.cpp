@@ -13,6 +13,7 @@
 #include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <cerrno>
@@ -124,6 +125,8 @@ void check_output_dir(const std::string& out) {
 // SIGINT and SIGTERM of a run: the first asks the pipeline to stop at its next step (the
 // outputs are then written with what was known, and the run exits 4); a second one ends the
 // process at once, as the default action would have.
+// A vehicle process of a cooperative-grid run only notes its signals: it hears the terminal's
+// Ctrl-C and then its parent's SIGTERM, and the second must not kill it before it has written.
 volatile std::sig_atomic_t g_stop_signal = 0;
 
 extern "C" void on_stop_signal(int sig) {
@@ -135,9 +138,13 @@ extern "C" void on_stop_signal(int sig) {
   g_stop_signal = sig;
 }
 
-void catch_stop_signals() {
+extern "C" void note_stop_signal(int sig) {
+  if (g_stop_signal == 0) g_stop_signal = sig;
+}
+
+void catch_stop_signals(bool second_one_kills = true) {
   struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
+  sa.sa_handler = second_one_kills ? on_stop_signal : note_stop_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESTART;
   ::sigaction(SIGINT, &sa, nullptr);
@@ -167,11 +174,17 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
     vo.dds_domain = a.dds_domain;
     vo.topic_prefix = a.dds_prefix;
     vo.progress = !a.quiet;
+    catch_stop_signals(/*second_one_kills=*/false);
+    vo.stop_requested = [] { return g_stop_signal != 0; };
+    bool completed = false;
     try {
-      app::run_campus_vehicle(sc, a.vehicle, vo);
+      completed = app::run_campus_vehicle(sc, a.vehicle, vo);
     } catch (const std::exception& e) {
       throw CommandError{"run[" + a.vehicle + "]: " + e.what()};
     }
+    if (!completed)
+      throw CommandError{"run[" + a.vehicle + "]: interrupted by " + signal_name(g_stop_signal),
+                         vergence::app::code(vergence::app::Exit::interrupted)};
     return;
   }
   std::fprintf(stderr, "run: scenario %s (seed %llu): %s\n", sc.name.c_str(),
@@ -222,12 +235,31 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
     }
     children.push_back(pid);
   }
+  // SIGINT or SIGTERM of the parent goes on to the vehicles: they stop at their next scan and
+  // write what they know, and the run's outputs are made from that (exit 4). A second signal
+  // ends the parent at once; the vehicles still end and write their own files.
+  catch_stop_signals();
+  bool forwarded = false;
+  const auto forward_stop = [&] {
+    if (forwarded || g_stop_signal == 0) return;
+    forwarded = true;
+    for (const pid_t c : children)
+      ::kill(c, SIGTERM);
+  };
   std::string failed;
   for (std::size_t i = 0; i < children.size(); ++i) {
     int status = 0;
-    const pid_t done = ::waitpid(-1, &status, 0);
+    pid_t done = 0;
+    while ((done = ::waitpid(-1, &status, WNOHANG)) == 0) {
+      forward_stop();
+      const timespec tick{0, 50'000'000};  // a signal cuts it short; at most 50 ms late
+      ::nanosleep(&tick, nullptr);
+    }
     if (done < 0) break;
-    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    const bool stopped_as_asked =
+        g_stop_signal != 0 && WIFEXITED(status) &&
+        WEXITSTATUS(status) == vergence::app::code(vergence::app::Exit::interrupted);
+    const bool ok = (WIFEXITED(status) && WEXITSTATUS(status) == 0) || stopped_as_asked;
     if (!ok && failed.empty()) {
       for (std::size_t j = 0; j < children.size(); ++j) {
         if (children[j] == done) {
@@ -244,6 +276,18 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
   if (!failed.empty()) throw CommandError{"the process of vehicle " + failed + " failed"};
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const int stop_signal = g_stop_signal;
+  const std::string interrupted_by = stop_signal != 0 ? signal_name(stop_signal) : "";
+  if (stop_signal != 0) {
+    try {
+      app::write_campus_outputs(sc, out, a.seed, wall, interrupted_by);
+    } catch (const std::exception& e) {
+      throw vergence::app::job_error(e.what());
+    }
+    throw CommandError{
+        "interrupted by " + interrupted_by + "; outputs with what was known in " + out,
+        vergence::app::code(vergence::app::Exit::interrupted)};
+  }
   try {
     app::write_campus_outputs(sc, out, a.seed, wall);
     std::ifstream mf{std::filesystem::path(out) / "metrics.json"};

@@ -51,7 +51,9 @@ const std::string kConfig = VERGENCE_CONFIG_DIR;
 // A child process (`vergence ...`) with its stdout and stderr on one pipe that the test reads.
 class Child {
  public:
-  explicit Child(const std::vector<std::string>& args) {
+  // new_group: the child leads a process group of its own (as a shell's foreground job does),
+  // so that a test can send a terminal's Ctrl-C to it and its children with kill(-pid, SIGINT).
+  explicit Child(const std::vector<std::string>& args, bool new_group = false) {
     int fds[2];
     if (pipe(fds) != 0) return;
     posix_spawn_file_actions_t actions;
@@ -66,7 +68,14 @@ class Child {
     for (auto& a : all)
       argv.push_back(a.data());
     argv.push_back(nullptr);
-    if (posix_spawn(&pid_, VERGENCE_EXE, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    if (new_group) {
+      posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+      posix_spawnattr_setpgroup(&attr, 0);
+    }
+    if (posix_spawn(&pid_, VERGENCE_EXE, &actions, &attr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&actions);
     close(fds[1]);
     out_ = fds[0];
@@ -223,6 +232,65 @@ TEST(RunStop, SigtermWritesWhatIsKnownAndExitsFour) {
   if (!HasFailure()) fs::remove_all(dir);
 }
 
+// The last simulated time of a vehicle's "run[NAME]: t = T s" progress line; -1 if none.
+double last_vehicle_time(const std::string& text, const std::string& vehicle) {
+  const std::string tag = "run[" + vehicle + "]: t =";
+  double t = -1.0;
+  for (auto at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
+    double v = 0.0;
+    if (std::sscanf(text.c_str() + at + tag.size(), "%lf", &v) == 1) t = v;
+  }
+  return t;
+}
+
+// A stop of the cooperative-grid run (two vehicle processes over DDS) reaches both vehicles:
+// each writes its maps and its numbers as far as it got, the parent makes metrics.json
+// ("interrupted": true) and report.html from them, and the exit code is 4. `ctrl_c` sends
+// SIGINT to the whole process group, as a terminal does, so that the vehicles hear it twice
+// (from the terminal and from their parent) and must still write.
+void stop_the_campus_run(int sig, bool ctrl_c, const std::string& name) {
+  const fs::path dir = fresh_dir(name);
+  const fs::path out = dir / "out";
+  Child run{{"run", "--scenario", "two-vehicles-campus", "--seed", "1", "--out", out.string()},
+            /*new_group=*/ctrl_c};
+  // Both vehicles past their first progress line (t = 2 s of the 22 s run).
+  ASSERT_TRUE(run.read_until(
+      [](const std::string& t) {
+        return last_vehicle_time(t, "a") >= 2.0 && last_vehicle_time(t, "b") >= 2.0;
+      },
+      240s))
+      << run.output();
+  ASSERT_EQ(kill(ctrl_c ? -run.pid() : run.pid(), sig), 0);
+  const int status = run.wait_exit(120s);
+  const std::string signame = sig == SIGINT ? "SIGINT" : "SIGTERM";
+  EXPECT_EQ(status, 4) << run.output();
+  EXPECT_NE(run.output().find("interrupted by " + signame), std::string::npos) << run.output();
+  const auto m = read_json(out / "metrics.json");
+  ASSERT_TRUE(m.is_object()) << run.output();
+  EXPECT_EQ(m["interrupted"], true) << m.dump();
+  EXPECT_EQ(m["interrupted_by"], signame) << m.dump();
+  EXPECT_GE(m["sim_time_s"].get<double>(), 2.0) << m.dump();
+  EXPECT_LT(m["sim_time_s"].get<double>(), 22.0) << m.dump();  // cut short
+  for (const std::string v : {"a", "b"}) {
+    const auto vj = read_json(out / ("vehicle-" + v + ".json"));
+    ASSERT_TRUE(vj.is_object()) << v << ": " << run.output();
+    EXPECT_EQ(vj["interrupted"], true) << v;
+    EXPECT_GT(vj["trajectory"].size(), 10U) << v;
+    EXPECT_TRUE(fs::exists(out / ("vehicle-" + v + "-local.yaml"))) << v;
+    EXPECT_TRUE(m["vehicles"].contains(v)) << m.dump();
+  }
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+TEST(RunStop, SigtermOfTheCooperativeGridRunWritesBothVehiclesOutputs) {
+  stop_the_campus_run(SIGTERM, /*ctrl_c=*/false, "run_campus_sigterm");
+}
+
+TEST(RunStop, CtrlCOfTheCooperativeGridRunWritesBothVehiclesOutputs) {
+  stop_the_campus_run(SIGINT, /*ctrl_c=*/true, "run_campus_ctrl_c");
+}
+
 #ifdef VERGENCE_HIL_EXE
 
 class HilProcess : public vergence::test::HilProcess {
@@ -342,6 +410,35 @@ TEST(RunStop, RunAfterARunOnTheRobotPath) {
     // The session's end leaves the watchdog fault latched: the next run finds it.
     wait_for_the_watchdog_fault(hil.pty());
   }
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// A fault other than the watchdog's, latched before the run (the pan motor jammed under an
+// earlier `vergence head move`): the run does not clear it behind the user's back, as it does
+// the watchdog fault a session leaves; it refuses to start, exit 3, naming the fault and the
+// command that clears it, and nothing is simulated or written as if it had run.
+TEST(RunStop, ALatchedFaultOtherThanTheWatchdogsStopsTheRunBeforeItStarts) {
+  const fs::path dir = fresh_dir("run_latched_fault");
+  write_frames(dir, 40);
+  HilProcess hil{120.0, {"--fault", "motor_jam,axis=pan"}};
+  ASSERT_FALSE(hil.pty().empty()) << "vergence-hil printed no pty line: " << hil.output();
+  relax_watchdog(hil.pty());
+  {
+    Child move{{"head", "move", "pan", "1.0", "--serial", hil.pty()}};
+    ASSERT_EQ(move.wait_exit(60s), 3) << "the jammed move: " << move.output();
+  }
+  auto args = robot_run_args(hil.pty(), dir, "out");
+  args.insert(args.end(), {"--duration", "2", "--quiet"});
+  Child run{args};
+  EXPECT_EQ(run.wait_exit(60s), 3) << run.output();
+  EXPECT_NE(run.output().find("the head controller has latched faults: "), std::string::npos)
+      << run.output();
+  const bool named = run.output().find("following_error") != std::string::npos ||
+                     run.output().find("overcurrent") != std::string::npos;
+  EXPECT_TRUE(named) << run.output();
+  EXPECT_NE(run.output().find("vergence head faults --clear"), std::string::npos) << run.output();
+  EXPECT_EQ(run.output().find("run: t ="), std::string::npos) << run.output();  // never started
+  EXPECT_FALSE(fs::exists(dir / "out" / "metrics.json"));
   if (!HasFailure()) fs::remove_all(dir);
 }
 

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -180,7 +181,8 @@ std::string detections_svg(const json& v) {
 }  // namespace
 
 std::string write_campus_outputs(const CampusScenario& sc, const std::filesystem::path& out,
-                                 std::uint64_t seed, double wall_time_s) {
+                                 std::uint64_t seed, double wall_time_s,
+                                 const std::string& interrupted_by) {
   json vehicles = json::object();
   std::vector<json> raw;
   for (const auto& v : sc.vehicles) {
@@ -193,7 +195,14 @@ std::string write_campus_outputs(const CampusScenario& sc, const std::filesystem
   json m;
   m["scenario"] = sc.name;
   m["seed"] = seed;
-  m["sim_time_s"] = sc.duration_s;
+  // A run stopped early: the vehicles' own ends (they stop at their next scan, so within one
+  // scan period of each other); the shorter is what both saw.
+  double sim_time_s = sc.duration_s;
+  for (const auto& r : raw)
+    sim_time_s = std::min(sim_time_s, r.value("sim_time_s", sc.duration_s));
+  m["sim_time_s"] = sim_time_s;
+  m["interrupted"] = !interrupted_by.empty();
+  m["interrupted_by"] = interrupted_by.empty() ? json(nullptr) : json(interrupted_by);
   m["wall_time_s"] = wall_time_s;
   m["merging_vehicle"] = lead;
   for (const char* k :
@@ -242,7 +251,8 @@ std::string write_campus_outputs(const CampusScenario& sc, const std::filesystem
        << "</title><style>body{font-family:sans-serif;max-width:960px;margin:auto}"
           "td,th{padding:2px 8px;text-align:right}</style></head><body>";
   html << "<h1>" << sc.name << "</h1><p>" << sc.description << " (seed " << seed << ", "
-       << sc.duration_s << " s simulated in " << num(json(wall_time_s)) << " s)</p>";
+       << m["sim_time_s"].get<double>() << " s simulated in " << num(json(wall_time_s)) << " s"
+       << (interrupted_by.empty() ? "" : "; interrupted by " + interrupted_by) << ")</p>";
   html << "<h2>Merging (vehicle " << lead << " aligns the other's map)</h2><table>"
        << "<tr><th>translation error</th><td>" << num(m["merge_translation_error_m"])
        << " m</td></tr><tr><th>rotation error</th><td>" << num(m["merge_rotation_error_rad"])

@@ -172,10 +172,10 @@ struct PeerState {
 // Waits for the other vehicle's messages of simulated time t: its map-frame pose (reliable)
 // and, in a map period, its map (reliable); its objects are best effort, so they get a short
 // grace once the rest is there. Returns its objects of time t (empty if they were lost).
-std::vector<grid::MovingObject> receive_from_peer(coop::CoopNode& node,
-                                                  const std::string& other_robot, double t,
-                                                  bool map_expected, double timeout_s,
-                                                  PeerState& peer) {
+// std::nullopt: `stop` asked the run to end while it waited.
+std::optional<std::vector<grid::MovingObject>> receive_from_peer(
+    coop::CoopNode& node, const std::string& other_robot, double t, bool map_expected,
+    double timeout_s, PeerState& peer, const std::function<bool()>& stop) {
   std::vector<grid::MovingObject> objects;
   bool got_pose = false;
   bool got_map = !map_expected;
@@ -205,6 +205,7 @@ std::vector<grid::MovingObject> receive_from_peer(coop::CoopNode& node,
       if (!grace) grace = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
       if (std::chrono::steady_clock::now() > *grace) break;
     }
+    if (stop && stop()) return std::nullopt;
     if (std::chrono::steady_clock::now() > deadline)
       throw std::runtime_error("no data from the other vehicle (" + other_robot +
                                ") for t = " + std::to_string(t) + " s within " +
@@ -216,8 +217,9 @@ std::vector<grid::MovingObject> receive_from_peer(coop::CoopNode& node,
 
 }  // namespace
 
-void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
+bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
                         const CampusVehicleOptions& opt) {
+  const auto stop_requested = [&opt] { return opt.stop_requested && opt.stop_requested(); };
   const CampusVehicle* self = sc.find_vehicle(name);
   if (self == nullptr) throw ScenarioError{sc.file.string() + ": no vehicle named '" + name + "'"};
   const std::size_t self_index = self == &sc.vehicles[0] ? 0 : 1;
@@ -297,6 +299,7 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(opt.peer_timeout_s);
     while (!node.peers_matched()) {
+      if (stop_requested()) break;  // the outputs below say that nothing was simulated
       if (std::chrono::steady_clock::now() > deadline)
         throw std::runtime_error("vehicle " + name + ": the other vehicle (" + other.name +
                                  ") did not appear on DDS within " +
@@ -330,7 +333,15 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   long k = 0;
   int period = 0;
   double next_progress = 0.0;
-  while (const std::optional<vision::LaserScan> scan = scans.next()) {
+  bool stopped = false;
+  double last_t = 0.0;
+  for (;;) {
+    if (stop_requested()) {
+      stopped = true;
+      break;
+    }
+    const std::optional<vision::LaserScan> scan = scans.next();
+    if (!scan) break;
     const double t = scan->time_s;
     const grid::Pose2 now_truth = to_grid_pose(truth.at(t));
     // Odometry: the true increment with slip on the distance and a heading error growing with it.
@@ -376,8 +387,14 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
       node.publish_objects(ego_objects, t);
       node.publish_pose(global, ekf.covariance(), t);
       node.publish_pose(map_in_global, cov_map, t, co.robot + "/map");
-      const std::vector<grid::MovingObject> other_objects =
-          receive_from_peer(node, other_robot, t, map_period, opt.peer_timeout_s, peer);
+      const std::optional<std::vector<grid::MovingObject>> received = receive_from_peer(
+          node, other_robot, t, map_period, opt.peer_timeout_s, peer, opt.stop_requested);
+      if (!received) {
+        stopped = true;
+        last_t = t;
+        break;
+      }
+      const std::vector<grid::MovingObject>& other_objects = *received;
 
       // Merge when the other is in range (by the GPS estimates) and its map is there.
       std::vector<grid::MovingObject> fused = ego_objects;
@@ -455,17 +472,20 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
         }
       }
     }
+    last_t = t;
     ++k;
   }
 
-  // Outputs: the local map (before merging), the merged map, overlays, the numbers.
+  // Outputs (also of a run stopped early: what was known until then): the local map (before
+  // merging), the merged map, overlays, the numbers.
   std::filesystem::create_directories(opt.out_dir);
   const std::string stem = "vehicle-" + name;
   grid::save_map(mapper.map(), opt.out_dir / (stem + "-local.yaml"));
   json out;
   out["name"] = name;
   out["other"] = other.name;
-  out["sim_time_s"] = sc.duration_s;
+  out["sim_time_s"] = stopped ? last_t : sc.duration_s;
+  out["interrupted"] = stopped;
   out["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   out["scans"] = k;
@@ -510,6 +530,7 @@ void run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   std::ofstream f{opt.out_dir / (stem + ".json")};
   f << out.dump(1) << "\n";
   if (!f) throw std::runtime_error((opt.out_dir / (stem + ".json")).string() + ": cannot write");
+  return !stopped;
 }
 
 }  // namespace vergence::app

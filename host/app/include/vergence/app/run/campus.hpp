@@ -36,6 +36,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -122,17 +123,22 @@ struct CampusVehicleOptions {
   std::string topic_prefix;      // DDS robot names are <prefix><vehicle name>
   double peer_timeout_s = 60.0;  // wall time to wait for the other vehicle
   bool progress = true;          // a line on stderr every few simulated seconds
+  // Asked between scans (and while waiting for the other vehicle): true ends the run there,
+  // and the outputs hold what was known ("interrupted": true in vehicle-<name>.json).
+  std::function<bool()> stop_requested;
 };
 
-// Runs the vehicle through the scenario; throws ScenarioError, world::WorldError,
-// coop::DdsError, or std::runtime_error when the other vehicle stops answering.
-void run_campus_vehicle(const CampusScenario& scenario, const std::string& vehicle,
+// Runs the vehicle through the scenario and writes its outputs; returns false when
+// stop_requested ended it early. Throws ScenarioError, world::WorldError, coop::DdsError, or
+// std::runtime_error when the other vehicle stops answering.
+bool run_campus_vehicle(const CampusScenario& scenario, const std::string& vehicle,
                         const CampusVehicleOptions& options);
 
 // The run's outputs from the two vehicles' results in `out_dir`: metrics.json and report.html.
-// Returns the metrics as JSON text.
+// `interrupted_by` names the signal that stopped the run early ("SIGINT", "SIGTERM"; empty: it
+// ran to its end). Returns the metrics as JSON text.
 std::string write_campus_outputs(const CampusScenario& scenario,
                                  const std::filesystem::path& out_dir, std::uint64_t seed,
-                                 double wall_time_s);
+                                 double wall_time_s, const std::string& interrupted_by = {});
 
 }  // namespace vergence::app
