@@ -8,12 +8,22 @@
 //   seconds_per_image      the same, as the time one update takes
 // The in-process link has no bandwidth limit of its own: what bounds the rate is the round trip
 // to the emulated node (and, with loss, the waits for lost answers), which is what the window
-// hides; window 1 is the stop-and-wait the updater did before. Measured, never asserted.
+// hides; window 1 is the stop-and-wait the updater did before.
+// BM_FlashOverSerialLine runs the same update over a link of known capacity (tests/support/
+// paced_stream.hpp: a 1 Mbaud serial line, 100 kB/s each way) and adds
+//   line_bytes_per_second  the line's capacity host -> node
+//   share_of_line          bytes_per_second / line_bytes_per_second: how much of what the line
+//                          could carry became image bytes (framing, the answers' waits and lost
+//                          frames take the rest)
+//   wire_bytes_per_image_byte  everything the host wrote per image byte: framing, heartbeats,
+//                          time sync and chunks sent again after a lost or late answer
+// Measured, never asserted.
 #include <benchmark/benchmark.h>
 
 #include <string>
 
 #include "emulated_node.hpp"
+#include "paced_stream.hpp"
 #include "test_image.hpp"
 #include "vergence/link/channel.hpp"
 #include "vergence/link/client.hpp"
@@ -25,7 +35,8 @@ namespace {
 using namespace vergence;
 using namespace std::chrono_literals;
 
-void BM_FlashFullSlot(benchmark::State& state) {
+// One update per iteration over `host_end` (the emulated node's, or a paced wrapper of it).
+void flash_full_slot(benchmark::State& state, bool paced_line) {
   const int loss_percent = static_cast<int>(state.range(0));
   const auto window = static_cast<std::size_t>(state.range(1));
   emulator::EmulatorOptions options;
@@ -34,7 +45,9 @@ void BM_FlashFullSlot(benchmark::State& state) {
                                                         std::to_string(loss_percent / 100.0)));
   }
   test::EmulatedNode node(plant::default_robot_config_path(VERGENCE_SOURCE_DIR), options);
-  auto channel = link::make_stream_channel(node.host_end());
+  test::PacedStream line{node.host_end(), 1'000'000.0};
+  auto channel =
+      paced_line ? link::make_stream_channel(line) : link::make_stream_channel(node.host_end());
   link::ClientOptions client_options;
   client_options.command_timeout = 100ms;
   link::Client client(*channel, client_options);
@@ -56,7 +69,30 @@ void BM_FlashFullSlot(benchmark::State& state) {
   }
   state.counters["bytes_per_second"] = image_bytes / seconds;
   state.counters["seconds_per_image"] = seconds / static_cast<double>(state.iterations());
+  if (paced_line) {
+    state.counters["line_bytes_per_second"] = line.bytes_per_second();
+    state.counters["share_of_line"] = image_bytes / seconds / line.bytes_per_second();
+    state.counters["wire_bytes_per_image_byte"] =
+        static_cast<double>(line.bytes_written()) / image_bytes;
+  }
 }
+
+void BM_FlashFullSlot(benchmark::State& state) {
+  flash_full_slot(state, false);
+}
+void BM_FlashOverSerialLine(benchmark::State& state) {
+  flash_full_slot(state, true);
+}
+
+BENCHMARK(BM_FlashOverSerialLine)
+    ->ArgNames({"loss_percent", "window"})
+    ->Args({0, 1})
+    ->Args({0, 8})
+    ->Args({5, 1})
+    ->Args({5, 8})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 BENCHMARK(BM_FlashFullSlot)
     ->ArgNames({"loss_percent", "window"})
     ->Args({0, 1})
