@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 
+#include "reference.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -53,6 +55,7 @@ const CampusRun& campus() {
   r.stderr_text = slurp(r.out.string() + ".err");
   std::ifstream in{r.out / "metrics.json"};
   if (in) r.metrics = nlohmann::json::parse(in);
+  vergence::test::expect_matches_reference("two-vehicles-campus", r.metrics);
   return r;
 }
 

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "reference.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -46,6 +48,8 @@ const nlohmann::json& run(const std::string& scenario) {
   if (in) j = nlohmann::json::parse(in);
   for (const char* f : {"report.html", "map.yaml", "trajectory_est.tum", "trajectory_gt.tum"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
+  // Behaviour unchanged: every estimate-derived value as the reference run had it.
+  vergence::test::expect_matches_reference(scenario, j);
   return cache[scenario] = j;
 }
 
