@@ -11,6 +11,8 @@ add_library(headlink_selfcheck STATIC src/selfcheck.cpp)
 target_link_libraries(headlink_selfcheck PRIVATE headlink)
 vergence_warnings(headlink_selfcheck)
 
+# The Linux transports (protocol/transport) and the host tools are never built for the firmware.
 if(NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(transport)
   add_subdirectory(tools)
 endif()

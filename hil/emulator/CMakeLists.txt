@@ -21,11 +21,11 @@ target_compile_definitions(vergence_emulator PUBLIC
   VERGENCE_VERSION_PATCH=${PROJECT_VERSION_PATCH})
 vergence_warnings(vergence_emulator)
 
-# Serving headlink on real byte streams (pty, serial, FunctionFS) and on SocketCAN with host/link's
-# transports.
+# Serving headlink on real byte streams (pty, serial, FunctionFS) and on SocketCAN with the
+# transports of protocol/transport.
 add_library(vergence_emulator_bridges src/stream_bridge.cpp src/can_bridge.cpp)
 target_include_directories(vergence_emulator_bridges PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vergence_emulator_bridges PUBLIC vergence_emulator vergence::link)
+target_link_libraries(vergence_emulator_bridges PUBLIC vergence_emulator vergence::transport)
 vergence_warnings(vergence_emulator_bridges)
 
 add_executable(vergence-hil src/main.cpp)

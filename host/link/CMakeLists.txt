@@ -1,22 +1,14 @@
-# vergence_link: the transports between the robot PC and the head controller (SocketCAN, USB via
-# libusb, serial/pty, in-process, and the FunctionFS device side) and the headlink client.
+# vergence_link: the headlink client of the robot PC — sessions (Client), clock sync, parameters
+# by name, firmware update and decoding of captures. The transports it talks through are
+# vergence::transport (protocol/transport), linked PUBLIC because the client's interface takes a
+# transport::MessageChannel.
 add_library(vergence_link
-  src/transport.cpp
-  src/error.cpp
-  src/owner_lock.cpp
-  src/inprocess.cpp
-  src/serial.cpp
-  src/socketcan.cpp
-  src/usb.cpp
-  src/functionfs.cpp
-  src/channel.cpp
   src/clock_sync.cpp
   src/client.cpp
   src/decode.cpp
-  src/connection.cpp
   src/params.cpp
   src/updater.cpp)
 add_library(vergence::link ALIAS vergence_link)
 target_include_directories(vergence_link PUBLIC include)
-target_link_libraries(vergence_link PUBLIC vergence::headlink nlohmann_json::nlohmann_json Threads::Threads PRIVATE PkgConfig::LIBUSB yaml-cpp)
+target_link_libraries(vergence_link PUBLIC vergence::headlink vergence::transport nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
 vergence_warnings(vergence_link)

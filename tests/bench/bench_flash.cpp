@@ -15,10 +15,10 @@
 
 #include "emulated_node.hpp"
 #include "test_image.hpp"
-#include "vergence/link/channel.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/link/updater.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/transport/channel.hpp"
 
 namespace {
 
@@ -34,7 +34,7 @@ void BM_FlashFullSlot(benchmark::State& state) {
                                                         std::to_string(loss_percent / 100.0)));
   }
   test::EmulatedNode node(plant::default_robot_config_path(VERGENCE_SOURCE_DIR), options);
-  auto channel = link::make_stream_channel(node.host_end());
+  auto channel = transport::make_stream_channel(node.host_end());
   link::ClientOptions client_options;
   client_options.command_timeout = 100ms;
   link::Client client(*channel, client_options);

@@ -10,12 +10,13 @@
 
 #include "fake_node.hpp"
 #include "vergence/link/client.hpp"
-#include "vergence/link/inprocess.hpp"
-#include "vergence/link/serial.hpp"
+#include "vergence/transport/inprocess.hpp"
+#include "vergence/transport/serial.hpp"
 
 namespace {
 
 using namespace vergence::link;
+using namespace vergence::transport;
 using namespace std::chrono_literals;
 
 struct Bench {

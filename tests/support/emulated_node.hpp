@@ -10,8 +10,8 @@
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/emulator/emulator.hpp"
 #include "vergence/emulator/stream_bridge.hpp"
-#include "vergence/link/inprocess.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/transport/inprocess.hpp"
 
 namespace vergence::test {
 
@@ -24,7 +24,7 @@ class EmulatedNode {
         emu_(robot_, std::move(options),
              emulator::core_firmware(emulator::controller_config_for(robot_), nullptr,
                                      fw::NodeIdentity{.node_id = kNode})),
-        pipe_(link::make_in_process_stream_pair()),
+        pipe_(transport::make_in_process_stream_pair()),
         bridge_(*pipe_.b, emu_.link(), kNode),
         thread_([this] {
           emu_.run_realtime(0.0, stop_, [this] {
@@ -46,7 +46,7 @@ class EmulatedNode {
   EmulatedNode(const EmulatedNode&) = delete;
   EmulatedNode& operator=(const EmulatedNode&) = delete;
 
-  link::StreamTransport& host_end() { return *pipe_.a; }
+  transport::StreamTransport& host_end() { return *pipe_.a; }
   void cut_power() { power_cut_ = true; }
   bool in_bootloader() const { return in_bootloader_; }
   int running_major() const { return running_major_; }
@@ -57,7 +57,7 @@ class EmulatedNode {
  private:
   plant::RobotParams robot_;
   emulator::Emulator emu_;
-  link::InProcessStreamPair pipe_;
+  transport::InProcessStreamPair pipe_;
   emulator::StreamBridge bridge_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> power_cut_{false};

@@ -9,11 +9,11 @@ function(vergence_vm_program name)
 endfunction()
 
 vergence_vm_program(vm_can_test vm_can_test.cpp)
-target_link_libraries(vm_can_test PRIVATE vergence::link GTest::gtest GTest::gtest_main)
+target_link_libraries(vm_can_test PRIVATE vergence::transport GTest::gtest GTest::gtest_main)
 vergence_vm_program(vm_usb_test vm_usb_test.cpp)
-target_link_libraries(vm_usb_test PRIVATE vergence::link GTest::gtest GTest::gtest_main)
+target_link_libraries(vm_usb_test PRIVATE vergence::transport GTest::gtest GTest::gtest_main)
 vergence_vm_program(vm_ffs_echo vm_ffs_echo.cpp)
-target_link_libraries(vm_ffs_echo PRIVATE vergence::link)
+target_link_libraries(vm_ffs_echo PRIVATE vergence::transport)
 
 # The `vergence` executable links every library of the project (OpenCV among them: ~180 MB of
 # shared libraries); the VM gets a lean build of the same main and `head` command instead.

@@ -18,9 +18,9 @@
 #include <string>
 #include <thread>
 
-#include "vergence/link/socketcan.hpp"
+#include "vergence/transport/socketcan.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 using namespace std::chrono_literals;
@@ -233,4 +233,4 @@ TEST(VmSocketCan, CanUtilsPeer) {
 }
 
 }  // namespace
-}  // namespace vergence::link
+}  // namespace vergence::transport

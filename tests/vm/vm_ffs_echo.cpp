@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "vergence/link/functionfs.hpp"
+#include "vergence/transport/functionfs.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -22,13 +22,13 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   try {
-    auto device = vergence::link::FunctionFsDevice::open(argv[1]);
+    auto device = vergence::transport::FunctionFsDevice::open(argv[1]);
     std::printf("ready\n");
     std::fflush(stdout);
     std::vector<std::uint8_t> buffer(65536);
     while (g_stop == 0) {
       const auto got = device->read(buffer, std::chrono::milliseconds{200});
-      if (got.status != vergence::link::IoStatus::ok) continue;
+      if (got.status != vergence::transport::IoStatus::ok) continue;
       device->write({buffer.data(), got.bytes}, std::chrono::seconds{5});
     }
   } catch (const std::exception& e) {

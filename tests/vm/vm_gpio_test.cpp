@@ -19,8 +19,8 @@
 #include "emulated_node.hpp"
 #include "vergence/app/estop_guard.hpp"
 #include "vergence/gpio/lines.hpp"
-#include "vergence/link/channel.hpp"
 #include "vergence/link/client.hpp"
+#include "vergence/transport/channel.hpp"
 
 namespace vergence::gpio {
 namespace {
@@ -98,7 +98,7 @@ TEST(VmGpio, EstopEdgeStopsMotionAndIsReported) {
 TEST(VmGpio, EstopGuardQuickStopsAMovingHead) {
   pull(0, true);  // released
   vergence::test::EmulatedNode node("/config/robot/default.yaml");
-  auto channel = vergence::link::make_stream_channel(node.host_end());
+  auto channel = vergence::transport::make_stream_channel(node.host_end());
   vergence::link::Client client(*channel);
   client.connect();
   client.enable_axes(headlink::kHeadAxes, true);

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "vergence/link/usb.hpp"
+#include "vergence/transport/usb.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 using namespace std::chrono_literals;
@@ -112,4 +112,4 @@ TEST(VmUsb, UnplugIsReportedAndTheDeviceIsReopened) {
 }
 
 }  // namespace
-}  // namespace vergence::link
+}  // namespace vergence::transport

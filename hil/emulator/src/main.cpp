@@ -21,10 +21,10 @@
 #include "vergence/emulator/emulator.hpp"
 #include "vergence/emulator/faults.hpp"
 #include "vergence/emulator/stream_bridge.hpp"
-#include "vergence/link/functionfs.hpp"
-#include "vergence/link/serial.hpp"
-#include "vergence/link/socketcan.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/transport/functionfs.hpp"
+#include "vergence/transport/serial.hpp"
+#include "vergence/transport/socketcan.hpp"
 
 namespace {
 
@@ -193,20 +193,20 @@ int main(int argc, char** argv) {
         robot, options,
         emulator::core_firmware(emulator::controller_config_for(robot), nullptr, identity));
 
-    std::unique_ptr<link::StreamTransport> transport;
+    std::unique_ptr<transport::StreamTransport> transport;
     if (pty) {
-      link::Pty p = link::open_pty();
+      transport::Pty p = transport::open_pty();
       std::printf("pty: %s\n", p.slave_path.c_str());
       std::fflush(stdout);
       transport = std::move(p.master);
     } else if (!serial_path.empty()) {
-      transport = link::SerialTransport::open(serial_path);
+      transport = transport::SerialTransport::open(serial_path);
     } else if (!ffs_dir.empty()) {
-      transport = link::FunctionFsDevice::open(ffs_dir);
+      transport = transport::FunctionFsDevice::open(ffs_dir);
     }
-    std::unique_ptr<link::SocketCanTransport> can;
+    std::unique_ptr<transport::SocketCanTransport> can;
     if (!can_iface.empty()) {
-      can = link::SocketCanTransport::open(can_iface);
+      can = transport::SocketCanTransport::open(can_iface);
       std::printf("can: %s node %d (%s)\n", can_iface.c_str(), node_id,
                   can->fd_enabled() ? "CAN FD" : "classic CAN");
       std::fflush(stdout);

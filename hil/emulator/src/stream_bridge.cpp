@@ -4,15 +4,15 @@
 
 namespace vergence::emulator {
 
-StreamBridge::StreamBridge(link::StreamTransport& transport, InProcessLink& link,
+StreamBridge::StreamBridge(transport::StreamTransport& transport, InProcessLink& link,
                            std::uint8_t node_id)
     : transport_(transport), link_(link), node_id_(node_id) {}
 
 void StreamBridge::pump(std::uint64_t now_us) {
   std::array<std::uint8_t, 4096> buffer{};
   for (int reads = 0; reads < 16; ++reads) {
-    const link::IoResult r = transport_.read(buffer, link::Duration::zero());
-    if (r.status != link::IoStatus::ok || r.bytes == 0) break;
+    const transport::IoResult r = transport_.read(buffer, transport::Duration::zero());
+    if (r.status != transport::IoStatus::ok || r.bytes == 0) break;
     deframer_.push(std::span<const std::uint8_t>(buffer.data(), r.bytes), now_us,
                    [&](const headlink::Envelope& frame) {
                      ++frames_in_;
@@ -27,9 +27,9 @@ void StreamBridge::pump(std::uint64_t now_us) {
       ++write_failures_;
       continue;
     }
-    const link::IoResult w = transport_.write(std::span<const std::uint8_t>(out.data(), n.value),
-                                              std::chrono::milliseconds(5));
-    if (w.status != link::IoStatus::ok) {
+    const transport::IoResult w = transport_.write(
+        std::span<const std::uint8_t>(out.data(), n.value), std::chrono::milliseconds(5));
+    if (w.status != transport::IoStatus::ok) {
       ++write_failures_;
     } else {
       ++frames_out_;

@@ -15,14 +15,15 @@
 #include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/link/client.hpp"
-#include "vergence/link/connection.hpp"
-#include "vergence/link/error.hpp"
+#include "vergence/transport/connection.hpp"
+#include "vergence/transport/error.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 using vergence::app::CommandError;
 namespace link = vergence::link;
+namespace transport = vergence::transport;
 
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
@@ -60,7 +61,7 @@ class Latest {
   }
   // Waits (bounded) until `done(axes)` holds for the latest AxisStates.
   template <class Pred>
-  bool wait_for(Pred done, link::Duration timeout) {
+  bool wait_for(Pred done, transport::Duration timeout) {
     std::unique_lock lock{mutex_};
     return changed_.wait_for(lock, timeout, [&] { return axes_ && done(*axes_); });
   }
@@ -98,11 +99,11 @@ bool head_settled(const headlink::AxisStates& s, const std::array<std::int32_t, 
 }
 
 void run_demo(const DemoOptions& o) {
-  link::LinkSpec spec;
-  spec.kind = link::LinkSpec::Kind::serial;
+  transport::LinkSpec spec;
+  spec.kind = transport::LinkSpec::Kind::serial;
   spec.target = o.serial;
   spec.baud = o.baud;
-  link::Connection connection = link::open_connection(spec);
+  transport::Connection connection = transport::open_connection(spec);
   link::Client client{*connection.channel};
   client.connect();
 
@@ -224,7 +225,7 @@ const vergence::app::CommandRegistration kDemo{
           run_demo(*o);
         } catch (const link::ClientError& e) {
           throw vergence::app::device_error(e.what());
-        } catch (const link::LinkError& e) {
+        } catch (const transport::LinkError& e) {
           throw vergence::app::device_error(e.what());
         }
       });

@@ -25,19 +25,20 @@
 #include "vergence/app/link_options.hpp"
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
-#include "vergence/link/connection.hpp"
 #include "vergence/link/decode.hpp"
-#include "vergence/link/error.hpp"
 #include "vergence/link/params.hpp"
-#include "vergence/link/socketcan.hpp"
 #include "vergence/link/updater.hpp"
-#include "vergence/link/usb.hpp"
+#include "vergence/transport/connection.hpp"
+#include "vergence/transport/error.hpp"
+#include "vergence/transport/socketcan.hpp"
+#include "vergence/transport/usb.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 using vergence::app::CommandError;
 namespace link = vergence::link;
+namespace transport = vergence::transport;
 
 using vergence::app::add_link_options;
 using vergence::app::LinkOptions;
@@ -51,7 +52,7 @@ void run(F&& f) {
     f();
   } catch (const link::ClientError& e) {
     throw vergence::app::device_error(e.what());
-  } catch (const link::LinkError& e) {
+  } catch (const transport::LinkError& e) {
     throw vergence::app::device_error(e.what());
   }
 }
@@ -105,7 +106,7 @@ std::string fault_list(std::uint32_t bits) {
 
 // Waits (bounded) for the first message of type M from the node.
 template <class M>
-std::optional<M> first(link::Client& client, link::Duration timeout) {
+std::optional<M> first(link::Client& client, transport::Duration timeout) {
   std::mutex m;
   std::condition_variable cv;
   std::optional<M> got;
@@ -195,14 +196,15 @@ class MotionWatch {
   // Exit::device when none arrives for kTelemetrySilence.
   template <class Done>
   std::pair<headlink::AxisStates, bool> wait(std::uint64_t after,
-                                             link::SteadyClock::time_point deadline, Done&& done) {
+                                             transport::SteadyClock::time_point deadline,
+                                             Done&& done) {
     std::unique_lock lock{m_};
     std::uint64_t seen = 0;
-    auto last_rx = link::SteadyClock::now();
+    auto last_rx = transport::SteadyClock::now();
     for (;;) {
       const auto silent_at = last_rx + kTelemetrySilence;
       cv_.wait_until(lock, std::min(deadline, silent_at), [&] { return count_ != seen; });
-      const auto now = link::SteadyClock::now();
+      const auto now = transport::SteadyClock::now();
       if (count_ != seen) {
         seen = count_;
         last_rx = now;
@@ -292,7 +294,7 @@ auto request_motion(MotionWatch& w, std::uint8_t mask, F&& send) {
     return send();
   } catch (const link::ClientError& e) {
     if (e.kind() != link::ClientError::Kind::refused) throw;
-    const auto [s, got] = w.wait(w.count(), link::SteadyClock::now() + 200ms,
+    const auto [s, got] = w.wait(w.count(), transport::SteadyClock::now() + 200ms,
                                  [](const headlink::AxisStates&) { return true; });
     std::string what;
     for_axes(mask, [&](std::size_t i) { what += "\n  " + axis_report(w, s, i); });
@@ -303,10 +305,10 @@ auto request_motion(MotionWatch& w, std::uint8_t mask, F&& send) {
 // Clears the watchdog fault the previous command left on the axes of `mask`, then, with
 // `enable`, enables those that are off and waits until the node holds them. Every other
 // obstacle ends the command with Exit::device and what to do.
-void prepare_motion(link::Client& client, MotionWatch& w, std::uint8_t mask, link::Duration timeout,
-                    bool enable = true) {
+void prepare_motion(link::Client& client, MotionWatch& w, std::uint8_t mask,
+                    transport::Duration timeout, bool enable = true) {
   using vergence::app::device_error;
-  const auto deadline = link::SteadyClock::now() + std::max<link::Duration>(timeout, 1s);
+  const auto deadline = transport::SteadyClock::now() + std::max<transport::Duration>(timeout, 1s);
   const auto any = [](const headlink::AxisStates&) { return true; };
   auto [s, got] = w.wait(0, deadline, any);
   if (!got)
@@ -371,17 +373,17 @@ void prepare_motion(link::Client& client, MotionWatch& w, std::uint8_t mask, lin
 // when one did not arrive or faulted while held.
 void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
                       const std::array<std::int32_t, headlink::kAxisCount>& target,
-                      std::uint64_t after, link::Duration timeout, double hold_s) {
+                      std::uint64_t after, transport::Duration timeout, double hold_s) {
   using vergence::app::device_error;
-  const auto deadline = link::SteadyClock::now() + timeout;
-  std::array<std::optional<link::SteadyClock::time_point>, headlink::kAxisCount> held_off{};
+  const auto deadline = transport::SteadyClock::now() + timeout;
+  std::array<std::optional<transport::SteadyClock::time_point>, headlink::kAxisCount> held_off{};
   const auto at_target = [&](const headlink::AxisStates& s, std::size_t i) {
     return mode_of(s, i) == headlink::AxisMode::holding &&
            std::abs(std::int64_t{s.position[i]} - target[i]) <= kArrivalToleranceWire;
   };
   auto [s, got] = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
     bool all = true, stopped = false;
-    const auto t = link::SteadyClock::now();
+    const auto t = transport::SteadyClock::now();
     for_axes(mask, [&](std::size_t i) {
       const auto m = mode_of(now, i);
       if (at_target(now, i)) return;
@@ -402,7 +404,7 @@ void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
   if (!arrived) {
     // Let the axes that stop come to rest, for their final positions and fault reports.
     std::tie(s, got) =
-        w.wait(w.count(), link::SteadyClock::now() + 1s, [&](const headlink::AxisStates& now) {
+        w.wait(w.count(), transport::SteadyClock::now() + 1s, [&](const headlink::AxisStates& now) {
           bool rest = true;
           for_axes(mask, [&](std::size_t i) {
             const auto m = mode_of(now, i);
@@ -430,8 +432,9 @@ void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
   });
   std::fflush(stdout);
   if (hold_s <= 0) return;
-  const auto until = link::SteadyClock::now() + std::chrono::duration_cast<link::Duration>(
-                                                    std::chrono::duration<double>{hold_s});
+  const auto until =
+      transport::SteadyClock::now() +
+      std::chrono::duration_cast<transport::Duration>(std::chrono::duration<double>{hold_s});
   std::tie(s, got) = w.wait(w.count(), until, [&](const headlink::AxisStates& now) {
     bool lost = false;
     for_axes(mask, [&](std::size_t i) { lost = lost || !driving(mode_of(now, i)); });
@@ -476,18 +479,18 @@ void setup_head(CLI::App& top) {
     c->add_option("--usb", *usb, "USB VID:PID to look for")->default_str("1209:0001");
     c->callback([ifaces, usb] {
       run([&] {
-        auto names = ifaces->empty() ? link::list_can_interfaces() : *ifaces;
+        auto names = ifaces->empty() ? transport::list_can_interfaces() : *ifaces;
         for (const auto& iface : names) {
-          auto can = link::SocketCanTransport::open(iface);
-          auto channel = link::make_can_channel(*can);
+          auto can = transport::SocketCanTransport::open(iface);
+          auto channel = transport::make_can_channel(*can);
           headlink::Hello hello;
           hello.schema_hash = headlink::kSchemaHash;
           hello.node_id = headlink::kHostNodeId;
           channel->send_message(hello, headlink::kNodeBroadcast, 100ms);
-          const link::Deadline deadline{300ms};
-          link::ReceivedMessage m;
+          const transport::Deadline deadline{300ms};
+          transport::ReceivedMessage m;
           while (!deadline.expired() &&
-                 channel->receive(m, deadline.remaining()) == link::IoStatus::ok) {
+                 channel->receive(m, deadline.remaining()) == transport::IoStatus::ok) {
             headlink::Hello h{};
             if (m.message_id == static_cast<std::uint8_t>(headlink::MessageId::hello) &&
                 headlink::decode(m.payload, h) == headlink::Error::ok)
@@ -496,7 +499,7 @@ void setup_head(CLI::App& top) {
                           h.protocol_major, h.protocol_minor);
           }
         }
-        for (const auto& d : link::list_usb_devices(link::parse_usb_selector(*usb)))
+        for (const auto& d : transport::list_usb_devices(transport::parse_usb_selector(*usb)))
           std::printf("usb:%04x:%04x:%s bus %u address %u \"%s\"\n", d.vendor_id, d.product_id,
                       d.serial.c_str(), d.bus, d.address, d.product.c_str());
       });
@@ -512,8 +515,8 @@ void setup_head(CLI::App& top) {
       run([&] {
         auto s = open_session(*o);
         print_hello(s->client->node_hello(), s->connection.transport->name());
-        const auto wait =
-            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s});
+        const auto wait = std::chrono::duration_cast<transport::Duration>(
+            std::chrono::duration<double>{o->timeout_s});
         if (auto st = first<headlink::NodeStatus>(*s->client, wait)) {
           std::printf("  mode %s, health %s, faults: %s\n", name_of(st->mode).c_str(),
                       name_of(st->health).c_str(), fault_list(st->active_faults).c_str());
@@ -534,7 +537,7 @@ void setup_head(CLI::App& top) {
         const auto sync = s->client->clock_sync();
         if (sync.valid())
           std::printf("  clock: node - host = %.0f µs, drift %.1f ppm, delay %.0f µs\n",
-                      sync.offset_us(static_cast<double>(link::steady_us())), sync.drift_ppm(),
+                      sync.offset_us(static_cast<double>(transport::steady_us())), sync.drift_ppm(),
                       sync.last_delay_us());
       });
     });
@@ -563,7 +566,7 @@ void setup_head(CLI::App& top) {
         headlink::AxisStates latest{};
         headlink::NodeStatus status{};
         // The arrival of the node's latest telemetry: the link is lost when it is too old.
-        auto last_rx = link::SteadyClock::now();
+        auto last_rx = transport::SteadyClock::now();
         const auto emit = [&](std::uint8_t id, const auto& msg, const link::TelemetryMeta& meta) {
           std::array<std::uint8_t, headlink::kMaxPayloadBytes> buf{};
           const auto enc = headlink::encode(msg, buf);
@@ -579,37 +582,38 @@ void setup_head(CLI::App& top) {
               if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
               std::lock_guard lock{out};
               latest = m;
-              last_rx = link::SteadyClock::now();
+              last_rx = transport::SteadyClock::now();
             });
         s->client->subscribe<headlink::NodeStatus>(
             [&](const headlink::NodeStatus& m, const link::TelemetryMeta& meta) {
               if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
               std::lock_guard lock{out};
               status = m;
-              last_rx = link::SteadyClock::now();
+              last_rx = transport::SteadyClock::now();
             });
         s->client->subscribe<headlink::FaultReport>(
             [&](const headlink::FaultReport& m, const link::TelemetryMeta& meta) {
               if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
             });
         std::signal(SIGINT, [](int) { g_interrupted = 1; });
-        const auto end = link::SteadyClock::now() + std::chrono::duration_cast<link::Duration>(
-                                                        std::chrono::duration<double>{*duration});
+        const auto end =
+            transport::SteadyClock::now() + std::chrono::duration_cast<transport::Duration>(
+                                                std::chrono::duration<double>{*duration});
         // Lost after the host's node-offline time without telemetry (the node streams axis
         // states at 200 Hz and its status at 10 Hz); given up after --timeout (at least that).
         const auto lost_after = std::chrono::microseconds{headlink::kNodeOfflineAfterUs};
-        const auto give_up_after =
-            std::max<link::Duration>(lost_after, std::chrono::duration_cast<link::Duration>(
-                                                     std::chrono::duration<double>{o->timeout_s}));
+        const auto give_up_after = std::max<transport::Duration>(
+            lost_after, std::chrono::duration_cast<transport::Duration>(
+                            std::chrono::duration<double>{o->timeout_s}));
         const std::string where = s->connection.transport->name();
         bool lost = false;
-        while (g_interrupted == 0 && (*duration <= 0 || link::SteadyClock::now() < end)) {
+        while (g_interrupted == 0 && (*duration <= 0 || transport::SteadyClock::now() < end)) {
           // The refresh period of a table a person reads, and of the link's check.
           std::this_thread::sleep_for(*json ? 50ms : 200ms);
           std::lock_guard lock{out};
           const double silent_s =
-              std::chrono::duration<double>(link::SteadyClock::now() - last_rx).count();
-          const bool now_lost = link::SteadyClock::now() - last_rx > lost_after;
+              std::chrono::duration<double>(transport::SteadyClock::now() - last_rx).count();
+          const bool now_lost = transport::SteadyClock::now() - last_rx > lost_after;
           if (*json && now_lost != lost) {
             nlohmann::json j;
             j["event"] = now_lost ? "link_lost" : "link_restored";
@@ -617,11 +621,12 @@ void setup_head(CLI::App& top) {
             j["link"] = where;
             if (now_lost) j["silent_s"] = silent_s;
             j["host_time_s"] =
-                std::chrono::duration<double>(link::SteadyClock::now().time_since_epoch()).count();
+                std::chrono::duration<double>(transport::SteadyClock::now().time_since_epoch())
+                    .count();
             std::cout << j.dump() << "\n" << std::flush;
           }
           lost = now_lost;
-          if (lost && link::SteadyClock::now() - last_rx > give_up_after) {
+          if (lost && transport::SteadyClock::now() - last_rx > give_up_after) {
             char text[64];
             std::snprintf(text, sizeof text, "%.1f", silent_s);
             throw vergence::app::device_error(
@@ -702,8 +707,8 @@ void setup_head(CLI::App& top) {
         const auto acc = micro(*accel);
         auto s = open_session(*o);
         MotionWatch w{*s->client};
-        const auto timeout =
-            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s});
+        const auto timeout = std::chrono::duration_cast<transport::Duration>(
+            std::chrono::duration<double>{o->timeout_s});
         prepare_motion(*s->client, w, headlink::axis_bit(a), timeout);
         const auto after = w.count();
         request_motion(w, headlink::axis_bit(a), [&] { s->client->move_axis(a, t[i], v, acc); });
@@ -745,7 +750,7 @@ void setup_head(CLI::App& top) {
         auto s = open_session(*o);
         MotionWatch w{*s->client};
         prepare_motion(*s->client, w, mask,
-                       std::chrono::duration_cast<link::Duration>(
+                       std::chrono::duration_cast<transport::Duration>(
                            std::chrono::duration<double>{o->timeout_s}));
         const auto after = w.count();
         const auto plan = request_motion(w, mask, [&] { return s->client->saccade(mask, t); });
@@ -780,7 +785,7 @@ void setup_head(CLI::App& top) {
         auto s = open_session(*o);
         if (axes->empty()) {
           // Every axis the node has (naming an absent one is refused as bad_axis).
-          const auto wait = std::chrono::duration_cast<link::Duration>(
+          const auto wait = std::chrono::duration_cast<transport::Duration>(
               std::chrono::duration<double>{o->timeout_s});
           if (auto a = first<headlink::AxisStates>(*s->client, wait)) {
             mask = 0;
@@ -794,7 +799,7 @@ void setup_head(CLI::App& top) {
         if (enable) {
           MotionWatch w{*s->client};
           prepare_motion(*s->client, w, mask,
-                         std::chrono::duration_cast<link::Duration>(
+                         std::chrono::duration_cast<transport::Duration>(
                              std::chrono::duration<double>{o->timeout_s}));
         } else {
           s->client->enable_axes(mask, false);
@@ -802,8 +807,8 @@ void setup_head(CLI::App& top) {
         std::printf("%s\n", enable ? "enabled" : "disabled");
         std::fflush(stdout);
         if (*hold > 0)
-          std::this_thread::sleep_for(
-              std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{*hold}));
+          std::this_thread::sleep_for(std::chrono::duration_cast<transport::Duration>(
+              std::chrono::duration<double>{*hold}));
       });
     });
   }
@@ -827,17 +832,17 @@ void setup_head(CLI::App& top) {
         const auto mask = mask_of(*axes, headlink::kHeadAxes);
         auto s = open_session(*o);
         MotionWatch w{*s->client};
-        prepare_motion(
-            *s->client, w, mask,
-            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s}),
-            false);
+        prepare_motion(*s->client, w, mask,
+                       std::chrono::duration_cast<transport::Duration>(
+                           std::chrono::duration<double>{o->timeout_s}),
+                       false);
         const auto after = w.count();
         request_motion(w, mask, [&] { s->client->home_axes(mask); });
         std::printf("homing started\n");
         std::fflush(stdout);
         // Done when no axis searches any more and each is homed; an axis still idle and not
         // homed a while after the request never started.
-        const auto started = link::SteadyClock::now();
+        const auto started = transport::SteadyClock::now();
         const auto finished = [&](const headlink::AxisStates& now) {
           bool done = true, stopped = false;
           for_axes(mask, [&](std::size_t i) {
@@ -848,7 +853,7 @@ void setup_head(CLI::App& top) {
               stopped = true;
             } else if (!homed(now, i)) {
               done = false;
-              stopped = stopped || link::SteadyClock::now() - started > kSettleTime;
+              stopped = stopped || transport::SteadyClock::now() - started > kSettleTime;
             }
           });
           return done || stopped;
@@ -906,7 +911,7 @@ void setup_head(CLI::App& top) {
           return rest;
         };
         // A quick stop holds once at rest: judge from the second AxisStates on.
-        auto [st, got] = w.wait(after + 1, link::SteadyClock::now() + 10s, at_rest);
+        auto [st, got] = w.wait(after + 1, transport::SteadyClock::now() + 10s, at_rest);
         // An axis in fault is at rest too (its bridge is off): stopping was done, and the
         // report names its faults.
         std::string report;
@@ -1045,8 +1050,8 @@ void setup_head(CLI::App& top) {
           clear_faults(*s->client);
           std::printf("faults cleared\n");
         }
-        const auto wait =
-            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s});
+        const auto wait = std::chrono::duration_cast<transport::Duration>(
+            std::chrono::duration<double>{o->timeout_s});
         if (auto st = first<headlink::NodeStatus>(*s->client, wait))
           std::printf("active faults: %s\n", fault_list(st->active_faults).c_str());
         else
@@ -1100,9 +1105,10 @@ void setup_head(CLI::App& top) {
         link::UpdateOptions options;
         // Each step's first wait is short (a lost frame is asked again soon, the wait growing
         // each time: docs/flashing.md); --timeout bounds it.
-        options.reply_timeout = std::min<link::Duration>(
-            std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o->timeout_s}),
-            std::chrono::milliseconds{250});
+        options.reply_timeout =
+            std::min<transport::Duration>(std::chrono::duration_cast<transport::Duration>(
+                                              std::chrono::duration<double>{o->timeout_s}),
+                                          std::chrono::milliseconds{250});
         options.resume = !*no_resume;
         options.keep_params = !*no_params;
         g_interrupted = 0;

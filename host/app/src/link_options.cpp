@@ -2,7 +2,7 @@
 
 #include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
-#include "vergence/link/error.hpp"
+#include "vergence/transport/error.hpp"
 
 namespace vergence::app {
 
@@ -35,19 +35,19 @@ bool link_given(const LinkOptions& o) {
   return !o.can.empty() || o.usb_given || !o.serial.empty();
 }
 
-link::LinkSpec spec_of(const LinkOptions& o, bool promiscuous) {
-  link::LinkSpec s;
+transport::LinkSpec spec_of(const LinkOptions& o, bool promiscuous) {
+  transport::LinkSpec s;
   s.baud = o.baud;
   s.promiscuous = promiscuous;
   s.node_id = static_cast<std::uint8_t>(o.node);
   if (!o.can.empty()) {
-    s.kind = link::LinkSpec::Kind::can;
+    s.kind = transport::LinkSpec::Kind::can;
     s.target = o.can;
   } else if (o.usb_given) {
-    s.kind = link::LinkSpec::Kind::usb;
+    s.kind = transport::LinkSpec::Kind::usb;
     s.target = o.usb;
   } else if (!o.serial.empty()) {
-    s.kind = link::LinkSpec::Kind::serial;
+    s.kind = transport::LinkSpec::Kind::serial;
     s.target = o.serial;
   } else {
     throw usage_error(
@@ -60,16 +60,16 @@ link::LinkSpec spec_of(const LinkOptions& o, bool promiscuous) {
 std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat) {
   auto s = std::make_unique<Session>();
   try {
-    s->connection = link::open_connection(spec_of(o));
-  } catch (const link::LinkBusyError& e) {
+    s->connection = transport::open_connection(spec_of(o));
+  } catch (const transport::LinkBusyError& e) {
     throw device_error(e.what());  // another program owns the link
-  } catch (const link::LinkError& e) {
+  } catch (const transport::LinkError& e) {
     throw device_error(e.what());
   }
   link::ClientOptions co;
   co.node_id = static_cast<std::uint8_t>(o.node);
   co.hello_timeout =
-      std::chrono::duration_cast<link::Duration>(std::chrono::duration<double>{o.timeout_s});
+      std::chrono::duration_cast<transport::Duration>(std::chrono::duration<double>{o.timeout_s});
   co.command_timeout = co.hello_timeout;
   co.heartbeat = heartbeat;
   s->client = std::make_unique<link::Client>(*s->connection.channel, co);

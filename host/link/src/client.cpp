@@ -48,7 +48,7 @@ bool has_sequence(std::uint8_t id) {
 }
 
 // Every periodic message has timestamp_us (u32) then seq (u16) first.
-std::optional<std::uint16_t> sequence_of(const ReceivedMessage& m) {
+std::optional<std::uint16_t> sequence_of(const transport::ReceivedMessage& m) {
   if (!has_sequence(m.message_id) || m.payload.size() < 6) return std::nullopt;
   return static_cast<std::uint16_t>(m.payload[4] | (m.payload[5] << 8));
 }
@@ -85,7 +85,7 @@ std::string describe_refusal(headlink::AckCode code) {
   return "refused with code " + std::to_string(static_cast<int>(code));
 }
 
-Client::Client(MessageChannel& channel, ClientOptions options)
+Client::Client(transport::MessageChannel& channel, ClientOptions options)
     : channel_{channel}, options_{options} {}
 
 Client::~Client() {
@@ -117,29 +117,31 @@ void Client::check_hello(const headlink::Hello& hello) const {
                     message};
 }
 
-void Client::send_or_throw(IoStatus status, const char* what) const {
-  if (status == IoStatus::ok) return;
+void Client::send_or_throw(transport::IoStatus status, const char* what) const {
+  if (status == transport::IoStatus::ok) return;
   throw ClientError{
       ClientError::Kind::link,
       std::string{"cannot send "} + what + " on " + channel_.transport().name() + ": " +
           to_string(status) +
-          (status == IoStatus::error ? " (" + channel_.transport().last_error() + ")" : "")};
+          (status == transport::IoStatus::error ? " (" + channel_.transport().last_error() + ")"
+                                                : "")};
 }
 
 void Client::connect() {
   if (running_) return;
-  const Deadline deadline{options_.hello_timeout};
+  const transport::Deadline deadline{options_.hello_timeout};
   const auto hello = make_hello();
   std::optional<headlink::Hello> answer;
   while (!answer && !deadline.expired()) {
     send_or_throw(channel_.send_message(hello, options_.node_id, options_.command_timeout),
                   "Hello");
-    const Deadline retry{std::min(options_.hello_retry, deadline.remaining())};
-    ReceivedMessage m;
+    const transport::Deadline retry{std::min(options_.hello_retry, deadline.remaining())};
+    transport::ReceivedMessage m;
     while (!answer && !retry.expired()) {
-      const auto status = channel_.receive(m, std::max(retry.remaining(), Duration::zero()));
-      if (status == IoStatus::timeout) break;
-      if (status != IoStatus::ok)
+      const auto status =
+          channel_.receive(m, std::max(retry.remaining(), transport::Duration::zero()));
+      if (status == transport::IoStatus::timeout) break;
+      if (status != transport::IoStatus::ok)
         throw ClientError{
             ClientError::Kind::link,
             "lost " + channel_.transport().name() + " during the handshake: " + to_string(status)};
@@ -171,7 +173,7 @@ void Client::connect() {
     std::lock_guard lock{mutex_};
     node_hello_ = *answer;
     have_hello_ = true;
-    last_rx_ = SteadyClock::now();
+    last_rx_ = transport::SteadyClock::now();
     stop_ = false;
     trackers_.clear();
     clock_sync_.reset();
@@ -193,7 +195,7 @@ void Client::disconnect() {
   if (ticker_.joinable()) ticker_.join();
 }
 
-headlink::Hello Client::request_hello(Duration timeout) {
+headlink::Hello Client::request_hello(transport::Duration timeout) {
   std::uint64_t before = 0;
   {
     std::lock_guard lock{mutex_};
@@ -225,16 +227,16 @@ void Client::on_node_reset(std::function<void(const headlink::Hello&)> callback)
 
 bool Client::node_online() const {
   std::lock_guard lock{mutex_};
-  return have_hello_ && SteadyClock::now() - last_rx_ < options_.offline_after;
+  return have_hello_ && transport::SteadyClock::now() - last_rx_ < options_.offline_after;
 }
 
 void Client::receive_loop() {
-  ReceivedMessage m;
+  transport::ReceivedMessage m;
   while (running_) {
     const auto status = channel_.receive(m, std::chrono::milliseconds{50});
-    if (status == IoStatus::ok) {
+    if (status == transport::IoStatus::ok) {
       if (m.source == options_.node_id) handle(m);
-    } else if (status != IoStatus::timeout) {
+    } else if (status != transport::IoStatus::timeout) {
       // The transport is down (unplugged, closed); it may come back. Do not spin.
       std::unique_lock lock{mutex_};
       changed_.wait_for(lock, std::chrono::milliseconds{50}, [&] { return stop_; });
@@ -242,8 +244,8 @@ void Client::receive_loop() {
   }
 }
 
-void Client::handle(const ReceivedMessage& m) {
-  const auto now = SteadyClock::now();
+void Client::handle(const transport::ReceivedMessage& m) {
+  const auto now = transport::SteadyClock::now();
   if (m.message_id == static_cast<std::uint8_t>(MessageId::hello)) {
     headlink::Hello h{};
     if (headlink::decode(m.payload, h) != headlink::Error::ok) return;
@@ -285,7 +287,7 @@ void Client::handle(const ReceivedMessage& m) {
       std::lock_guard lock{mutex_};
       last_rx_ = now;
       clock_sync_.add(r.host_send_us, r.node_receive_us, r.node_transmit_us,
-                      steady_us(m.host_time));
+                      transport::steady_us(m.host_time));
       ++time_syncs_;
     }
     changed_.notify_all();
@@ -317,12 +319,12 @@ void Client::handle(const ReceivedMessage& m) {
 
 void Client::tick_loop() {
   std::uint32_t seq = 0;
-  auto next_heartbeat = SteadyClock::now();
-  auto next_sync = SteadyClock::now();
-  auto next_hello = SteadyClock::now();
+  auto next_heartbeat = transport::SteadyClock::now();
+  auto next_sync = transport::SteadyClock::now();
+  auto next_hello = transport::SteadyClock::now();
   std::unique_lock lock{mutex_};
   while (!stop_) {
-    const auto now = SteadyClock::now();
+    const auto now = transport::SteadyClock::now();
     const bool offline = now - last_rx_ > options_.offline_after;
     lock.unlock();
     if (options_.heartbeat && now >= next_heartbeat) {
@@ -332,7 +334,7 @@ void Client::tick_loop() {
       if (next_heartbeat < now) next_heartbeat = now + options_.heartbeat_period;  // no bursts
     }
     if (now >= next_sync) {
-      channel_.send_message(headlink::TimeSyncRequest{steady_us()}, options_.node_id,
+      channel_.send_message(headlink::TimeSyncRequest{transport::steady_us()}, options_.node_id,
                             options_.command_timeout);
       next_sync = now + options_.time_sync_period;
     }
@@ -372,7 +374,7 @@ ClockSync Client::clock_sync() const {
   return clock_sync_;
 }
 
-bool Client::wait_for_time_sync(std::size_t n, Duration timeout) {
+bool Client::wait_for_time_sync(std::size_t n, transport::Duration timeout) {
   std::unique_lock lock{mutex_};
   return changed_.wait_for(lock, timeout, [&] { return time_syncs_ >= n; });
 }
@@ -393,7 +395,7 @@ std::uint16_t Client::send_tagged(Request& request, const char* what) {
   }
   request.tag = tag;
   const auto status = channel_.send_message(request, options_.node_id, options_.command_timeout);
-  if (status != IoStatus::ok) {
+  if (status != transport::IoStatus::ok) {
     std::lock_guard lock{mutex_};
     pending_.erase(tag);
     send_or_throw(status, what);
@@ -402,8 +404,9 @@ std::uint16_t Client::send_tagged(Request& request, const char* what) {
 }
 
 template <headlink::Message Command>
-ReceivedMessage Client::request(Command command, const char* what, Duration timeout) {
-  if (timeout == Duration::zero()) timeout = options_.command_timeout;
+transport::ReceivedMessage Client::request(Command command, const char* what,
+                                           transport::Duration timeout) {
+  if (timeout == transport::Duration::zero()) timeout = options_.command_timeout;
   const std::uint16_t tag = send_tagged(command, what);
   std::unique_lock lock{mutex_};
   const bool answered =
@@ -420,7 +423,7 @@ ReceivedMessage Client::request(Command command, const char* what, Duration time
   return std::move(*reply);
 }
 
-void Client::expect_ack(const ReceivedMessage& reply, const char* what) const {
+void Client::expect_ack(const transport::ReceivedMessage& reply, const char* what) const {
   headlink::Ack ack{};
   if (reply.message_id != static_cast<std::uint8_t>(MessageId::ack) ||
       headlink::decode(reply.payload, ack) != headlink::Error::ok)
@@ -480,7 +483,8 @@ void Client::configure_telemetry(headlink::StreamId stream, std::uint16_t rate_h
 }
 
 namespace {
-headlink::ParamValue param_reply(const ReceivedMessage& reply, std::uint16_t id, const char* what) {
+headlink::ParamValue param_reply(const transport::ReceivedMessage& reply, std::uint16_t id,
+                                 const char* what) {
   headlink::ParamValue v{};
   if (reply.message_id != static_cast<std::uint8_t>(MessageId::param_value) ||
       headlink::decode(reply.payload, v) != headlink::Error::ok)
@@ -520,8 +524,8 @@ void Client::fault_clear(std::uint16_t code, std::uint8_t axis) {
 namespace vergence::link {
 
 template <class BootStep>
-headlink::BootAck Client::boot_step(BootStep step, Duration timeout) {
-  const ReceivedMessage reply = request(step, BootStep::kInfo.name.data(), timeout);
+headlink::BootAck Client::boot_step(BootStep step, transport::Duration timeout) {
+  const transport::ReceivedMessage reply = request(step, BootStep::kInfo.name.data(), timeout);
   headlink::BootAck ack{};
   if (reply.message_id == static_cast<std::uint8_t>(MessageId::boot_ack) &&
       headlink::decode(reply.payload, ack) == headlink::Error::ok) {
@@ -542,7 +546,8 @@ std::uint16_t Client::send_request(Request request) {
   return send_tagged(request, Request::kInfo.name.data());
 }
 
-std::optional<ReceivedMessage> Client::await_reply(std::uint16_t tag, Duration timeout) {
+std::optional<transport::ReceivedMessage> Client::await_reply(std::uint16_t tag,
+                                                              transport::Duration timeout) {
   std::unique_lock lock{mutex_};
   const auto it = pending_.find(tag);
   if (it == pending_.end()) return std::nullopt;
@@ -552,10 +557,10 @@ std::optional<ReceivedMessage> Client::await_reply(std::uint16_t tag, Duration t
   return reply;
 }
 
-std::optional<std::pair<std::uint16_t, ReceivedMessage>> Client::await_any(
-    const std::vector<std::uint16_t>& tags, Duration timeout) {
+std::optional<std::pair<std::uint16_t, transport::ReceivedMessage>> Client::await_any(
+    const std::vector<std::uint16_t>& tags, transport::Duration timeout) {
   std::unique_lock lock{mutex_};
-  std::optional<std::pair<std::uint16_t, ReceivedMessage>> out;
+  std::optional<std::pair<std::uint16_t, transport::ReceivedMessage>> out;
   const auto take = [&] {
     for (const std::uint16_t tag : tags) {
       const auto it = pending_.find(tag);
@@ -579,10 +584,10 @@ template std::uint16_t Client::send_request(headlink::BootWrite);
 template std::uint16_t Client::send_request(headlink::ParamGet);
 template std::uint16_t Client::send_request(headlink::ParamSet);
 
-template headlink::BootAck Client::boot_step(headlink::BootEnter, Duration);
-template headlink::BootAck Client::boot_step(headlink::BootErase, Duration);
-template headlink::BootAck Client::boot_step(headlink::BootWrite, Duration);
-template headlink::BootAck Client::boot_step(headlink::BootVerify, Duration);
-template headlink::BootAck Client::boot_step(headlink::BootJump, Duration);
+template headlink::BootAck Client::boot_step(headlink::BootEnter, transport::Duration);
+template headlink::BootAck Client::boot_step(headlink::BootErase, transport::Duration);
+template headlink::BootAck Client::boot_step(headlink::BootWrite, transport::Duration);
+template headlink::BootAck Client::boot_step(headlink::BootVerify, transport::Duration);
+template headlink::BootAck Client::boot_step(headlink::BootJump, transport::Duration);
 
 }  // namespace vergence::link

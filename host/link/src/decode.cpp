@@ -198,7 +198,7 @@ std::optional<CandumpRecord> parse_candump_line(const std::string& line, std::st
     r.frame.data[i / 2] = static_cast<std::uint8_t>(b);
   }
   r.frame.size = static_cast<std::uint8_t>(data.size() / 2);
-  if (r.frame.fd && !is_valid_fd_size(r.frame.size)) {
+  if (r.frame.fd && !transport::is_valid_fd_size(r.frame.size)) {
     error = "CAN FD frame of " + std::to_string(r.frame.size) + " bytes is not a valid FD length";
     return std::nullopt;
   }

@@ -53,14 +53,14 @@ image::Version firmware_version(const headlink::Hello& h) {
 
 // The wait for the n-th try of a step: the first timeout, then half as long again each time
 // (capped at 8 times the first), so a lossy link is retried quickly and a slow one given time.
-Duration backoff(Duration first, int attempt) {
-  Duration d = first;
+transport::Duration backoff(transport::Duration first, int attempt) {
+  transport::Duration d = first;
   for (int i = 0; i < attempt && d < 8 * first; ++i)
     d = d * 3 / 2;
   return std::min(d, 8 * first);
 }
 
-std::string ms(Duration d) {
+std::string ms(transport::Duration d) {
   return std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(d).count()) + " ms";
 }
 
@@ -82,8 +82,9 @@ class Session {
       : client_(client),
         image_(img),
         options_(options),
-        reply_timeout_(options.reply_timeout > Duration::zero() ? options.reply_timeout
-                                                                : client.command_timeout()),
+        reply_timeout_(options.reply_timeout > transport::Duration::zero()
+                           ? options.reply_timeout
+                           : client.command_timeout()),
         retries_(std::max(1, options.retries)),
         window_(std::max<std::size_t>(1, options.window)) {}
 
@@ -104,7 +105,7 @@ class Session {
   // Calls `f(timeout)` until it returns without a timeout, at most retries_ times, the timeout
   // growing from `first` (backoff()). Any other error ends it at once.
   template <class F>
-  auto with_retries(Duration first, const char* what, F f, bool grow = true) {
+  auto with_retries(transport::Duration first, const char* what, F f, bool grow = true) {
     for (int attempt = 0;; ++attempt) {
       try {
         return f(grow ? backoff(first, attempt) : first);
@@ -122,14 +123,14 @@ class Session {
   // docs/flashing.md). A step with a timeout of its own (erase, verify: already what the
   // slowest board needs) keeps it; the others start at reply_timeout_ and grow.
   template <class M>
-  headlink::BootAck step(M m, Duration own_timeout = Duration::zero()) {
-    const bool own = own_timeout != Duration::zero();
+  headlink::BootAck step(M m, transport::Duration own_timeout = transport::Duration::zero()) {
+    const bool own = own_timeout != transport::Duration::zero();
     return with_retries(
         own ? own_timeout : reply_timeout_, M::kInfo.name.data(),
-        [&](Duration t) { return client_.boot_step(m, t); }, !own);
+        [&](transport::Duration t) { return client_.boot_step(m, t); }, !own);
   }
   // The bootloader's next expected offset, or nothing when the application answers.
-  std::optional<std::uint32_t> probe(Duration timeout) {
+  std::optional<std::uint32_t> probe(transport::Duration timeout) {
     headlink::BootWrite w;
     w.offset = kProbeOffset;
     const headlink::BootAck a = client_.boot_step(w, timeout);
@@ -138,9 +139,10 @@ class Session {
   }
   // Waits until the node answers as its bootloader (want_bootloader) or as its application.
   std::optional<std::uint32_t> wait_for(bool want_bootloader, const char* what) {
-    const auto deadline = SteadyClock::now() + options_.reboot_timeout;
-    const Duration poll = std::min<Duration>(reply_timeout_, std::chrono::milliseconds{200});
-    while (SteadyClock::now() < deadline) {
+    const auto deadline = transport::SteadyClock::now() + options_.reboot_timeout;
+    const transport::Duration poll =
+        std::min<transport::Duration>(reply_timeout_, std::chrono::milliseconds{200});
+    while (transport::SteadyClock::now() < deadline) {
       try {
         const auto p = probe(poll);
         if (p.has_value() == want_bootloader) return p;
@@ -158,7 +160,7 @@ class Session {
   // The node's Hello as it is now (asked for: the one it sent at boot may have been lost).
   headlink::Hello hello() {
     return with_retries(reply_timeout_, "Hello",
-                        [&](Duration t) { return client_.request_hello(t); });
+                        [&](transport::Duration t) { return client_.request_hello(t); });
   }
   // Sends the bootloader back to the application it still holds (nothing was erased) and waits
   // for the application's Hello; then throws `why` saying where the node is.
@@ -172,7 +174,7 @@ class Session {
   Client& client_;
   const FirmwareImage& image_;
   const UpdateOptions& options_;
-  Duration reply_timeout_;
+  transport::Duration reply_timeout_;
   int retries_;
   std::size_t window_;
   UpdateResult result_;
@@ -338,31 +340,31 @@ ParamSet Session::read_params() {
   struct Question {
     std::uint16_t id;
     int tries;
-    SteadyClock::time_point deadline;
+    transport::SteadyClock::time_point deadline;
   };
   const std::vector<std::uint16_t> ids = parameter_ids();
   ParamSet params;
   std::map<std::uint16_t, Question> flight;  // by tag
   std::size_t next = 0;
   const auto ask = [&](std::uint16_t id, int tries) {
-    const auto deadline = SteadyClock::now() + backoff(reply_timeout_, tries - 1);
+    const auto deadline = transport::SteadyClock::now() + backoff(reply_timeout_, tries - 1);
     flight[client_.send_request(headlink::ParamGet{0, id})] = {id, tries, deadline};
   };
   while (next < ids.size() || !flight.empty()) {
     while (flight.size() < window_ && next < ids.size())
       ask(ids[next++], 1);
     std::vector<std::uint16_t> tags;
-    auto first_deadline = SteadyClock::time_point::max();
+    auto first_deadline = transport::SteadyClock::time_point::max();
     for (const auto& [tag, q] : flight) {
       tags.push_back(tag);
       first_deadline = std::min(first_deadline, q.deadline);
     }
-    const auto now = SteadyClock::now();
-    const auto reply =
-        client_.await_any(tags, first_deadline > now ? first_deadline - now : Duration::zero());
+    const auto now = transport::SteadyClock::now();
+    const auto reply = client_.await_any(
+        tags, first_deadline > now ? first_deadline - now : transport::Duration::zero());
     if (!reply) {
       // The answers that are overdue were lost (or the node is slow): ask those again.
-      const auto overdue = SteadyClock::now();
+      const auto overdue = transport::SteadyClock::now();
       std::vector<Question> again;
       for (auto it = flight.begin(); it != flight.end();) {
         if (it->second.deadline > overdue) {
@@ -412,7 +414,7 @@ void Session::restore_params(const ParamSet& before) {
     const std::uint16_t param = id;
     const ParamEntry e = wanted;
     try {
-      with_retries(reply_timeout_, "ParamSet", [&](Duration t) {
+      with_retries(reply_timeout_, "ParamSet", [&](transport::Duration t) {
         const std::uint16_t tag = client_.send_request(headlink::ParamSet{0, param, e.type, e.raw});
         auto reply = client_.await_reply(tag, t);
         if (!reply) {
@@ -441,7 +443,7 @@ void Session::restore_params(const ParamSet& before) {
                       "); `vergence head params load` a saved dump to set them");
   }
   // ParamSave again is harmless: it writes the same table.
-  with_retries(reply_timeout_, "ParamSave", [&](Duration) {
+  with_retries(reply_timeout_, "ParamSave", [&](transport::Duration) {
     client_.param_save();
     return 0;
   });
@@ -451,8 +453,8 @@ void Session::restore_params(const ParamSet& before) {
 UpdateResult Session::run() {
   report(Phase::entering, 0);
   // The first question (is the node in its bootloader?), asked again when its answer is lost.
-  std::optional<std::uint32_t> next =
-      with_retries(reply_timeout_, "BootWrite (probe)", [&](Duration t) { return probe(t); });
+  std::optional<std::uint32_t> next = with_retries(reply_timeout_, "BootWrite (probe)",
+                                                   [&](transport::Duration t) { return probe(t); });
   ParamSet params_before;
   if (!next) {
     // The application runs: remember its parameters, then reboot into the bootloader.
@@ -499,7 +501,7 @@ UpdateResult Session::run() {
   // A BootJump whose ack was lost has been taken: its repeat reaches the new application, which
   // answers not_in_bootloader. That is success.
   int jumps = 0;
-  const headlink::BootAck j = with_retries(reply_timeout_, "BootJump", [&](Duration t) {
+  const headlink::BootAck j = with_retries(reply_timeout_, "BootJump", [&](transport::Duration t) {
     ++jumps;
     return client_.boot_step(headlink::BootJump{}, t);
   });

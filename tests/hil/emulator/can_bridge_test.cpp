@@ -12,7 +12,7 @@
 
 #include "headlink/messages.hpp"
 #include "hil_rig.hpp"
-#include "vergence/link/inprocess.hpp"
+#include "vergence/transport/inprocess.hpp"
 
 namespace vergence::emulator::test {
 namespace {
@@ -27,14 +27,15 @@ struct Received {
 class CanBridgeTest : public ::testing::TestWithParam<std::size_t> {
  protected:
   CanBridgeTest()
-      : pair_(link::make_in_process_frame_pair(link::InProcessOptions{GetParam(), 1024, 1 << 20})),
-        host_(link::make_can_channel(*pair_.a)),
+      : pair_(transport::make_in_process_frame_pair(
+            transport::InProcessOptions{GetParam(), 1024, 1 << 20})),
+        host_(transport::make_can_channel(*pair_.a)),
         bridge_(*pair_.b, rig_.emu->link(), 10) {}
 
   template <class M>
   void send(const M& m, std::uint8_t destination = 10) {
     ASSERT_EQ(host_->send_message(m, destination, std::chrono::milliseconds(5)),
-              link::IoStatus::ok);
+              transport::IoStatus::ok);
   }
   void run(double seconds) {
     rig_.send_heartbeats = true;
@@ -42,8 +43,8 @@ class CanBridgeTest : public ::testing::TestWithParam<std::size_t> {
     for (std::uint64_t k = 0; k < ticks; ++k) {
       rig_.run(1e-4);
       bridge_.pump();
-      link::ReceivedMessage m;
-      while (host_->receive(m, link::Duration::zero()) == link::IoStatus::ok) {
+      transport::ReceivedMessage m;
+      while (host_->receive(m, transport::Duration::zero()) == transport::IoStatus::ok) {
         rx_.sources.push_back(m.source);
         headlink::dispatch(m.message_id, m.payload, [&](const auto& msg) {
           using T = std::decay_t<decltype(msg)>;
@@ -56,8 +57,8 @@ class CanBridgeTest : public ::testing::TestWithParam<std::size_t> {
   }
 
   HilRig rig_;
-  link::InProcessFramePair pair_;
-  std::unique_ptr<link::MessageChannel> host_;
+  transport::InProcessFramePair pair_;
+  std::unique_ptr<transport::MessageChannel> host_;
   CanBridge bridge_;
   Received rx_;
 };

@@ -16,7 +16,7 @@
 #include "headlink/stream.hpp"
 #include "hil_rig.hpp"
 #include "vergence/emulator/stream_bridge.hpp"
-#include "vergence/link/serial.hpp"
+#include "vergence/transport/serial.hpp"
 
 namespace vergence::emulator::test {
 namespace {
@@ -57,8 +57,8 @@ TEST(RunRealtime, AStopEndsItEvenWhenTheEmulatorHasFallenBehind) {
 }
 
 TEST(StreamBridge, ServesHeadlinkOnAPty) {
-  link::Pty pty = link::open_pty();
-  auto host = link::SerialTransport::open(pty.slave_path);
+  transport::Pty pty = transport::open_pty();
+  auto host = transport::SerialTransport::open(pty.slave_path);
   HilRig rig;
   StreamBridge bridge(*pty.master, rig.emu->link(), 10);
   headlink::stream::Deframer host_deframer;
@@ -69,13 +69,13 @@ TEST(StreamBridge, ServesHeadlinkOnAPty) {
     for (int k = 0; k < static_cast<int>(seconds * 1e4); ++k) {
       if (rig.emu->ticks() % 100 == 0) {
         const auto f = frame(headlink::Heartbeat{hb++});
-        ASSERT_EQ(host->write(f, std::chrono::milliseconds(100)).status, link::IoStatus::ok);
+        ASSERT_EQ(host->write(f, std::chrono::milliseconds(100)).status, transport::IoStatus::ok);
       }
       rig.emu->step();
       bridge.pump(rig.emu->now_us());
       std::array<std::uint8_t, 4096> buf{};
-      const auto r = host->read(buf, link::Duration::zero());
-      if (r.status != link::IoStatus::ok) continue;
+      const auto r = host->read(buf, transport::Duration::zero());
+      if (r.status != transport::IoStatus::ok) continue;
       host_deframer.push(std::span<const std::uint8_t>(buf.data(), r.bytes), 0,
                          [&](const headlink::Envelope& e) {
                            headlink::dispatch(e.message_id, e.payload, [&](const auto& m) {

@@ -9,8 +9,8 @@
 
 #include "emulated_node.hpp"
 #include "vergence/app/run/client_robot.hpp"
-#include "vergence/link/channel.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/transport/channel.hpp"
 
 namespace vergence::app {
 namespace {
@@ -26,7 +26,8 @@ class ClientRobotOnEmulator : public ::testing::Test {
  protected:
   ClientRobotOnEmulator() { client.connect(); }
   test::EmulatedNode node{plant::default_robot_config_path(VERGENCE_SOURCE_DIR)};
-  std::unique_ptr<link::MessageChannel> channel = link::make_stream_channel(node.host_end());
+  std::unique_ptr<transport::MessageChannel> channel =
+      transport::make_stream_channel(node.host_end());
   link::Client client{*channel};
   NoCameras cameras;
 };

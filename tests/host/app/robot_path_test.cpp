@@ -34,9 +34,9 @@
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/fw/params.hpp"
 #include "vergence/link/client.hpp"
-#include "vergence/link/serial.hpp"
 #include "vergence/nav/plan.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/transport/serial.hpp"
 #include "vergence/vision/video_source.hpp"
 #include "vergence/world/scene.hpp"
 
@@ -150,8 +150,8 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
 
   HilProcess hil{40.0};
   ASSERT_FALSE(hil.pty().empty()) << "vergence-hil printed no pty line: " << hil.output();
-  auto serial = link::SerialTransport::open(hil.pty());
-  auto channel = link::make_stream_channel(*serial);
+  auto serial = transport::SerialTransport::open(hil.pty());
+  auto channel = transport::make_stream_channel(*serial);
   link::Client client{*channel};
   client.connect();
   // A loaded CI machine can stall either process for longer than the node's 100 ms heartbeat

@@ -32,7 +32,7 @@
 #include "shell.hpp"
 #include "vergence/fw/params.hpp"
 #include "vergence/link/client.hpp"
-#include "vergence/link/serial.hpp"
+#include "vergence/transport/serial.hpp"
 #include "vergence/vision/head.hpp"
 
 extern char** environ;
@@ -268,8 +268,8 @@ void write_frames(const fs::path& dir, int count) {
 // loaded machine can stall a process for longer than its 100 ms; these tests are about ending,
 // not about real-time scheduling). The setting stays in the node's RAM after the session.
 void relax_watchdog(const std::string& pty) {
-  auto serial = link::SerialTransport::open(pty);
-  auto channel = link::make_stream_channel(*serial);
+  auto serial = transport::SerialTransport::open(pty);
+  auto channel = transport::make_stream_channel(*serial);
   link::Client client{*channel};
   client.connect();
   bool set = false;
@@ -287,8 +287,8 @@ void relax_watchdog(const std::string& pty) {
 // Waits, as a passive listener that does not feed the watchdog, until the node has latched the
 // watchdog fault that the end of a session with enabled axes leaves.
 void wait_for_the_watchdog_fault(const std::string& pty) {
-  auto serial = link::SerialTransport::open(pty);
-  auto channel = link::make_stream_channel(*serial);
+  auto serial = transport::SerialTransport::open(pty);
+  auto channel = transport::make_stream_channel(*serial);
   link::ClientOptions co;
   co.heartbeat = false;
   link::Client client{*channel, co};

@@ -1,10 +1,6 @@
-vergence_add_gtest(link_test
-  SOURCES transport_test.cpp inprocess_test.cpp serial_test.cpp socketcan_test.cpp usb_test.cpp
-          clock_sync_test.cpp client_test.cpp decode_test.cpp
+# The client, clock sync and decoding; the transports' own tests are in tests/protocol/transport.
+vergence_add_gtest(link_test SOURCES clock_sync_test.cpp client_test.cpp decode_test.cpp
   LIBS vergence::link)
-
-# One owner per link: the lock, and the serial and CAN paths that take it.
-vergence_add_gtest(link_owner_lock_test SOURCES owner_lock_test.cpp LIBS vergence::link)
 
 # A stand-in head controller (FakeNode behind a real transport) for the CLI tests here and the
 # VM tests (tests/vm).

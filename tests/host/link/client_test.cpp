@@ -7,8 +7,8 @@
 #include <condition_variable>
 
 #include "fake_node.hpp"
-#include "vergence/link/inprocess.hpp"
-#include "vergence/link/serial.hpp"
+#include "vergence/transport/inprocess.hpp"
+#include "vergence/transport/serial.hpp"
 
 namespace vergence::link {
 namespace {
@@ -18,32 +18,32 @@ using testing::FakeNode;
 
 // A host channel and a node channel joined by one kind of link.
 struct Link {
-  std::unique_ptr<FrameTransport> frame_host, frame_node;
-  std::unique_ptr<StreamTransport> stream_host, stream_node;
-  std::unique_ptr<MessageChannel> host, node;
+  std::unique_ptr<transport::FrameTransport> frame_host, frame_node;
+  std::unique_ptr<transport::StreamTransport> stream_host, stream_node;
+  std::unique_ptr<transport::MessageChannel> host, node;
 };
 
 Link make_link(const std::string& kind) {
   Link l;
-  const ChannelOptions node_options{headlink::kDefaultHeadNodeId, false};
+  const transport::ChannelOptions node_options{headlink::kDefaultHeadNodeId, false};
   if (kind == "can-classic" || kind == "can-fd") {
-    auto pair = make_in_process_frame_pair({.max_payload = kind == "can-fd" ? 64U : 8U});
+    auto pair = transport::make_in_process_frame_pair({.max_payload = kind == "can-fd" ? 64U : 8U});
     l.frame_host = std::move(pair.a);
     l.frame_node = std::move(pair.b);
-    l.host = make_can_channel(*l.frame_host);
-    l.node = make_can_channel(*l.frame_node, node_options);
+    l.host = transport::make_can_channel(*l.frame_host);
+    l.node = transport::make_can_channel(*l.frame_node, node_options);
   } else if (kind == "stream") {
-    auto pair = make_in_process_stream_pair();
+    auto pair = transport::make_in_process_stream_pair();
     l.stream_host = std::move(pair.a);
     l.stream_node = std::move(pair.b);
-    l.host = make_stream_channel(*l.stream_host);
-    l.node = make_stream_channel(*l.stream_node, node_options);
+    l.host = transport::make_stream_channel(*l.stream_host);
+    l.node = transport::make_stream_channel(*l.stream_node, node_options);
   } else {  // pty
-    auto pty = open_pty();
-    l.stream_host = SerialTransport::open(pty.slave_path);
+    auto pty = transport::open_pty();
+    l.stream_host = transport::SerialTransport::open(pty.slave_path);
     l.stream_node = std::move(pty.master);
-    l.host = make_stream_channel(*l.stream_host);
-    l.node = make_stream_channel(*l.stream_node, node_options);
+    l.host = transport::make_stream_channel(*l.stream_host);
+    l.node = transport::make_stream_channel(*l.stream_node, node_options);
   }
   return l;
 }
@@ -140,7 +140,7 @@ TEST_P(ClientOverLinks, TimeSyncEstimatesTheNodeClock) {
   client.connect();
   ASSERT_TRUE(client.wait_for_time_sync(5, 10s));
   const auto sync = client.clock_sync();
-  const double host_now = static_cast<double>(steady_us());
+  const double host_now = static_cast<double>(transport::steady_us());
   // The in-process delays are tens of µs; over ptys and under sanitizers they are larger.
   EXPECT_NEAR(sync.node_from_host_us(host_now), node.node_clock_us(), 2'000.0);
 }

@@ -9,9 +9,9 @@
 #include <thread>
 
 #include "fake_node.hpp"
-#include "vergence/link/functionfs.hpp"
-#include "vergence/link/serial.hpp"
-#include "vergence/link/socketcan.hpp"
+#include "vergence/transport/functionfs.hpp"
+#include "vergence/transport/serial.hpp"
+#include "vergence/transport/socketcan.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -22,6 +22,7 @@ void on_signal(int) {
 
 int main(int argc, char** argv) {
   using namespace vergence::link;
+  using namespace vergence::transport;
   if (argc < 2) {
     std::fprintf(stderr, "usage: fake_head --pty | --can IFACE | --ffs DIR\n");
     return 2;

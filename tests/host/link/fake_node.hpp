@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "headlink/messages.hpp"
-#include "vergence/link/channel.hpp"
+#include "vergence/transport/channel.hpp"
 
 namespace vergence::link::testing {
 
@@ -25,13 +25,13 @@ class FakeNode {
     headlink::AckCode move_reply = headlink::AckCode::ok;
     bool answer_hello = true;
     // When nonzero, NodeStatus and AxisStates are sent at this period (as a node streams them).
-    Duration telemetry_period{0};
+    transport::Duration telemetry_period{0};
     // Answer every MoveAxis also with an AxisStates whose pan position is the new target (as
     // the next servo tick would report it): the command-to-telemetry round trip.
     bool telemetry_on_move = false;
   };
 
-  FakeNode(MessageChannel& channel, Config config) : channel_{channel}, config_{config} {
+  FakeNode(transport::MessageChannel& channel, Config config) : channel_{channel}, config_{config} {
     params_[1] = {headlink::ParamType::float32, 0x3F800000U};  // 1.0f
     params_[2] = {headlink::ParamType::int32, 100};
     thread_ = std::thread{[this] { run(); }};
@@ -41,8 +41,8 @@ class FakeNode {
     thread_.join();
   }
 
-  double node_clock_us(SteadyClock::time_point t = SteadyClock::now()) const {
-    const double host = static_cast<double>(steady_us(t));
+  double node_clock_us(transport::SteadyClock::time_point t = transport::SteadyClock::now()) const {
+    const double host = static_cast<double>(transport::steady_us(t));
     return host * (1.0 + config_.clock_drift_ppm * 1e-6) + config_.clock_offset_us;
   }
 
@@ -90,11 +90,12 @@ class FakeNode {
   }
 
   void run() {
-    ReceivedMessage m;
-    auto next_telemetry = SteadyClock::now();
+    transport::ReceivedMessage m;
+    auto next_telemetry = transport::SteadyClock::now();
     std::uint16_t seq = 0;
     while (!stop_) {
-      if (config_.telemetry_period > Duration::zero() && SteadyClock::now() >= next_telemetry) {
+      if (config_.telemetry_period > transport::Duration::zero() &&
+          transport::SteadyClock::now() >= next_telemetry) {
         next_telemetry += config_.telemetry_period;
         headlink::NodeStatus st;
         st.timestamp_us = static_cast<std::uint32_t>(static_cast<std::uint64_t>(node_clock_us()));
@@ -106,12 +107,14 @@ class FakeNode {
         send_axis_states(seq++);
       }
       const auto wait =
-          config_.telemetry_period > Duration::zero()
-              ? std::max(Duration::zero(),
-                         std::chrono::duration_cast<Duration>(next_telemetry - SteadyClock::now()))
-              : std::chrono::duration_cast<Duration>(std::chrono::milliseconds{20});
-      if (channel_.receive(m, std::min(wait, std::chrono::duration_cast<Duration>(
-                                                 std::chrono::milliseconds{20}))) != IoStatus::ok)
+          config_.telemetry_period > transport::Duration::zero()
+              ? std::max(transport::Duration::zero(),
+                         std::chrono::duration_cast<transport::Duration>(
+                             next_telemetry - transport::SteadyClock::now()))
+              : std::chrono::duration_cast<transport::Duration>(std::chrono::milliseconds{20});
+      if (channel_.receive(m, std::min(wait, std::chrono::duration_cast<transport::Duration>(
+                                                 std::chrono::milliseconds{20}))) !=
+          transport::IoStatus::ok)
         continue;
       const auto rx_node = static_cast<std::uint64_t>(node_clock_us(m.host_time));
       headlink::dispatch(m.message_id, m.payload, [&](const auto& msg) { on(msg, rx_node); });
@@ -175,7 +178,7 @@ class FakeNode {
   }
   void on(const auto&, std::uint64_t) {}
 
-  MessageChannel& channel_;
+  transport::MessageChannel& channel_;
   Config config_;
   std::atomic<std::uint32_t> boot_counter_{config_.boot_counter};
   std::atomic<std::uint32_t> heartbeats_{0};

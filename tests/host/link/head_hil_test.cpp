@@ -25,9 +25,9 @@
 #include "hil_process.hpp"
 #include "shell.hpp"
 #include "test_image.hpp"
-#include "vergence/link/channel.hpp"
 #include "vergence/link/client.hpp"
-#include "vergence/link/serial.hpp"
+#include "vergence/transport/channel.hpp"
+#include "vergence/transport/serial.hpp"
 
 namespace {
 
@@ -379,8 +379,8 @@ class HeadOnResettingEmulator : public HeadFlash {
 
 TEST_F(HeadOnResettingEmulator, TheClientReconnectsAfterTheControllerResets) {
   ASSERT_FALSE(hil_.pty().empty()) << hil_.output();
-  auto serial = vergence::link::SerialTransport::open(hil_.pty());
-  auto channel = vergence::link::make_stream_channel(*serial);
+  auto serial = vergence::transport::SerialTransport::open(hil_.pty());
+  auto channel = vergence::transport::make_stream_channel(*serial);
   vergence::link::Client client(*channel);
   client.connect();
   const std::uint32_t boot = client.node_hello().boot_counter;

@@ -15,14 +15,15 @@
 #include "headlink/image.hpp"
 #include "test_image.hpp"
 #include "vergence/emulator/emulator.hpp"
-#include "vergence/link/channel.hpp"
-#include "vergence/link/inprocess.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/transport/channel.hpp"
+#include "vergence/transport/inprocess.hpp"
 
 namespace {
 
 namespace image = headlink::image;
 namespace link = vergence::link;
+namespace transport = vergence::transport;
 namespace emulator = vergence::emulator;
 using namespace std::chrono_literals;
 
@@ -40,15 +41,15 @@ class Node : public vergence::test::EmulatedNode {
 };
 
 struct Host {
-  explicit Host(Node& node, link::Duration command_timeout = 300ms)
-      : channel(link::make_stream_channel(node.host_end())), client(*channel, [&] {
+  explicit Host(Node& node, transport::Duration command_timeout = 300ms)
+      : channel(transport::make_stream_channel(node.host_end())), client(*channel, [&] {
           link::ClientOptions o;
           o.command_timeout = command_timeout;
           return o;
         }()) {
     client.connect();
   }
-  std::unique_ptr<link::MessageChannel> channel;
+  std::unique_ptr<transport::MessageChannel> channel;
   link::Client client;
 };
 

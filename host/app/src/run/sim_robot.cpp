@@ -14,9 +14,9 @@
 #include "vergence/emulator/emulator.hpp"
 #include "vergence/emulator/stream_bridge.hpp"
 #include "vergence/fw/params.hpp"
-#include "vergence/link/channel.hpp"
-#include "vergence/link/inprocess.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/transport/channel.hpp"
+#include "vergence/transport/inprocess.hpp"
 #include "vergence/world/renderer.hpp"
 #include "vergence/world/rig.hpp"
 
@@ -51,9 +51,9 @@ struct SimRobot::Impl {
         emu(robot, make_options(o),
             emulator::core_firmware(emulator::controller_config_for(robot), nullptr,
                                     fw::NodeIdentity{.node_id = kNode})),
-        pipe(link::make_in_process_stream_pair()),
+        pipe(transport::make_in_process_stream_pair()),
         bridge(*pipe.b, emu.link(), kNode),
-        channel(link::make_stream_channel(*pipe.a)),
+        channel(transport::make_stream_channel(*pipe.a)),
         scene(world::load_scene(o.world_file.string())),
         rig(world::load_head_rig(o.head_geometry_file.string())),
         renderer(scene, render_options(o)) {
@@ -81,13 +81,13 @@ struct SimRobot::Impl {
   void pump() {
     const std::uint64_t now = emu.now_us();
     bridge.pump(now);
-    link::ReceivedMessage m;
-    while (channel->receive(m, link::Duration::zero()) == link::IoStatus::ok)
+    transport::ReceivedMessage m;
+    while (channel->receive(m, transport::Duration::zero()) == transport::IoStatus::ok)
       handle(m);
     if (now >= next_heartbeat_us) {
       headlink::Heartbeat hb;
       hb.seq = heartbeat_seq++;
-      (void)channel->send_message(hb, kNode, link::Duration::zero());
+      (void)channel->send_message(hb, kNode, transport::Duration::zero());
       next_heartbeat_us = now + headlink::kHeartbeatPeriodUs;
       bridge.pump(now);
     }
@@ -107,12 +107,12 @@ struct SimRobot::Impl {
   }
 
   template <class T>
-  bool decode_as(const link::ReceivedMessage& m, T& out) {
+  bool decode_as(const transport::ReceivedMessage& m, T& out) {
     return m.message_id == static_cast<std::uint8_t>(T::kInfo.id) &&
            headlink::decode(m.payload, out) == headlink::Error::ok;
   }
 
-  void handle(const link::ReceivedMessage& m) {
+  void handle(const transport::ReceivedMessage& m) {
     headlink::AxisStates axes;
     headlink::Odometry odo;
     headlink::CaptureEvent cap;
@@ -142,16 +142,17 @@ struct SimRobot::Impl {
 
   // Sends a command with a fresh tag and advances until its reply arrives.
   template <class Command>
-  link::ReceivedMessage request(Command command, const char* what) {
+  transport::ReceivedMessage request(Command command, const char* what) {
     command.tag = next_tag++;
     if (next_tag == 0) next_tag = 1;
-    if (channel->send_message(command, kNode, link::Duration::zero()) != link::IoStatus::ok)
+    if (channel->send_message(command, kNode, transport::Duration::zero()) !=
+        transport::IoStatus::ok)
       throw SimError{std::string{what} + ": the link refused the command"};
     const std::uint64_t deadline = emu.now_us() + kReplyTimeoutUs;
     while (emu.now_us() < deadline) {
       advance_us(kPumpEveryUs);
       if (auto it = replies.find(command.tag); it != replies.end()) {
-        link::ReceivedMessage reply = std::move(it->second);
+        transport::ReceivedMessage reply = std::move(it->second);
         replies.erase(it);
         return reply;
       }
@@ -159,7 +160,7 @@ struct SimRobot::Impl {
     throw SimError{std::string{what} + ": the emulated head controller did not answer in 200 ms"};
   }
 
-  void expect_ok(const link::ReceivedMessage& reply, const char* what) {
+  void expect_ok(const transport::ReceivedMessage& reply, const char* what) {
     headlink::Ack ack;
     if (!decode_as(reply, ack)) throw SimError{std::string{what} + ": unexpected reply"};
     if (ack.code != headlink::AckCode::ok)
@@ -169,7 +170,7 @@ struct SimRobot::Impl {
   }
 
   headlink::ParamValue param(std::uint16_t id, std::optional<float> set) {
-    link::ReceivedMessage reply;
+    transport::ReceivedMessage reply;
     if (set) {
       headlink::ParamSet s;
       s.param_id = id;
@@ -197,7 +198,7 @@ struct SimRobot::Impl {
   void start() {
     // Boot, handshake.
     advance_us(10'000);
-    (void)channel->send_message(headlink::local_hello(), kNode, link::Duration::zero());
+    (void)channel->send_message(headlink::local_hello(), kNode, transport::Duration::zero());
     for (int i = 0; i < 200 && !node_hello; ++i)
       advance_us(kPumpEveryUs);
     if (!node_hello) throw SimError{"the emulated head controller sent no Hello"};
@@ -246,9 +247,9 @@ struct SimRobot::Impl {
 
   plant::RobotParams robot;
   emulator::Emulator emu;
-  link::InProcessStreamPair pipe;
+  transport::InProcessStreamPair pipe;
   emulator::StreamBridge bridge;
-  std::unique_ptr<link::MessageChannel> channel;
+  std::unique_ptr<transport::MessageChannel> channel;
   world::Scene scene;
   world::HeadRig rig;
   world::Renderer renderer;
@@ -261,7 +262,7 @@ struct SimRobot::Impl {
   std::uint64_t next_heartbeat_us = 0;
   std::uint32_t heartbeat_seq = 0;
   std::uint16_t next_tag = 1;
-  std::map<std::uint16_t, link::ReceivedMessage> replies;
+  std::map<std::uint16_t, transport::ReceivedMessage> replies;
   std::optional<headlink::Hello> node_hello;
   headlink::AxisStates latest_axes{};
   bool have_axes = false;
@@ -318,7 +319,7 @@ double SimRobot::saccade(const vision::JointAngles& q) {
   s.axis_mask = headlink::kHeadAxes;
   s.target = {to_micro(q.pan_rad), to_micro(q.elevation_rad), to_micro(q.vergence_left_rad),
               to_micro(q.vergence_right_rad)};
-  const link::ReceivedMessage reply = impl_->request(s, "Saccade");
+  const transport::ReceivedMessage reply = impl_->request(s, "Saccade");
   headlink::SaccadePlanned planned;
   if (!impl_->decode_as(reply, planned)) {
     impl_->expect_ok(reply, "Saccade");  // an Ack carries the refusal

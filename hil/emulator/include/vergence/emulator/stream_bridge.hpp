@@ -1,5 +1,5 @@
-// Serves the emulated node on a byte-stream transport of host/link (a pty, a serial line, the
-// FunctionFS device side of a USB gadget) with headlink's stream framing (COBS + CRC-32): bytes
+// Serves the emulated node on a byte-stream transport of protocol/transport (a pty, a serial line,
+// the FunctionFS device side of a USB gadget) with headlink's stream framing (COBS + CRC-32): bytes
 // from the host are deframed and handed to the in-process link (where the link faults apply),
 // and the node's messages are framed and written out. Never blocks: pump() does what is
 // possible now. Frames that fail their CRC or framing are counted by the deframer, writes that
@@ -10,13 +10,13 @@
 
 #include "headlink/stream.hpp"
 #include "vergence/emulator/link.hpp"
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/transport.hpp"
 
 namespace vergence::emulator {
 
 class StreamBridge {
  public:
-  StreamBridge(link::StreamTransport& transport, InProcessLink& link, std::uint8_t node_id);
+  StreamBridge(transport::StreamTransport& transport, InProcessLink& link, std::uint8_t node_id);
 
   void pump(std::uint64_t now_us);
 
@@ -26,7 +26,7 @@ class StreamBridge {
   std::uint64_t write_failures() const { return write_failures_; }
 
  private:
-  link::StreamTransport& transport_;
+  transport::StreamTransport& transport_;
   InProcessLink& link_;
   std::uint8_t node_id_;
   headlink::stream::Deframer deframer_;

@@ -10,7 +10,7 @@
 
 #include "headlink/messages.hpp"
 #include "vergence/link/client.hpp"
-#include "vergence/link/connection.hpp"
+#include "vergence/transport/connection.hpp"
 
 namespace vergence::app {
 
@@ -31,11 +31,11 @@ void add_link_options(CLI::App* c, LinkOptions& o);
 bool link_given(const LinkOptions& o);
 
 // The link the options name; throws CommandError if none was given.
-link::LinkSpec spec_of(const LinkOptions& o, bool promiscuous = false);
+transport::LinkSpec spec_of(const LinkOptions& o, bool promiscuous = false);
 
 // An open link and a connected client (destroyed in that order: the client first).
 struct Session {
-  link::Connection connection;
+  transport::Connection connection;
   std::unique_ptr<link::Client> client;
 };
 

@@ -24,8 +24,8 @@
 #include <vector>
 
 #include "headlink/messages.hpp"
-#include "vergence/link/channel.hpp"
 #include "vergence/link/clock_sync.hpp"
+#include "vergence/transport/channel.hpp"
 
 namespace vergence::link {
 
@@ -41,14 +41,14 @@ class ClientError : public std::runtime_error {
 
 struct ClientOptions {
   std::uint8_t node_id = headlink::kDefaultHeadNodeId;  // the head controller to talk to
-  Duration heartbeat_period = std::chrono::microseconds{headlink::kHeartbeatPeriodUs};
-  Duration time_sync_period = std::chrono::milliseconds{500};
-  Duration hello_timeout = std::chrono::seconds{2};
-  Duration hello_retry = std::chrono::milliseconds{200};
-  Duration command_timeout = std::chrono::milliseconds{500};
+  transport::Duration heartbeat_period = std::chrono::microseconds{headlink::kHeartbeatPeriodUs};
+  transport::Duration time_sync_period = std::chrono::milliseconds{500};
+  transport::Duration hello_timeout = std::chrono::seconds{2};
+  transport::Duration hello_retry = std::chrono::milliseconds{200};
+  transport::Duration command_timeout = std::chrono::milliseconds{500};
   // The node is considered lost when nothing arrived from it for this long; the client then
   // sends Hello until it answers (and re-establishes the session).
-  Duration offline_after = std::chrono::microseconds{headlink::kNodeOfflineAfterUs};
+  transport::Duration offline_after = std::chrono::microseconds{headlink::kNodeOfflineAfterUs};
   bool heartbeat = true;  // false for a passive monitor that must not feed the watchdog
   // What the host says of itself in Hello.
   std::uint8_t software_major = 0;
@@ -66,8 +66,8 @@ struct StreamStats {
 
 // Metadata handed with each telemetry message.
 struct TelemetryMeta {
-  SteadyClock::time_point host_time{};  // arrival at the host
-  std::uint32_t lost_before = 0;        // messages of this stream lost just before this one
+  transport::SteadyClock::time_point host_time{};  // arrival at the host
+  std::uint32_t lost_before = 0;  // messages of this stream lost just before this one
   std::uint8_t source = 0;
 };
 
@@ -78,7 +78,7 @@ struct SaccadePlan {
 
 class Client {
  public:
-  Client(MessageChannel& channel, ClientOptions options = {});
+  Client(transport::MessageChannel& channel, ClientOptions options = {});
   ~Client();
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
@@ -93,7 +93,7 @@ class Client {
   headlink::Hello node_hello() const;
   // Asks the node for a fresh Hello and returns it (a Hello lost on the link would leave
   // node_hello() describing what ran before). Throws ClientError::timeout.
-  headlink::Hello request_hello(Duration timeout);
+  headlink::Hello request_hello(transport::Duration timeout);
   std::uint64_t node_resets() const { return node_resets_.load(); }
   // Called on the receiver thread after a node reset was detected and the session restored.
   void on_node_reset(std::function<void(const headlink::Hello&)> callback);
@@ -123,7 +123,8 @@ class Client {
   // missing answer throws ClientError::timeout). `timeout` 0 = the command timeout; erasing
   // flash takes seconds on the board.
   template <class BootStep>
-  headlink::BootAck boot_step(BootStep step, Duration timeout = Duration::zero());
+  headlink::BootAck boot_step(BootStep step,
+                              transport::Duration timeout = transport::Duration::zero());
 
   // ---- pipelined requests (the updater keeps several in flight) ------------------------------
   // Sends a request (BootWrite, ParamGet, ParamSet) with a fresh tag and returns the tag at
@@ -133,11 +134,12 @@ class Client {
   std::uint16_t send_request(Request request);
   // The reply to a tag from send_request(), waiting up to `timeout`; nothing if none came (the
   // tag stays open: wait again or forget() it). A reply taken closes its tag.
-  std::optional<ReceivedMessage> await_reply(std::uint16_t tag, Duration timeout);
+  std::optional<transport::ReceivedMessage> await_reply(std::uint16_t tag,
+                                                        transport::Duration timeout);
   // The first reply to any of `tags` (with its tag), waiting up to `timeout`; nothing if none
   // came. The tag whose reply is returned is closed, the others stay open.
-  std::optional<std::pair<std::uint16_t, ReceivedMessage>> await_any(
-      const std::vector<std::uint16_t>& tags, Duration timeout);
+  std::optional<std::pair<std::uint16_t, transport::ReceivedMessage>> await_any(
+      const std::vector<std::uint16_t>& tags, transport::Duration timeout);
   // Gives up on a tag: a reply that still comes is dropped.
   void forget(std::uint16_t tag);
 
@@ -147,7 +149,7 @@ class Client {
   int subscribe(std::function<void(const M&, const TelemetryMeta&)> callback) {
     return add_subscriber(
         static_cast<std::uint8_t>(M::kInfo.id),
-        [cb = std::move(callback)](const ReceivedMessage& m, const TelemetryMeta& meta) {
+        [cb = std::move(callback)](const transport::ReceivedMessage& m, const TelemetryMeta& meta) {
           M decoded{};
           if (headlink::decode(m.payload, decoded) == headlink::Error::ok) cb(decoded, meta);
         });
@@ -159,30 +161,31 @@ class Client {
   // A copy of the clock mapping (valid() once a time sync exchange completed).
   ClockSync clock_sync() const;
   // Blocks until `n` time sync exchanges completed since connect (or the timeout passes).
-  bool wait_for_time_sync(std::size_t n, Duration timeout);
+  bool wait_for_time_sync(std::size_t n, transport::Duration timeout);
 
-  MessageChannel& channel() { return channel_; }
-  Duration command_timeout() const { return options_.command_timeout; }
+  transport::MessageChannel& channel() { return channel_; }
+  transport::Duration command_timeout() const { return options_.command_timeout; }
 
  private:
-  using RawCallback = std::function<void(const ReceivedMessage&, const TelemetryMeta&)>;
+  using RawCallback = std::function<void(const transport::ReceivedMessage&, const TelemetryMeta&)>;
   int add_subscriber(std::uint8_t message_id, RawCallback callback);
   headlink::Hello make_hello() const;
   void check_hello(const headlink::Hello& hello) const;
   void receive_loop();
   void tick_loop();
-  void handle(const ReceivedMessage& message);
+  void handle(const transport::ReceivedMessage& message);
   // Sends a command with a fresh tag and waits for the reply carrying that tag.
   template <headlink::Message Command>
-  ReceivedMessage request(Command command, const char* what, Duration timeout = Duration::zero());
+  transport::ReceivedMessage request(Command command, const char* what,
+                                     transport::Duration timeout = transport::Duration::zero());
   // Gives `request` a fresh tag, opens the tag and sends it; throws ClientError naming `what`
   // when it cannot be sent. The tag is returned open (request() and send_request() share it).
   template <class Request>
   std::uint16_t send_tagged(Request& request, const char* what);
-  void expect_ack(const ReceivedMessage& reply, const char* what) const;
-  void send_or_throw(IoStatus status, const char* what) const;
+  void expect_ack(const transport::ReceivedMessage& reply, const char* what) const;
+  void send_or_throw(transport::IoStatus status, const char* what) const;
 
-  MessageChannel& channel_;
+  transport::MessageChannel& channel_;
   ClientOptions options_;
   std::atomic<bool> running_{false};
   std::thread receiver_;
@@ -193,9 +196,9 @@ class Client {
   headlink::Hello node_hello_{};
   bool have_hello_ = false;
   std::uint64_t hellos_received_ = 0;
-  SteadyClock::time_point last_rx_{};
+  transport::SteadyClock::time_point last_rx_{};
   std::uint16_t next_tag_ = 1;
-  std::map<std::uint16_t, std::optional<ReceivedMessage>> pending_;
+  std::map<std::uint16_t, std::optional<transport::ReceivedMessage>> pending_;
   std::map<int, std::pair<std::uint8_t, RawCallback>> subscribers_;
   int next_subscriber_ = 1;
   std::map<std::uint8_t, SequenceTracker> trackers_;

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "headlink/error.hpp"
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/transport.hpp"
 
 namespace vergence::link {
 
@@ -28,7 +28,7 @@ nlohmann::json message_json(std::uint8_t message_id, std::span<const std::uint8_
 struct CandumpRecord {
   double time_s = 0;
   std::string interface;
-  CanFrame frame;
+  transport::CanFrame frame;
 };
 // Parses one line; on failure returns nullopt and sets `error` to what was wrong.
 std::optional<CandumpRecord> parse_candump_line(const std::string& line, std::string& error);

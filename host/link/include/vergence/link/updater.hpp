@@ -67,14 +67,17 @@ const char* to_string(UpdateProgress::Phase phase);
 struct UpdateOptions {
   bool resume = true;       // continue a partly written image the bootloader still holds
   bool keep_params = true;  // read the parameters before, restore any that changed after
-  Duration reboot_timeout = std::chrono::seconds{5};
-  Duration erase_timeout = std::chrono::seconds{10};  // a 128 KiB sector takes ~2 s on an F405
-  Duration verify_timeout = std::chrono::seconds{2};  // SHA-256 over the slot, header write
+  transport::Duration reboot_timeout = std::chrono::seconds{5};
+  transport::Duration erase_timeout =
+      std::chrono::seconds{10};  // a 128 KiB sector takes ~2 s on an F405
+  transport::Duration verify_timeout =
+      std::chrono::seconds{2};  // SHA-256 over the slot, header write
   // Per step, on a missing answer: each try waits half as long again as the one before
   // (from reply_timeout, at most 8 times it).
   int retries = 8;
-  Duration reply_timeout = Duration::zero();  // first wait for an answer; 0 = the client's
-  std::size_t window = 8;                     // BootWrites (and ParamGets) in flight at once
+  transport::Duration reply_timeout =
+      transport::Duration::zero();  // first wait for an answer; 0 = the client's
+  std::size_t window = 8;           // BootWrites (and ParamGets) in flight at once
   std::function<void(const UpdateProgress&)> progress;
   // Polled between steps; true stops the update (it can be resumed).
   std::function<bool()> cancelled;

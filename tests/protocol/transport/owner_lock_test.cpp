@@ -1,6 +1,6 @@
 // One owner per link: the owner lock itself (in one process and across processes, released on
 // exit and on SIGKILL), and the serial line and CAN node paths that take it.
-#include "vergence/link/owner_lock.hpp"
+#include "vergence/transport/owner_lock.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "shell.hpp"
-#include "vergence/link/connection.hpp"
-#include "vergence/link/serial.hpp"
+#include "vergence/transport/connection.hpp"
+#include "vergence/transport/serial.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 namespace fs = std::filesystem;
@@ -121,8 +121,8 @@ TEST_F(OwnerLockTest, ASecondOpenInTheSameProcessIsRefusedNamingIt) {
   int owner = 0;
   const auto message = busy_message([&] { take(); }, &owner);
   EXPECT_EQ(owner, getpid());
-  EXPECT_TRUE(
-      contains(message, "serial:/dev/test is in use by pid " + self() + " (link_owner_lock_test"))
+  EXPECT_TRUE(contains(
+      message, "serial:/dev/test is in use by pid " + self() + " (transport_owner_lock_test"))
       << message;
   EXPECT_TRUE(contains(message, "stop it or pass another device")) << message;
 }
@@ -144,7 +144,7 @@ TEST_F(OwnerLockTest, TheLockFileRecordsTheOwner) {
   std::getline(in, pid);
   std::getline(in, command);
   EXPECT_EQ(pid, self());
-  EXPECT_EQ(command.rfind("link_owner_lock_test", 0), 0u) << command;
+  EXPECT_EQ(command.rfind("transport_owner_lock_test", 0), 0u) << command;
   // Every user can take the file over once its owner is gone.
   EXPECT_EQ(fs::status(lock.path()).permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
@@ -210,7 +210,7 @@ TEST(OwnerLockProcesses, FindsWhoHasAFileOpenAndWhoFlockedIt) {
   ASSERT_EQ(stat(file.c_str(), &st), 0);
   EXPECT_EQ(flock_holder(st.st_dev, st.st_ino), std::optional<int>{holder.pid()});
   EXPECT_TRUE(contains(describe_process(holder.pid()),
-                       std::to_string(holder.pid()) + " (link_owner_lock_test"));
+                       std::to_string(holder.pid()) + " (transport_owner_lock_test"));
   holder.finish();
   EXPECT_TRUE(processes_with_open(file.string()).empty());
   EXPECT_EQ(flock_holder(st.st_dev, st.st_ino), std::nullopt);
@@ -330,4 +330,4 @@ TEST(CanOwner, TheNodeIsLockedBeforeTheBusIsOpened) {
 }
 
 }  // namespace
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -7,11 +7,11 @@
 #include <string>
 
 #include "headlink/messages.hpp"
-#include "vergence/link/channel.hpp"
-#include "vergence/link/owner_lock.hpp"
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/channel.hpp"
+#include "vergence/transport/owner_lock.hpp"
+#include "vergence/transport/transport.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 struct LinkSpec {
   enum class Kind { can, usb, serial };
@@ -36,4 +36,4 @@ struct Connection {
 Connection open_connection(const LinkSpec& spec);
 std::string describe(const LinkSpec& spec);
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,11 +1,11 @@
-#include "vergence/link/serial.hpp"
+#include "vergence/transport/serial.hpp"
 
 #include <gtest/gtest.h>
 #include <termios.h>
 
 #include <thread>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 using namespace std::chrono_literals;
@@ -99,4 +99,4 @@ TEST(Serial, BaudRates) {
 }
 
 }  // namespace
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,4 +1,4 @@
-#include "vergence/link/serial.hpp"
+#include "vergence/transport/serial.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -14,7 +14,7 @@
 #include <optional>
 #include <utility>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 void make_raw(int fd, int baud, const std::string& name) {
@@ -228,4 +228,4 @@ Pty open_pty() {
   return {std::move(master), std::move(slave)};
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

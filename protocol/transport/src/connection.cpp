@@ -1,10 +1,10 @@
-#include "vergence/link/connection.hpp"
+#include "vergence/transport/connection.hpp"
 
-#include "vergence/link/serial.hpp"
-#include "vergence/link/socketcan.hpp"
-#include "vergence/link/usb.hpp"
+#include "vergence/transport/serial.hpp"
+#include "vergence/transport/socketcan.hpp"
+#include "vergence/transport/usb.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 std::string describe(const LinkSpec& spec) {
   switch (spec.kind) {
@@ -49,4 +49,4 @@ Connection open_connection(const LinkSpec& spec) {
   return c;
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

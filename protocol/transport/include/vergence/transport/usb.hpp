@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "vergence/link/error.hpp"
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/error.hpp"
+#include "vergence/transport/transport.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 // The pid.codes test VID/PID pair Vergence head controllers enumerate with.
 inline constexpr std::uint16_t kHeadUsbVendorId = 0x1209;
@@ -66,4 +66,4 @@ class UsbTransport final : public StreamTransport {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,6 +1,6 @@
 // Host-side tests of the SocketCAN transport's pure parts; the transport itself is tested against
 // the real kernel stack in the VM (tests/vm/vm_can_test.cpp).
-#include "vergence/link/socketcan.hpp"
+#include "vergence/transport/socketcan.hpp"
 
 #include <gtest/gtest.h>
 #include <linux/can.h>
@@ -8,7 +8,7 @@
 
 #include <array>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 std::array<std::uint8_t, 8> data_with(std::size_t index, std::uint8_t value) {
@@ -110,4 +110,4 @@ TEST(SocketCanOpen, BadNamesAreRefusedWithTheName) {
 }
 
 }  // namespace
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -12,9 +12,9 @@
 
 #include "headlink/error.hpp"
 #include "headlink/messages.hpp"
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/transport.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 // One received message, owning its payload.
 struct ReceivedMessage {
@@ -73,4 +73,4 @@ std::unique_ptr<MessageChannel> make_stream_channel(StreamTransport& transport,
 // Microseconds of the steady clock, the time base the reassembler's timeouts use.
 std::uint64_t steady_us(SteadyClock::time_point t = SteadyClock::now());
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace vergence::link {
+namespace vergence::transport {
 
 using SteadyClock = std::chrono::steady_clock;
 using Duration = std::chrono::nanoseconds;
@@ -163,4 +163,4 @@ class Deadline {
   SteadyClock::time_point end_;
 };
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,8 +1,8 @@
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/transport.hpp"
 
 #include <gtest/gtest.h>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 TEST(CanFrameSizes, ValidFdLengths) {
@@ -59,4 +59,4 @@ TEST(StatusText, EveryStatusHasAName) {
 }
 
 }  // namespace
-}  // namespace vergence::link
+}  // namespace vergence::transport

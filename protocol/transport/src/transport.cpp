@@ -1,10 +1,10 @@
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/transport.hpp"
 
 #include <algorithm>
 #include <cstdio>
 #include <utility>
 
-namespace vergence::link {
+namespace vergence::transport {
 
 const char* to_string(IoStatus status) {
   switch (status) {
@@ -128,4 +128,4 @@ int Deadline::poll_ms() const {
   return static_cast<int>(std::min<long long>(ms, 1'000'000'000));
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -7,9 +7,9 @@
 #include <memory>
 #include <utility>
 
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/transport.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 struct InProcessOptions {
   std::size_t max_payload = CanFrame::kMaxFd;  // 8 models a classic CAN bus, 64 CAN FD
@@ -32,4 +32,4 @@ InProcessStreamPair make_in_process_stream_pair(InProcessOptions options = {});
 // Closing one end (destroying it) makes the other end's calls return IoStatus::disconnected once
 // its receive queue is drained.
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,11 +1,11 @@
-#include "vergence/link/channel.hpp"
+#include "vergence/transport/channel.hpp"
 
 #include <algorithm>
 
 #include "headlink/can.hpp"
 #include "headlink/stream.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 std::uint64_t steady_us(SteadyClock::time_point t) {
   return static_cast<std::uint64_t>(
@@ -162,4 +162,4 @@ std::unique_ptr<MessageChannel> make_stream_channel(StreamTransport& transport,
   return std::make_unique<StreamChannel>(transport, options);
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,4 +1,4 @@
-#include "vergence/link/functionfs.hpp"
+#include "vergence/transport/functionfs.hpp"
 
 #include <endian.h>
 #include <fcntl.h>
@@ -20,7 +20,7 @@
 #include <thread>
 #include <vector>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 // Linux AIO through its system calls (glibc has no wrappers; libaio would be one more package).
@@ -361,4 +361,4 @@ IoResult FunctionFsDevice::read(std::span<std::uint8_t> buffer, Duration timeout
   return {IoStatus::ok, n};
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

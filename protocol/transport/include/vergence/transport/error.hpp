@@ -1,11 +1,11 @@
-// The exception the link throws when it cannot open or configure a transport. Runtime I/O
+// The exception a transport throws when it cannot be opened or configured. Runtime I/O
 // outcomes (timeouts, unplug, bus-off) are IoStatus values, not exceptions.
 #pragma once
 
 #include <stdexcept>
 #include <string>
 
-namespace vergence::link {
+namespace vergence::transport {
 
 class LinkError : public std::runtime_error {
  public:
@@ -17,4 +17,4 @@ std::string errno_text(const std::string& what);
 // Throws LinkError(errno_text(what)).
 [[noreturn]] void throw_errno(const std::string& what);
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,11 +1,11 @@
-#include "vergence/link/inprocess.hpp"
+#include "vergence/transport/inprocess.hpp"
 
 #include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 // One direction of a link: a bounded queue of T with a closed flag.
@@ -173,4 +173,4 @@ InProcessStreamPair make_in_process_stream_pair(InProcessOptions options) {
           std::make_unique<InProcessStreamEnd>(shared, false, options)};
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "vergence/link/error.hpp"
+#include "vergence/transport/error.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 // The link is in use by another program. what() names it and says what to do.
 class LinkBusyError : public LinkError {
@@ -88,4 +88,4 @@ std::vector<int> processes_with_open(const std::string& path);
 std::string in_use_message(const std::string& link, int owner_pid, const std::string& advice,
                            const std::string& recorded_command = {});
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,9 +1,9 @@
-#include "vergence/link/error.hpp"
+#include "vergence/transport/error.hpp"
 
 #include <cerrno>
 #include <cstring>
 
-namespace vergence::link {
+namespace vergence::transport {
 
 std::string errno_text(const std::string& what) {
   const int e = errno;
@@ -14,4 +14,4 @@ void throw_errno(const std::string& what) {
   throw LinkError{errno_text(what)};
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,10 +1,10 @@
 // Host-side tests of the USB transport's selector parsing; the transport is tested against a
 // FunctionFS gadget in the VM (tests/vm/vm_usb_test.cpp).
-#include "vergence/link/usb.hpp"
+#include "vergence/transport/usb.hpp"
 
 #include <gtest/gtest.h>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 TEST(UsbSelectorParse, DefaultsAndForms) {
@@ -51,4 +51,4 @@ TEST(UsbOpen, AbsentDeviceIsAClearError) {
 }
 
 }  // namespace
-}  // namespace vergence::link
+}  // namespace vergence::transport

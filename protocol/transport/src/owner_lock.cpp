@@ -1,4 +1,4 @@
-#include "vergence/link/owner_lock.hpp"
+#include "vergence/transport/owner_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -13,7 +13,7 @@
 #include <sstream>
 #include <utility>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 namespace fs = std::filesystem;
@@ -245,4 +245,4 @@ std::string in_use_message(const std::string& link, int owner_pid, const std::st
   return link + " is in use by " + owner + ": " + advice;
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -5,11 +5,11 @@
 #include <memory>
 #include <string>
 
-#include "vergence/link/error.hpp"
-#include "vergence/link/owner_lock.hpp"
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/error.hpp"
+#include "vergence/transport/owner_lock.hpp"
+#include "vergence/transport/transport.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 struct SerialOptions {
   int baud = 1'000'000;  // ignored by ptys and USB CDC, but must be one termios knows
@@ -51,4 +51,4 @@ Pty open_pty();
 // The termios speed constant for a baud rate, or throws LinkError naming the rate.
 unsigned baud_constant(int baud);
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "vergence/link/error.hpp"
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/error.hpp"
+#include "vergence/transport/transport.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 // One receive filter: a frame passes when (frame id & mask) == (id & mask) and the id type
 // (standard/extended) matches; `invert` passes the frames that do not match instead.
@@ -74,4 +74,4 @@ std::vector<LinkEvent> decode_can_error_frame(std::uint32_t can_id,
 // Network interfaces of type CAN (ARPHRD_CAN) as listed in /sys/class/net.
 std::vector<std::string> list_can_interfaces();
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,4 +1,4 @@
-#include "vergence/link/socketcan.hpp"
+#include "vergence/transport/socketcan.hpp"
 
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -21,7 +21,7 @@
 #define CAN_ERR_CNT 0x00000200U  // error counters in data[6] (tx) and data[7] (rx), Linux 6.0+
 #endif
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 void set_option(int fd, int level, int name, const void* value, socklen_t size,
@@ -344,4 +344,4 @@ std::vector<std::string> list_can_interfaces() {
   return names;
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

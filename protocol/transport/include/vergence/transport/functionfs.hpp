@@ -12,10 +12,10 @@
 #include <memory>
 #include <string>
 
-#include "vergence/link/error.hpp"
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/error.hpp"
+#include "vergence/transport/transport.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 
 struct FunctionFsOptions {
   std::string interface_name = "Vergence headlink";
@@ -44,4 +44,4 @@ class FunctionFsDevice final : public StreamTransport {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,4 +1,4 @@
-#include "vergence/link/usb.hpp"
+#include "vergence/transport/usb.hpp"
 
 #include <libusb-1.0/libusb.h>
 
@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <shared_mutex>
 
-#include "vergence/link/owner_lock.hpp"
+#include "vergence/transport/owner_lock.hpp"
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 std::uint16_t parse_hex16(const std::string& text, const std::string& whole, const char* what) {
@@ -429,4 +429,4 @@ IoResult UsbTransport::read(std::span<std::uint8_t> buffer, Duration timeout) {
   return {IoStatus::error, 0};
 }
 
-}  // namespace vergence::link
+}  // namespace vergence::transport

@@ -1,10 +1,10 @@
-#include "vergence/link/inprocess.hpp"
+#include "vergence/transport/inprocess.hpp"
 
 #include <gtest/gtest.h>
 
 #include <thread>
 
-namespace vergence::link {
+namespace vergence::transport {
 namespace {
 
 using namespace std::chrono_literals;
@@ -117,4 +117,4 @@ TEST(InProcessStream, ClosedPeerIsReported) {
 }
 
 }  // namespace
-}  // namespace vergence::link
+}  // namespace vergence::transport
