@@ -257,7 +257,7 @@ FunctionFsDevice::FunctionFsDevice(std::unique_ptr<Impl> impl) : impl_{std::move
 FunctionFsDevice::~FunctionFsDevice() = default;
 
 std::unique_ptr<FunctionFsDevice> FunctionFsDevice::open(const std::string& mount_dir,
-                                                         FunctionFsOptions options) {
+                                                         const FunctionFsOptions& options) {
   auto impl = std::make_unique<Impl>();
   impl->dir = mount_dir;
   impl->options = options;

@@ -27,7 +27,7 @@ class FunctionFsDevice final : public StreamTransport {
   // `mount_dir` is where the function's functionfs instance is mounted (it holds ep0). Throws
   // LinkError if the descriptors are refused or the endpoint files do not appear.
   static std::unique_ptr<FunctionFsDevice> open(const std::string& mount_dir,
-                                                FunctionFsOptions options = {});
+                                                const FunctionFsOptions& options = {});
   ~FunctionFsDevice() override;
 
   std::string name() const override;
