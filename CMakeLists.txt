@@ -15,6 +15,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(VergenceWarnings)
 include(VergenceSanitizers)
 include(VergenceSubdirs)
+include(VergenceDirections)
 
 option(VERGENCE_FUZZ "Build only the libFuzzer targets (clang; the 'fuzz' preset)" OFF)
 set(VERGENCE_FUZZ_SECONDS 30 CACHE STRING "Seconds each libFuzzer target runs under ctest")
@@ -55,3 +56,7 @@ add_subdirectory(firmware ${_vergence_libs_all})
 add_subdirectory(hil ${_vergence_libs_all})
 add_subdirectory(host ${_vergence_libs_all})
 add_subdirectory(tests)
+
+# The layout's directions, enforced (cmake/VergenceDirections.cmake): hil/ and protocol/ (its
+# transports included) never depend on host/.
+vergence_forbid_links(FROM hil protocol TO host)

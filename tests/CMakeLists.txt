@@ -6,7 +6,7 @@ if(VERGENCE_FUZZ)
 endif()
 # Helpers the tests share (test images, child processes): tests/support.
 include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)
-vergence_add_subdirectories(protocol firmware hil host pil vm system fuzz bench)
+vergence_add_subdirectories(cmake protocol firmware hil host pil vm system fuzz bench)
 
 # Formatting is part of the build's contract: every tracked source is clang-format clean.
 find_program(CLANG_FORMAT_PROGRAM clang-format)

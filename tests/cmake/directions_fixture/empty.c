@@ -1,0 +1,2 @@
+// The one source of the fixture's libraries. The tests only configure the fixture; nothing is
+// compiled.

@@ -1,0 +1,2 @@
+add_library(fixture_headlink INTERFACE)
+add_subdirectory(transport)

@@ -1,0 +1,6 @@
+add_library(fixture_transport STATIC ../../empty.c)
+target_link_libraries(fixture_transport PUBLIC fixture_headlink)
+if(FIXTURE_CASE STREQUAL "link_only")
+  # A static library records a PRIVATE link as $<LINK_ONLY:...> in INTERFACE_LINK_LIBRARIES.
+  target_link_libraries(fixture_transport PRIVATE fixture_host_link)
+endif()
