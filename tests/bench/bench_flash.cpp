@@ -25,10 +25,10 @@
 #include "emulated_node.hpp"
 #include "paced_stream.hpp"
 #include "test_image.hpp"
-#include "vergence/link/channel.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/link/updater.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/transport/channel.hpp"
 
 namespace {
 
@@ -46,8 +46,8 @@ void flash_full_slot(benchmark::State& state, bool paced_line) {
   }
   test::EmulatedNode node(plant::default_robot_config_path(VERGENCE_SOURCE_DIR), options);
   test::PacedStream line{node.host_end(), 1'000'000.0};
-  auto channel =
-      paced_line ? link::make_stream_channel(line) : link::make_stream_channel(node.host_end());
+  auto channel = paced_line ? transport::make_stream_channel(line)
+                            : transport::make_stream_channel(node.host_end());
   link::ClientOptions client_options;
   client_options.command_timeout = 100ms;
   link::Client client(*channel, client_options);

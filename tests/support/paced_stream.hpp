@@ -13,13 +13,13 @@
 #include <string>
 #include <thread>
 
-#include "vergence/link/transport.hpp"
+#include "vergence/transport/transport.hpp"
 
 namespace vergence::test {
 
-class PacedStream : public link::StreamTransport {
+class PacedStream : public transport::StreamTransport {
  public:
-  PacedStream(link::StreamTransport& inner, double baud)
+  PacedStream(transport::StreamTransport& inner, double baud)
       : inner_{inner}, bytes_per_second_{baud / 10.0} {}
 
   double bytes_per_second() const { return bytes_per_second_; }
@@ -28,17 +28,18 @@ class PacedStream : public link::StreamTransport {
 
   std::string name() const override { return "paced:" + inner_.name(); }
 
-  link::IoResult write(std::span<const std::uint8_t> bytes, link::Duration timeout) override {
+  transport::IoResult write(std::span<const std::uint8_t> bytes,
+                            transport::Duration timeout) override {
     std::lock_guard lock{tx_mutex_};  // one writer on the line at a time
-    const link::IoResult r = inner_.write(bytes, timeout);
+    const transport::IoResult r = inner_.write(bytes, timeout);
     written_ += r.bytes;
     occupy(tx_free_at_, r.bytes);
     return r;
   }
 
-  link::IoResult read(std::span<std::uint8_t> buffer, link::Duration timeout) override {
+  transport::IoResult read(std::span<std::uint8_t> buffer, transport::Duration timeout) override {
     std::lock_guard lock{rx_mutex_};
-    const link::IoResult r = inner_.read(buffer, timeout);
+    const transport::IoResult r = inner_.read(buffer, timeout);
     read_ += r.bytes;
     occupy(rx_free_at_, r.bytes);
     return r;
@@ -58,7 +59,7 @@ class PacedStream : public link::StreamTransport {
     std::this_thread::sleep_until(free_at);
   }
 
-  link::StreamTransport& inner_;
+  transport::StreamTransport& inner_;
   double bytes_per_second_;
   std::mutex tx_mutex_;
   std::mutex rx_mutex_;
