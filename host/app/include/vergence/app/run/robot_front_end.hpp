@@ -1,0 +1,57 @@
+// active::FrontEnd over a RobotPort (the simulation or a real robot) and host/vision: the head
+// commands and telemetry through the port, the firmware's own trajectory planner for saccade
+// durations (with the node's limits), and the cameras' frames searched, acquired and learnt
+// with host/vision's front end. The features' appearance (patches) lives here, by id.
+#pragma once
+
+#include <map>
+#include <optional>
+
+#include <opencv2/core.hpp>
+
+#include "vergence/active/front_end.hpp"
+#include "vergence/app/run/robot_port.hpp"
+#include "vergence/vision/head.hpp"
+#include "vergence/vision/measurement.hpp"
+
+namespace vergence::app {
+
+vision::JointAngles to_joints(const active::HeadAngles& q);
+active::HeadAngles to_head_angles(const vision::JointAngles& q);
+
+class RobotFrontEnd : public active::FrontEnd {
+ public:
+  // Reads the head's limits from the robot once (its parameters).
+  RobotFrontEnd(RobotPort& robot, const vision::HeadModel& head);
+
+  double now_s() const override { return robot_.now_s(); }
+  void wait_until(double t_s) override { robot_.wait_until(t_s); }
+  void stop() override { robot_.stop(); }
+  active::Odometry odometry() const override;
+  active::HeadAngles head_angles() const override;
+  active::HeadAngles fixation_of(const slam::Vec3& point_in_robot) const override;
+  double saccade_duration(const active::HeadAngles& from,
+                          const active::HeadAngles& to) const override;
+  // Refusals are printed and answered nullopt; EmergencyStop, LinkLost and HeadFaulted pass.
+  std::optional<double> saccade(const active::HeadAngles& target) override;
+  void capture() override { last_ = robot_.capture(); }
+  std::optional<slam::Vec3> measure(slam::FeatureId id, const slam::Vec3& h,
+                                    const slam::Mat3& S) override;
+  std::optional<active::Acquisition> acquire(
+      double region_fraction, const std::function<void(const active::HeadAngles&)>& look) override;
+  void adopt(slam::FeatureId id) override;
+  bool learn_appearance(slam::FeatureId id, const slam::PoseVector& pose,
+                        const slam::Vec3& point_in_robot, bool known) override;
+  void forget(slam::FeatureId id) override { patches_.erase(id); }
+
+ private:
+  RobotPort& robot_;
+  const vision::HeadModel& head_;
+  HeadLimits limits_;
+  vision::FrontEndOptions frontend_;
+  vision::StereoFrame last_;
+  cv::Mat acquired_;  // the last acquisition's patch, until adopted
+  std::map<slam::FeatureId, cv::Mat> patches_;
+};
+
+}  // namespace vergence::app
