@@ -150,7 +150,9 @@ void ActiveMapper::delete_failing_features() {
   }
 }
 
-void ActiveMapper::acquire_features() { acquire_features(options_.min_visible_features); }
+void ActiveMapper::acquire_features() {
+  acquire_features(options_.min_visible_features);
+}
 
 // Stands and initialises features in widely spaced directions until enough are visible.
 void ActiveMapper::acquire_features(int wanted) {
@@ -189,10 +191,11 @@ std::optional<FeatureId> ActiveMapper::acquire_at(const HeadAngles& q, double re
                                                   const std::string& label) {
   look_and_wait(q);
   front_.capture();
-  const std::optional<Acquisition> a = front_.acquire(region_fraction, [this](const HeadAngles& next) {
-    look_and_wait(next);
-    front_.capture();
-  });
+  const std::optional<Acquisition> a =
+      front_.acquire(region_fraction, [this](const HeadAngles& next) {
+        look_and_wait(next);
+        front_.capture();
+      });
   predict();
   if (!a) {
     ++counters_.acquisition_failures;
@@ -245,11 +248,10 @@ void ActiveMapper::enter_landmarks_in_reach() {
       continue;
     }
     const Vec3 view = model_.view_vector(filter_.pose(), it->mean);
-    const FeatureId id =
-        it->kind == "known"
-            ? filter_.add_known_feature(it->mean, view)
-            : filter_.add_prior_feature(it->mean, Mat3::Identity() * it->sigma_m * it->sigma_m,
-                                        view);
+    const FeatureId id = it->kind == "known"
+                             ? filter_.add_known_feature(it->mean, view)
+                             : filter_.add_prior_feature(
+                                   it->mean, Mat3::Identity() * it->sigma_m * it->sigma_m, view);
     if (!learn_appearance(id, it->label, it->kind, it->truth)) filter_.remove_feature(id);
     it = pending_.erase(it);
   }
@@ -260,8 +262,8 @@ void ActiveMapper::enter_landmarks_in_reach() {
 // time: projected from the pose before the saccade (about 0.1 m behind at 0.3 m/s), the patch
 // was cut several centimetres beside the stated point, a bias that the zero covariance of a
 // known landmark then forced onto the robot (issue #9).
-bool ActiveMapper::learn_appearance(FeatureId id, const std::string& label,
-                                    const std::string& kind, const Vec3& truth) {
+bool ActiveMapper::learn_appearance(FeatureId id, const std::string& label, const std::string& kind,
+                                    const Vec3& truth) {
   look_and_wait(fixation_of(id));
   front_.capture();
   predict();
@@ -389,8 +391,7 @@ void ActiveMapper::scripted_fixation(std::size_t leg, double target_x_m, double 
   if (head_busy() || leg >= options_.script.size()) return;
   // Heading along the leg (not turning onto it): only then is a feature behind passed.
   const PoseVector x = filter_.pose();
-  const double bearing =
-      slam::wrap_angle(std::atan2(target_x_m - x[0], target_z_m - x[1]) - x[2]);
+  const double bearing = slam::wrap_angle(std::atan2(target_x_m - x[0], target_z_m - x[1]) - x[2]);
   const bool on_the_leg = std::abs(bearing) < 0.8;
   if (script_pos_.size() < options_.script.size()) script_pos_.resize(options_.script.size(), 0);
   const auto& list = options_.script[leg];
