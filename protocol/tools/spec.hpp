@@ -13,7 +13,9 @@
 
 #include "headlink/busload.hpp"
 #include "headlink/can.hpp"
+#include "headlink/faults.hpp"
 #include "headlink/messages.hpp"
+#include "headlink/params.hpp"
 #include "headlink/stream.hpp"
 #include "vectors.hpp"
 
@@ -78,10 +80,12 @@ struct Bit {
   std::string_view name;
 };
 
-inline std::string bits_line(std::string_view title, std::initializer_list<Bit> bits) {
+// "- **title**: bit 0 `a`, bit 3 `b`" for any range of {mask, name}.
+template <class Bits>
+std::string bits_line(std::string_view title, const Bits& bits) {
   std::string out = fmt::format("- **{}**: ", title);
   bool first = true;
-  for (const Bit& b : bits) {
+  for (const auto& b : bits) {
     int bit = 0;
     while ((b.mask >> bit) != 1U)
       ++bit;
@@ -90,7 +94,9 @@ inline std::string bits_line(std::string_view title, std::initializer_list<Bit> 
   }
   return out + "\n";
 }
-
+inline std::string bits_line(std::string_view title, std::initializer_list<Bit> bits) {
+  return bits_line<std::initializer_list<Bit>>(title, bits);
+}
 inline std::string error_meaning(Error e) {
   switch (e) {
     case Error::ok:
@@ -128,6 +134,93 @@ inline std::string error_meaning(Error e) {
       return "CAN frame for another node (counted, not an alarm)";
   }
   return "?";
+}
+
+inline std::string text_or_dash(std::string_view s) {
+  return s.empty() ? std::string("—") : std::string(s);
+}
+
+inline std::string flags_text(const ParamSpec& s) {
+  std::string out;
+  if (s.needs_idle) out += "axis idle";
+  if (s.sign) out += std::string(out.empty() ? "" : ", ") + "±1, not 0";
+  return text_or_dash(out);
+}
+
+inline std::string params_section() {
+  std::string o = "## Parameters\n\n";
+  o += "Declared once in `protocol/include/headlink/params.hpp`: the firmware binds get and set to "
+       "its "
+       "configuration from that list, the host names parameters from it (`vergence head params "
+       "get|set NAME|ID`, `params dump` writes both), and this table is printed from it. "
+       "`ParamGet`/`ParamSet`/`ParamReset` carry the id; a value of another type than the "
+       "parameter's is refused (`wrong_type`), so are values out of range (`below_min`, "
+       "`above_max`, also for a value that contradicts another parameter: soft_min_rad < "
+       "soft_max_rad, integrator_limit ≤ effort_limit, a sign of 0) and, while the axis' bridge "
+       "is on, writes of the parameters marked *axis idle* (`read_only`).\n\n";
+  o += "### Node parameters\n\n";
+  o += "| id | name | type | unit | min | max | default | field | description |\n";
+  o += "| --- | --- | --- | --- | ---: | ---: | ---: | --- | --- |\n";
+  for (const ParamSpec& s : kNodeParams) {
+    o += fmt::format("| 0x{:04X} | `{}` | {} | {} | {} | {} | {} | `{}` | {} |\n", s.id, s.name,
+                     EnumTraits<ParamType>::kNames[static_cast<std::size_t>(s.type)],
+                     text_or_dash(s.unit), s.min, s.max, s.defaults[0], s.field, s.description);
+  }
+  o += fmt::format(
+      "\n### Axis parameters\n\nThe same fields on every axis, at id 0x{:X}·(axis + 1) + field: "
+      "`pan.max_velocity_rad_s` is 0x{:04X}, `drive.max_velocity_rad_s` 0x{:04X}. Defaults per "
+      "axis in AxisId order.\n\n",
+      kParamAxisStride, find_param(std::string_view{"pan.max_velocity_rad_s"})->id,
+      find_param(std::string_view{"drive.max_velocity_rad_s"})->id);
+  o += "| field | name | type | unit | min | max | defaults (pan, elevation, vergence_left, "
+       "vergence_right, steering, drive) | writable | description |\n";
+  o += "| --- | --- | --- | --- | ---: | ---: | --- | --- | --- |\n";
+  for (const ParamSpec& s : kAxisParams) {
+    std::string defaults;
+    for (std::size_t a = 0; a < kAxisCount; ++a)
+      defaults += fmt::format("{}{}", a == 0 ? "" : ", ", s.defaults[a]);
+    o += fmt::format("| 0x{:02X} | `{}` | {} | {} | {} | {} | {} | {} | {} |\n", s.id, s.name,
+                     EnumTraits<ParamType>::kNames[static_cast<std::size_t>(s.type)],
+                     text_or_dash(s.unit), s.min, s.max, defaults,
+                     s.needs_idle ? std::string("axis idle") : std::string("any time"),
+                     s.description);
+  }
+  return o + "\n";
+}
+
+inline std::string faults_section() {
+  std::string o = "## Faults\n\n";
+  o += "Declared once in `protocol/include/headlink/faults.hpp`. The head controller latches its "
+       "fault causes per axis "
+       "(global causes on every affected axis); each one is reported on the wire as a "
+       "`FaultCode` (`FaultReport.code`, with the cause's bit in `FaultReport.detail`; "
+       "`NodeStatus.active_faults` bit i = FaultCode i) and shows in `AxisState.fault_bits` "
+       "as an axis_fault bit. `FaultClear.code` selects the causes reported as that code "
+       "(`internal`: e-stop and stop timeout), `kAllFaults` every one.\n\n";
+  o += "| bit | cause | FaultCode | axis_fault | what raises it | reaction | recovery |\n";
+  o += "| ---: | --- | --- | --- | --- | --- | --- |\n";
+  for (const FaultCause& c : kFaultCauses) {
+    std::string axis_bits;
+    for (const AxisFaultBit& b : kAxisFaultBits) {
+      if ((c.axis_bits & b.mask) != 0)
+        axis_bits += fmt::format("{}`{}`", axis_bits.empty() ? "" : ", ", b.name);
+    }
+    o += fmt::format("| {} | `{}` | `{}` | {} | {} | {} | {} |\n", static_cast<unsigned>(c.fault),
+                     c.name, EnumTraits<FaultCode>::kNames[static_cast<std::size_t>(c.code)],
+                     text_or_dash(axis_bits), c.cause, c.reaction, c.recovery);
+  }
+  o += "\n| FaultCode | name | meaning | raised for |\n| ---: | --- | --- | --- |\n";
+  for (std::size_t i = 0; i < kFaultCodeMeanings.size(); ++i) {
+    std::string causes;
+    for (const FaultCause& c : kFaultCauses) {
+      if (static_cast<std::size_t>(c.code) == i)
+        causes += fmt::format("{}`{}`", causes.empty() ? "" : ", ", c.name);
+    }
+    o += fmt::format("| {} | `{}` | {} | {} |\n", i, EnumTraits<FaultCode>::kNames[i],
+                     kFaultCodeMeanings[i],
+                     causes.empty() ? std::string("— (not raised by this firmware)") : causes);
+  }
+  return o + "\n";
 }
 
 template <Message M>
@@ -230,11 +323,7 @@ inline std::string generate() {
   o += detail::bits_line(
       "axis_fault (AxisState.fault_bits; bits 0–4 also in "
       "AxisStates.status bits 3–7, whose bits 0–2 are the AxisMode)",
-      {Bit{axis_fault::kNotHomed, "not_homed"}, Bit{axis_fault::kLimitSwitch, "limit_switch"},
-       Bit{axis_fault::kFollowingError, "following_error"},
-       Bit{axis_fault::kOvercurrent, "overcurrent"}, Bit{axis_fault::kEncoder, "encoder"},
-       Bit{axis_fault::kSoftLimit, "soft_limit"}, Bit{axis_fault::kWatchdog, "watchdog"},
-       Bit{axis_fault::kOverTemperature, "over_temperature"}});
+      kAxisFaultBits);
   o += detail::bits_line(
       "capability (Hello.capabilities)",
       {Bit{capability::kCanClassic, "can_classic"}, Bit{capability::kCanFd, "can_fd"},
@@ -245,6 +334,9 @@ inline std::string generate() {
       "- Node ids are 7 bits: {} anonymous, {} the host, {} the head controller by "
       "default, {} broadcast.\n\n",
       kNodeAnonymous, kHostNodeId, kDefaultHeadNodeId, kNodeBroadcast);
+
+  o += detail::params_section();
+  o += detail::faults_section();
 
   o += "## CAN mapping\n\n";
   o += "29-bit extended identifier (a lower value wins arbitration):\n\n";

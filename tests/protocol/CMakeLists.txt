@@ -11,4 +11,5 @@ vergence_add_gtest(headlink_vectors_test SOURCES vectors_test.cpp LIBS headlink_
 vergence_add_gtest(headlink_compat_test SOURCES compat_test.cpp LIBS vergence::headlink)
 vergence_add_gtest(headlink_spec_test SOURCES spec_test.cpp LIBS headlink_tools fmt::fmt)
 vergence_add_gtest(headlink_link_test SOURCES link_test.cpp LIBS vergence::headlink)
+vergence_add_gtest(headlink_catalogue_test SOURCES catalogue_test.cpp LIBS vergence::headlink)
 vergence_add_subdirectories(transport)

@@ -22,41 +22,6 @@ bool finite(double x) {
 }
 }  // namespace
 
-std::array<AxisConfig, kAxisCount> default_axis_configs() {
-  std::array<AxisConfig, kAxisCount> a{};
-  // Head: pan ±170°, elevation ±60°, vergence -10°..+40° (inwards positive).
-  a[0].soft_min_rad = -2.97;
-  a[0].soft_max_rad = 2.97;
-  a[1].soft_min_rad = -1.05;
-  a[1].soft_max_rad = 1.05;
-  a[1].max_velocity_rad_s = 6.0;
-  a[1].max_accel_rad_s2 = 120.0;
-  for (std::size_t i : {std::size_t{2}, std::size_t{3}}) {
-    a[i].soft_min_rad = -0.17;
-    a[i].soft_max_rad = 0.70;
-    a[i].max_velocity_rad_s = 10.0;
-    a[i].max_accel_rad_s2 = 200.0;
-    a[i].quick_stop_decel_rad_s2 = 400.0;
-  }
-  // Steering: ±35°, slower.
-  a[4].soft_min_rad = -0.61;
-  a[4].soft_max_rad = 0.61;
-  a[4].max_velocity_rad_s = 2.0;
-  a[4].max_accel_rad_s2 = 20.0;
-  a[4].quick_stop_decel_rad_s2 = 40.0;
-  a[4].gear_ratio = 50.0;
-  // Drive wheel: velocity axis; 30 rad/s on a 0.1 m wheel is 3 m/s.
-  a[5].kind = AxisKind::velocity;
-  a[5].soft_min_rad = -1e9;
-  a[5].soft_max_rad = 1e9;
-  a[5].max_velocity_rad_s = 30.0;
-  a[5].max_accel_rad_s2 = 20.0;
-  a[5].quick_stop_decel_rad_s2 = 60.0;
-  a[5].following_error_rad = 1e6;  // a velocity axis has no position loop
-  a[5].encoder_jump_counts = 4000;
-  return a;
-}
-
 const char* to_string(CommandResult r) {
   switch (r) {
     case CommandResult::ok:

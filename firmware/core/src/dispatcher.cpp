@@ -4,36 +4,28 @@
 #include <cmath>
 
 #include "headlink/codec.hpp"
+#include "headlink/faults.hpp"
+#include "headlink/units.hpp"
 
 namespace vergence::fw {
 namespace {
 
 using headlink::AckCode;
+using headlink::Error;
 using headlink::MessageId;
+namespace units = headlink::units;
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 constexpr std::size_t kDrive = axis_index(AxisId::drive);
 
-std::int32_t sat32(double x) {
-  if (!(x == x)) return 0;
-  if (x >= 2147483647.0) return 2147483647;
-  if (x <= -2147483648.0) return -2147483647 - 1;
-  return static_cast<std::int32_t>(std::lround(x));
-}
-std::int16_t sat16(double x) {
-  if (!(x == x)) return 0;
-  if (x >= 32767.0) return 32767;
-  if (x <= -32768.0) return -32768;
-  return static_cast<std::int16_t>(std::lround(x));
-}
-std::int8_t sat8(double x) {
-  if (x >= 127.0) return 127;
-  if (x <= -128.0) return -128;
-  return static_cast<std::int8_t>(std::lround(x));
-}
-
 constexpr std::size_t stream_index(headlink::StreamId s) {
   return static_cast<std::size_t>(s);
+}
+
+// The boot steps after BootEnter, which only the bootloader serves.
+constexpr bool is_boot_step(MessageId id) {
+  return id == MessageId::boot_erase || id == MessageId::boot_write ||
+         id == MessageId::boot_verify || id == MessageId::boot_jump;
 }
 
 }  // namespace
@@ -59,69 +51,6 @@ headlink::AxisMode to_axis_mode(const AxisStatus& s, bool fitted,
       return AxisMode::fault;
   }
   return AxisMode::fault;
-}
-
-std::uint16_t to_axis_fault_bits(std::uint32_t f, bool homed) {
-  namespace af = headlink::axis_fault;
-  std::uint16_t b = 0;
-  if (!homed || (f & fault::homing_failed)) b |= af::kNotHomed;
-  if (f & fault::limit_switch) b |= af::kLimitSwitch;
-  if (f & fault::following_error) b |= af::kFollowingError;
-  if (f & fault::effort_limit) b |= af::kOvercurrent;
-  if (f & fault::encoder_jump) b |= af::kEncoder;
-  if (f & fault::heartbeat_lost) b |= af::kWatchdog;
-  return b;
-}
-
-headlink::FaultCode to_fault_code(std::uint32_t bit) {
-  using headlink::FaultCode;
-  switch (bit) {
-    case fault::heartbeat_lost:
-      return FaultCode::watchdog_expired;
-    case fault::following_error:
-      return FaultCode::following_error;
-    case fault::encoder_jump:
-      return FaultCode::encoder;
-    case fault::limit_switch:
-      return FaultCode::limit_switch;
-    case fault::effort_limit:
-      return FaultCode::overcurrent;  // headlink has no "effort held at limit" code
-    case fault::parameter_store_corrupt:
-      return FaultCode::param_store_corrupt;
-    case fault::homing_failed:
-      return FaultCode::homing_failed;
-    default:
-      return FaultCode::internal;  // emergency_stop, stop_timeout: no headlink code yet
-  }
-}
-
-std::uint32_t to_fault_mask(std::uint16_t wire_code) {
-  using headlink::FaultCode;
-  if (wire_code == headlink::kAllFaults) return fault::kAll;
-  switch (static_cast<FaultCode>(wire_code)) {
-    case FaultCode::watchdog_expired:
-      return fault::heartbeat_lost;
-    case FaultCode::following_error:
-      return fault::following_error;
-    case FaultCode::encoder:
-      return fault::encoder_jump;
-    case FaultCode::limit_switch:
-      return fault::limit_switch;
-    case FaultCode::overcurrent:
-      return fault::effort_limit;
-    case FaultCode::param_store_corrupt:
-      return fault::parameter_store_corrupt;
-    case FaultCode::homing_failed:
-      return fault::homing_failed;
-    case FaultCode::internal:
-      return fault::emergency_stop | fault::stop_timeout;
-    case FaultCode::none:
-    case FaultCode::supply_undervoltage:
-    case FaultCode::over_temperature:
-    case FaultCode::can_bus_off:
-      return 0;
-  }
-  return 0;
 }
 
 headlink::AckCode to_ack_code(CommandResult r) {
@@ -178,13 +107,13 @@ std::uint16_t Dispatcher::stream_rate_hz(headlink::StreamId s) const {
 }
 
 double Dispatcher::to_rad(std::size_t axis, std::int32_t wire) const {
-  if (axis == kDrive) return static_cast<double>(wire) * 1e-6 / config_.odometry.wheel_radius_m;
-  return static_cast<double>(wire) * 1e-6;
+  if (axis == kDrive) return units::from_um(wire) / config_.odometry.wheel_radius_m;
+  return units::from_urad(wire);
 }
 
 std::int32_t Dispatcher::to_wire(std::size_t axis, double rad) const {
-  if (axis == kDrive) return sat32(rad * config_.odometry.wheel_radius_m * 1e6);
-  return sat32(rad * 1e6);
+  if (axis == kDrive) return units::to_um(rad * config_.odometry.wheel_radius_m);
+  return units::to_urad(rad);
 }
 
 template <class M>
@@ -249,265 +178,245 @@ headlink::AckCode Dispatcher::for_each_axis(std::uint8_t mask, AxisRequest r,
   return AckCode::ok;
 }
 
+template <class... Ms>
+bool Dispatcher::serves(headlink::MessageList<Ms...> /*catalogue*/, MessageId id) const {
+  return ((Ms::kInfo.id == id && Handles<Ms>) || ...);
+}
+
 void Dispatcher::handle(const ReceivedMessage& msg) {
-  using headlink::decode;
-  using headlink::Error;
   if (msg.message_id > 0xff) {  // headlink ids are 8 bits
     decode_counters_.count(Error::unknown_message);
     return ack(0, MessageId::ack, AckCode::unknown_message, msg.message_id);
   }
   const auto id = static_cast<MessageId>(msg.message_id);
-  // Decodes into m; on failure counts the error and answers decode_error (detail = Error).
-  auto get = [&](auto& m) {
-    const Error e = decode(msg.payload, m);
-    decode_counters_.count(e);
-    if (e != Error::ok) ack(0, id, AckCode::decode_error, static_cast<std::uint16_t>(e));
-    return e == Error::ok;
-  };
-  const ControllerStatus st = c_.status();
-  switch (id) {
-    case MessageId::hello: {
-      headlink::Hello peer;
-      if (!get(peer)) return;
-      const Error compat =
-          headlink::check_compatible(headlink::local_version(), headlink::version_of(peer));
-      if (compat != Error::ok) {
-        decode_counters_.count(compat);
-        ack(0, id, AckCode::decode_error, static_cast<std::uint16_t>(compat));
-      }
-      begin(identity_, boot_counter_);  // answers with our Hello, restarts the streams
-      return;
-    }
-    case MessageId::heartbeat: {
-      headlink::Heartbeat m;
-      if (get(m)) c_.heartbeat();
-      return;
-    }
-    case MessageId::move_axis: {
-      headlink::MoveAxis m;
-      if (!get(m)) return;
-      const auto i = static_cast<std::size_t>(m.axis);
-      if (i >= kAxisCount) return ack(m.tag, id, AckCode::bad_axis, static_cast<std::uint16_t>(i));
-      const CommandResult r = c_.move_to(static_cast<AxisId>(i), to_rad(i, m.target),
-                                         to_rad(i, m.max_velocity), to_rad(i, m.max_acceleration));
-      return ack(m.tag, id, to_ack_code(r), static_cast<std::uint16_t>(i));
-    }
-    case MessageId::saccade: {
-      headlink::Saccade m;
-      if (!get(m)) return;
-      headlink::SaccadePlanned reply;
-      reply.tag = m.tag;
-      std::array<SaccadeTarget, headlink::kHeadAxisCount> targets{};
-      std::size_t n = 0;
-      if ((m.axis_mask & ~headlink::kHeadAxes) != 0 || m.axis_mask == 0) {
-        reply.code = AckCode::bad_axis;
-        return send(reply);
-      }
-      for (std::size_t k = 0; k < headlink::kHeadAxisCount; ++k) {
-        if (m.axis_mask & (1u << k)) {
-          targets[n++] = SaccadeTarget{static_cast<AxisId>(k), to_rad(k, m.target[k])};
-        }
-      }
-      double duration_s = 0.0;
-      const CommandResult r = c_.saccade(std::span(targets.data(), n), &duration_s);
-      reply.code = to_ack_code(r);
-      if (r == CommandResult::ok) {
-        reply.start_us = static_cast<std::uint32_t>(
-            st.now_us + static_cast<std::uint64_t>(std::llround((config_.plan_latency_ticks + 1) *
-                                                                1e6 / config_.servo_hz)));
-        reply.duration_us = static_cast<std::uint32_t>(std::llround(duration_s * 1e6));
-      }
-      return send(reply);
-    }
-    case MessageId::set_velocity: {
-      headlink::SetVelocity m;
-      if (!get(m)) return;
-      const auto i = static_cast<std::size_t>(m.axis);
-      if (i >= kAxisCount) return ack(m.tag, id, AckCode::bad_axis, static_cast<std::uint16_t>(i));
-      const CommandResult r = c_.set_velocity(static_cast<AxisId>(i), to_rad(i, m.velocity),
-                                              to_rad(i, m.max_acceleration));
-      return ack(m.tag, id, to_ack_code(r), static_cast<std::uint16_t>(i));
-    }
-    case MessageId::quick_stop: {
-      headlink::QuickStop m;
-      if (!get(m)) return;
-      // Quick stop applies to every selected axis that is moving; the others are fine as they are.
-      if ((m.axis_mask & ~headlink::kAllAxes) != 0) return ack(m.tag, id, AckCode::bad_axis);
-      for (std::size_t i = 0; i < kAxisCount; ++i) {
-        if ((m.axis_mask & (1u << i)) && config_.axes[i].fitted) {
-          c_.quick_stop(static_cast<AxisId>(i));
-        }
-      }
-      return ack(m.tag, id, AckCode::ok);
-    }
-    case MessageId::enable_axes: {
-      headlink::EnableAxes m;
-      if (!get(m)) return;
-      std::uint16_t detail = 0;
-      const AckCode code =
-          for_each_axis(m.axis_mask, m.enable ? AxisRequest::enable : AxisRequest::disable, detail);
-      return ack(m.tag, id, code, detail);
-    }
-    case MessageId::home_axes: {
-      headlink::HomeAxes m;
-      if (!get(m)) return;
-      std::uint16_t detail = 0;
-      const AckCode code = for_each_axis(m.axis_mask, AxisRequest::home, detail);
-      return ack(m.tag, id, code, detail);
-    }
-    case MessageId::telemetry_config: {
-      headlink::TelemetryConfig m;
-      if (!get(m)) return;
-      const std::size_t s = stream_index(m.stream);
-      if (s >= streams_.size() || m.rate_hz > config_.servo_hz) {
-        return ack(m.tag, id, AckCode::bad_value);
-      }
-      streams_[s].rate_hz = m.rate_hz;
-      streams_[s].next_us = hal_.clock.now_us();
-      return ack(m.tag, id, AckCode::ok);
-    }
-    case MessageId::time_sync_request: {
-      headlink::TimeSyncRequest m;
-      if (!get(m)) return;
-      headlink::TimeSyncResponse r;
-      r.host_send_us = m.host_send_us;
-      r.node_receive_us = msg.received_us;
-      r.node_transmit_us = hal_.clock.now_us();
-      return send(r);
-    }
-    case MessageId::param_get:
-    case MessageId::param_set: {
-      headlink::ParamValue reply;
-      std::uint16_t pid = 0;
-      ParamError err = ParamError::ok;
-      if (id == MessageId::param_get) {
-        headlink::ParamGet m;
-        if (!get(m)) return;
-        reply.tag = m.tag;
-        pid = m.param_id;
-      } else {
-        headlink::ParamSet m;
-        if (!get(m)) return;
-        reply.tag = m.tag;
-        pid = m.param_id;
-        std::uint32_t driving = 0;
-        for (std::size_t i = 0; i < kAxisCount; ++i) {
-          if (bridge_on(st.axes[i].state)) driving |= 1u << i;
-        }
-        ControllerConfig candidate = config_;
-        err = ParamTable::set(candidate, pid, ParamValue{static_cast<ParamType>(m.type), m.raw},
-                              driving);
-        if (err == ParamError::ok) {
-          config_ = candidate;
-          c_.reconfigure(config_);
-        }
-      }
-      reply.param_id = pid;
-      const auto value = ParamTable::get(config_, pid);
-      if (!value) err = ParamError::unknown_id;
-      reply.error = to_wire_param_error(err);
-      if (value) {
-        reply.type = static_cast<headlink::ParamType>(value->type);
-        reply.raw = value->bits;
-      }
-      return send(reply);
-    }
-    case MessageId::param_save: {
-      headlink::ParamSave m;
-      if (!get(m)) return;
-      if (save_params(hal_.flash, config_, boot_counter_) != ParamError::ok) {
-        return ack(m.tag, id, AckCode::bad_value,
-                   static_cast<std::uint16_t>(ParamError::storage_error));
-      }
-      // A good store replaces a corrupt one: that fault's cause is gone.
-      for (std::size_t i = 0; i < kAxisCount; ++i) {
-        if (st.axes[i].faults == fault::parameter_store_corrupt) {
-          c_.clear_faults(static_cast<AxisId>(i));
-        }
-      }
-      return ack(m.tag, id, AckCode::ok);
-    }
-    case MessageId::param_reset: {
-      headlink::ParamReset m;
-      if (!get(m)) return;
-      for (std::size_t i = 0; i < kAxisCount; ++i) {
-        if (bridge_on(st.axes[i].state))
-          return ack(m.tag, id, AckCode::busy, static_cast<std::uint16_t>(i));
-      }
-      ControllerConfig candidate = config_;
-      const ParamError err = ParamTable::reset(candidate, m.param_id);
-      if (err != ParamError::ok)
-        return ack(m.tag, id, AckCode::bad_value, static_cast<std::uint16_t>(err));
-      config_ = candidate;
-      c_.reconfigure(config_);
-      return ack(m.tag, id, AckCode::ok);
-    }
-    case MessageId::fault_clear: {
-      headlink::FaultClear m;
-      if (!get(m)) return;
-      // The selected faults (code: one FaultCode, or kAllFaults) of the selected axes (axis,
-      // or kNoAxis: every axis) are cleared where their cause has gone. One whose cause
-      // persists stays latched and the Ack says so: faulted, detail = its FaultCode.
-      const bool known_code = m.code == headlink::kAllFaults ||
-                              (m.code > static_cast<std::uint16_t>(headlink::FaultCode::none) &&
-                               m.code <= static_cast<std::uint16_t>(headlink::FaultCode::internal));
-      if (!known_code) return ack(m.tag, id, AckCode::bad_value, m.code);
-      if (m.axis != headlink::kNoAxis && m.axis >= kAxisCount) {
-        return ack(m.tag, id, AckCode::bad_axis, m.axis);
-      }
-      const std::uint32_t mask = to_fault_mask(m.code);
-      std::uint32_t persisting = 0;
-      CommandResult r = CommandResult::ok;
-      if (m.axis == headlink::kNoAxis) {
-        r = c_.request_all(AxisRequest::clear_faults, mask);
-        for (std::size_t i = 0; i < kAxisCount; ++i) {
-          if (config_.axes[i].fitted)
-            persisting |= c_.persisting_faults(static_cast<AxisId>(i), mask);
-        }
-      } else {
-        const auto axis = static_cast<AxisId>(m.axis);
-        r = c_.clear_faults(axis, mask);
-        persisting = c_.persisting_faults(axis, mask);
-      }
-      if (r == CommandResult::ok && persisting != 0) {
-        const std::uint32_t lowest = persisting & (~persisting + 1u);
-        return ack(m.tag, id, AckCode::faulted, static_cast<std::uint16_t>(to_fault_code(lowest)));
-      }
-      return ack(m.tag, id, to_ack_code(r), m.axis == headlink::kNoAxis ? 0 : m.axis);
-    }
-    case MessageId::boot_enter: {
-      headlink::BootEnter m;
-      if (!get(m)) return;
-      headlink::BootAck a;
-      a.tag = m.tag;
-      a.request = id;
-      if (m.magic != headlink::kBootEnterMagic) {
-        a.error = headlink::BootError::bad_magic;
-      } else if (board_ == nullptr || !board_->enter_bootloader()) {
-        a.error = headlink::BootError::flash_error;
-        a.detail = 1;  // this board cannot enter a bootloader
-      }
-      return send(a);
-    }
-    case MessageId::boot_erase:
-    case MessageId::boot_write:
-    case MessageId::boot_verify:
-    case MessageId::boot_jump: {
-      headlink::BootAck a;
-      // Every boot_* message starts with its tag (u16, little-endian): echo it, so that the
-      // host matches this refusal to its request instead of timing out.
-      if (msg.payload.size() >= 2) {
-        a.tag = static_cast<std::uint16_t>(msg.payload[0] | (msg.payload[1] << 8));
-      }
-      a.request = id;
-      a.error = headlink::BootError::not_in_bootloader;
-      decode_counters_.count(Error::ok);
-      return send(a);
-    }
-    default:
-      decode_counters_.count(Error::unknown_message);
-      return ack(0, id, AckCode::unknown_message, msg.message_id);
+  const Request request{msg, c_.status()};
+  if (is_boot_step(id)) return refuse_boot_step(request);
+  if (!serves(headlink::Catalogue{}, id)) {
+    decode_counters_.count(Error::unknown_message);
+    return ack(0, id, AckCode::unknown_message, msg.message_id);
   }
+  const Error e = headlink::dispatch(id, msg.payload, [&](const auto& m) {
+    if constexpr (Handles<std::decay_t<decltype(m)>>) on(m, request);
+  });
+  // A payload that does not decode is counted and answered decode_error (detail = Error).
+  decode_counters_.count(e);
+  if (e != Error::ok) ack(0, id, AckCode::decode_error, static_cast<std::uint16_t>(e));
+}
+
+template <class M>
+void Dispatcher::reply(const M& request, AckCode code, std::uint16_t detail) {
+  ack(request.tag, M::kInfo.id, code, detail);
+}
+
+void Dispatcher::on(const headlink::Hello& peer, const Request& /*r*/) {
+  const Error compat =
+      headlink::check_compatible(headlink::local_version(), headlink::version_of(peer));
+  if (compat != Error::ok) {
+    decode_counters_.count(compat);
+    ack(0, MessageId::hello, AckCode::decode_error, static_cast<std::uint16_t>(compat));
+  }
+  begin(identity_, boot_counter_);  // answers with our Hello, restarts the streams
+}
+
+void Dispatcher::on(const headlink::Heartbeat& /*m*/, const Request& /*r*/) {
+  c_.heartbeat();
+}
+
+void Dispatcher::on(const headlink::MoveAxis& m, const Request& /*r*/) {
+  const auto i = static_cast<std::size_t>(m.axis);
+  if (i >= kAxisCount) return reply(m, AckCode::bad_axis, static_cast<std::uint16_t>(i));
+  const CommandResult res = c_.move_to(static_cast<AxisId>(i), to_rad(i, m.target),
+                                       to_rad(i, m.max_velocity), to_rad(i, m.max_acceleration));
+  reply(m, to_ack_code(res), static_cast<std::uint16_t>(i));
+}
+
+void Dispatcher::on(const headlink::Saccade& m, const Request& r) {
+  headlink::SaccadePlanned planned;
+  planned.tag = m.tag;
+  if ((m.axis_mask & ~headlink::kHeadAxes) != 0 || m.axis_mask == 0) {
+    planned.code = AckCode::bad_axis;
+    return send(planned);
+  }
+  std::array<SaccadeTarget, headlink::kHeadAxisCount> targets{};
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < headlink::kHeadAxisCount; ++k) {
+    if (m.axis_mask & (1u << k)) {
+      targets[n++] = SaccadeTarget{static_cast<AxisId>(k), to_rad(k, m.target[k])};
+    }
+  }
+  double duration_s = 0.0;
+  const CommandResult res = c_.saccade(std::span(targets.data(), n), &duration_s);
+  planned.code = to_ack_code(res);
+  if (res == CommandResult::ok) {
+    const double latency_us = (config_.plan_latency_ticks + 1) * 1e6 / config_.servo_hz;
+    planned.start_us = static_cast<std::uint32_t>(
+        r.status.now_us + static_cast<std::uint64_t>(std::llround(latency_us)));
+    planned.duration_us = static_cast<std::uint32_t>(std::llround(duration_s * units::kMicro));
+  }
+  send(planned);
+}
+
+void Dispatcher::on(const headlink::SetVelocity& m, const Request& /*r*/) {
+  const auto i = static_cast<std::size_t>(m.axis);
+  if (i >= kAxisCount) return reply(m, AckCode::bad_axis, static_cast<std::uint16_t>(i));
+  const CommandResult res =
+      c_.set_velocity(static_cast<AxisId>(i), to_rad(i, m.velocity), to_rad(i, m.max_acceleration));
+  reply(m, to_ack_code(res), static_cast<std::uint16_t>(i));
+}
+
+void Dispatcher::on(const headlink::QuickStop& m, const Request& /*r*/) {
+  // Quick stop applies to every selected axis that is moving; the others are fine as they are.
+  if ((m.axis_mask & ~headlink::kAllAxes) != 0) return reply(m, AckCode::bad_axis);
+  for (std::size_t i = 0; i < kAxisCount; ++i) {
+    if ((m.axis_mask & (1u << i)) && config_.axes[i].fitted) c_.quick_stop(static_cast<AxisId>(i));
+  }
+  reply(m, AckCode::ok);
+}
+
+void Dispatcher::on(const headlink::EnableAxes& m, const Request& /*r*/) {
+  std::uint16_t detail = 0;
+  const AckCode code =
+      for_each_axis(m.axis_mask, m.enable ? AxisRequest::enable : AxisRequest::disable, detail);
+  reply(m, code, detail);
+}
+
+void Dispatcher::on(const headlink::HomeAxes& m, const Request& /*r*/) {
+  std::uint16_t detail = 0;
+  const AckCode code = for_each_axis(m.axis_mask, AxisRequest::home, detail);
+  reply(m, code, detail);
+}
+
+void Dispatcher::on(const headlink::TelemetryConfig& m, const Request& /*r*/) {
+  const std::size_t s = stream_index(m.stream);
+  if (s >= streams_.size() || m.rate_hz > config_.servo_hz) return reply(m, AckCode::bad_value);
+  streams_[s].rate_hz = m.rate_hz;
+  streams_[s].next_us = hal_.clock.now_us();
+  reply(m, AckCode::ok);
+}
+
+void Dispatcher::on(const headlink::TimeSyncRequest& m, const Request& r) {
+  headlink::TimeSyncResponse response;
+  response.host_send_us = m.host_send_us;
+  response.node_receive_us = r.msg.received_us;
+  response.node_transmit_us = hal_.clock.now_us();
+  send(response);
+}
+
+void Dispatcher::on(const headlink::ParamGet& m, const Request& /*r*/) {
+  send_param_value(m.tag, m.param_id, ParamError::ok);
+}
+
+void Dispatcher::on(const headlink::ParamSet& m, const Request& r) {
+  std::uint32_t driving = 0;
+  for (std::size_t i = 0; i < kAxisCount; ++i) {
+    if (bridge_on(r.status.axes[i].state)) driving |= 1u << i;
+  }
+  ControllerConfig candidate = config_;
+  const ParamError err = ParamTable::set(candidate, m.param_id, ParamValue{m.type, m.raw}, driving);
+  if (err == ParamError::ok) {
+    config_ = candidate;
+    c_.reconfigure(config_);
+  }
+  send_param_value(m.tag, m.param_id, err);
+}
+
+// ParamValue answers ParamGet and ParamSet: the parameter's value after the request.
+void Dispatcher::send_param_value(std::uint16_t tag, std::uint16_t param_id, ParamError err) {
+  headlink::ParamValue reply;
+  reply.tag = tag;
+  reply.param_id = param_id;
+  const auto value = ParamTable::get(config_, param_id);
+  if (!value) err = ParamError::unknown_id;
+  reply.error = to_wire_param_error(err);
+  if (value) {
+    reply.type = value->type;
+    reply.raw = value->bits;
+  }
+  send(reply);
+}
+
+void Dispatcher::on(const headlink::ParamSave& m, const Request& r) {
+  if (save_params(hal_.flash, config_, boot_counter_) != ParamError::ok) {
+    return reply(m, AckCode::bad_value, static_cast<std::uint16_t>(ParamError::storage_error));
+  }
+  // A good store replaces a corrupt one: that fault's cause is gone.
+  for (std::size_t i = 0; i < kAxisCount; ++i) {
+    if (r.status.axes[i].faults == fault::parameter_store_corrupt) {
+      c_.clear_faults(static_cast<AxisId>(i));
+    }
+  }
+  reply(m, AckCode::ok);
+}
+
+void Dispatcher::on(const headlink::ParamReset& m, const Request& r) {
+  for (std::size_t i = 0; i < kAxisCount; ++i) {
+    if (bridge_on(r.status.axes[i].state))
+      return reply(m, AckCode::busy, static_cast<std::uint16_t>(i));
+  }
+  ControllerConfig candidate = config_;
+  const ParamError err = ParamTable::reset(candidate, m.param_id);
+  if (err != ParamError::ok) return reply(m, AckCode::bad_value, static_cast<std::uint16_t>(err));
+  config_ = candidate;
+  c_.reconfigure(config_);
+  reply(m, AckCode::ok);
+}
+
+void Dispatcher::on(const headlink::FaultClear& m, const Request& /*r*/) {
+  // The selected faults (code: one FaultCode, or kAllFaults) of the selected axes (axis, or
+  // kNoAxis: every axis) are cleared where their cause has gone. One whose cause persists
+  // stays latched and the Ack says so: faulted, detail = its FaultCode.
+  const bool known_code = m.code == headlink::kAllFaults ||
+                          (m.code > static_cast<std::uint16_t>(headlink::FaultCode::none) &&
+                           m.code <= static_cast<std::uint16_t>(headlink::FaultCode::internal));
+  if (!known_code) return reply(m, AckCode::bad_value, m.code);
+  if (m.axis != headlink::kNoAxis && m.axis >= kAxisCount) {
+    return reply(m, AckCode::bad_axis, m.axis);
+  }
+  const std::uint32_t mask = headlink::fault_mask_of(m.code);
+  std::uint32_t persisting = 0;
+  CommandResult res = CommandResult::ok;
+  if (m.axis == headlink::kNoAxis) {
+    res = c_.request_all(AxisRequest::clear_faults, mask);
+    for (std::size_t i = 0; i < kAxisCount; ++i) {
+      if (config_.axes[i].fitted) persisting |= c_.persisting_faults(static_cast<AxisId>(i), mask);
+    }
+  } else {
+    const auto axis = static_cast<AxisId>(m.axis);
+    res = c_.clear_faults(axis, mask);
+    persisting = c_.persisting_faults(axis, mask);
+  }
+  if (res == CommandResult::ok && persisting != 0) {
+    const std::uint32_t lowest = persisting & (~persisting + 1u);
+    return reply(m, AckCode::faulted, static_cast<std::uint16_t>(headlink::fault_code_of(lowest)));
+  }
+  reply(m, to_ack_code(res), m.axis == headlink::kNoAxis ? 0 : m.axis);
+}
+
+void Dispatcher::on(const headlink::BootEnter& m, const Request& /*r*/) {
+  headlink::BootAck a;
+  a.tag = m.tag;
+  a.request = MessageId::boot_enter;
+  if (m.magic != headlink::kBootEnterMagic) {
+    a.error = headlink::BootError::bad_magic;
+  } else if (board_ == nullptr || !board_->enter_bootloader()) {
+    a.error = headlink::BootError::flash_error;
+    a.detail = 1;  // this board cannot enter a bootloader
+  }
+  send(a);
+}
+
+// BootErase, BootWrite, BootVerify, BootJump: the application refuses them without decoding.
+// Every boot_* message starts with its tag (u16, little-endian): echo it, so that the host
+// matches this refusal to its request instead of timing out.
+void Dispatcher::refuse_boot_step(const Request& r) {
+  headlink::BootAck a;
+  if (r.msg.payload.size() >= 2) {
+    a.tag = static_cast<std::uint16_t>(r.msg.payload[0] | (r.msg.payload[1] << 8));
+  }
+  a.request = static_cast<MessageId>(r.msg.message_id);
+  a.error = headlink::BootError::not_in_bootloader;
+  decode_counters_.count(Error::ok);
+  send(a);
 }
 
 void Dispatcher::poll() {
@@ -543,7 +452,7 @@ void Dispatcher::send_fault_changes(const ControllerStatus& s) {
       headlink::FaultReport r;
       r.timestamp_us = static_cast<std::uint32_t>(s.now_us);
       r.seq = fault_seq_++;
-      r.code = to_fault_code(bit);
+      r.code = headlink::fault_code_of(bit);
       r.axis = static_cast<std::uint8_t>(i);
       r.active = (now & bit) != 0;
       r.detail = static_cast<std::int32_t>(bit);  // the core's own fault bit
@@ -573,12 +482,13 @@ void Dispatcher::send_telemetry(std::uint64_t now_us) {
     for (std::size_t i = 0; i < kAxisCount; ++i) {
       const AxisStatus& a = s.axes[i];
       m.position[i] = to_wire(i, a.position_rad);
-      m.velocity[i] = sat16(static_cast<double>(to_wire(i, a.velocity_rad_s)) * 1e-3);
-      m.effort_pct[i] = sat8(100.0 * a.effort / std::max(1e-6, config_.axes[i].effort_limit));
+      m.velocity[i] = units::micro_to_compact(to_wire(i, a.velocity_rad_s));
+      m.effort_pct[i] = units::saturate<std::int8_t>(100.0 * a.effort /
+                                                     std::max(1e-6, config_.axes[i].effort_limit));
       m.status[i] = headlink::pack_axis_status(
           to_axis_mode(a, config_.axes[i].fitted,
                        c_.axis(static_cast<AxisId>(i)).reference().mode()),
-          to_axis_fault_bits(a.faults, a.homed));
+          headlink::axis_fault_bits_of(a.faults, a.homed));
     }
     send(m);
   }
@@ -595,8 +505,9 @@ void Dispatcher::send_telemetry(std::uint64_t now_us) {
     m.position = to_wire(i, a.position_rad);
     m.velocity = to_wire(i, a.velocity_rad_s);
     m.setpoint = to_wire(i, a.reference_rad);
-    m.effort_permille = sat16(1000.0 * a.effort / std::max(1e-6, config_.axes[i].effort_limit));
-    m.fault_bits = to_axis_fault_bits(a.faults, a.homed);
+    m.effort_permille = units::saturate<std::int16_t>(1000.0 * a.effort /
+                                                      std::max(1e-6, config_.axes[i].effort_limit));
+    m.fault_bits = headlink::axis_fault_bits_of(a.faults, a.homed);
     send(m);
   }
   if (due(StreamId::odometry)) {
@@ -605,13 +516,14 @@ void Dispatcher::send_telemetry(std::uint64_t now_us) {
     headlink::Odometry m;
     m.timestamp_us = ts;
     m.seq = streams_[stream_index(StreamId::odometry)].seq++;
-    m.delta_distance_um = sat32((now.distance_m - before.distance_m) * 1e6);
+    m.delta_distance_um = units::to_um(now.distance_m - before.distance_m);
     // Heading difference from the exact integer angles (wraps correctly).
     const auto dh = static_cast<std::int64_t>(s.odometry.heading - last_odometry_.heading);
-    m.delta_heading_urad = sat32(static_cast<double>(dh) / 18446744073709551616.0 * kTwoPi * 1e6);
-    m.x_um = sat32(now.x_m * 1e6);
-    m.z_um = sat32(now.z_m * 1e6);
-    m.heading_urad = sat32(now.heading_rad * 1e6);
+    m.delta_heading_urad =
+        units::to_urad(static_cast<double>(dh) / 18446744073709551616.0 * kTwoPi);
+    m.x_um = units::to_um(now.x_m);
+    m.z_um = units::to_um(now.z_m);
+    m.heading_urad = units::to_urad(now.heading_rad);
     last_odometry_ = s.odometry;
     send(m);
   }
@@ -625,7 +537,7 @@ void Dispatcher::send_telemetry(std::uint64_t now_us) {
       watchdog = watchdog || (f & fault::heartbeat_lost) != 0;
       any_fault = any_fault || f != 0;
       for (std::uint32_t bit = 1; bit <= fault::kAll; bit <<= 1) {
-        if (f & bit) m.active_faults |= 1u << static_cast<unsigned>(to_fault_code(bit));
+        if (f & bit) m.active_faults |= 1u << static_cast<unsigned>(headlink::fault_code_of(bit));
       }
     }
     m.mode = watchdog ? headlink::NodeMode::safe_stop

@@ -1,111 +1,100 @@
-// Parameter table, validation and the flash store. See params.hpp for the ids and layout.
+// The parameter table bound to the catalogue (headlink/params.hpp), validation and the flash
+// store. See params.hpp for the store layout.
 #include "vergence/fw/params.hpp"
 
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "headlink/crc.hpp"
+#include "headlink/params.hpp"
 
 namespace vergence::fw {
 namespace {
 
-constexpr std::array<const char*, kAxisCount> kAxisNames{
-    "pan", "elevation", "vergence_left", "vergence_right", "steering", "drive"};
+// ---- binding of the catalogue (headlink/params.hpp) to the configuration -------------------
 
-struct FieldDef {
-  std::uint8_t field;
-  const char* name;
-  const char* unit;
-  ParamType type;
-  double min, max;
-  bool needs_idle;
-  double (*get)(const AxisConfig&);
-  void (*set)(AxisConfig&, double);
+// A configuration member as a parameter value, by the member's type: bool 0/1, an enum or an
+// int as its number, a double as it is.
+template <class T>
+double to_value(const T& member) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return member ? 1.0 : 0.0;
+  } else {
+    return static_cast<double>(member);
+  }
+}
+template <class T>
+void from_value(T& member, double v, bool sign) {
+  if constexpr (std::is_same_v<T, bool>) {
+    member = v != 0.0;
+  } else if constexpr (std::is_enum_v<T>) {
+    member = static_cast<T>(static_cast<int>(v));
+  } else if constexpr (std::is_integral_v<T>) {
+    member = sign ? (v < 0.0 ? -1 : 1) : static_cast<T>(v);
+  } else {
+    member = v;
+  }
+}
+
+// get/set of one parameter on the struct that holds it (ControllerConfig for a node
+// parameter, AxisConfig for an axis one).
+template <class Config>
+struct Binding {
+  double (*get)(const Config&);
+  void (*set)(Config&, double);
 };
 
-#define VG_AXIS_F(id, member, unit, lo, hi, idle)                          \
-  FieldDef {                                                               \
-    id, #member, unit, ParamType::float32, lo, hi, idle,                   \
-        [](const AxisConfig& a) { return static_cast<double>(a.member); }, \
-        [](AxisConfig& a, double v) { a.member = v; }                      \
+template <class Config, class Access, bool kSign>
+constexpr Binding<Config> bind() {
+  return {[](const Config& c) { return to_value(Access{}(c)); },
+          [](Config& c, double v) { from_value(Access{}(c), v, kSign); }};
+}
+
+template <class Config, std::size_t N>
+struct Binder {
+  std::array<Binding<Config>, N> out{};
+  std::size_t n = 0;
+  template <class Access>
+  constexpr void operator()(const headlink::ParamDecl& decl, std::string_view /*field*/,
+                            const Access& /*access*/) {
+    out[n++] = decl.sign ? bind<Config, Access, true>() : bind<Config, Access, false>();
   }
-
-// Axis fields. Ranges are what the loop and the planner can use safely, not what a
-// particular robot needs.
-const std::array<FieldDef, 26> kAxisFields{{
-    FieldDef{0x01, "fitted", "", ParamType::boolean, 0, 1, true,
-             [](const AxisConfig& a) { return a.fitted ? 1.0 : 0.0; },
-             [](AxisConfig& a, double v) { a.fitted = v != 0.0; }},
-    FieldDef{0x02, "kind", "0 position, 1 velocity", ParamType::uint32, 0, 1, true,
-             [](const AxisConfig& a) { return static_cast<double>(a.kind); },
-             [](AxisConfig& a, double v) { a.kind = static_cast<AxisKind>(static_cast<int>(v)); }},
-    VG_AXIS_F(0x03, counts_per_rev, "counts", 4.0, 1048576.0, true),
-    VG_AXIS_F(0x04, gear_ratio, "", 0.01, 10000.0, true),
-    FieldDef{0x05, "direction", "±1", ParamType::int32, -1, 1, true,
-             [](const AxisConfig& a) { return static_cast<double>(a.direction); },
-             [](AxisConfig& a, double v) { a.direction = v < 0.0 ? -1 : 1; }},
-    VG_AXIS_F(0x06, soft_min_rad, "rad", -1e9, 1e9, false),
-    VG_AXIS_F(0x07, soft_max_rad, "rad", -1e9, 1e9, false),
-    VG_AXIS_F(0x08, max_velocity_rad_s, "rad/s", 1e-3, 1000.0, false),
-    VG_AXIS_F(0x09, max_accel_rad_s2, "rad/s^2", 1e-3, 1e5, false),
-    VG_AXIS_F(0x0A, quick_stop_decel_rad_s2, "rad/s^2", 1e-3, 1e5, false),
-    VG_AXIS_F(0x0B, following_error_rad, "rad", 1e-5, 1e6, false),
-    VG_AXIS_F(0x0C, effort_limit, "duty", 0.0, 1.0, false),
-    VG_AXIS_F(0x0D, effort_timeout_s, "s", 0.001, 60.0, false),
-    VG_AXIS_F(0x0E, encoder_jump_counts, "counts", 1.0, 30000.0, false),
-    VG_AXIS_F(0x0F, position_kp, "1/s", 0.0, 5000.0, false),
-    VG_AXIS_F(0x10, velocity_kp, "duty/(rad/s)", 0.0, 100.0, false),
-    VG_AXIS_F(0x11, velocity_ki, "duty/rad", 0.0, 10000.0, false),
-    VG_AXIS_F(0x12, integrator_limit, "duty", 0.0, 1.0, false),
-    VG_AXIS_F(0x13, velocity_ff, "duty/(rad/s)", 0.0, 100.0, false),
-    VG_AXIS_F(0x14, accel_ff, "duty/(rad/s^2)", 0.0, 10.0, false),
-    VG_AXIS_F(0x15, observer_bandwidth_hz, "Hz", 1.0, 2000.0, false),
-    FieldDef{0x16, "homing_method", "0 none, 1 index, 2 limit-, 3 limit+", ParamType::uint32, 0, 3,
-             true, [](const AxisConfig& a) { return static_cast<double>(a.homing_method); },
-             [](AxisConfig& a, double v) {
-               a.homing_method = static_cast<HomingMethod>(static_cast<int>(v));
-             }},
-    FieldDef{0x17, "homing_direction", "±1", ParamType::int32, -1, 1, false,
-             [](const AxisConfig& a) { return static_cast<double>(a.homing_direction); },
-             [](AxisConfig& a, double v) { a.homing_direction = v < 0.0 ? -1 : 1; }},
-    VG_AXIS_F(0x18, homing_speed_rad_s, "rad/s", 1e-3, 100.0, false),
-    VG_AXIS_F(0x19, homing_offset_rad, "rad", -1e6, 1e6, false),
-    VG_AXIS_F(0x1A, homing_max_travel_rad, "rad", 1e-3, 1e6, false),
-}};
-#undef VG_AXIS_F
-
-struct NodeDef {
-  std::uint16_t id;
-  const char* name;
-  const char* unit;
-  ParamType type;
-  double min, max;
-  double (*get)(const ControllerConfig&);
-  void (*set)(ControllerConfig&, double);
 };
 
-const std::array<NodeDef, 4> kNodeParams{{
-    {0x0001, "heartbeat_timeout_s", "s", ParamType::float32, 0.01, 10.0,
-     [](const ControllerConfig& c) { return c.heartbeat_timeout_s; },
-     [](ControllerConfig& c, double v) { c.heartbeat_timeout_s = v; }},
-    {0x0010, "wheelbase_m", "m", ParamType::float32, 0.05, 10.0,
-     [](const ControllerConfig& c) { return c.odometry.wheelbase_m; },
-     [](ControllerConfig& c, double v) { c.odometry.wheelbase_m = v; }},
-    {0x0011, "wheel_radius_m", "m", ParamType::float32, 0.005, 2.0,
-     [](const ControllerConfig& c) { return c.odometry.wheel_radius_m; },
-     [](ControllerConfig& c, double v) { c.odometry.wheel_radius_m = v; }},
-    {0x0012, "max_steering_rad", "rad", ParamType::float32, 0.01, 1.0471975511965976,
-     [](const ControllerConfig& c) { return c.odometry.max_steering_rad; },
-     [](ControllerConfig& c, double v) { c.odometry.max_steering_rad = v; }},
-}};
+constexpr auto kNodeBindings = [] {
+  Binder<ControllerConfig, headlink::kNodeParams.size()> b;
+  headlink::node_params(b);
+  return b.out;
+}();
+constexpr auto kAxisBindings = [] {
+  Binder<AxisConfig, headlink::kAxisParams.size()> b;
+  headlink::axis_params(b);
+  return b.out;
+}();
 
-// Node-parameter adapters (captureless lambdas cannot see the NodeDef, so index by id).
-const NodeDef* find_node(std::uint16_t id) {
-  for (const NodeDef& n : kNodeParams) {
-    if (n.id == id) return &n;
-  }
-  return nullptr;
+// Index of a parameter's declaration in kNodeParams or kAxisParams (and so in the bindings).
+std::size_t spec_index(const headlink::Param& p) {
+  const headlink::ParamSpec* first =
+      p.axis ? headlink::kAxisParams.data() : headlink::kNodeParams.data();
+  return static_cast<std::size_t>(p.spec - first);
+}
+
+ParamInfo info_of(const headlink::Param& p) {
+  ParamInfo info;
+  info.id = p.id;
+  info.axis = p.axis ? p.axis_name().data() : nullptr;
+  info.name = p.spec->name.data();
+  info.unit = p.spec->unit.data();
+  info.type = p.spec->type;
+  info.min = p.spec->min;
+  info.max = p.spec->max;
+  info.needs_idle = p.spec->needs_idle;
+  info.sign = p.spec->sign;
+  info.axis_index = p.axis_index();
+  info.binding = spec_index(p);
+  return info;
 }
 
 std::uint32_t read_u32(const std::uint8_t* p) {
@@ -202,68 +191,39 @@ double ParamValue::as_double() const {
   return static_cast<double>(std::bit_cast<float>(bits));
 }
 
+std::array<AxisConfig, kAxisCount> default_axis_configs() {
+  std::array<AxisConfig, kAxisCount> axes{};
+  for (std::size_t k = headlink::kNodeParams.size(); k < headlink::kParamCount; ++k) {
+    const headlink::Param p = headlink::param_at(k);
+    kAxisBindings[spec_index(p)].set(axes[p.axis_index()], p.default_value());
+  }
+  return axes;
+}
+
 std::size_t ParamTable::count() {
-  return kNodeParams.size() + kAxisCount * kAxisFields.size();
+  return headlink::kParamCount;
 }
 
 std::uint16_t ParamTable::id_at(std::size_t k) {
-  if (k < kNodeParams.size()) return kNodeParams[k].id;
-  k -= kNodeParams.size();
-  const std::size_t axis = k / kAxisFields.size();
-  const std::size_t field = k % kAxisFields.size();
-  return static_cast<std::uint16_t>(kParamAxisStride * (axis + 1) + kAxisFields[field].field);
+  return headlink::param_at(k).id;
 }
 
 std::optional<ParamInfo> ParamTable::find(std::uint16_t id) {
-  if (id < kParamAxisStride) {
-    const NodeDef* n = find_node(id);
-    if (n == nullptr) return std::nullopt;
-    ParamInfo info;
-    info.id = id;
-    info.name = n->name;
-    info.unit = n->unit;
-    info.type = n->type;
-    info.min = n->min;
-    info.max = n->max;
-    return info;
-  }
-  const std::size_t axis = id / kParamAxisStride - 1;
-  const std::uint8_t field = static_cast<std::uint8_t>(id & 0xff);
-  if (axis >= kAxisCount) return std::nullopt;
-  for (const FieldDef& f : kAxisFields) {
-    if (f.field != field) continue;
-    ParamInfo info;
-    info.id = id;
-    info.axis = kAxisNames[axis];
-    info.name = f.name;
-    info.unit = f.unit;
-    info.type = f.type;
-    info.min = f.min;
-    info.max = f.max;
-    info.needs_idle = f.needs_idle;
-    info.axis_index = axis;
-    return info;
-  }
-  return std::nullopt;
+  const auto p = headlink::find_param(id);
+  if (!p) return std::nullopt;
+  return info_of(*p);
 }
 
 namespace {
-const FieldDef* find_field(std::uint16_t id) {
-  const std::uint8_t field = static_cast<std::uint8_t>(id & 0xff);
-  for (const FieldDef& f : kAxisFields) {
-    if (f.field == field) return &f;
-  }
-  return nullptr;
-}
 double get_raw(const ControllerConfig& cfg, const ParamInfo& info) {
-  if (info.axis == nullptr) return find_node(info.id)->get(cfg);
-  return find_field(info.id)->get(cfg.axes[info.axis_index]);
+  if (info.axis == nullptr) return kNodeBindings[info.binding].get(cfg);
+  return kAxisBindings[info.binding].get(cfg.axes[info.axis_index]);
 }
 void set_raw(ControllerConfig& cfg, const ParamInfo& info, double v) {
   if (info.axis == nullptr) {
-    find_node(info.id)->set(cfg, v);
+    kNodeBindings[info.binding].set(cfg, v);
   } else {
-    find_field(info.id)->set(cfg.axes[info.axis_index], v);
+    kAxisBindings[info.binding].set(cfg.axes[info.axis_index], v);
   }
 }
 }  // namespace
@@ -283,9 +243,7 @@ ParamError ParamTable::set(ControllerConfig& cfg, std::uint16_t id, ParamValue v
   if (!std::isfinite(v)) return ParamError::not_finite;
   if (v < info->min) return ParamError::below_min;
   if (v > info->max) return ParamError::above_max;
-  if (info->type == ParamType::int32 && info->min == -1 && info->max == 1 && v == 0.0) {
-    return ParamError::inconsistent;  // a direction must be +1 or -1
-  }
+  if (info->sign && v == 0.0) return ParamError::inconsistent;  // a sign is +1 or -1
   if (info->axis != nullptr && info->needs_idle &&
       (axis_driving_mask & (1u << info->axis_index)) != 0) {
     return ParamError::axis_active;

@@ -18,11 +18,15 @@
 
 #include <unistd.h>
 
+#include "headlink/faults.hpp"
 #include "headlink/messages.hpp"
+#include "headlink/params.hpp"
+#include "headlink/units.hpp"
 #include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
 #include "vergence/app/link_options.hpp"
+#include "vergence/app/nearest_names.hpp"
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/link/decode.hpp"
@@ -80,11 +84,9 @@ std::uint8_t mask_of(const std::vector<std::string>& names, std::uint8_t all) {
 }
 
 std::int32_t micro(double value) {
-  const double scaled = std::round(value * 1e6);
-  if (!std::isfinite(scaled) || std::fabs(scaled) > 2.1e9)
-    throw vergence::app::usage_error("value " + std::to_string(value) +
-                                     " is out of range (at most ±2100 rad or m)");
-  return static_cast<std::int32_t>(scaled);
+  if (const auto wire = headlink::units::to_micro_checked(value)) return *wire;
+  throw vergence::app::usage_error("value " + std::to_string(value) +
+                                   " is out of range (at most ±2100 rad or m)");
 }
 
 template <class E>
@@ -94,14 +96,46 @@ std::string name_of(E e) {
   return i < names.size() ? std::string{names[i]} : std::to_string(i);
 }
 
-std::string fault_list(std::uint32_t bits) {
-  std::string out;
-  for (std::size_t i = 1; i < 32; ++i) {
-    if ((bits & (1U << i)) == 0) continue;
-    if (!out.empty()) out += ", ";
-    out += name_of(static_cast<headlink::FaultCode>(i));
+// A parameter on the command line: its catalogue name ("pan.max_velocity_rad_s") or its id
+// (0 to 65534, one the catalogue does not know included); the text becomes the id. An unknown
+// name is refused with the nearest known ones.
+CLI::Validator param_id_or_name() {
+  return CLI::Validator{
+      [](std::string& text) -> std::string {
+        if (!text.empty() && text.find_first_not_of("0123456789") == std::string::npos) {
+          if (!vergence::app::detail::parse_unsigned(text, 65534))
+            return "must be a parameter id from 0 to 65534 or a parameter name, got '" + text + "'";
+          return {};
+        }
+        if (const auto p = headlink::find_param(std::string_view{text})) {
+          text = std::to_string(p->id);
+          return {};
+        }
+        std::vector<std::string> names;
+        for (std::size_t k = 0; k < headlink::kParamCount; ++k)
+          names.emplace_back(headlink::param_at(k).name().view());
+        return "unknown parameter '" + text + "' (" + vergence::app::nearest_names(text, names) +
+               "; `vergence head params dump` lists every one)";
+      },
+      "NAME|ID"};
+}
+
+// "264 float32 2.5 (pan.max_velocity_rad_s, rad/s)": id, type and value, then what the
+// catalogue says the parameter is (nothing for an id it does not know).
+void print_param(int id, const headlink::ParamValue& v) {
+  std::string what;
+  if (const auto p = headlink::find_param(static_cast<std::uint16_t>(id))) {
+    what = " (" + std::string{p->name().view()};
+    if (!p->spec->unit.empty()) what += ", " + std::string{p->spec->unit};
+    what += ")";
   }
-  return out.empty() ? "none" : out;
+  std::printf("%d %s %s%s\n", id, name_of(v.type).c_str(),
+              link::format_param({v.type, v.raw}).c_str(), what.c_str());
+}
+
+std::string fault_list(std::uint32_t bits) {
+  const auto names = headlink::active_fault_names(bits);
+  return names.view().empty() ? "none" : std::string{names.view()};
 }
 
 // Waits (bounded) for the first message of type M from the node.
@@ -269,7 +303,7 @@ std::string axis_name(std::size_t i) {
   return name_of(static_cast<headlink::AxisId>(i));
 }
 double position_of(const headlink::AxisStates& s, std::size_t i) {
-  return s.position[i] * 1e-6;
+  return headlink::units::from_micro(s.position[i]);
 }
 template <class F>
 void for_axes(std::uint8_t mask, F&& f) {
@@ -415,7 +449,8 @@ void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
     std::string what;
     for_axes(mask, [&](std::size_t i) {
       char buf[64];
-      std::snprintf(buf, sizeof buf, "%s target %.6f: ", axis_name(i).c_str(), target[i] * 1e-6);
+      std::snprintf(buf, sizeof buf, "%s target %.6f: ", axis_name(i).c_str(),
+                    headlink::units::from_micro(target[i]));
       what += std::string{"\n  "} + buf + (at_target(s, i) ? "arrived, " : "NOT REACHED, ") +
               axis_report(w, s, i);
     });
@@ -428,7 +463,7 @@ void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
   }
   for_axes(mask, [&](std::size_t i) {
     std::printf("%s at %.6f (target %.6f)\n", axis_name(i).c_str(), position_of(s, i),
-                target[i] * 1e-6);
+                headlink::units::from_micro(target[i]));
   });
   std::fflush(stdout);
   if (hold_s <= 0) return;
@@ -531,7 +566,8 @@ void setup_head(CLI::App& top) {
             if (mode == headlink::AxisMode::absent) continue;
             std::printf("  %-15s %-10s %12.6f %10.3f\n",
                         name_of(static_cast<headlink::AxisId>(i)).c_str(), name_of(mode).c_str(),
-                        a->position[i] * 1e-6, a->velocity[i] * 1e-3);
+                        headlink::units::from_micro(a->position[i]),
+                        headlink::units::from_milli(a->velocity[i]));
           }
         }
         const auto sync = s->client->clock_sync();
@@ -653,7 +689,8 @@ void setup_head(CLI::App& top) {
             std::printf("%-15s %-10s %14.6f %12.3f %5d%%\n",
                         name_of(static_cast<headlink::AxisId>(i)).c_str(),
                         name_of(headlink::status_mode(latest.status[i])).c_str(),
-                        latest.position[i] * 1e-6, latest.velocity[i] * 1e-3, latest.effort_pct[i]);
+                        headlink::units::from_micro(latest.position[i]),
+                        headlink::units::from_milli(latest.velocity[i]), latest.effort_pct[i]);
           std::printf(
               "axis states: %llu received, %llu lost in %llu gaps; link: %llu frames/%llu bytes "
               "in, "
@@ -934,13 +971,14 @@ void setup_head(CLI::App& top) {
       auto* c = p->add_subcommand("get", "Print one parameter");
       auto id = std::make_shared<int>(0);
       add_link_options(c, *o);
-      c->add_option("id", *id, "parameter id")->required()->check(unsigned_integer(0, 65534));
+      c->add_option("id", *id, "parameter name (pan.max_velocity_rad_s) or id")
+          ->required()
+          ->transform(param_id_or_name());
       c->callback([=] {
         run([&] {
           auto s = open_session(*o);
           const auto v = s->client->param_get(static_cast<std::uint16_t>(*id));
-          std::printf("%d %s %s\n", *id, name_of(v.type).c_str(),
-                      link::format_param({v.type, v.raw}).c_str());
+          print_param(*id, v);
         });
       });
     }
@@ -949,21 +987,23 @@ void setup_head(CLI::App& top) {
       auto id = std::make_shared<int>(0);
       auto value = std::make_shared<std::string>();
       add_link_options(c, *o);
-      c->add_option("id", *id, "parameter id")->required()->check(unsigned_integer(0, 65534));
+      c->add_option("id", *id, "parameter name (pan.max_velocity_rad_s) or id")
+          ->required()
+          ->transform(param_id_or_name());
       c->add_option("value", *value, "new value (its type is the parameter's)")->required();
       c->callback([=] {
         run([&] {
           auto s = open_session(*o);
-          const auto current = s->client->param_get(static_cast<std::uint16_t>(*id));
+          const auto pid = static_cast<std::uint16_t>(*id);
+          const auto current = s->client->param_get(pid);
           std::uint32_t raw = 0;
           try {
             raw = link::parse_param_value(current.type, *value);
           } catch (const std::invalid_argument& e) {
-            throw vergence::app::device_error("parameter " + std::to_string(*id) + ": " + e.what());
+            throw vergence::app::device_error("parameter " + link::param_label(pid) + ": " +
+                                              e.what());
           }
-          const auto v = s->client->param_set(static_cast<std::uint16_t>(*id), current.type, raw);
-          std::printf("%d %s %s\n", *id, name_of(v.type).c_str(),
-                      link::format_param({v.type, v.raw}).c_str());
+          print_param(*id, s->client->param_set(pid, current.type, raw));
         });
       });
     }

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "headlink/params.hpp"
+
 namespace vergence::link {
 namespace {
 
@@ -18,6 +20,16 @@ const char* type_name(headlink::ParamType t) {
 }
 
 }  // namespace
+
+std::string param_name(std::uint16_t id) {
+  const auto p = headlink::find_param(id);
+  return p ? std::string{p->name().view()} : std::string{};
+}
+
+std::string param_label(std::uint16_t id) {
+  const std::string name = param_name(id);
+  return std::to_string(id) + (name.empty() ? "" : " (" + name + ")");
+}
 
 headlink::ParamType parse_param_type(const std::string& text) {
   const auto& names = headlink::EnumTraits<headlink::ParamType>::kNames;
@@ -92,17 +104,14 @@ ParamSet read_all_params(Client& client, std::uint16_t max_id) {
 }
 
 ParamSet read_all_params(Client& client) {
-  constexpr std::uint32_t kBlock = 0x100, kFieldsPerBlock = 0x40, kBlocks = 1 + 6;
   ParamSet params;
-  for (std::uint32_t b = 0; b < kBlocks; ++b) {
-    for (std::uint32_t f = 0; f < kFieldsPerBlock; ++f) {
-      const auto id = static_cast<std::uint16_t>(b * kBlock + f);
-      try {
-        const auto v = client.param_get(id);
-        params[id] = {v.type, v.raw};
-      } catch (const ClientError& e) {
-        if (e.kind() != ClientError::Kind::refused) throw;
-      }
+  for (std::size_t k = 0; k < headlink::kParamCount; ++k) {
+    const std::uint16_t id = headlink::param_at(k).id;
+    try {
+      const auto v = client.param_get(id);
+      params[id] = {v.type, v.raw};
+    } catch (const ClientError& e) {
+      if (e.kind() != ClientError::Kind::refused) throw;  // an older node may lack some
     }
   }
   return params;
@@ -121,7 +130,10 @@ std::string params_to_yaml(const ParamSet& params, const headlink::Hello& node) 
   for (const auto& [id, e] : params) {
     out << YAML::Key << id << YAML::Value << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "type" << YAML::Value << type_name(e.type);
-    out << YAML::Key << "value" << YAML::Value << format_param(e) << YAML::EndMap;
+    out << YAML::Key << "value" << YAML::Value << format_param(e);
+    if (const std::string name = param_name(id); !name.empty())
+      out << YAML::Key << "name" << YAML::Value << name;
+    out << YAML::EndMap;
   }
   out << YAML::EndMap << YAML::EndMap;
   return std::string{out.c_str()} + "\n";
@@ -143,21 +155,35 @@ ParamSet params_from_yaml(const std::string& text, const std::string& source) {
                              root["headlink_params"].as<std::string>()};
   const auto list = root["params"];
   if (!list || !list.IsMap())
-    throw std::runtime_error{source + ": params: expected a mapping id → {type, value}"};
+    throw std::runtime_error{source + ": params: expected a mapping id or name → {type, value}"};
   ParamSet params;
   for (const auto& kv : list) {
     const auto key = kv.first.as<std::string>();
     const std::string where = source + ": params." + key;
     unsigned long id = 0;
-    try {
-      std::size_t used = 0;
-      id = std::stoul(key, &used);
-      if (used != key.size() || id >= headlink::kAllParams) throw std::out_of_range{"id"};
-    } catch (const std::exception&) {
-      throw std::runtime_error{where + ": expected a parameter id from 0 to 65534"};
+    if (const auto named = headlink::find_param(std::string_view{key})) {
+      id = named->id;
+    } else {
+      try {
+        std::size_t used = 0;
+        id = std::stoul(key, &used);
+        if (used != key.size() || id >= headlink::kAllParams) throw std::out_of_range{"id"};
+      } catch (const std::exception&) {
+        throw std::runtime_error{where +
+                                 ": expected a parameter id from 0 to 65534 or a parameter name "
+                                 "(`vergence head params dump` writes both)"};
+      }
     }
     if (!kv.second.IsMap() || !kv.second["type"] || !kv.second["value"])
       throw std::runtime_error{where + ": expected {type: ..., value: ...}"};
+    if (const auto name = kv.second["name"]) {
+      const std::string expected = param_name(static_cast<std::uint16_t>(id));
+      if (name.as<std::string>() != expected)
+        throw std::runtime_error{
+            where + ": name: '" + name.as<std::string>() + "' is not the name of parameter " +
+            std::to_string(id) +
+            (expected.empty() ? " (this host knows no name for it)" : " ('" + expected + "')")};
+    }
     try {
       const auto type = parse_param_type(kv.second["type"].as<std::string>());
       params[static_cast<std::uint16_t>(id)] = {
@@ -176,7 +202,7 @@ std::vector<std::string> write_params(Client& client, const ParamSet& params) {
       client.param_set(id, e.type, e.raw);
     } catch (const ClientError& error) {
       if (error.kind() != ClientError::Kind::refused) throw;
-      refusals.push_back("param " + std::to_string(id) + ": " + error.what());
+      refusals.push_back("param " + param_label(id) + ": " + error.what());
     }
   }
   return refusals;

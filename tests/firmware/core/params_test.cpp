@@ -9,6 +9,7 @@
 #include <cstring>
 #include <set>
 
+#include "headlink/params.hpp"
 #include "sim_hal.hpp"
 
 namespace vergence::fw {
@@ -44,6 +45,26 @@ TEST(Params, TableIsCompleteAndDefaultsAreValid) {
   EXPECT_STREQ(info->unit, "rad/s");
   EXPECT_FALSE(ParamTable::find(0x0700).has_value());
   EXPECT_FALSE(ParamTable::find(0x01FF).has_value());
+}
+
+// The catalogue declares every parameter once (headlink/params.hpp); the firmware's table is
+// bound to it, in the same order, and a controller boots with the catalogue's defaults.
+TEST(Params, TheTableIsTheCataloguesAndBootsWithItsDefaults) {
+  const ControllerConfig boot{};
+  ASSERT_EQ(ParamTable::count(), headlink::kParamCount);
+  for (std::size_t k = 0; k < headlink::kParamCount; ++k) {
+    const headlink::Param p = headlink::param_at(k);
+    EXPECT_EQ(ParamTable::id_at(k), p.id) << p.name().view();
+    const auto info = ParamTable::find(p.id);
+    ASSERT_TRUE(info) << p.name().view();
+    EXPECT_EQ(info->type, p.spec->type) << p.name().view();
+    const auto v = ParamTable::get(boot, p.id);
+    ASSERT_TRUE(v) << p.name().view();
+    const double expected = p.spec->type == headlink::ParamType::float32
+                                ? static_cast<double>(static_cast<float>(p.default_value()))
+                                : p.default_value();
+    EXPECT_EQ(v->as_double(), expected) << p.name().view();
+  }
 }
 
 TEST(Params, InvalidWritesAreRefusedWithTheReason) {

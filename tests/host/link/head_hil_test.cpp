@@ -372,6 +372,60 @@ TEST_F(HeadOnEmulator, ParamsDumpHoldsTheNodeAndEveryAxisAndLoadsBack) {
   EXPECT_EQ(get.text.find("264 float32 2.5"), std::string::npos) << get.text;  // restored
 }
 
+// Parameters by the catalogue's names, against the firmware core: dump writes them beside the
+// ids, get and set take them, a file may be keyed by them, and a wrong one is refused with the
+// nearest right ones.
+TEST_F(HeadOnEmulator, ParametersGoByTheirCatalogueNames) {
+  ASSERT_FALSE(hil_.pty().empty()) << hil_.output();
+  const fs::path file = dir_ / "named.yaml";
+  ASSERT_EQ(run(head("params dump " + file.string())).status, 0);
+  std::string yaml;
+  {
+    std::ifstream in(file);
+    yaml.assign(std::istreambuf_iterator<char>{in}, {});
+  }
+  EXPECT_NE(yaml.find("  264: {type: float32, value: 8, name: pan.max_velocity_rad_s}"),
+            std::string::npos)
+      << yaml;
+  EXPECT_NE(yaml.find("name: heartbeat_timeout_s}"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("name: drive.homing_max_travel_rad}"), std::string::npos) << yaml;
+
+  const Output set = run(head("params set pan.max_velocity_rad_s 2.5"));
+  ASSERT_EQ(set.status, 0) << set.text;
+  EXPECT_NE(set.text.find("264 float32 2.5 (pan.max_velocity_rad_s, rad/s)"), std::string::npos)
+      << set.text;
+  const Output by_id = run(head("params get 264"));
+  EXPECT_NE(by_id.text.find("264 float32 2.5 (pan.max_velocity_rad_s, rad/s)"), std::string::npos)
+      << by_id.text;
+
+  const Output typo = run(head("params get pan.max_velocity"));
+  EXPECT_EQ(typo.status, 2) << typo.text;
+  EXPECT_NE(typo.text.find("unknown parameter 'pan.max_velocity'"), std::string::npos) << typo.text;
+  EXPECT_NE(typo.text.find("pan.max_velocity_rad_s"), std::string::npos) << typo.text;
+
+  const fs::path named = dir_ / "by_name.yaml";
+  std::ofstream{named} << "headlink_params: 1\nparams:\n"
+                          "  pan.max_velocity_rad_s: {type: float32, value: 3}\n"
+                          "  265: {type: float32, value: 100, name: pan.max_accel_rad_s2}\n";
+  const Output load = run(head("params load " + named.string()));
+  ASSERT_EQ(load.status, 0) << load.text;
+  EXPECT_NE(run(head("params get pan.max_velocity_rad_s")).text.find("264 float32 3 "),
+            std::string::npos);
+  EXPECT_NE(run(head("params get 265")).text.find("265 float32 100 "), std::string::npos);
+
+  // A name beside an id must be that id's: a file edited by hand is refused before anything
+  // is sent, naming the key and the right name.
+  std::ofstream{named} << "headlink_params: 1\nparams:\n"
+                          "  264: {type: float32, value: 4, name: pan.max_accel_rad_s2}\n";
+  const Output mismatch = run(head("params load " + named.string()));
+  EXPECT_NE(mismatch.status, 0);
+  EXPECT_NE(mismatch.text.find("params.264: name: 'pan.max_accel_rad_s2' is not the name of "
+                               "parameter 264 ('pan.max_velocity_rad_s')"),
+            std::string::npos)
+      << mismatch.text;
+  EXPECT_NE(run(head("params get 264")).text.find("264 float32 3 "), std::string::npos);
+}
+
 class HeadOnResettingEmulator : public HeadFlash {
  protected:
   HeadOnResettingEmulator() : HeadFlash({"--fault", "reset,start_s=1.5"}) {}

@@ -12,7 +12,9 @@
 #include <tuple>
 #include <utility>
 
+#include "headlink/faults.hpp"
 #include "headlink/messages.hpp"
+#include "headlink/units.hpp"
 #include "vergence/app/run/head_params.hpp"
 
 namespace vergence::app {
@@ -23,14 +25,11 @@ using Clock = std::chrono::steady_clock;
 constexpr std::array<const char*, 4> kHeadAxisNames{"pan", "elevation", "vergence_left",
                                                     "vergence_right"};
 
+using headlink::units::from_micro;
+
 std::int32_t to_micro(double value) {
-  const double scaled = std::round(value * 1e6);
-  if (!std::isfinite(scaled) || std::abs(scaled) > 2.1e9)
-    throw RobotError{"value " + std::to_string(value) + " is out of the headlink range"};
-  return static_cast<std::int32_t>(scaled);
-}
-double from_micro(std::int32_t value) {
-  return static_cast<double>(value) * 1e-6;
+  if (const auto wire = headlink::units::to_micro_checked(value)) return *wire;
+  throw RobotError{"value " + std::to_string(value) + " is out of the headlink range"};
 }
 
 vision::JointAngles head_of(const std::array<std::int32_t, headlink::kAxisCount>& p) {
@@ -188,13 +187,7 @@ namespace {
 
 // "watchdog_expired, following_error": the names of the fault bits of NodeStatus::active_faults.
 std::string fault_names(std::uint32_t bits) {
-  std::string out;
-  for (std::size_t i = 1; i < 32; ++i) {
-    if ((bits & (1U << i)) == 0) continue;
-    if (!out.empty()) out += ", ";
-    out += name_of(static_cast<headlink::FaultCode>(i));
-  }
-  return out;
+  return std::string{headlink::active_fault_names(bits).view()};
 }
 
 constexpr std::uint32_t fault_bit(headlink::FaultCode c) {
@@ -459,7 +452,7 @@ double ClientRobot::saccade(const vision::JointAngles& q) {
   try {
     const link::SaccadePlan plan = client_.saccade(headlink::kHeadAxes, target);
     ++saccades_planned_;
-    return static_cast<double>(plan.duration_us) * 1e-6;
+    return from_micro(plan.duration_us);
   } catch (const link::ClientError& e) {
     check_link(&e);       // not answered because the node is gone: LinkLost ends the run
     ++saccades_refused_;  // outside the soft limits, or not answered: the caller decides

@@ -1,17 +1,16 @@
 #include "vergence/app/run/head_params.hpp"
 
-#include "vergence/fw/params.hpp"
+#include <string>
+
+#include "headlink/params.hpp"
 
 namespace vergence::app {
 
 std::optional<std::uint16_t> head_param_id(std::string_view axis, std::string_view name) {
-  for (std::size_t k = 0; k < fw::ParamTable::count(); ++k) {
-    const auto info = fw::ParamTable::find(fw::ParamTable::id_at(k));
-    if (info && info->axis && std::string_view{info->axis} == axis &&
-        std::string_view{info->name} == name)
-      return info->id;
-  }
-  return std::nullopt;
+  const std::string full = std::string{axis} + "." + std::string{name};
+  const auto p = headlink::find_param(std::string_view{full});
+  if (!p || !p->axis) return std::nullopt;
+  return p->id;
 }
 
 }  // namespace vergence::app

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "headlink/messages.hpp"
+#include "headlink/units.hpp"
 #include "vergence/app/run/head_params.hpp"
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/emulator/emulator.hpp"
@@ -27,12 +28,9 @@ constexpr std::uint8_t kNode = headlink::kDefaultHeadNodeId;
 constexpr std::uint64_t kPumpEveryUs = 1000;        // the host looks at the link every 1 ms
 constexpr std::uint64_t kReplyTimeoutUs = 200'000;  // a command not answered in 200 ms fails
 
-std::int32_t to_micro(double value) {
-  return static_cast<std::int32_t>(std::lround(value * 1e6));
-}
-double from_micro(std::int32_t value) {
-  return static_cast<double>(value) * 1e-6;
-}
+// The pipeline's own numbers, always inside the wire's range.
+using headlink::units::from_micro;
+constexpr auto to_micro = headlink::units::to_micro_saturated;
 
 }  // namespace
 
@@ -329,7 +327,7 @@ double SimRobot::saccade(const vision::JointAngles& q) {
     throw SimError{"Saccade refused: " +
                    std::string{headlink::EnumTraits<headlink::AckCode>::kNames.at(
                        static_cast<std::size_t>(planned.code))}};
-  return static_cast<double>(planned.duration_us) * 1e-6;
+  return from_micro(planned.duration_us);
 }
 
 vision::JointAngles SimRobot::head_angles() const {
@@ -357,7 +355,7 @@ void SimRobot::drive(double steering_rad, double speed_mps) {
 }
 
 void SimRobot::stop() {
-  drive(impl_->last_steer_urad * 1e-6, 0.0);
+  drive(from_micro(impl_->last_steer_urad), 0.0);
 }
 
 OdometryPose SimRobot::odometry() const {

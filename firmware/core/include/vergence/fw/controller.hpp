@@ -21,7 +21,8 @@ namespace vergence::fw {
 
 /// Defaults of the six axes: a fast stereo head (pan, elevation, two vergence axes), the
 /// base's steering (position) and drive wheel (velocity). All home by "none" (the power-on
-/// position is zero), which suits the emulator; a real head sets its homing method.
+/// position is zero), which suits the emulator; a real head sets its homing method. The values
+/// are the parameter catalogue's defaults (headlink/params.hpp), applied in params.cpp.
 std::array<AxisConfig, kAxisCount> default_axis_configs();
 
 struct ControllerConfig {

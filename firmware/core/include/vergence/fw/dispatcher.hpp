@@ -1,10 +1,11 @@
-// Serves headlink: decodes each incoming message (id + payload + source + time, no framing),
-// calls the controller and the parameter table, replies, and sends telemetry at the configured
+// Serves headlink: decodes each incoming message (id + payload + source + time, no framing)
+// with the catalogue's own headlink::dispatch into one short handler per message, which calls
+// the controller and the parameter table and replies; and sends telemetry at the configured
 // rates with per-stream sequence numbers. Framing-agnostic: messages go out through
 // Transport::send(id, payload); the board and the emulator add CAN or stream framing.
 //
 // Units: headlink carries µrad, µrad/s and (drive axis) µm, µm/s at the wheel; the controller
-// works in rad and wheel rad (wheel_radius_m converts).
+// works in rad and wheel rad (headlink/units.hpp scales, wheel_radius_m converts).
 #pragma once
 
 #include <array>
@@ -68,10 +69,49 @@ class Dispatcher {
     std::uint16_t seq = 0;
   };
 
+  /// What a handler may need besides its message: the raw message and the controller's state
+  /// when it arrived.
+  struct Request {
+    const ReceivedMessage& msg;
+    ControllerStatus status;
+  };
+
+  // One handler per message the node serves; headlink::dispatch decodes and calls them.
+  void on(const headlink::Hello& peer, const Request& r);
+  void on(const headlink::Heartbeat& m, const Request& r);
+  void on(const headlink::MoveAxis& m, const Request& r);
+  void on(const headlink::Saccade& m, const Request& r);
+  void on(const headlink::SetVelocity& m, const Request& r);
+  void on(const headlink::QuickStop& m, const Request& r);
+  void on(const headlink::EnableAxes& m, const Request& r);
+  void on(const headlink::HomeAxes& m, const Request& r);
+  void on(const headlink::TelemetryConfig& m, const Request& r);
+  void on(const headlink::TimeSyncRequest& m, const Request& r);
+  void on(const headlink::ParamGet& m, const Request& r);
+  void on(const headlink::ParamSet& m, const Request& r);
+  void on(const headlink::ParamSave& m, const Request& r);
+  void on(const headlink::ParamReset& m, const Request& r);
+  void on(const headlink::FaultClear& m, const Request& r);
+  void on(const headlink::BootEnter& m, const Request& r);
+  /// BootErase/Write/Verify/Jump, refused (not_in_bootloader) without being decoded.
+  void refuse_boot_step(const Request& r);
+
+  /// Whether a message has a handler, and whether the message with this id has one.
+  template <class M>
+  static constexpr bool Handles = requires(Dispatcher& d, const M& m, const Request& r) {
+    d.on(m, r);
+  };
+  template <class... Ms>
+  bool serves(headlink::MessageList<Ms...> catalogue, headlink::MessageId id) const;
+
   template <class M>
   void send(const M& m);
   void ack(std::uint16_t tag, headlink::MessageId request, headlink::AckCode code,
            std::uint16_t detail = 0);
+  /// Ack of a command: its tag and id.
+  template <class M>
+  void reply(const M& request, headlink::AckCode code, std::uint16_t detail = 0);
+  void send_param_value(std::uint16_t tag, std::uint16_t param_id, ParamError err);
   void send_telemetry(std::uint64_t now_us);
   void send_fault_changes(const ControllerStatus& s);
   void send_capture();
@@ -95,15 +135,11 @@ class Dispatcher {
   std::uint32_t send_failures_ = 0;
 };
 
-/// Mapping of the core's states and faults onto headlink's enums (also used by tests).
+/// Mapping of the core's states and results onto headlink's enums (also used by tests). The
+/// fault bits map through the fault catalogue (headlink/faults.hpp: fault_code_of,
+/// fault_mask_of, axis_fault_bits_of).
 headlink::AxisMode to_axis_mode(const AxisStatus& s, bool fitted,
                                 TrajectoryRunner::Mode reference_mode);
-std::uint16_t to_axis_fault_bits(std::uint32_t core_faults, bool homed);
-headlink::FaultCode to_fault_code(std::uint32_t core_fault_bit);
-/// The core fault bits a wire FaultCode stands for (the inverse of to_fault_code; `internal`
-/// is e-stop and stop timeout), fault::kAll for headlink::kAllFaults, 0 for a code the core
-/// never raises (and for none or an unknown value).
-std::uint32_t to_fault_mask(std::uint16_t wire_code);
 headlink::AckCode to_ack_code(CommandResult r);
 headlink::ParamError to_wire_param_error(ParamError e);
 

@@ -1,9 +1,10 @@
 // The typed parameter table and its store in the flash parameter sector.
 //
-// Ids: node parameters 0x0001..0x00FF; axis parameters 0x0100·(axis + 1) + field, so
-// pan.max_velocity_rad_s is 0x0108 and drive.max_velocity_rad_s 0x0608. Each parameter has a
-// name, a unit, a type (bool, int32, uint32, float32 — the headlink ParamType order), a
-// default (the ControllerConfig defaults), a minimum and a maximum.
+// The parameters are declared once, in the headlink catalogue (headlink/params.hpp: ids, names,
+// types, units, ranges, defaults, the configuration member each one is); this table binds them
+// to ControllerConfig. Ids: node parameters 0x0001..0x00FF; axis parameters
+// 0x0100·(axis + 1) + field, so pan.max_velocity_rad_s is 0x0108 and drive.max_velocity_rad_s
+// 0x0608.
 //
 // Store layout (version 2, little-endian), at offset 0 of the sector:
 //   header  u32 magic "VGPS" (0x53504756), u16 layout_version, u16 entry_count,
@@ -20,12 +21,14 @@
 #include <optional>
 #include <span>
 
+#include "headlink/params.hpp"
 #include "vergence/fw/controller.hpp"
 #include "vergence/fw/hal.hpp"
 
 namespace vergence::fw {
 
-enum class ParamType : std::uint8_t { boolean = 0, int32 = 1, uint32 = 2, float32 = 3 };
+/// boolean, int32, uint32, float32: the wire's types.
+using ParamType = headlink::ParamType;
 
 /// Why a parameter write was refused.
 enum class ParamError : std::uint8_t {
@@ -65,12 +68,13 @@ struct ParamInfo {
   double max = 0.0;
   /// Structural: only writable while the axis' bridge is off (changes the position scale).
   bool needs_idle = false;
-  double (*get)(const ControllerConfig&, std::size_t axis) = nullptr;
-  void (*set)(ControllerConfig&, std::size_t axis, double) = nullptr;
+  /// A sign (±1): 0 is refused.
+  bool sign = false;
   std::size_t axis_index = 0;
+  std::size_t binding = 0;  ///< index of its declaration in the catalogue
 };
 
-inline constexpr std::uint16_t kParamAxisStride = 0x100;
+inline constexpr std::uint16_t kParamAxisStride = headlink::kParamAxisStride;
 
 /// The table: lookup by id, and iteration over every id.
 class ParamTable {

@@ -23,6 +23,7 @@
 //                    rotation_per_m_rad: 0.02}  # the host's odometry model (slam::OdometryOptions)
 #pragma once
 
+#include "vergence/app/nearest_names.hpp"
 #include "vergence/nav/plan.hpp"
 #include "vergence/world/scene.hpp"
 
@@ -112,10 +113,6 @@ CheckedScenario load_checked_scenario(const std::filesystem::path& file,
 // The label checks of load_checked_scenario on parts already loaded.
 void check_references(const Scenario& sc, const nav::Plan& plan,
                       const std::vector<world::Landmark>& landmarks);
-
-// "nearest: a, b" (up to three names close to `wrong` by edit distance), else "valid: ..." (the
-// first eight), else "there are none": the hint of a cross-reference error.
-std::string nearest_names(const std::string& wrong, std::vector<std::string> names);
 
 // The text of a scenario file; ScenarioError when it cannot be read.
 std::string read_scenario_file(const std::filesystem::path& file);
