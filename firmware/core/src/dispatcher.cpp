@@ -178,9 +178,16 @@ headlink::AckCode Dispatcher::for_each_axis(std::uint8_t mask, AxisRequest r,
   return AckCode::ok;
 }
 
+template <class M>
+constexpr bool Dispatcher::handles() {
+  return requires(Dispatcher & d, const M& m, const Request& r) {
+    d.on(m, r);
+  };
+}
+
 template <class... Ms>
 bool Dispatcher::serves(headlink::MessageList<Ms...> /*catalogue*/, MessageId id) const {
-  return ((Ms::kInfo.id == id && Handles<Ms>) || ...);
+  return ((Ms::kInfo.id == id && handles<Ms>()) || ...);
 }
 
 void Dispatcher::handle(const ReceivedMessage& msg) {
@@ -196,7 +203,7 @@ void Dispatcher::handle(const ReceivedMessage& msg) {
     return ack(0, id, AckCode::unknown_message, msg.message_id);
   }
   const Error e = headlink::dispatch(id, msg.payload, [&](const auto& m) {
-    if constexpr (Handles<std::decay_t<decltype(m)>>) on(m, request);
+    if constexpr (handles<std::decay_t<decltype(m)>>()) on(m, request);
   });
   // A payload that does not decode is counted and answered decode_error (detail = Error).
   decode_counters_.count(e);

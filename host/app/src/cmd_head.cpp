@@ -328,8 +328,9 @@ auto request_motion(MotionWatch& w, std::uint8_t mask, F&& send) {
     return send();
   } catch (const link::ClientError& e) {
     if (e.kind() != link::ClientError::Kind::refused) throw;
-    const auto [s, got] = w.wait(w.count(), transport::SteadyClock::now() + 200ms,
-                                 [](const headlink::AxisStates&) { return true; });
+    auto waited = w.wait(w.count(), transport::SteadyClock::now() + 200ms,
+                         [](const headlink::AxisStates&) { return true; });
+    headlink::AxisStates& s = waited.first;
     std::string what;
     for_axes(mask, [&](std::size_t i) { what += "\n  " + axis_report(w, s, i); });
     throw vergence::app::device_error(std::string{e.what()} + what);
@@ -344,7 +345,9 @@ void prepare_motion(link::Client& client, MotionWatch& w, std::uint8_t mask,
   using vergence::app::device_error;
   const auto deadline = transport::SteadyClock::now() + std::max<transport::Duration>(timeout, 1s);
   const auto any = [](const headlink::AxisStates&) { return true; };
-  auto [s, got] = w.wait(0, deadline, any);
+  auto waited = w.wait(0, deadline, any);
+  headlink::AxisStates& s = waited.first;
+  bool& got = waited.second;
   if (!got)
     throw device_error("no AxisStates from the head controller within the timeout (--timeout)");
   for_axes(mask, [&](std::size_t i) {
@@ -415,7 +418,7 @@ void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
     return mode_of(s, i) == headlink::AxisMode::holding &&
            std::abs(std::int64_t{s.position[i]} - target[i]) <= kArrivalToleranceWire;
   };
-  auto [s, got] = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
+  auto waited = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
     bool all = true, stopped = false;
     const auto t = transport::SteadyClock::now();
     for_axes(mask, [&](std::size_t i) {
@@ -433,6 +436,8 @@ void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
     });
     return all || stopped;
   });
+  headlink::AxisStates& s = waited.first;
+  bool& got = waited.second;
   bool arrived = true;
   for_axes(mask, [&](std::size_t i) { arrived = arrived && at_target(s, i); });
   if (!arrived) {
@@ -896,7 +901,9 @@ void setup_head(CLI::App& top) {
           return done || stopped;
         };
         // The first AxisStates after the request may predate it: judge from the second on.
-        auto [st, got] = w.wait(after + 1, started + 60s, finished);
+        auto waited = w.wait(after + 1, started + 60s, finished);
+        headlink::AxisStates& st = waited.first;
+        bool& got = waited.second;
         bool ok = got;
         for_axes(mask, [&](std::size_t i) {
           const auto m = mode_of(st, i);
@@ -948,7 +955,9 @@ void setup_head(CLI::App& top) {
           return rest;
         };
         // A quick stop holds once at rest: judge from the second AxisStates on.
-        auto [st, got] = w.wait(after + 1, transport::SteadyClock::now() + 10s, at_rest);
+        auto waited = w.wait(after + 1, transport::SteadyClock::now() + 10s, at_rest);
+        headlink::AxisStates& st = waited.first;
+        bool& got = waited.second;
         // An axis in fault is at rest too (its bridge is off): stopping was done, and the
         // report names its faults.
         std::string report;

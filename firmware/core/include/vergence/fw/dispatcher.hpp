@@ -97,10 +97,10 @@ class Dispatcher {
   void refuse_boot_step(const Request& r);
 
   /// Whether a message has a handler, and whether the message with this id has one.
+  // (A function, not a variable template: its body is a complete-class context, where
+  // clang too can look up on(); dispatcher.cpp defines it.)
   template <class M>
-  static constexpr bool Handles = requires(Dispatcher& d, const M& m, const Request& r) {
-    d.on(m, r);
-  };
+  static constexpr bool handles();
   template <class... Ms>
   bool serves(headlink::MessageList<Ms...> catalogue, headlink::MessageId id) const;
 
