@@ -58,7 +58,7 @@ void BM_AcquireFeatures(benchmark::State& state) {
   const cv::Rect region = vision::central_region(f.left.size());
   for (auto _ : state) {
     const auto cand = vision::find_stereo_candidate(c.head, f, region);
-    if (cand.failure != vision::AcquireFailure::kNone) {
+    if (cand.failure != vision::AcquireFailure::none) {
       state.SkipWithError("no stereo candidate in the corridor frame");
       break;
     }

@@ -30,10 +30,10 @@ fw::ControllerConfig controller_config_for(const plant::RobotParams& robot) {
     }
     a.fitted = true;
     a.counts_per_rev = static_cast<double>(p->encoder.counts_per_rev);
-    a.gear_ratio = p->encoder.mount == plant::EncoderMount::kMotor ? p->gearbox.ratio : 1.0;
+    a.gear_ratio = p->encoder.mount == plant::EncoderMount::motor ? p->gearbox.ratio : 1.0;
     a.direction = 1;
     for (const auto& s : p->limit_switches) {
-      if (s.side == plant::LimitSide::kBelow) {
+      if (s.side == plant::LimitSide::below) {
         a.soft_min_rad = std::max(a.soft_min_rad, s.position_rad + kSwitchMarginRad);
       } else {
         a.soft_max_rad = std::min(a.soft_max_rad, s.position_rad - kSwitchMarginRad);

@@ -152,9 +152,9 @@ void Emulator::set_fault(const FaultSpec& f, bool active) {
       auto& a = plant_.axis(*axis);
       for (std::size_t s = 0; s < a.limit_switch_count(); ++s) {
         if (a.limit_switch(s).params().name != f.limit_switch) continue;
-        a.limit_switch(s).set_fault(!active          ? plant::SwitchFault::kNone
-                                    : f.stuck_active ? plant::SwitchFault::kStuckActive
-                                                     : plant::SwitchFault::kStuckInactive);
+        a.limit_switch(s).set_fault(!active          ? plant::SwitchFault::none
+                                    : f.stuck_active ? plant::SwitchFault::stuck_active
+                                                     : plant::SwitchFault::stuck_inactive);
       }
       break;
     }

@@ -19,7 +19,7 @@ void PlantHal::read_servo_inputs(fw::ServoInputs& in) {
         static_cast<std::uint16_t>(static_cast<std::uint64_t>(axis.encoder_count()) & 0xFFFFU);
     for (std::size_t s = 0; s < axis.limit_switch_count(); ++s) {
       if (!axis.limit_active(s)) continue;
-      const bool negative = axis.limit_switch(s).params().side == plant::LimitSide::kBelow;
+      const bool negative = axis.limit_switch(s).params().side == plant::LimitSide::below;
       in.gpio_in |= negative ? fw::gpio_in::limit_negative(i) : fw::gpio_in::limit_positive(i);
     }
     if (axis.encoder().index_latched()) {

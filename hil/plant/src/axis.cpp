@@ -100,7 +100,7 @@ Axis::Axis(const AxisParams& params, double substep_s, std::uint64_t seed)
   sync_state();
 
   const double shaft =
-      params_.encoder.mount == EncoderMount::kMotor ? motor_.angle_rad : load_.angle_rad;
+      params_.encoder.mount == EncoderMount::motor ? motor_.angle_rad : load_.angle_rad;
   encoder_ = Encoder(params_.encoder, shaft, Rng::derive_seed(seed, 1));
   for (const auto& ls : params_.limit_switches) {
     limits_.emplace_back(ls, params_.initial_position_rad);
@@ -127,8 +127,8 @@ void Axis::set_bridge_enabled(bool enabled) {
 void Axis::controller_power_cycle() {
   set_duty(0.0);
   set_bridge_enabled(false);
-  encoder_.power_cycle(params_.encoder.mount == EncoderMount::kMotor ? state_.motor_angle_rad
-                                                                     : state_.output_angle_rad);
+  encoder_.power_cycle(params_.encoder.mount == EncoderMount::motor ? state_.motor_angle_rad
+                                                                    : state_.output_angle_rad);
 }
 
 void Axis::step_locked_current(Body& body) const {
@@ -309,8 +309,8 @@ void Axis::substep() {
 }
 
 void Axis::sample_sensors(double elapsed_s) {
-  const double shaft = params_.encoder.mount == EncoderMount::kMotor ? state_.motor_angle_rad
-                                                                     : state_.output_angle_rad;
+  const double shaft = params_.encoder.mount == EncoderMount::motor ? state_.motor_angle_rad
+                                                                    : state_.output_angle_rad;
   if (elapsed_s > 0.0) encoder_.update(shaft, elapsed_s);
   for (auto& ls : limits_)
     ls.update(state_.output_angle_rad);

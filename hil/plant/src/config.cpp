@@ -278,8 +278,8 @@ void read_axis(const Reader& r, const YAML::Node& node, const std::string& path,
                   "glitch_counts"});
     auto& enc = a.encoder;
     enc.counts_per_rev = r.integer(e, p, "counts_per_rev", std::nullopt, 1, 1LL << 32);
-    enc.mount = r.choice(e, p, "mount", {"motor", "output"}, 0) == 0 ? EncoderMount::kMotor
-                                                                     : EncoderMount::kOutput;
+    enc.mount = r.choice(e, p, "mount", {"motor", "output"}, 0) == 0 ? EncoderMount::motor
+                                                                     : EncoderMount::output;
     enc.index_angle_rad = r.number(e, p, "index_angle_rad", 0.0, angle, kAngle);
     enc.noise_rad = r.number(e, p, "noise_rad", 0.0, non_negative, "a number >= 0");
     enc.glitch_rate_hz = r.number(e, p, "glitch_rate_hz", 0.0, non_negative, "a number >= 0");
@@ -298,8 +298,8 @@ void read_axis(const Reader& r, const YAML::Node& node, const std::string& path,
       if (!names.insert(s.name).second)
         r.fail(item["name"], ip + ".name", "expected a unique name");
       s.position_rad = r.number(item, ip, "position_rad", std::nullopt, angle, kAngle);
-      s.side = r.choice(item, ip, "trips", {"above", "below"}, 0) == 0 ? LimitSide::kAbove
-                                                                       : LimitSide::kBelow;
+      s.side = r.choice(item, ip, "trips", {"above", "below"}, 0) == 0 ? LimitSide::above
+                                                                       : LimitSide::below;
       s.hysteresis_rad = r.number(item, ip, "hysteresis_rad", 0.0, non_negative, "a number >= 0");
       if (a.hard_stop.enabled &&
           (s.position_rad < a.hard_stop.min_rad || s.position_rad > a.hard_stop.max_rad)) {
@@ -329,8 +329,8 @@ void read_vehicle(const Reader& r, const YAML::Node& node, RobotParams& robot) {
                 "slip", "initial_pose"});
   v.enabled = true;
   v.kinematics = r.choice(node, path, "kinematics", {"bicycle", "tricycle"}, 0) == 0
-                     ? VehicleKinematics::kBicycle
-                     : VehicleKinematics::kTricycle;
+                     ? VehicleKinematics::bicycle
+                     : VehicleKinematics::tricycle;
   v.wheelbase_m = r.number(node, path, "wheelbase_m", std::nullopt, positive, "a number > 0");
   v.wheel_radius_m = r.number(node, path, "wheel_radius_m", std::nullopt, positive, "a number > 0");
   v.steering_axis = r.text(node, path, "steering_axis", v.steering_axis);

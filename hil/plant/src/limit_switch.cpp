@@ -10,7 +10,7 @@ LimitSwitch::LimitSwitch(const LimitSwitchParams& params, double initial_angle_r
 void LimitSwitch::update(double angle_rad) {
   const double trip = params_.position_rad;
   const double hyst = params_.hysteresis_rad;
-  if (params_.side == LimitSide::kAbove) {
+  if (params_.side == LimitSide::above) {
     if (angle_rad >= trip) {
       tripped_ = true;
     } else if (angle_rad < trip - hyst) {

@@ -40,7 +40,7 @@ void Vehicle::advance(double steering_rad, double wheel_delta_rad) {
   rolled_m_ += rim_m;
   // The rear axle's travel and the heading change per unit of it (curvature tan(s)/L).
   double axle_m = rim_m;
-  if (params_.kinematics == VehicleKinematics::kTricycle) axle_m = rim_m * std::cos(steering_rad);
+  if (params_.kinematics == VehicleKinematics::tricycle) axle_m = rim_m * std::cos(steering_rad);
   // Longitudinal slip changes how far the axle really goes; the heading then turns with the
   // true distance (the geometry of the steered wheel), plus the lateral slip's random part.
   const auto& slip = params_.slip;

@@ -161,15 +161,15 @@ TextureSpec parse_texture(const Ctx& c, const YAML::Node& n, const std::string& 
   TextureSpec t;
   const std::string type = text(c, n["type"], path + ".type");
   if (type == "noise") {
-    t.kind = TextureSpec::Kind::kNoise;
+    t.kind = TextureSpec::Kind::noise;
   } else if (type == "checker") {
-    t.kind = TextureSpec::Kind::kChecker;
+    t.kind = TextureSpec::Kind::checker;
   } else if (type == "bricks") {
-    t.kind = TextureSpec::Kind::kBricks;
+    t.kind = TextureSpec::Kind::bricks;
   } else if (type == "uniform") {
-    t.kind = TextureSpec::Kind::kUniform;
+    t.kind = TextureSpec::Kind::uniform;
   } else if (type == "image") {
-    t.kind = TextureSpec::Kind::kImage;
+    t.kind = TextureSpec::Kind::image;
     t.path = text(c, n["path"], path + ".path");
   } else {
     c.fail(n["type"], path + ".type", "one of noise, checker, bricks, uniform, image");
@@ -245,7 +245,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source) {
     // Built-in texture for artificial targets: a sharp 2x2 checker, 4 cm squares.
     {
       TextureSpec t;
-      t.kind = TextureSpec::Kind::kChecker;
+      t.kind = TextureSpec::Kind::checker;
       t.tile_m = 0.08;
       t.texels_per_m = 800.0;
       t.mean = 128.0;
@@ -357,9 +357,9 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source) {
       l.position = vec3(c, n["position"], p + ".position");
       const std::string kind = text_or(c, n, "kind", p, "known");
       if (kind == "known") {
-        l.kind = LandmarkKind::kKnown;
+        l.kind = LandmarkKind::known;
       } else if (kind == "obstacle") {
-        l.kind = LandmarkKind::kObstacle;
+        l.kind = LandmarkKind::obstacle;
       } else {
         c.fail(n["kind"], p + ".kind", "known or obstacle");
       }

@@ -85,23 +85,23 @@ Texture Texture::make(const TextureSpec& spec, const std::string& what) {
   Texture t;
   cv::Mat base;
   switch (spec.kind) {
-    case TextureSpec::Kind::kUniform:
+    case TextureSpec::Kind::uniform:
       base = cv::Mat(4, 4, CV_32F, cv::Scalar(spec.mean));
       t.texels_per_m_ = 4.0 / spec.tile_m;
       break;
-    case TextureSpec::Kind::kNoise:
+    case TextureSpec::Kind::noise:
       base = value_noise(spec, texels(spec.tile_m, spec.texels_per_m));
       t.texels_per_m_ = base.cols / spec.tile_m;
       break;
-    case TextureSpec::Kind::kChecker:
+    case TextureSpec::Kind::checker:
       base = checker(spec, texels(spec.tile_m, spec.texels_per_m));
       t.texels_per_m_ = base.cols / spec.tile_m;
       break;
-    case TextureSpec::Kind::kBricks:
+    case TextureSpec::Kind::bricks:
       base = bricks(spec, texels(spec.tile_m, spec.texels_per_m));
       t.texels_per_m_ = base.cols / spec.tile_m;
       break;
-    case TextureSpec::Kind::kImage: {
+    case TextureSpec::Kind::image: {
       // The non-throwing overloads: a path the file system refuses (too long, say) is a bad
       // scene file, not a crash (found by fuzz_world_scene). Only regular files are read, so a
       // device or a FIFO named in a scene cannot block the loader.

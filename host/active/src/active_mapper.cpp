@@ -136,7 +136,7 @@ void ActiveMapper::measure(FeatureId id, StepOutcome& step) {
 void ActiveMapper::delete_failing_features() {
   std::vector<FeatureId> doomed;
   for (const auto& r : filter_.features()) {
-    if (r.kind == slam::FeatureKind::kKnown) continue;
+    if (r.kind == slam::FeatureKind::known) continue;
     if (r.attempts >= static_cast<std::uint32_t>(options_.delete_min_attempts) &&
         2 * r.successes < r.attempts)
       doomed.push_back(r.id);

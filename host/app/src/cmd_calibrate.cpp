@@ -32,9 +32,9 @@ void run_stereo(const CalibrateArgs& a) {
     const vision::ChessboardSpec board = vision::parse_board(a.board, a.square_m);
     const auto left = vision::expand_glob(a.left);
     const auto right = vision::expand_glob(a.right);
-    vision::CalibrationModel model = vision::CalibrationModel::kPerCameraThenJoint;
+    vision::CalibrationModel model = vision::CalibrationModel::per_camera_then_joint;
     if (a.model == "opencv-sample") {
-      model = vision::CalibrationModel::kOpenCvSample;
+      model = vision::CalibrationModel::opencv_sample;
     } else if (a.model != "joint") {
       throw vergence::app::usage_error("--model " + a.model + ": expected joint or opencv-sample");
     }

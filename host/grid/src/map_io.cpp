@@ -108,11 +108,11 @@ MapMetadata parse_map_yaml(std::string_view yaml_text, const std::string& source
   if (const YAML::Node mode = doc["mode"]) {
     const std::string m = mode.IsScalar() ? mode.Scalar() : std::string{};
     if (m == "trinary") {
-      meta.mode = MapMode::kTrinary;
+      meta.mode = MapMode::trinary;
     } else if (m == "scale") {
-      meta.mode = MapMode::kScale;
+      meta.mode = MapMode::scale;
     } else if (m == "raw") {
-      meta.mode = MapMode::kRaw;
+      meta.mode = MapMode::raw;
     } else {
       fail(source, "key 'mode' must be trinary, scale or raw, got '" + m + "'");
     }
@@ -207,7 +207,7 @@ std::vector<std::int8_t> image_to_cells(const GrayImage& image, const MapMetadat
       const std::size_t dst = static_cast<std::size_t>(iy) * static_cast<std::size_t>(image.width) +
                               static_cast<std::size_t>(ix);
       const int x = image.pixels[src];
-      if (meta.mode == MapMode::kRaw) {
+      if (meta.mode == MapMode::raw) {
         cells[dst] = static_cast<std::int8_t>(x > 100 ? -1 : x);
         continue;
       }
@@ -217,7 +217,7 @@ std::vector<std::int8_t> image_to_cells(const GrayImage& image, const MapMetadat
         v = 100;
       } else if (p < meta.free_thresh) {
         v = 0;
-      } else if (meta.mode == MapMode::kScale && meta.occupied_thresh > meta.free_thresh) {
+      } else if (meta.mode == MapMode::scale && meta.occupied_thresh > meta.free_thresh) {
         const double ratio = (p - meta.free_thresh) / (meta.occupied_thresh - meta.free_thresh);
         v = static_cast<std::int8_t>(99.0 * ratio);
       }
@@ -304,7 +304,7 @@ void save_map(const OccupancyGrid& grid, const std::filesystem::path& yaml_path,
     for (int ix = 0; ix < grid.width(); ++ix) {
       const int v = cells[grid.index(ix, iy)];
       int pixel = 205;
-      if (v >= 0 && options.mode == MapMode::kScale) {
+      if (v >= 0 && options.mode == MapMode::scale) {
         pixel = 255 - static_cast<int>(std::lround(2.55 * v));
       } else if (v >= 0 && v <= options.free_threshold) {
         pixel = 254;
@@ -322,7 +322,7 @@ void save_map(const OccupancyGrid& grid, const std::filesystem::path& yaml_path,
   char buf[256];
   std::snprintf(buf, sizeof buf, "origin: [%.6f, %.6f, %.6f]\n", o.x, o.y, o.theta);
   yaml << "image: " << pgm_path.filename().string() << "\n"
-       << (options.mode == MapMode::kScale ? "mode: scale\n" : "")
+       << (options.mode == MapMode::scale ? "mode: scale\n" : "")
        << "resolution: " << std::to_string(grid.resolution_m()) << "\n"
        << buf << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
   if (!yaml) throw MapFileError(yaml_path.string() + ": write failed");

@@ -144,7 +144,7 @@ std::optional<std::pair<Waypoint, std::string>> Navigator::via_point(
     if (along <= 0.0 || along >= length) continue;
     if (std::abs(lateral) > rule.clearance_m + options_.obstacle_band_m) continue;
     // Keeping left of A means A on the robot's right: lateral <= -clearance is already fine.
-    const double sign = rule.side == Side::kLeft ? 1.0 : -1.0;
+    const double sign = rule.side == Side::left ? 1.0 : -1.0;
     if (-sign * lateral >= rule.clearance_m) continue;
     if (best && along >= best_along) continue;
     // The via point is on the required side of A as seen along the line: A + c n.
@@ -187,7 +187,7 @@ DriveCommand Navigator::update(const Pose2& estimate, std::span<const LandmarkEs
       std::isfinite(estimate.x_m) && std::isfinite(estimate.z_m) && std::isfinite(estimate.phi_rad);
   if (usable) {
     if (!leg_start_) leg_start_ = position;
-    if (plan_.mode == MotionMode::kSteps && !paused_ && !finished_ && last_position_) {
+    if (plan_.mode == MotionMode::steps && !paused_ && !finished_ && last_position_) {
       travelled_since_pause_m_ += norm(position - *last_position_);
     }
     last_position_ = position;
@@ -198,7 +198,7 @@ DriveCommand Navigator::update(const Pose2& estimate, std::span<const LandmarkEs
   cmd.target = plan_.waypoints[index_];
   cmd.finished = finished_;
   if (finished_ || !usable) return cmd;  // stand still: done, or no pose to steer on
-  if (plan_.mode == MotionMode::kSteps && travelled_since_pause_m_ >= plan_.step_m) {
+  if (plan_.mode == MotionMode::steps && travelled_since_pause_m_ >= plan_.step_m) {
     paused_ = true;
   }
   if (paused_) {

@@ -134,9 +134,9 @@ ObstacleRule read_rule(const Reader& r, const YAML::Node& node, const std::strin
   if (!keep.IsDefined()) r.fail(node, key + ".keep", "missing; expected left or right");
   const std::string side = r.text(keep, key + ".keep");
   if (side == "left") {
-    rule.side = Side::kLeft;
+    rule.side = Side::left;
   } else if (side == "right") {
-    rule.side = Side::kRight;
+    rule.side = Side::right;
   } else {
     r.fail(keep, key + ".keep", "expected left or right, got " + Reader::shown(keep));
   }
@@ -161,9 +161,9 @@ Plan read_plan(const Reader& r, const YAML::Node& root) {
   if (const YAML::Node n = root["mode"]; n.IsDefined()) {
     const std::string mode = r.text(n, "mode");
     if (mode == "continuous") {
-      plan.mode = MotionMode::kContinuous;
+      plan.mode = MotionMode::continuous;
     } else if (mode == "steps") {
-      plan.mode = MotionMode::kSteps;
+      plan.mode = MotionMode::steps;
     } else {
       r.fail(n, "mode", "expected continuous or steps, got " + Reader::shown(n));
     }

@@ -116,8 +116,8 @@ FeatureId Filter::add_feature(const PointMeasurementModel& model, const Vec3& z)
   require(init.position.allFinite() && init.G_pose.allFinite() && init.G_meas.allFinite(),
           "Filter::add_feature: the inverse model gave a non-finite feature");
   const Eigen::Index n_old = n_;
-  const FeatureId id = append_feature(init.position, FeatureKind::kEstimated,
-                                      model.view_vector(pose, init.position));
+  const FeatureId id =
+      append_feature(init.position, FeatureKind::estimated, model.view_vector(pose, init.position));
   const Eigen::Index o = n_old;
   // The new feature against everything that was there: P_.y = P_.r G_r^T (§II). In the upper
   // triangle that is the column block above the new diagonal block; P_.r is P_rr for the robot
@@ -139,14 +139,14 @@ FeatureId Filter::add_prior_feature(const Vec3& position, const Mat3& covariance
   require(symmetric_psd_ish(covariance),
           "Filter::add_prior_feature: covariance must be finite, symmetric, diagonal >= 0");
   const Eigen::Index o = n_;
-  const FeatureId id = append_feature(position, FeatureKind::kPrior, view_at_init);
+  const FeatureId id = append_feature(position, FeatureKind::prior, view_at_init);
   P_.block<3, 3>(o, o) = 0.5 * (covariance + covariance.transpose());
   return id;
 }
 
 FeatureId Filter::add_known_feature(const Vec3& position, std::optional<Vec3> view_at_init) {
   require(position.allFinite(), "Filter::add_known_feature: position must be finite");
-  return append_feature(position, FeatureKind::kKnown, view_at_init);
+  return append_feature(position, FeatureKind::known, view_at_init);
 }
 
 void Filter::remove_feature(FeatureId id) {

@@ -139,7 +139,7 @@ StereoCalibrationResult calibrate_stereo(const std::vector<std::string>& left_im
   cv::Mat E;
   cv::Mat F;
   double rms = 0.0;
-  if (model == CalibrationModel::kPerCameraThenJoint) {
+  if (model == CalibrationModel::per_camera_then_joint) {
     std::vector<cv::Mat> rv;
     std::vector<cv::Mat> tv;
     out.left_rms_px = cv::calibrateCamera(object, left_pts, image_size, K1, D1, rv, tv);

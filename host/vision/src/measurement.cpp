@@ -6,15 +6,15 @@ namespace vergence::vision {
 
 const char* to_string(MeasureFailure f) {
   switch (f) {
-    case MeasureFailure::kNone:
+    case MeasureFailure::none:
       return "measured";
-    case MeasureFailure::kLeftNotFound:
+    case MeasureFailure::left_not_found:
       return "patch not found in the left ellipse";
-    case MeasureFailure::kRightNotFound:
+    case MeasureFailure::right_not_found:
       return "patch not found in the right ellipse";
-    case MeasureFailure::kStereoInconsistent:
+    case MeasureFailure::stereo_inconsistent:
       return "left and right matches violate the epipolar constraint";
-    case MeasureFailure::kNoTriangulation:
+    case MeasureFailure::no_triangulation:
       return "rays do not meet in front of the cameras";
   }
   return "unknown";
@@ -22,15 +22,15 @@ const char* to_string(MeasureFailure f) {
 
 const char* to_string(AcquireFailure f) {
   switch (f) {
-    case AcquireFailure::kNone:
+    case AcquireFailure::none:
       return "acquired";
-    case AcquireFailure::kNoCandidate:
+    case AcquireFailure::no_candidate:
       return "no textured patch in the search region";
-    case AcquireFailure::kNoStereoMatch:
+    case AcquireFailure::no_stereo_match:
       return "no epipolar match in the right image";
-    case AcquireFailure::kLost:
+    case AcquireFailure::lost:
       return "patch lost after a fixation saccade";
-    case AcquireFailure::kNoTriangulation:
+    case AcquireFailure::no_triangulation:
       return "rays do not meet in front of the cameras";
   }
   return "unknown";
@@ -60,24 +60,24 @@ FeatureMeasurement measure_feature(const HeadModel& head, const StereoFrame& fra
   FeatureMeasurement out;
   out.left = search_ellipse(frame.left, patch, search.left, opts.patch);
   if (!out.left.ok()) {
-    out.failure = MeasureFailure::kLeftNotFound;
+    out.failure = MeasureFailure::left_not_found;
     return out;
   }
   out.right = search_ellipse(frame.right, patch, search.right, opts.patch);
   if (!out.right.ok()) {
-    out.failure = MeasureFailure::kRightNotFound;
+    out.failure = MeasureFailure::right_not_found;
     return out;
   }
   out.epipolar_error_px =
       epipolar_error_px(head, frame.joints, out.left.position_px, out.right.position_px);
   if (out.epipolar_error_px > opts.max_epipolar_error_px) {
-    out.failure = MeasureFailure::kStereoInconsistent;
+    out.failure = MeasureFailure::stereo_inconsistent;
     return out;
   }
   const auto m =
       measure_ideal(head, frame.joints, out.left.position_px, out.right.position_px, opts.noise);
   if (!m) {
-    out.failure = MeasureFailure::kNoTriangulation;
+    out.failure = MeasureFailure::no_triangulation;
     return out;
   }
   out.measurement = *m;
@@ -90,10 +90,10 @@ StereoCandidate find_stereo_candidate(const HeadModel& head, const StereoFrame& 
   constexpr int kCandidates = 4;
   const auto candidates = find_best_patches(frame.left, region, kCandidates, opts.patch);
   if (candidates.empty()) {
-    out.failure = AcquireFailure::kNoCandidate;
+    out.failure = AcquireFailure::no_candidate;
     return out;
   }
-  out.failure = AcquireFailure::kNoStereoMatch;
+  out.failure = AcquireFailure::no_stereo_match;
   for (const auto& c : candidates) {
     const cv::Mat patch = extract_patch(frame.left, c.centre_px, opts.patch.patch_size_px);
     if (patch.empty()) continue;
@@ -102,10 +102,10 @@ StereoCandidate find_stereo_candidate(const HeadModel& head, const StereoFrame& 
     if (!m.ok()) continue;
     const auto p = triangulate(head, frame.joints, c.centre_px, m.position_px);
     if (!p) {
-      out.failure = AcquireFailure::kNoTriangulation;
+      out.failure = AcquireFailure::no_triangulation;
       continue;
     }
-    out.failure = AcquireFailure::kNone;
+    out.failure = AcquireFailure::none;
     out.left = c;
     out.right = m;
     out.patch = patch;
@@ -120,7 +120,7 @@ AcquireResult acquire_feature(const HeadModel& head, const StereoFrame& frame,
                               const FrontEndOptions& opts) {
   AcquireResult out;
   const StereoCandidate cand = find_stereo_candidate(head, frame, region, opts);
-  if (cand.failure != AcquireFailure::kNone) {
+  if (cand.failure != AcquireFailure::none) {
     out.failure = cand.failure;
     return out;
   }
@@ -133,7 +133,7 @@ AcquireResult acquire_feature(const HeadModel& head, const StereoFrame& frame,
     const StereoFrame fixated = saccade(fixate(head.geometry, point));
     const StereoProjection predicted = project(head, fixated.joints, point);
     if (!predicted.left || !predicted.right) {
-      out.failure = AcquireFailure::kLost;
+      out.failure = AcquireFailure::lost;
       return out;
     }
     StereoEllipses search;
@@ -142,8 +142,8 @@ AcquireResult acquire_feature(const HeadModel& head, const StereoFrame& frame,
     const FeatureMeasurement m = measure_feature(head, fixated, f.patch, search, opts);
     f.iterations = it;
     if (!m.ok()) {
-      out.failure = m.failure == MeasureFailure::kNoTriangulation ? AcquireFailure::kNoTriangulation
-                                                                  : AcquireFailure::kLost;
+      out.failure = m.failure == MeasureFailure::no_triangulation ? AcquireFailure::no_triangulation
+                                                                  : AcquireFailure::lost;
       return out;
     }
     f.measurement = m.measurement;

@@ -66,12 +66,12 @@ void best_in_mask(const cv::Mat& scores, const cv::Mat& mask, const WindowStats&
   }
   out.windows_searched = searched;
   if (best_at.x < 0) {
-    out.failure = MatchFailure::kNoMatch;
+    out.failure = MatchFailure::no_match;
     return;
   }
   out.nssd = 2.0 * (1.0 - best);
   if (out.nssd > opts.max_nssd) {
-    out.failure = MatchFailure::kNoMatch;
+    out.failure = MatchFailure::no_match;
     return;
   }
   const auto at = [&](int x, int y) { return static_cast<double>(scores.at<float>(y, x)); };
@@ -83,7 +83,7 @@ void best_in_mask(const cv::Mat& scores, const cv::Mat& mask, const WindowStats&
   if (best_at.y > 0 && best_at.y + 1 < scores.rows) {
     dy = parabola_offset(at(best_at.x, best_at.y - 1), best, at(best_at.x, best_at.y + 1));
   }
-  out.failure = MatchFailure::kNone;
+  out.failure = MatchFailure::none;
   out.position_px = {roi_origin.x + best_at.x + half + dx, roi_origin.y + best_at.y + half + dy};
 }
 
@@ -91,13 +91,13 @@ void best_in_mask(const cv::Mat& scores, const cv::Mat& mask, const WindowStats&
 
 const char* to_string(MatchFailure f) {
   switch (f) {
-    case MatchFailure::kNone:
+    case MatchFailure::none:
       return "matched";
-    case MatchFailure::kOutsideImage:
+    case MatchFailure::outside_image:
       return "search region outside the image";
-    case MatchFailure::kFlatPatch:
+    case MatchFailure::flat_patch:
       return "patch has too little texture";
-    case MatchFailure::kNoMatch:
+    case MatchFailure::no_match:
       return "no window under the NSSD threshold";
   }
   return "unknown";
@@ -194,12 +194,12 @@ PatchMatch search_ellipse(const cv::Mat& gray, const cv::Mat& patch, const Image
   const int size = patch.rows;
   const int half = size / 2;
   if (patch_sd(patch) < opts.min_patch_sd) {
-    out.failure = MatchFailure::kFlatPatch;
+    out.failure = MatchFailure::flat_patch;
     return out;
   }
   Eigen::Matrix2d C = ellipse.covariance_px2;
   if (!C.allFinite() || !ellipse.centre_px.allFinite()) {
-    out.failure = MatchFailure::kOutsideImage;
+    out.failure = MatchFailure::outside_image;
     return out;
   }
   C += 0.25 * Eigen::Matrix2d::Identity();  // never narrower than half a pixel
@@ -214,7 +214,7 @@ PatchMatch search_ellipse(const cv::Mat& gray, const cv::Mat& patch, const Image
   const int y0 = std::max(half, static_cast<int>(std::ceil(c.y() - hy)));
   const int y1 = std::min(gray.rows - 1 - half, static_cast<int>(std::floor(c.y() + hy)));
   if (x1 < x0 || y1 < y0) {
-    out.failure = MatchFailure::kOutsideImage;
+    out.failure = MatchFailure::outside_image;
     return out;
   }
   const cv::Rect roi(x0 - half, y0 - half, x1 - x0 + size, y1 - y0 + size);
@@ -230,7 +230,7 @@ PatchMatch search_ellipse(const cv::Mat& gray, const cv::Mat& patch, const Image
     }
   }
   if (cv::countNonZero(mask) == 0) {
-    out.failure = MatchFailure::kOutsideImage;
+    out.failure = MatchFailure::outside_image;
     return out;
   }
   const WindowStats stats(image, size);
@@ -246,7 +246,7 @@ PatchMatch search_epipolar(const cv::Mat& right_gray, const cv::Mat& patch, cons
   const int size = patch.rows;
   const int half = size / 2;
   if (patch_sd(patch) < opts.min_patch_sd) {
-    out.failure = MatchFailure::kFlatPatch;
+    out.failure = MatchFailure::flat_patch;
     return out;
   }
   const CameraPoses poses = camera_poses(head.geometry, q);
@@ -268,14 +268,14 @@ PatchMatch search_epipolar(const cv::Mat& right_gray, const cv::Mat& patch, cons
   const int hw = static_cast<int>(std::ceil(opts.epipolar_half_width_px));
   const cv::Rect centres_valid(half, half, right_gray.cols - 2 * half, right_gray.rows - 2 * half);
   if (curve.empty()) {
-    out.failure = MatchFailure::kOutsideImage;
+    out.failure = MatchFailure::outside_image;
     return out;
   }
   cv::Rect bound = cv::boundingRect(curve);
   bound = cv::Rect(bound.x - hw, bound.y - hw, bound.width + 2 * hw, bound.height + 2 * hw) &
           centres_valid;
   if (bound.width <= 0 || bound.height <= 0) {
-    out.failure = MatchFailure::kOutsideImage;
+    out.failure = MatchFailure::outside_image;
     return out;
   }
   const cv::Rect roi(bound.x - half, bound.y - half, bound.width + size - 1,
@@ -294,7 +294,7 @@ PatchMatch search_epipolar(const cv::Mat& right_gray, const cv::Mat& patch, cons
     cv::polylines(mask, shifted, false, cv::Scalar(1), 2 * hw + 1, cv::LINE_8);
   }
   if (cv::countNonZero(mask) == 0) {
-    out.failure = MatchFailure::kOutsideImage;
+    out.failure = MatchFailure::outside_image;
     return out;
   }
   const WindowStats stats(image, size);

@@ -22,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const GrayImage img = decode_pgm(bytes, "fuzz.pgm");
     if (static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height) <= (1U << 22)) {
-      for (MapMode mode : {MapMode::kTrinary, MapMode::kScale, MapMode::kRaw}) {
+      for (MapMode mode : {MapMode::trinary, MapMode::scale, MapMode::raw}) {
         meta.mode = mode;
         const auto cells = image_to_cells(img, meta);
         const OccupancyGrid g =

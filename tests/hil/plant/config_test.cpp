@@ -49,10 +49,10 @@ TEST(RobotConfig, DefaultRobotLoadsWithSixAxesAndAVehicle) {
   EXPECT_DOUBLE_EQ(robot.axes[0].gearbox.ratio, 30.0);
   EXPECT_TRUE(robot.axes[0].hard_stop.enabled);
   ASSERT_EQ(robot.axes[0].limit_switches.size(), 2U);
-  EXPECT_EQ(robot.axes[0].limit_switches[0].side, LimitSide::kBelow);
+  EXPECT_EQ(robot.axes[0].limit_switches[0].side, LimitSide::below);
   EXPECT_FALSE(robot.axes[5].hard_stop.enabled);
   EXPECT_TRUE(robot.vehicle.enabled);
-  EXPECT_EQ(robot.vehicle.kinematics, VehicleKinematics::kBicycle);
+  EXPECT_EQ(robot.vehicle.kinematics, VehicleKinematics::bicycle);
   EXPECT_DOUBLE_EQ(robot.vehicle.slip.longitudinal_sigma_sqrt_m, 0.01);
 }
 

@@ -8,7 +8,7 @@ namespace {
 TEST(LimitSwitch, TripsAtThePositionAndReleasesAfterHysteresis) {
   LimitSwitchParams p;
   p.position_rad = 1.0;
-  p.side = LimitSide::kAbove;
+  p.side = LimitSide::above;
   p.hysteresis_rad = 0.1;
   LimitSwitch s(p, 0.0);
   EXPECT_FALSE(s.active());
@@ -27,7 +27,7 @@ TEST(LimitSwitch, TripsAtThePositionAndReleasesAfterHysteresis) {
 TEST(LimitSwitch, LowerSwitchMirrors) {
   LimitSwitchParams p;
   p.position_rad = -1.0;
-  p.side = LimitSide::kBelow;
+  p.side = LimitSide::below;
   p.hysteresis_rad = 0.1;
   LimitSwitch s(p, -2.0);  // powered on beyond the switch: tripped from the start
   EXPECT_TRUE(s.active());
@@ -41,12 +41,12 @@ TEST(LimitSwitch, StuckFaultsOverrideThePosition) {
   LimitSwitchParams p;
   p.position_rad = 1.0;
   LimitSwitch s(p, 0.0);
-  s.set_fault(SwitchFault::kStuckActive);
+  s.set_fault(SwitchFault::stuck_active);
   EXPECT_TRUE(s.active());
-  s.set_fault(SwitchFault::kStuckInactive);
+  s.set_fault(SwitchFault::stuck_inactive);
   s.update(2.0);
   EXPECT_FALSE(s.active());
-  s.set_fault(SwitchFault::kNone);
+  s.set_fault(SwitchFault::none);
   EXPECT_TRUE(s.active());
 }
 

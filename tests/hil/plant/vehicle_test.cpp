@@ -59,7 +59,7 @@ TEST(Vehicle, ArcIntegrationIsExactInOneStep) {
 
 TEST(Vehicle, TricycleAxleMovesRimTimesCosineOfSteering) {
   VehicleParams p = ideal();
-  p.kinematics = VehicleKinematics::kTricycle;
+  p.kinematics = VehicleKinematics::tricycle;
   Vehicle v(p, 1);
   const double s = 0.4;
   v.advance(s, 1.0);  // the front rim rolls 0.1 m

@@ -18,8 +18,8 @@ TEST(Scene, LoadsTheDefaultCorridor) {
   // 12 planes, 2 benches of 5 faces, 3 signs, the 12 markers of the ground-truth row.
   EXPECT_EQ(s.quads.size(), 12u + 10u + 3u + 12u);
   ASSERT_NE(s.find_landmark("bench_1"), nullptr);
-  EXPECT_EQ(s.find_landmark("bench_1")->kind, LandmarkKind::kObstacle);
-  EXPECT_EQ(s.find_landmark("target_a")->kind, LandmarkKind::kKnown);
+  EXPECT_EQ(s.find_landmark("bench_1")->kind, LandmarkKind::obstacle);
+  EXPECT_EQ(s.find_landmark("target_a")->kind, LandmarkKind::known);
   EXPECT_EQ(s.find_landmark("nothing"), nullptr);
 }
 

@@ -209,7 +209,7 @@ TEST(ActiveMapper, AKnownLandmarkEntersWithZeroCovarianceWhenTheRobotIsNear) {
   ASSERT_EQ(mapper.filter().feature_count(), 1U);
   EXPECT_EQ(front.learnt, 1);
   const FeatureId id = mapper.filter().features().front().id;
-  EXPECT_EQ(mapper.filter().features().front().kind, slam::FeatureKind::kKnown);
+  EXPECT_EQ(mapper.filter().features().front().kind, slam::FeatureKind::known);
   EXPECT_EQ(mapper.filter().feature_covariance(id).norm(), 0.0);
   EXPECT_LT((mapper.filter().feature_position(id) - where).norm(), 1e-12);
   ASSERT_NE(mapper.info(id), nullptr);

@@ -31,7 +31,7 @@ std::string error_of(const std::string& text) {
 TEST(Scenario, PathsAreRelativeToTheFile) {
   const Scenario s = parse_scenario(kMinimal, "/cfg/scenarios/t.yaml");
   EXPECT_EQ(s.world, std::filesystem::path{"/cfg/scenarios/w.yaml"});
-  EXPECT_EQ(s.fixation, FixationPolicy::kSwitching);
+  EXPECT_EQ(s.fixation, FixationPolicy::switching);
   EXPECT_FALSE(s.set_head_limits);
 }
 

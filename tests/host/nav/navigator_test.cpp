@@ -94,7 +94,7 @@ TEST(Navigator, TargetBehindTurnsOnFullLockSlowly) {
 
 TEST(Navigator, ViaPointOnTheRequiredSide) {
   Plan plan = straight_plan({{0.0, 10.0}});
-  plan.rules = {{"a", Side::kLeft, 0.6}};
+  plan.rules = {{"a", Side::left, 0.6}};
   const std::vector<LandmarkEstimate> ahead{{"a", 0.0, 5.0}};
   Navigator left(plan, VehicleLimits{});
   DriveCommand cmd = left.update({0.0, 0.0, 0.0}, ahead);
@@ -104,7 +104,7 @@ TEST(Navigator, ViaPointOnTheRequiredSide) {
   EXPECT_NEAR(cmd.target.z_m, 5.0, 1e-12);
   EXPECT_GT(cmd.steer_rad, 0.0);
 
-  plan.rules[0].side = Side::kRight;
+  plan.rules[0].side = Side::right;
   Navigator right(plan, VehicleLimits{});
   cmd = right.update({0.0, 0.0, 0.0}, ahead);
   EXPECT_NEAR(cmd.target.x_m, -0.6, 1e-12);
@@ -271,7 +271,7 @@ TEST(Navigator, ObstacleCoursePassesEachLandmarkOnTheRequiredSide) {
 
 TEST(Navigator, StepsPauseAfterEachStepAndResume) {
   Plan plan = straight_plan({{0.0, 5.0}});
-  plan.mode = MotionMode::kSteps;
+  plan.mode = MotionMode::steps;
   plan.step_m = 1.0;
   const VehicleLimits limits;
   Navigator nav(plan, limits);

@@ -32,7 +32,7 @@ rules:
 )",
                                "test.yaml");
   EXPECT_EQ(plan.name, "corridor-round-trip");
-  EXPECT_EQ(plan.mode, MotionMode::kSteps);
+  EXPECT_EQ(plan.mode, MotionMode::steps);
   EXPECT_DOUBLE_EQ(plan.step_m, 0.5);
   EXPECT_DOUBLE_EQ(plan.speed_mps, 0.25);
   EXPECT_DOUBLE_EQ(plan.arrive_tolerance_m, 0.1);
@@ -42,16 +42,16 @@ rules:
   EXPECT_DOUBLE_EQ(plan.waypoints[1].x_m, 0.5);
   ASSERT_EQ(plan.rules.size(), 2U);
   EXPECT_EQ(plan.rules[0].landmark, "bench_1");
-  EXPECT_EQ(plan.rules[0].side, Side::kLeft);
+  EXPECT_EQ(plan.rules[0].side, Side::left);
   EXPECT_DOUBLE_EQ(plan.rules[0].clearance_m, 0.7);
-  EXPECT_EQ(plan.rules[1].side, Side::kRight);
+  EXPECT_EQ(plan.rules[1].side, Side::right);
   EXPECT_DOUBLE_EQ(plan.rules[1].clearance_m, 0.6);
 }
 
 TEST(PlanParse, DefaultsAndNameFromSource) {
   const Plan plan = parse_plan("waypoints: [[1, 2]]\n", "config/plans/short-hop.yaml");
   EXPECT_EQ(plan.name, "short-hop");
-  EXPECT_EQ(plan.mode, MotionMode::kContinuous);
+  EXPECT_EQ(plan.mode, MotionMode::continuous);
   EXPECT_DOUBLE_EQ(plan.speed_mps, 0.3);
   EXPECT_DOUBLE_EQ(plan.arrive_tolerance_m, 0.15);
   EXPECT_EQ(plan.laps, 1);
@@ -71,8 +71,8 @@ TEST(PlanParse, ShippedPlansLoad) {
   EXPECT_EQ(round_trip.laps, 2);
   const Plan course = load_plan(dir / "obstacle-course.yaml");
   ASSERT_EQ(course.rules.size(), 2U);
-  EXPECT_EQ(course.rules[0].side, Side::kRight);
-  EXPECT_EQ(course.rules[1].side, Side::kLeft);
+  EXPECT_EQ(course.rules[0].side, Side::right);
+  EXPECT_EQ(course.rules[1].side, Side::left);
 }
 
 // Parses `text` expecting a NavError whose message contains every one of `parts` and whose key is

@@ -76,7 +76,7 @@ TEST(Filter, InitialisationFillsRowsAndColumnsThroughTheInverseModelJacobians) {
   const Eigen::MatrixXd expected = J * Paug * J.transpose();
   EXPECT_LT((sc.filter.covariance() - expected).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_TRUE(sc.filter.feature_position(id).isApprox(init.position));
-  EXPECT_EQ(sc.filter.record(id).kind, FeatureKind::kEstimated);
+  EXPECT_EQ(sc.filter.record(id).kind, FeatureKind::estimated);
   ASSERT_TRUE(sc.filter.record(id).view_at_init.has_value());
 }
 
@@ -226,7 +226,7 @@ TEST(Filter, KnownLandmarkKeepsZeroCovarianceAndCorrectsTheRobot) {
   EXPECT_TRUE((P.middleRows(o, 3).array() == 0.0).all());
   EXPECT_TRUE((P.middleCols(o, 3).array() == 0.0).all());
   EXPECT_GT(min_eigenvalue(P), -1e-18);
-  EXPECT_EQ(f.record(known).kind, FeatureKind::kKnown);
+  EXPECT_EQ(f.record(known).kind, FeatureKind::known);
 }
 
 TEST(Filter, PriorLandmarkEntersWithItsCovarianceUncorrelated) {
@@ -236,7 +236,7 @@ TEST(Filter, PriorLandmarkEntersWithItsCovarianceUncorrelated) {
   const FeatureId id = sc.filter.add_prior_feature({1.0, 1.0, 4.0}, C);
   EXPECT_EQ(sc.filter.feature_covariance(id), C);
   EXPECT_TRUE(sc.filter.robot_feature_covariance(id).isZero(0.0));
-  EXPECT_EQ(sc.filter.record(id).kind, FeatureKind::kPrior);
+  EXPECT_EQ(sc.filter.record(id).kind, FeatureKind::prior);
   const Vec3 z = sc.filter.predict_measurement(id, sc.head).prediction.h + Vec3(0.01, 0, 0);
   ASSERT_TRUE(sc.filter.update(id, sc.head, z).accepted);
   EXPECT_LT(sc.filter.feature_covariance(id).trace(), C.trace());

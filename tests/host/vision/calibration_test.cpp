@@ -43,7 +43,7 @@ TEST(Calibration, MatchesOpenCVsStereoSampleOnItsImages) {
   ASSERT_TRUE(std::filesystem::exists(kSamples + "left01.jpg"))
       << "install opencv-doc (scripts/setup)";
   const auto sample = calibrate_stereo(sample_list("left"), sample_list("right"), {9, 6, 0.025}, 3,
-                                       CalibrationModel::kOpenCvSample);
+                                       CalibrationModel::opencv_sample);
   EXPECT_EQ(sample.used_left.size(), 13u);
   EXPECT_NEAR(sample.model.rms_px, kReferenceRmsPx, 0.02);
   EXPECT_NEAR(sample.mean_epipolar_error_px, kReferenceEpipolarPx, 0.02);

@@ -196,7 +196,7 @@ TEST_F(Fixture, StereoInconsistentMatchesAreRejected) {
   e.left = {{head.left.cx_px, head.left.cy_px}, 25.0 * Eigen::Matrix2d::Identity()};
   e.right = {{head.right.cx_px, head.right.cy_px + 6.0}, 25.0 * Eigen::Matrix2d::Identity()};
   const FeatureMeasurement m = measure_feature(head, g, r.feature.patch, e, opts);
-  EXPECT_EQ(m.failure, MeasureFailure::kStereoInconsistent) << to_string(m.failure);
+  EXPECT_EQ(m.failure, MeasureFailure::stereo_inconsistent) << to_string(m.failure);
   EXPECT_NEAR(m.epipolar_error_px, 6.0, 1.5);
 }
 
@@ -224,7 +224,7 @@ TEST_F(Fixture, AFlatSceneGivesNoCandidate) {
   const StereoFrame f = *cam.next();
   const AcquireResult r = acquire_feature(head, f, central_region({640, 480}),
                                           [&](const JointAngles& q) { return cam.expose(q, 0); });
-  EXPECT_EQ(r.failure, AcquireFailure::kNoCandidate);
+  EXPECT_EQ(r.failure, AcquireFailure::no_candidate);
 }
 
 }  // namespace

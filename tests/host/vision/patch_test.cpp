@@ -84,16 +84,16 @@ TEST(Patch, ARegionWithoutTheFeatureIsAFailureNotAFalseMatch) {
     for (int x = 40; x < 300; x += 40) {
       const PatchMatch m = search_ellipse(img, patch, {{x, y}, 16.0 * Eigen::Matrix2d::Identity()});
       if (m.ok()) ++false_matches;
-      EXPECT_EQ(m.failure == MatchFailure::kNoMatch || m.ok(), true);
+      EXPECT_EQ(m.failure == MatchFailure::no_match || m.ok(), true);
     }
   }
   EXPECT_EQ(false_matches, 0);
   // And an ellipse off the image is reported as such.
   const PatchMatch off = search_ellipse(img, patch, {{-200, -200}, Eigen::Matrix2d::Identity()});
-  EXPECT_EQ(off.failure, MatchFailure::kOutsideImage);
+  EXPECT_EQ(off.failure, MatchFailure::outside_image);
   const cv::Mat flat(15, 15, CV_8U, cv::Scalar(100));
   EXPECT_EQ(search_ellipse(img, flat, {{160, 120}, Eigen::Matrix2d::Identity()}).failure,
-            MatchFailure::kFlatPatch);
+            MatchFailure::flat_patch);
 }
 
 TEST(Patch, EllipseLimitsTheSearch) {

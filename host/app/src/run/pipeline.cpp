@@ -26,11 +26,11 @@ Pose2 to_pose2(const PoseVector& p) {
 
 active::FixationPolicy policy_of(FixationPolicy f) {
   switch (f) {
-    case FixationPolicy::kTrack:
+    case FixationPolicy::track:
       return active::FixationPolicy::track;
-    case FixationPolicy::kScripted:
+    case FixationPolicy::scripted:
       return active::FixationPolicy::scripted;
-    case FixationPolicy::kSwitching:
+    case FixationPolicy::switching:
       break;
   }
   return active::FixationPolicy::switching;

@@ -131,11 +131,11 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
     s.frame_rate_hz = r.number("frame_rate_hz", s.frame_rate_hz, 1.0, 100.0);
     const std::string fixation = r.text("fixation", false);
     if (fixation.empty() || fixation == "switching") {
-      s.fixation = FixationPolicy::kSwitching;
+      s.fixation = FixationPolicy::switching;
     } else if (fixation == "track") {
-      s.fixation = FixationPolicy::kTrack;
+      s.fixation = FixationPolicy::track;
     } else if (fixation == "scripted") {
-      s.fixation = FixationPolicy::kScripted;
+      s.fixation = FixationPolicy::scripted;
     } else {
       r.fail("fixation", "must be 'switching', 'track' or 'scripted', not '" + fixation + "'");
     }
@@ -154,7 +154,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::pat
       }
     }
     s.refixate = r.text("refixate", false);
-    if (s.fixation == FixationPolicy::kScripted && s.script.empty())
+    if (s.fixation == FixationPolicy::scripted && s.script.empty())
       r.fail("script", "fixation: scripted needs a script");
     s.min_visible_features =
         static_cast<int>(r.number("min_visible_features", s.min_visible_features, 1, 20));

@@ -7,7 +7,7 @@
 
 namespace vergence::plant {
 
-enum class SwitchFault : std::uint8_t { kNone, kStuckActive, kStuckInactive };
+enum class SwitchFault : std::uint8_t { none, stuck_active, stuck_inactive };
 
 class LimitSwitch {
  public:
@@ -20,11 +20,11 @@ class LimitSwitch {
   // What the firmware reads (true = tripped), including a stuck fault.
   bool active() const {
     switch (fault_) {
-      case SwitchFault::kStuckActive:
+      case SwitchFault::stuck_active:
         return true;
-      case SwitchFault::kStuckInactive:
+      case SwitchFault::stuck_inactive:
         return false;
-      case SwitchFault::kNone:
+      case SwitchFault::none:
         break;
     }
     return tripped_;
@@ -36,7 +36,7 @@ class LimitSwitch {
  private:
   LimitSwitchParams params_{};
   bool tripped_ = false;
-  SwitchFault fault_ = SwitchFault::kNone;
+  SwitchFault fault_ = SwitchFault::none;
 };
 
 }  // namespace vergence::plant

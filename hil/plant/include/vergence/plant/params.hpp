@@ -58,11 +58,11 @@ struct CurrentSenseParams {
 };
 
 // Incremental quadrature encoder.
-enum class EncoderMount : std::uint8_t { kMotor, kOutput };
+enum class EncoderMount : std::uint8_t { motor, output };
 
 struct EncoderParams {
   std::int64_t counts_per_rev = 4096;  // quadrature counts per revolution of the shaft it is on
-  EncoderMount mount = EncoderMount::kMotor;
+  EncoderMount mount = EncoderMount::motor;
   double index_angle_rad = 0.0;    // shaft angle of the once-per-rev index mark
   double noise_rad = 0.0;          // Gaussian jitter on the sensed shaft angle (std dev, rad)
   double glitch_rate_hz = 0.0;     // mean rate of spurious/missed-count events
@@ -70,13 +70,13 @@ struct EncoderParams {
 };
 
 // A limit switch on the output angle, with hysteresis.
-enum class LimitSide : std::uint8_t { kBelow, kAbove };
+enum class LimitSide : std::uint8_t { below, above };
 
 struct LimitSwitchParams {
   std::string name = "limit";
-  double position_rad = 0.0;           // trips when the output reaches this angle ...
-  LimitSide side = LimitSide::kAbove;  // ... from below (kAbove: trips at θ ≥ position) or above
-  double hysteresis_rad = 0.0;         // releases only this far back inside
+  double position_rad = 0.0;          // trips when the output reaches this angle ...
+  LimitSide side = LimitSide::above;  // ... from below (kAbove: trips at θ ≥ position) or above
+  double hysteresis_rad = 0.0;        // releases only this far back inside
 };
 
 struct AxisParams {
@@ -95,8 +95,8 @@ struct AxisParams {
 // Vehicle kinematics (the interfaces file's bicycle model, reference point the rear axle centre):
 // φ' = v·tan(s)/L, x' = v·sin φ, z' = v·cos φ.
 enum class VehicleKinematics : std::uint8_t {
-  kBicycle,   // rear wheel driven, front wheel steered: v = rim speed of the drive wheel
-  kTricycle,  // front wheel steered and driven: v = rim speed · cos(s) at the rear axle
+  bicycle,   // rear wheel driven, front wheel steered: v = rim speed of the drive wheel
+  tricycle,  // front wheel steered and driven: v = rim speed · cos(s) at the rear axle
 };
 
 struct VehicleSlipParams {
@@ -116,7 +116,7 @@ struct VehiclePose {
 
 struct VehicleParams {
   bool enabled = true;
-  VehicleKinematics kinematics = VehicleKinematics::kBicycle;
+  VehicleKinematics kinematics = VehicleKinematics::bicycle;
   double wheelbase_m = 0.5;
   double wheel_radius_m = 0.1;
   std::string steering_axis = "steering";  // the axis whose output angle is the steering angle

@@ -25,14 +25,14 @@ struct Quad {
   double brightness = 1.0;  // multiplies the texture (shading of this face)
 };
 
-enum class LandmarkKind { kKnown, kObstacle };
+enum class LandmarkKind { known, obstacle };
 
 // A labelled 3D point: a known landmark (enters the map with zero covariance) or an obstacle
 // the robot must steer around (radius_m on the ground).
 struct Landmark {
   std::string label;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  LandmarkKind kind = LandmarkKind::kKnown;
+  LandmarkKind kind = LandmarkKind::known;
   double radius_m = 0.0;
 };
 

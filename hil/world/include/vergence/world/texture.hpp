@@ -13,8 +13,8 @@
 namespace vergence::world {
 
 struct TextureSpec {
-  enum class Kind { kUniform, kNoise, kChecker, kBricks, kImage };
-  Kind kind = Kind::kNoise;
+  enum class Kind { uniform, noise, checker, bricks, image };
+  Kind kind = Kind::noise;
   double tile_m = 1.0;          // physical size of one tile (image: its width)
   double texels_per_m = 256.0;  // procedural resolution
   std::uint32_t seed = 1;

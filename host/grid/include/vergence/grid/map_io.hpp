@@ -25,7 +25,7 @@ class MapFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class MapMode { kTrinary, kScale, kRaw };
+enum class MapMode { trinary, scale, raw };
 
 struct MapMetadata {
   std::string image;  // as written in the YAML (relative to the YAML's folder unless absolute)
@@ -34,7 +34,7 @@ struct MapMetadata {
   double occupied_thresh = 0.65;
   double free_thresh = 0.196;
   bool negate = false;
-  MapMode mode = MapMode::kTrinary;
+  MapMode mode = MapMode::trinary;
 };
 
 // A grey image, row 0 at the top.
@@ -73,9 +73,9 @@ std::vector<std::int8_t> cells_from_grid(const OccupancyGrid& grid);
 OccupancyGrid load_map(const std::filesystem::path& yaml_path);
 
 struct SaveOptions {
-  int occupied_threshold = 65;       // cell value >= this is written occupied (0)
-  int free_threshold = 25;           // cell value <= this is written free (254)
-  MapMode mode = MapMode::kTrinary;  // kScale writes 255 - round(2.55 value) for known cells
+  int occupied_threshold = 65;      // cell value >= this is written occupied (0)
+  int free_threshold = 25;          // cell value <= this is written free (254)
+  MapMode mode = MapMode::trinary;  // kScale writes 255 - round(2.55 value) for known cells
 };
 // Writes <yaml_path> and <yaml_path stem>.pgm beside it, as map_saver does.
 void save_map(const OccupancyGrid& grid, const std::filesystem::path& yaml_path,

@@ -36,18 +36,18 @@ struct Waypoint {
 
 // Which side of a landmark the robot keeps to. "Keep left of A" (kLeft): the robot passes A on
 // the left of A as seen along the direction of travel, i.e. with A on the robot's right.
-enum class Side { kLeft, kRight };
+enum class Side { left, right };
 
 struct ObstacleRule {
   std::string landmark;      // label of a landmark in the map
-  Side side = Side::kLeft;   // the side of the landmark that the robot keeps to
+  Side side = Side::left;    // the side of the landmark that the robot keeps to
   double clearance_m = 0.6;  // distance from the landmark of the point steered at to pass it
   int line = 0;              // 1-based line of `of` in the plan file (0: built in code)
 };
 
 enum class MotionMode {
-  kContinuous,  // drive without stopping (§VI)
-  kSteps,       // stop after every step_m, so the head can change fixation (§VI, §VIII)
+  continuous,  // drive without stopping (§VI)
+  steps,       // stop after every step_m, so the head can change fixation (§VI, §VIII)
 };
 
 struct Plan {
@@ -55,7 +55,7 @@ struct Plan {
   std::vector<Waypoint> waypoints;  // at least one
   double arrive_tolerance_m = 0.15;
   double speed_mps = 0.3;  // > 0
-  MotionMode mode = MotionMode::kContinuous;
+  MotionMode mode = MotionMode::continuous;
   double step_m = 1.0;  // kSteps: stop after every step_m travelled
   int laps = 1;         // the waypoint list is driven this many times (round trips)
   std::vector<ObstacleRule> rules;

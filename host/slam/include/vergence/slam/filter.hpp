@@ -23,15 +23,15 @@ namespace vergence::slam {
 
 /// How a feature entered the map.
 enum class FeatureKind : std::uint8_t {
-  kEstimated,  ///< initialised from a measurement (inverse model)
-  kPrior,      ///< given position with a given world-frame covariance, uncorrelated with the rest
-  kKnown,      ///< known landmark: zero covariance, never moved by an update
+  estimated,  ///< initialised from a measurement (inverse model)
+  prior,      ///< given position with a given world-frame covariance, uncorrelated with the rest
+  known,      ///< known landmark: zero covariance, never moved by an update
 };
 
 /// Book-keeping of one feature (the map upkeep reads the counts).
 struct FeatureRecord {
   FeatureId id = 0;
-  FeatureKind kind = FeatureKind::kEstimated;
+  FeatureKind kind = FeatureKind::estimated;
   /// World-frame vector from the sensor to the feature at initialisation (the visibility test
   /// compares the current viewpoint with it); empty when unknown.
   std::optional<Vec3> view_at_init;

@@ -25,15 +25,17 @@ struct FeatureInitialisation {
   Mat3 G_meas = Mat3::Zero();
 };
 
-/// Why a feature is not expected to be measurable from a viewpoint (bit flags; 0 = visible).
-enum VisibilityFlag : std::uint32_t {
-  kVisible = 0,
-  kPanLimit = 1u << 0,
-  kElevationLimit = 1u << 1,
-  kVergenceLimit = 1u << 2,  ///< too close (vergence beyond the joint limit) or degenerate
-  kLengthRatio = 1u << 3,    ///< |h| / |h_init| outside [1/ratio, ratio]
-  kViewingAngle = 1u << 4,   ///< angle between h and h_init above the limit
-};
+/// Why a feature is not expected to be measurable from a viewpoint: visibility bits, 0 = visible
+/// (bit-flag constants, like headlink's axis_fault bits).
+inline constexpr std::uint32_t kVisible = 0;
+inline constexpr std::uint32_t kPanLimit = 1U << 0;
+inline constexpr std::uint32_t kElevationLimit = 1U << 1;
+/// Too close (vergence beyond the joint limit) or degenerate.
+inline constexpr std::uint32_t kVergenceLimit = 1U << 2;
+/// |h| / |h_init| outside [1/ratio, ratio].
+inline constexpr std::uint32_t kLengthRatio = 1U << 3;
+/// The angle between h and h_init above the limit.
+inline constexpr std::uint32_t kViewingAngle = 1U << 4;
 
 class PointMeasurementModel {
  public:
@@ -50,7 +52,7 @@ class PointMeasurementModel {
   /// The world-frame vector from the sensor to the feature (stored at initialisation for the
   /// visibility test).
   virtual Vec3 view_vector(const PoseVector& pose, const Vec3& feature) const = 0;
-  /// Expected matchability from this viewpoint (VisibilityFlag bits, 0 = visible). view_at_init
+  /// Expected matchability from this viewpoint (visibility bits, 0 = visible). view_at_init
   /// is the view_vector() at initialisation, or nullptr if unknown (then only the joint limits
   /// are tested).
   virtual std::uint32_t visibility(const PoseVector& pose, const Vec3& feature,

@@ -27,7 +27,7 @@ struct SelectionOptions {
 
 struct FeatureScore {
   FeatureId id = 0;
-  std::uint32_t visibility = kVisible;  ///< VisibilityFlag bits, 0 = visible
+  std::uint32_t visibility = kVisible;  ///< visibility bits (head_model.hpp), 0 = visible
   double volume = 0.0;                  ///< V_S (0 when not visible)
   Mat3 S = Mat3::Zero();
 };

@@ -22,10 +22,10 @@ std::vector<std::string> expand_glob(const std::string& pattern);
 
 enum class CalibrationModel {
   // Each camera alone (k1 k2 p1 p2 k3, own focal lengths), then everything refined jointly.
-  kPerCameraThenJoint,
+  per_camera_then_joint,
   // The constraints of OpenCV's samples/cpp/stereo_calib.cpp: one focal length for both
   // cameras, fixed aspect ratio, no tangential distortion, rational model with k3..k5 fixed.
-  kOpenCvSample,
+  opencv_sample,
 };
 
 struct StereoCalibrationResult {
@@ -45,6 +45,6 @@ struct StereoCalibrationResult {
 StereoCalibrationResult calibrate_stereo(
     const std::vector<std::string>& left_images, const std::vector<std::string>& right_images,
     const ChessboardSpec& board, int min_pairs = 3,
-    CalibrationModel model = CalibrationModel::kPerCameraThenJoint);
+    CalibrationModel model = CalibrationModel::per_camera_then_joint);
 
 }  // namespace vergence::vision

@@ -28,21 +28,21 @@ struct FrontEndOptions {
 };
 
 enum class MeasureFailure {
-  kNone = 0,
-  kLeftNotFound,
-  kRightNotFound,
-  kStereoInconsistent,  // matches exist but do not satisfy the epipolar coupling
-  kNoTriangulation,     // rays parallel or behind a camera
+  none = 0,
+  left_not_found,
+  right_not_found,
+  stereo_inconsistent,  // matches exist but do not satisfy the epipolar coupling
+  no_triangulation,     // rays parallel or behind a camera
 };
 const char* to_string(MeasureFailure f);
 
 struct FeatureMeasurement {
-  MeasureFailure failure = MeasureFailure::kNone;
+  MeasureFailure failure = MeasureFailure::none;
   PatchMatch left;
   PatchMatch right;
   double epipolar_error_px = 0.0;
   IdealMeasurement measurement;  // valid when ok()
-  bool ok() const { return failure == MeasureFailure::kNone; }
+  bool ok() const { return failure == MeasureFailure::none; }
 };
 
 // Distance (right-image pixels) of px_right from the epipolar line of px_left at joint angles q.
@@ -68,18 +68,18 @@ struct AcquiredFeature {
 };
 
 enum class AcquireFailure {
-  kNone = 0,
-  kNoCandidate,    // nothing textured enough in the search region
-  kNoStereoMatch,  // epipolar search found nothing under the threshold
-  kLost,           // the patch was not found again after a saccade
-  kNoTriangulation,
+  none = 0,
+  no_candidate,     // nothing textured enough in the search region
+  no_stereo_match,  // epipolar search found nothing under the threshold
+  lost,             // the patch was not found again after a saccade
+  no_triangulation,
 };
 const char* to_string(AcquireFailure f);
 
 struct AcquireResult {
-  AcquireFailure failure = AcquireFailure::kNone;
+  AcquireFailure failure = AcquireFailure::none;
   AcquiredFeature feature;
-  bool ok() const { return failure == AcquireFailure::kNone; }
+  bool ok() const { return failure == AcquireFailure::none; }
 };
 
 // Acquisition: strongest Shi-Tomasi patch in `region` of the left image, epipolar match in
@@ -92,7 +92,7 @@ AcquireResult acquire_feature(const HeadModel& head, const StereoFrame& frame,
 // The first two steps only (no head motion): candidate in the left image and its epipolar
 // match in the right, triangulated. Used by acquire_feature and by the benchmark.
 struct StereoCandidate {
-  AcquireFailure failure = AcquireFailure::kNone;
+  AcquireFailure failure = AcquireFailure::none;
   PatchCandidate left;
   PatchMatch right;
   cv::Mat patch;

@@ -50,19 +50,19 @@ cv::Rect central_region(cv::Size image, double fraction = 0.5);
 cv::Mat extract_patch(const cv::Mat& gray, const Eigen::Vector2d& centre_px, int patch_size_px);
 
 enum class MatchFailure {
-  kNone = 0,
-  kOutsideImage,  // the search region does not overlap the image
-  kFlatPatch,     // the saved patch has too little texture
-  kNoMatch,       // nothing in the region under the NSSD threshold
+  none = 0,
+  outside_image,  // the search region does not overlap the image
+  flat_patch,     // the saved patch has too little texture
+  no_match,       // nothing in the region under the NSSD threshold
 };
 const char* to_string(MatchFailure f);
 
 struct PatchMatch {
-  MatchFailure failure = MatchFailure::kNone;
+  MatchFailure failure = MatchFailure::none;
   Eigen::Vector2d position_px = Eigen::Vector2d::Zero();  // sub-pixel patch centre
   double nssd = 4.0;                                      // of the best window
   int windows_searched = 0;
-  bool ok() const { return failure == MatchFailure::kNone; }
+  bool ok() const { return failure == MatchFailure::none; }
 };
 
 // Searches the n_sigma ellipse of `ellipse` (centre, covariance in px^2) for the patch.

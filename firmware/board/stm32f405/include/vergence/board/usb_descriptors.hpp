@@ -25,13 +25,12 @@ inline constexpr std::uint8_t kBulkInEp = 0x81;
 inline constexpr std::uint16_t kMaxPacket = 64;
 inline constexpr std::size_t kSerialChars = 24;  ///< 96-bit unique id as hex
 
-enum StringIndex : std::uint8_t {
-  kLangIds = 0,
-  kManufacturerIndex = 1,
-  kProductIndex = 2,
-  kSerialIndex = 3,
-  kInterfaceIndex = 4,
-};
+// String descriptor indices (USB 2.0 §9.6.7): constants, like the endpoint addresses above.
+inline constexpr std::uint8_t kLangIds = 0;
+inline constexpr std::uint8_t kManufacturerIndex = 1;
+inline constexpr std::uint8_t kProductIndex = 2;
+inline constexpr std::uint8_t kSerialIndex = 3;
+inline constexpr std::uint8_t kInterfaceIndex = 4;
 
 /// Device descriptor (18 bytes). bcdDevice carries the firmware version as 0xMMmp
 /// (major, minor << 4 | patch, each nibble saturated).

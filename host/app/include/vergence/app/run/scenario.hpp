@@ -42,7 +42,7 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class FixationPolicy { kSwitching, kTrack, kScripted };
+enum class FixationPolicy { switching, track, scripted };
 
 struct PriorLandmark {
   std::string label;
@@ -59,7 +59,7 @@ struct Scenario {
   std::filesystem::path plan;
   double max_sim_time_s = 300.0;
   double frame_rate_hz = 10.0;
-  FixationPolicy fixation = FixationPolicy::kSwitching;
+  FixationPolicy fixation = FixationPolicy::switching;
   int min_visible_features = 2;
   int delete_min_attempts = 10;
   bool set_head_limits = false;
