@@ -7,5 +7,5 @@
 add_library(vergence_active src/active_mapper.cpp)
 add_library(vergence::active ALIAS vergence_active)
 target_include_directories(vergence_active PUBLIC include)
-target_link_libraries(vergence_active PUBLIC vergence::slam Eigen3::Eigen)
+target_link_libraries(vergence_active PUBLIC vergence::slam vergence::common Eigen3::Eigen)
 vergence_warnings(vergence_active)

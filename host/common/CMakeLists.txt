@@ -1,6 +1,6 @@
-# vergence::common — the few things every host library shares. For now one: reading a config or
-# map file with the checks every reader needs (a regular file, a bounded size). Header-only,
-# standard library only.
+# vergence::common — the few things every host library shares: the ground pose and the head's
+# joint angles (pose.hpp), and reading a config or map file with the checks every reader needs (a
+# regular file, a bounded size). Header-only, standard library only.
 add_library(vergence_common INTERFACE)
 add_library(vergence::common ALIAS vergence_common)
 target_include_directories(vergence_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)

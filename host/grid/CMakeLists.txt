@@ -14,6 +14,6 @@ add_library(vergence_grid
   src/world2d.cpp)
 add_library(vergence::grid ALIAS vergence_grid)
 target_include_directories(vergence_grid PUBLIC include)
-target_link_libraries(vergence_grid PUBLIC Eigen3::Eigen ${OpenCV_LIBS} PRIVATE vergence::common yaml-cpp)
+target_link_libraries(vergence_grid PUBLIC vergence::common Eigen3::Eigen ${OpenCV_LIBS} PRIVATE yaml-cpp)
 target_include_directories(vergence_grid SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 vergence_warnings(vergence_grid)

@@ -7,5 +7,5 @@ add_library(vergence_nav
   src/navigator.cpp)
 add_library(vergence::nav ALIAS vergence_nav)
 target_include_directories(vergence_nav PUBLIC include)
-target_link_libraries(vergence_nav PUBLIC vergence::slam PRIVATE vergence::common yaml-cpp)
+target_link_libraries(vergence_nav PUBLIC vergence::slam vergence::common PRIVATE yaml-cpp)
 vergence_warnings(vergence_nav)

@@ -9,5 +9,5 @@ add_library(vergence_slam
   src/lookahead.cpp)
 add_library(vergence::slam ALIAS vergence_slam)
 target_include_directories(vergence_slam PUBLIC include)
-target_link_libraries(vergence_slam PUBLIC Eigen3::Eigen)
+target_link_libraries(vergence_slam PUBLIC vergence::common Eigen3::Eigen)
 vergence_warnings(vergence_slam)

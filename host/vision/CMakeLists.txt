@@ -10,6 +10,6 @@ add_library(vergence_vision
   src/video_source.cpp)
 add_library(vergence::vision ALIAS vergence_vision)
 target_include_directories(vergence_vision PUBLIC include)
-target_link_libraries(vergence_vision PUBLIC Eigen3::Eigen ${OpenCV_LIBS} PRIVATE vergence::common yaml-cpp)
+target_link_libraries(vergence_vision PUBLIC vergence::common Eigen3::Eigen ${OpenCV_LIBS} PRIVATE yaml-cpp)
 target_include_directories(vergence_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 vergence_warnings(vergence_vision)

@@ -41,7 +41,7 @@ struct Setup {
 
   Setup() {
     // The fixated feature: the centre of the left image, looking at the left wall.
-    const vision::JointAngles q{0.5, 0.0, 0.05, 0.05};
+    const vergence::common::HeadAngles q{0.5, 0.0, 0.05, 0.05};
     const auto im = renderer.render_stereo(rig, {0.0, 0.0, 0.0}, {0.5, 0.0, 0.05, 0.05}, 0.0);
     frame.left = im.left;
     frame.right = im.right;

@@ -22,9 +22,9 @@ struct Corridor {
   world::Renderer renderer{scene};
   // Looking at the left wall a little ahead, fixating at 1.8 m.
   world::GroundPose robot{0.0, 1.0, 0.0};
-  vision::JointAngles joints{0.5, 0.0, 0.05, 0.05};
+  vergence::common::HeadAngles joints{0.5, 0.0, 0.05, 0.05};
 
-  vision::StereoFrame expose(const vision::JointAngles& q) {
+  vision::StereoFrame expose(const vergence::common::HeadAngles& q) {
     const auto im = renderer.render_stereo(
         rig, robot, {q.pan_rad, q.elevation_rad, q.vergence_left_rad, q.vergence_right_rad}, 0.0);
     vision::StereoFrame f;
@@ -72,7 +72,7 @@ void BM_MeasureFeature(benchmark::State& state) {
   const vision::StereoFrame f = c.expose(c.joints);
   const auto acquired =
       vision::acquire_feature(c.head, f, vision::central_region(f.left.size()),
-                              [&](const vision::JointAngles& q) { return c.expose(q); });
+                              [&](const vergence::common::HeadAngles& q) { return c.expose(q); });
   if (!acquired.ok()) {
     state.SkipWithError("acquisition failed in the corridor frame");
     return;

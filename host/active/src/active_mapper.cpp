@@ -52,9 +52,9 @@ ActiveMapper::ActiveMapper(FrontEnd& front, ActiveMapperOptions options)
 // --- estimation -------------------------------------------------------------------------------
 
 void ActiveMapper::predict() {
-  const Odometry now = front_.odometry();
-  const PoseVector a{last_odometry_.x_m, last_odometry_.z_m, last_odometry_.heading_rad};
-  const PoseVector b{now.x_m, now.z_m, now.heading_rad};
+  const common::GroundPose now = front_.odometry();
+  const PoseVector a{last_odometry_.x_m, last_odometry_.z_m, last_odometry_.phi_rad};
+  const PoseVector b{now.x_m, now.z_m, now.phi_rad};
   last_odometry_ = now;
   const slam::OdometryIncrement u = slam::increment_between(a, b);
   filter_.predict(odometry_model_.step(filter_.pose(), u));
@@ -90,12 +90,12 @@ Vec3 ActiveMapper::in_robot(const Vec3& world_point) const {
 }
 
 // Joint angles that fixate a feature from the current estimate.
-HeadAngles ActiveMapper::fixation_of(FeatureId id) const {
+common::HeadAngles ActiveMapper::fixation_of(FeatureId id) const {
   return front_.fixation_of(in_robot(filter_.feature_position(id)));
 }
 
 // Commands a saccade and marks the head busy until it has arrived.
-bool ActiveMapper::look_at(const HeadAngles& q) {
+bool ActiveMapper::look_at(const common::HeadAngles& q) {
   const std::optional<double> d = front_.saccade(q);
   if (!d) {
     ++counters_.saccades_refused;
@@ -105,7 +105,7 @@ bool ActiveMapper::look_at(const HeadAngles& q) {
   return true;
 }
 
-void ActiveMapper::look_and_wait(const HeadAngles& q) {
+void ActiveMapper::look_and_wait(const common::HeadAngles& q) {
   if (look_at(q)) front_.wait_until(std::max(front_.now_s(), head_busy_until_));
 }
 
@@ -187,12 +187,13 @@ void ActiveMapper::acquire_features(int wanted) {
 // Looks at q and initialises the strongest feature in the central `region_fraction` of the
 // left image (§III: Shi-Tomasi patch, epipolar match, fixation iterations); its truth is the
 // scene point it was fixated on. None, and counted, if the acquisition failed.
-std::optional<FeatureId> ActiveMapper::acquire_at(const HeadAngles& q, double region_fraction,
+std::optional<FeatureId> ActiveMapper::acquire_at(const common::HeadAngles& q,
+                                                  double region_fraction,
                                                   const std::string& label) {
   look_and_wait(q);
   front_.capture();
   const std::optional<Acquisition> a =
-      front_.acquire(region_fraction, [this](const HeadAngles& next) {
+      front_.acquire(region_fraction, [this](const common::HeadAngles& next) {
         look_and_wait(next);
         front_.capture();
       });
@@ -343,7 +344,7 @@ void ActiveMapper::choose_fixation(bool moving) {
     return;
   }
   // §V-B: the options are staying and a saccade to each other visible feature.
-  const HeadAngles now = front_.head_angles();
+  const common::HeadAngles now = front_.head_angles();
   fixation_options_.assign(1, {*fixated_, 0});
   int horizon = 1;
   for (const auto& r : filter_.features()) {

@@ -32,7 +32,7 @@ Vec left_of(const Vec& a) {
   return {a.z, -a.x};
 }
 
-Waypoint position_of(const Pose2& pose) {
+Waypoint position_of(const common::GroundPose& pose) {
   return {pose.x_m, pose.z_m};
 }
 
@@ -62,13 +62,14 @@ void check_limits(const VehicleLimits& limits, const NavOptions& options,
 
 }  // namespace
 
-double bearing_to(const Pose2& pose, const Waypoint& target) {
+double bearing_to(const common::GroundPose& pose, const Waypoint& target) {
   const Vec d = target - position_of(pose);
   // The heading of the vector d is atan2(dx, dz) (from +z towards +x).
   return slam::wrap_angle(std::atan2(d.x, d.z) - pose.phi_rad);
 }
 
-double steer_towards(const Pose2& pose, const Waypoint& target, const VehicleLimits& limits) {
+double steer_towards(const common::GroundPose& pose, const Waypoint& target,
+                     const VehicleLimits& limits) {
   const double d = norm(target - position_of(pose));
   if (!(d > kTinyM)) return 0.0;
   const double alpha = bearing_to(pose, target);
@@ -180,7 +181,8 @@ double Navigator::speed_for(double alpha_rad, const Waypoint& position) const {
   return v;
 }
 
-DriveCommand Navigator::update(const Pose2& estimate, std::span<const LandmarkEstimate> landmarks) {
+DriveCommand Navigator::update(const common::GroundPose& estimate,
+                               std::span<const LandmarkEstimate> landmarks) {
   DriveCommand cmd;
   const Waypoint position = position_of(estimate);
   const bool usable =

@@ -41,13 +41,13 @@ Eigen::Isometry3d eye_from_camera() {
   return T;
 }
 
-JointAngles add(const JointAngles& q, const Eigen::Vector4d& d) {
+common::HeadAngles add(const common::HeadAngles& q, const Eigen::Vector4d& d) {
   return {q.pan_rad + d[0], q.elevation_rad + d[1], q.vergence_left_rad + d[2],
           q.vergence_right_rad + d[3]};
 }
 
 // Normalised image coordinates of a robot-frame point in both cameras (4-vector).
-Eigen::Vector4d centre_residual(const HeadGeometry& g, const JointAngles& q,
+Eigen::Vector4d centre_residual(const HeadGeometry& g, const common::HeadAngles& q,
                                 const Eigen::Vector3d& p) {
   const CameraPoses poses = camera_poses(g, q);
   const Eigen::Vector3d l = poses.left.inverse() * p;
@@ -61,7 +61,7 @@ Eigen::Vector3d head_centre(const HeadGeometry& g) {
   return {0.0, g.head_height_m, 0.0};
 }
 
-CameraPoses camera_poses(const HeadGeometry& g, const JointAngles& q) {
+CameraPoses camera_poses(const HeadGeometry& g, const common::HeadAngles& q) {
   const Eigen::Isometry3d pan =
       translation(head_centre(g) + g.pan_axis_offset_m) * rot_y(q.pan_rad);
   const Eigen::Isometry3d elev = pan * translation(g.elevation_offset_m) * rot_x(-q.elevation_rad);
@@ -91,9 +91,9 @@ Eigen::Vector3d ideal_point(const IdealAngles& a, double interocular_m) {
                                  ce * std::cos(a.pan_rad)};
 }
 
-JointAngles fixate(const HeadGeometry& g, const Eigen::Vector3d& point_robot) {
+common::HeadAngles fixate(const HeadGeometry& g, const Eigen::Vector3d& point_robot) {
   const IdealAngles a = ideal_angles(point_robot - head_centre(g), g.interocular_m);
-  JointAngles q{a.pan_rad, a.elevation_rad, a.vergence_rad, a.vergence_rad};
+  common::HeadAngles q{a.pan_rad, a.elevation_rad, a.vergence_rad, a.vergence_rad};
   // Gauss-Newton on the normalised image-centre residuals of both cameras.
   for (int it = 0; it < 20; ++it) {
     const Eigen::Vector4d r = centre_residual(g, q, point_robot);
@@ -114,7 +114,7 @@ JointAngles fixate(const HeadGeometry& g, const Eigen::Vector3d& point_robot) {
   return q;
 }
 
-std::optional<Eigen::Vector3d> triangulate(const HeadModel& head, const JointAngles& q,
+std::optional<Eigen::Vector3d> triangulate(const HeadModel& head, const common::HeadAngles& q,
                                            const Eigen::Vector2d& px_left,
                                            const Eigen::Vector2d& px_right) {
   const CameraPoses poses = camera_poses(head.geometry, q);
@@ -136,14 +136,14 @@ std::optional<Eigen::Vector3d> triangulate(const HeadModel& head, const JointAng
   return 0.5 * ((oL + s * dL) + (oR + t * dR));
 }
 
-StereoProjection project(const HeadModel& head, const JointAngles& q,
+StereoProjection project(const HeadModel& head, const common::HeadAngles& q,
                          const Eigen::Vector3d& point_robot) {
   const CameraPoses poses = camera_poses(head.geometry, q);
   return {head.left.project(poses.left.inverse() * point_robot),
           head.right.project(poses.right.inverse() * point_robot)};
 }
 
-std::optional<IdealMeasurement> measure_ideal(const HeadModel& head, const JointAngles& q,
+std::optional<IdealMeasurement> measure_ideal(const HeadModel& head, const common::HeadAngles& q,
                                               const Eigen::Vector2d& px_left,
                                               const Eigen::Vector2d& px_right,
                                               const MeasurementNoiseOptions& noise) {
@@ -151,7 +151,7 @@ std::optional<IdealMeasurement> measure_ideal(const HeadModel& head, const Joint
   const double I = head.geometry.interocular_m;
   using Vec8 = Eigen::Matrix<double, 8, 1>;
   const auto f = [&](const Vec8& x) -> std::optional<Eigen::Vector3d> {
-    const JointAngles qq{x[4], x[5], x[6], x[7]};
+    const common::HeadAngles qq{x[4], x[5], x[6], x[7]};
     const auto p = triangulate(head, qq, {x[0], x[1]}, {x[2], x[3]});
     if (!p) return std::nullopt;
     return ideal_angles(*p - centre, I).vector();
@@ -190,7 +190,7 @@ std::optional<IdealMeasurement> measure_ideal(const HeadModel& head, const Joint
   return m;
 }
 
-std::optional<StereoEllipses> project_innovation(const HeadModel& head, const JointAngles& q,
+std::optional<StereoEllipses> project_innovation(const HeadModel& head, const common::HeadAngles& q,
                                                  const IdealAngles& predicted,
                                                  const Eigen::Matrix3d& S) {
   const Eigen::Vector3d centre = head_centre(head.geometry);

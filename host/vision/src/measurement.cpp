@@ -36,7 +36,7 @@ const char* to_string(AcquireFailure f) {
   return "unknown";
 }
 
-double epipolar_error_px(const HeadModel& head, const JointAngles& q,
+double epipolar_error_px(const HeadModel& head, const common::HeadAngles& q,
                          const Eigen::Vector2d& px_left, const Eigen::Vector2d& px_right) {
   const CameraPoses poses = camera_poses(head.geometry, q);
   const Eigen::Isometry3d right_from_left = poses.right.inverse() * poses.left;

@@ -239,7 +239,7 @@ PatchMatch search_ellipse(const cv::Mat& gray, const cv::Mat& patch, const Image
 }
 
 PatchMatch search_epipolar(const cv::Mat& right_gray, const cv::Mat& patch, const HeadModel& head,
-                           const JointAngles& q, const Eigen::Vector2d& left_px,
+                           const common::HeadAngles& q, const Eigen::Vector2d& left_px,
                            const PatchOptions& opts) {
   PatchMatch out;
   CV_Assert(right_gray.type() == CV_8UC1 && patch.type() == CV_8UC1 && patch.rows == patch.cols);

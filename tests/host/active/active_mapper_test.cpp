@@ -25,13 +25,13 @@ class GeometryFrontEnd : public active::FrontEnd {
 
   // The scene: points the cameras can acquire (in the order they are asked for) and measure.
   std::vector<Vec3> acquirable;
-  active::Odometry pose;  // the true pose; odometry reports it exactly
+  common::GroundPose pose;  // the true pose; odometry reports it exactly
   bool measurements_fail = false;
   bool refuse_saccades = false;
   double saccade_s = 0.05;
 
   // What the policy did.
-  std::vector<active::HeadAngles> saccades;
+  std::vector<common::HeadAngles> saccades;
   std::vector<double> acquisition_pans;  // the pan of the look that started each acquisition
   std::map<FeatureId, Vec3> truth;       // each adopted or learnt feature's true point
   std::set<FeatureId> forgotten;
@@ -41,16 +41,16 @@ class GeometryFrontEnd : public active::FrontEnd {
   double now_s() const override { return t_; }
   void wait_until(double t_s) override { t_ = std::max(t_, t_s); }
   void stop() override { ++stops; }
-  active::Odometry odometry() const override { return pose; }
-  active::HeadAngles head_angles() const override { return head_; }
-  active::HeadAngles fixation_of(const Vec3& p) const override {
+  common::GroundPose odometry() const override { return pose; }
+  common::HeadAngles head_angles() const override { return head_; }
+  common::HeadAngles fixation_of(const Vec3& p) const override {
     const Vec3 h = model_.predict(slam::PoseVector::Zero(), p).h;  // zero pose: R = W
     return {h[0], h[1], h[2], h[2]};
   }
-  double saccade_duration(const active::HeadAngles& a, const active::HeadAngles& b) const override {
+  double saccade_duration(const common::HeadAngles& a, const common::HeadAngles& b) const override {
     return 0.1 * std::abs(a.pan_rad - b.pan_rad);
   }
-  std::optional<double> saccade(const active::HeadAngles& q) override {
+  std::optional<double> saccade(const common::HeadAngles& q) override {
     saccades.push_back(q);
     if (refuse_saccades) return std::nullopt;
     head_ = q;
@@ -62,7 +62,7 @@ class GeometryFrontEnd : public active::FrontEnd {
     return model_.predict(true_pose(), truth.at(id)).h;
   }
   std::optional<active::Acquisition> acquire(
-      double, const std::function<void(const active::HeadAngles&)>& look) override {
+      double, const std::function<void(const common::HeadAngles&)>& look) override {
     acquisition_pans.push_back(head_.pan_rad);
     if (next_ >= acquirable.size()) return std::nullopt;
     const Vec3 p = acquirable[next_++];
@@ -85,16 +85,16 @@ class GeometryFrontEnd : public active::FrontEnd {
   int captures() const { return captures_; }
 
  private:
-  slam::PoseVector true_pose() const { return {pose.x_m, pose.z_m, pose.heading_rad}; }
+  slam::PoseVector true_pose() const { return {pose.x_m, pose.z_m, pose.phi_rad}; }
   Vec3 in_robot(const Vec3& p) const {
     const double dx = p.x() - pose.x_m, dz = p.z() - pose.z_m;
-    const double c = std::cos(pose.heading_rad), s = std::sin(pose.heading_rad);
+    const double c = std::cos(pose.phi_rad), s = std::sin(pose.phi_rad);
     return {dx * c - dz * s, p.y(), dx * s + dz * c};
   }
 
   slam::IdealisedHeadModel model_;
   double t_ = 0.0;
-  active::HeadAngles head_;
+  common::HeadAngles head_;
   std::size_t next_ = 0;
   Vec3 pending_ = Vec3::Zero();
   int captures_ = 0;

@@ -41,14 +41,14 @@ TEST_F(ClientRobotOnEmulator, NoMotionIsCommandedWhileTheEstopIsEngaged) {
   const double truth0 = node.pan_rad();
   allowed = false;
   EXPECT_THROW(robot.drive(0.0, 0.2), EmergencyStop);
-  EXPECT_THROW(robot.saccade(vision::JointAngles{0.2, 0.0, 0.05, 0.05}), EmergencyStop);
+  EXPECT_THROW(robot.saccade(common::HeadAngles{0.2, 0.0, 0.05, 0.05}), EmergencyStop);
   robot.wait_until(robot.now_s() + 0.5);
   EXPECT_NEAR(node.pan_rad(), truth0, 0.002);  // the head did not move
   EXPECT_NEAR(robot.head_angles().pan_rad, pan0, 0.002);
   EXPECT_EQ(robot.stats().saccades_planned, 0u);
   EXPECT_NO_THROW(robot.stop());  // stopping is always allowed
   allowed = true;
-  EXPECT_GT(robot.saccade(vision::JointAngles{0.2, 0.0, 0.05, 0.05}), 0.0);
+  EXPECT_GT(robot.saccade(common::HeadAngles{0.2, 0.0, 0.05, 0.05}), 0.0);
   robot.wait_until(robot.now_s() + 0.6);
   EXPECT_NEAR(robot.head_angles().pan_rad, 0.2, 0.005);
   EXPECT_NEAR(node.pan_rad() - truth0, 0.2 - pan0, 0.005);

@@ -23,15 +23,15 @@ class FiniteCameraRobot final : public RobotPort {
     }
   }
   HeadLimits head_limits() override { return {{8, 150}, {8, 150}, {8, 150}, 10000}; }
-  double saccade(const vision::JointAngles& q) override {
+  double saccade(const common::HeadAngles& q) override {
     q_ = q;
     ++saccades;
     return 0.05;
   }
-  vision::JointAngles head_angles() const override { return q_; }
+  common::HeadAngles head_angles() const override { return q_; }
   void drive(double, double speed_mps) override { speed_ = speed_mps; }
   void stop() override { speed_ = 0.0; }
-  OdometryPose odometry() const override { return odo_; }
+  common::GroundPose odometry() const override { return odo_; }
   vision::StereoFrame capture() override {
     if (frames_left_-- <= 0) throw CamerasEnded{"test recording"};
     vision::StereoFrame f;
@@ -48,8 +48,8 @@ class FiniteCameraRobot final : public RobotPort {
   int frames_left_;
   double t_ = 0.0;
   double speed_ = 0.0;
-  vision::JointAngles q_;
-  OdometryPose odo_;
+  common::HeadAngles q_;
+  common::GroundPose odo_;
 };
 
 // The pipeline on a plan straight ahead for 5 m, at most 60 s.
@@ -75,11 +75,11 @@ class EstopRobot final : public RobotPort {
   double now_s() const override { return inner_.now_s(); }
   void wait_until(double t_s) override { inner_.wait_until(t_s); }
   HeadLimits head_limits() override { return inner_.head_limits(); }
-  double saccade(const vision::JointAngles& q) override {
+  double saccade(const common::HeadAngles& q) override {
     check();
     return inner_.saccade(q);
   }
-  vision::JointAngles head_angles() const override { return inner_.head_angles(); }
+  common::HeadAngles head_angles() const override { return inner_.head_angles(); }
   void drive(double s, double v) override {
     check();
     inner_.drive(s, v);
@@ -88,7 +88,7 @@ class EstopRobot final : public RobotPort {
     ++stops;
     inner_.stop();
   }
-  OdometryPose odometry() const override { return inner_.odometry(); }
+  common::GroundPose odometry() const override { return inner_.odometry(); }
   vision::StereoFrame capture() override { return inner_.capture(); }
   std::string describe() const override { return "robot with an e-stop"; }
   int stops = 0;

@@ -35,7 +35,8 @@ double chi2_quantile_exact(double p, double dof) {
 // ---------------------------------------------------------------------------------------------
 // Records
 
-StepRecord step(double t, Pose2 truth, Pose2 estimate, const Eigen::Matrix3d& cov) {
+StepRecord step(double t, common::GroundPose truth, common::GroundPose estimate,
+                const Eigen::Matrix3d& cov) {
   StepRecord s;
   s.t_s = t;
   s.truth = truth;
@@ -68,8 +69,8 @@ RunRecord sample_run() {
   run.seed = 42;
   for (int i = 0; i < 300; ++i) {
     const double t = 0.1 * i;
-    const Pose2 truth{0.002 * i, 0.01 * i, 0.001 * i};
-    const Pose2 est{0.002 * i + 0.01, 0.01 * i - 0.02, 0.001 * i + 0.005};
+    const common::GroundPose truth{0.002 * i, 0.01 * i, 0.001 * i};
+    const common::GroundPose est{0.002 * i + 0.01, 0.01 * i - 0.02, 0.001 * i + 0.005};
     const Eigen::Matrix3d cov =
         i == 0 ? Eigen::Matrix3d::Zero()
                : Eigen::Matrix3d(Eigen::Vector3d(1e-3, 2e-3, 1e-4).asDiagonal());

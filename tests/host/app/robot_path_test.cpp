@@ -166,7 +166,7 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
 
   app::RunRecord record;
   app::HeadLimits limits;
-  app::OdometryPose odometry;
+  common::GroundPose odometry;
   app::ClientRobotStats stats;
   {
     app::ClientRobot robot{client, cameras};
@@ -188,8 +188,7 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
       static_cast<unsigned long long>(record.failed_measurements),
       static_cast<unsigned long long>(stats.saccades_planned),
       static_cast<unsigned long long>(stats.saccades_refused),
-      static_cast<unsigned long long>(stats.frames), odometry.x_m, odometry.z_m,
-      odometry.heading_rad);
+      static_cast<unsigned long long>(stats.frames), odometry.x_m, odometry.z_m, odometry.phi_rad);
 
   // The planner limits are the firmware's defaults for this robot.
   const fw::ControllerConfig defaults =
@@ -212,7 +211,7 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
   EXPECT_GT(stats.frames, 0U);
   EXPECT_GT(stats.axis_states, 100U);
   EXPECT_GE(record.features_initialised, 1U);
-  EXPECT_GT(odometry.z_m, 0.1) << "x " << odometry.x_m << " heading " << odometry.heading_rad;
+  EXPECT_GT(odometry.z_m, 0.1) << "x " << odometry.x_m << " heading " << odometry.phi_rad;
   EXPECT_LT(std::abs(odometry.x_m), 0.1);
   EXPECT_LE(record.sim_time_s, 8.0 + 1.0);
   ASSERT_FALSE(record.steps.empty());

@@ -34,7 +34,7 @@ TEST(SimRobotSurvey, FromTheTruePoseItIsTheCameraFrameAndFromElsewhereItIsNot) {
   ASSERT_EQ(same->type(), f.left.type());
   // The latched encoder angles are the true ones to the encoder's resolution.
   EXPECT_LT(mean_abs_difference(*same, f.left), 1.0);
-  Pose2 aside = *truth;
+  common::GroundPose aside = *truth;
   aside.x_m += 0.05;
   aside.phi_rad += 0.02;
   const auto other = robot.surveyed_left_image(aside, f.joints);

@@ -14,14 +14,15 @@ namespace {
 constexpr double kDt = 0.02;  // control step, s
 
 // The bicycle of navigator.hpp, integrated with the midpoint rule.
-Pose2 drive(const Pose2& p, const DriveCommand& cmd, const VehicleLimits& limits, double dt) {
+common::GroundPose drive(const common::GroundPose& p, const DriveCommand& cmd,
+                         const VehicleLimits& limits, double dt) {
   const double phi_rate = cmd.speed_mps * std::tan(cmd.steer_rad) / limits.wheelbase_m;
   const double phi_mid = p.phi_rad + 0.5 * phi_rate * dt;
   return {p.x_m + cmd.speed_mps * std::sin(phi_mid) * dt,
           p.z_m + cmd.speed_mps * std::cos(phi_mid) * dt, p.phi_rad + phi_rate * dt};
 }
 
-double distance(const Pose2& p, const Waypoint& w) {
+double distance(const common::GroundPose& p, const Waypoint& w) {
   return std::hypot(p.x_m - w.x_m, p.z_m - w.z_m);
 }
 
@@ -38,7 +39,7 @@ TEST(Frames, LeftIsPlusXAtZeroHeading) {
   DriveCommand cmd;
   cmd.steer_rad = 0.3;
   cmd.speed_mps = 0.5;
-  Pose2 p;
+  common::GroundPose p;
   for (int i = 0; i < 50; ++i)
     p = drive(p, cmd, limits, kDt);
   EXPECT_GT(p.phi_rad, 0.0);
@@ -47,7 +48,7 @@ TEST(Frames, LeftIsPlusXAtZeroHeading) {
 
 TEST(SteerTowards, SignFormulaAndClamp) {
   const VehicleLimits limits;  // L = 0.5, max 0.5 rad
-  const Pose2 origin;
+  const common::GroundPose origin;
   EXPECT_GT(steer_towards(origin, {0.5, 5.0}, limits), 0.0);  // target on the left
   EXPECT_LT(steer_towards(origin, {-0.5, 5.0}, limits), 0.0);
   EXPECT_DOUBLE_EQ(steer_towards(origin, {0.0, 5.0}, limits), 0.0);
@@ -132,7 +133,7 @@ struct Leg {
 
 struct RoundTrip {
   std::vector<Leg> legs;
-  Pose2 end;
+  common::GroundPose end;
   double max_abs_x_m = 0.0;
   double min_speed_mps = 0.0;
   bool finished = false;
@@ -142,7 +143,7 @@ struct RoundTrip {
 RoundTrip drive_round_trip(const Plan& plan, const VehicleLimits& limits) {
   Navigator nav(plan, limits);
   RoundTrip run;
-  Pose2 truth;
+  common::GroundPose truth;
   for (double t = 0.0; t < 300.0 && !nav.finished(); t += kDt) {
     const DriveCommand cmd = nav.update(truth, {});
     if (cmd.finished) break;
@@ -202,7 +203,7 @@ TEST(Navigator, NearMissCountsAsPassed) {
   // Waypoints missed by more than the tolerance but passed along their legs are not circled back
   // to: the next one becomes the target.
   Navigator nav(straight_plan({{0.0, 2.0}, {0.5, 4.0}, {0.5, 8.0}}), VehicleLimits{});
-  const Pose2 beside{0.5, 4.3, 0.0};
+  const common::GroundPose beside{0.5, 4.3, 0.0};
   static_cast<void>(nav.update({0.5, 0.0, 0.0}, {}));  // leg 0 starts here
   static_cast<void>(nav.update({0.3, 2.5, 0.0}, {}));  // beyond (0, 2) along the leg: passed
   const DriveCommand cmd = nav.update(beside, {});
@@ -221,7 +222,7 @@ TEST(Navigator, WaypointsAllAtTheStartFinishAtOnceWhateverTheLaps) {
 }
 
 // Side of landmark `l` seen from pose `p`: +1 on the robot's left, -1 on its right.
-double side_of(const Pose2& p, const LandmarkEstimate& l) {
+double side_of(const common::GroundPose& p, const LandmarkEstimate& l) {
   const double ox = l.x_m - p.x_m;
   const double oz = l.z_m - p.z_m;
   // Offset dotted with the robot's left (cos phi, -sin phi).
@@ -237,7 +238,7 @@ TEST(Navigator, ObstacleCoursePassesEachLandmarkOnTheRequiredSide) {
       {"bench_1", 0.7, 7.5}, {"bench_2", -0.7, 14.0}, {"target_a", 0.98, 4.0}};
   const VehicleLimits limits;
   Navigator nav(plan, limits);
-  Pose2 truth;
+  common::GroundPose truth;
   double closest[2] = {1e9, 1e9};
   double side_at_closest[2] = {0.0, 0.0};
   double max_abs_x = 0.0;
@@ -275,7 +276,7 @@ TEST(Navigator, StepsPauseAfterEachStepAndResume) {
   plan.step_m = 1.0;
   const VehicleLimits limits;
   Navigator nav(plan, limits);
-  Pose2 truth;
+  common::GroundPose truth;
   std::vector<double> pause_z;
   for (double t = 0.0; t < 100.0 && !nav.finished(); t += kDt) {
     DriveCommand cmd = nav.update(truth, {});

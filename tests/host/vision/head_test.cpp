@@ -44,7 +44,7 @@ TEST(Head, JointSignsFollowTheInterfaces) {
   const HeadModel h = ideal_head();
   // Positive pan turns the optical axes towards +x (left), positive elevation up, positive
   // vergence turns each eye inwards.
-  const auto axis = [&](const JointAngles& q, bool left) {
+  const auto axis = [&](const common::HeadAngles& q, bool left) {
     const CameraPoses p = camera_poses(h.geometry, q);
     return Eigen::Vector3d((left ? p.left : p.right).linear().col(2));
   };
@@ -57,7 +57,7 @@ TEST(Head, JointSignsFollowTheInterfaces) {
 TEST(Head, FixationOfTheIdealHeadIsTheIdealAngles) {
   const HeadModel h = ideal_head();
   const Eigen::Vector3d p{0.8, 1.7, 3.0};
-  const JointAngles q = fixate(h.geometry, p);
+  const common::HeadAngles q = fixate(h.geometry, p);
   const IdealAngles a = ideal_angles(p - head_centre(h.geometry), h.geometry.interocular_m);
   EXPECT_NEAR(q.pan_rad, a.pan_rad, 1e-9);
   EXPECT_NEAR(q.elevation_rad, a.elevation_rad, 1e-9);
@@ -70,7 +70,7 @@ TEST(Head, FixationWithOffsetsCentresThePointInBothImages) {
   ASSERT_GT(h.geometry.vergence_offset_m.norm(), 0.0) << "the default head should have offsets";
   for (const Eigen::Vector3d& p : {Eigen::Vector3d{0.8, 1.7, 3.0}, Eigen::Vector3d{-1.5, 0.4, 2.0},
                                    Eigen::Vector3d{0.0, 1.3, 8.0}}) {
-    const JointAngles q = fixate(h.geometry, p);
+    const common::HeadAngles q = fixate(h.geometry, p);
     const StereoProjection s = project(h, q, p);
     ASSERT_TRUE(s.left && s.right);
     EXPECT_NEAR((*s.left - Eigen::Vector2d(h.left.cx_px, h.left.cy_px)).norm(), 0.0, 1e-6);
@@ -81,7 +81,7 @@ TEST(Head, FixationWithOffsetsCentresThePointInBothImages) {
 TEST(Head, TriangulationInvertsProjection) {
   const HeadModel h = load_head_model(kHeadFile);
   const Eigen::Vector3d p{0.4, 1.1, 2.2};
-  const JointAngles q{0.1, -0.05, 0.03, 0.05};
+  const common::HeadAngles q{0.1, -0.05, 0.03, 0.05};
   const StereoProjection s = project(h, q, p);
   ASSERT_TRUE(s.left && s.right);
   const auto back = triangulate(h, q, *s.left, *s.right);
@@ -93,7 +93,7 @@ TEST(Head, MeasurementNoiseMatchesMonteCarlo) {
   // First-order propagated SDs of (alpha, e, gamma) against 2000 noisy re-measurements.
   const HeadModel h = load_head_model(kHeadFile);
   const Eigen::Vector3d p{0.5, 1.5, 3.0};
-  const JointAngles q = fixate(h.geometry, p);
+  const common::HeadAngles q = fixate(h.geometry, p);
   const StereoProjection s = project(h, q, p);
   MeasurementNoiseOptions noise;
   noise.image_sigma_px = 0.5;
@@ -128,7 +128,7 @@ TEST(Head, MeasurementNoiseMatchesMonteCarlo) {
 TEST(Head, InnovationEllipsesCoverTheirSamples) {
   const HeadModel h = load_head_model(kHeadFile);
   const Eigen::Vector3d p{0.5, 1.5, 3.0};
-  const JointAngles q = fixate(h.geometry, p);
+  const common::HeadAngles q = fixate(h.geometry, p);
   const IdealAngles a = ideal_angles(p - head_centre(h.geometry), h.geometry.interocular_m);
   Eigen::Matrix3d S = Eigen::Vector3d(4e-4, 2e-4, 1e-6).asDiagonal();
   S(0, 1) = S(1, 0) = 1e-4;

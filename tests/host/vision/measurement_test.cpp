@@ -32,12 +32,12 @@ struct Fixture : ::testing::Test {
                              o.noise_sigma = 2.0;
                              return o;
                            }()};
-  testing::SimCameraSource camera{renderer, rig, {}, [](double) { return JointAngles{}; }};
+  testing::SimCameraSource camera{renderer, rig, {}, [](double) { return common::HeadAngles{}; }};
   FrontEndOptions opts;
 
   // The true 3D point (robot frame) seen at a left-image pixel: cast through the true rig and
   // read the renderer's depth buffer.
-  Eigen::Vector3d true_point(const JointAngles& q, const Eigen::Vector2d& px,
+  Eigen::Vector3d true_point(const common::HeadAngles& q, const Eigen::Vector2d& px,
                              const world::GroundPose& robot) {
     const world::RigJoints rq{q.pan_rad, q.elevation_rad, q.vergence_left_rad,
                               q.vergence_right_rad};
@@ -52,12 +52,12 @@ struct Fixture : ::testing::Test {
   AcquireResult acquire(const StereoFrame& f) {
     return acquire_feature(
         head, f, central_region({640, 480}, 0.5),
-        [&](const JointAngles& q) { return camera.expose(q, 0.0); }, opts);
+        [&](const common::HeadAngles& q) { return camera.expose(q, 0.0); }, opts);
   }
 };
 
 TEST_F(Fixture, AcquiredFeatureIsMeasuredWithinItsStatedNoise) {
-  const JointAngles start{0.0, 0.0, 0.03, 0.03};
+  const common::HeadAngles start{0.0, 0.0, 0.03, 0.03};
   const StereoFrame f = camera.expose(start, 0.0);
   const AcquireResult r = acquire(f);
   ASSERT_TRUE(r.ok()) << to_string(r.failure);
@@ -93,7 +93,7 @@ TEST_F(Fixture, KnownFeatureIsMeasuredInsideTheEllipsesOfS) {
     camera.set_robot(pose);
     const Eigen::Isometry3d robot_from_world = pose.transform().inverse();
     const Eigen::Vector3d p = robot_from_world * truth;  // truth was in the start robot frame
-    const JointAngles q = fixate(head.geometry, p);
+    const common::HeadAngles q = fixate(head.geometry, p);
     const StereoFrame g = camera.expose(q, 0.0);
     const IdealAngles predicted = ideal_angles(p - head_centre(head.geometry), 0.18);
     const Eigen::Matrix3d S = Eigen::Vector3d(2.5e-5, 2.5e-5, 1e-6).asDiagonal();
@@ -137,7 +137,7 @@ TEST_F(Fixture, MatchingHoldsInsideTheViewpointLimitsAndFailsOutside) {
     const world::GroundPose pose{hx, hz, bearing};
     camera.set_robot(pose);
     const Eigen::Vector3d p = pose.transform().inverse() * truth;
-    const JointAngles q = fixate(head.geometry, p);
+    const common::HeadAngles q = fixate(head.geometry, p);
     const StereoFrame g = camera.expose(q, 0.0);
     const IdealAngles predicted = ideal_angles(p - head_centre(head.geometry), 0.18);
     const auto e = project_innovation(head, g.joints, predicted,
@@ -202,8 +202,8 @@ TEST_F(Fixture, StereoInconsistentMatchesAreRejected) {
 
 TEST_F(Fixture, TheHostKinematicsAgreeWithTheWorldsHead) {
   // Two independent implementations of the same chain (host belief, world truth) on one file.
-  for (const JointAngles& q :
-       {JointAngles{0.3, -0.2, 0.05, 0.1}, JointAngles{-1.0, 0.4, 0.0, 0.2}}) {
+  for (const common::HeadAngles& q :
+       {common::HeadAngles{0.3, -0.2, 0.05, 0.1}, common::HeadAngles{-1.0, 0.4, 0.0, 0.2}}) {
     const CameraPoses p = camera_poses(head.geometry, q);
     const world::RigJoints rq{q.pan_rad, q.elevation_rad, q.vergence_left_rad,
                               q.vergence_right_rad};
@@ -220,10 +220,11 @@ TEST_F(Fixture, AFlatSceneGivesNoCandidate) {
   world::RenderOptions o;
   o.noise_sigma = 2.0;
   world::Renderer rr(flat, o);
-  testing::SimCameraSource cam(rr, rig, {}, [](double) { return JointAngles{}; });
+  testing::SimCameraSource cam(rr, rig, {}, [](double) { return common::HeadAngles{}; });
   const StereoFrame f = *cam.next();
-  const AcquireResult r = acquire_feature(head, f, central_region({640, 480}),
-                                          [&](const JointAngles& q) { return cam.expose(q, 0); });
+  const AcquireResult r =
+      acquire_feature(head, f, central_region({640, 480}),
+                      [&](const common::HeadAngles& q) { return cam.expose(q, 0); });
   EXPECT_EQ(r.failure, AcquireFailure::no_candidate);
 }
 

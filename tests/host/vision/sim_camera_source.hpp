@@ -16,7 +16,7 @@ class SimCameraSource : public vision::CameraSource {
   // `joints_at` gives the head's true joint angles at time t (the plant in the emulator);
   // frames are exposed every period_s starting at t0_s.
   SimCameraSource(world::Renderer& renderer, const world::HeadRig& rig, world::GroundPose robot,
-                  std::function<vision::JointAngles(double)> joints_at, double t0_s = 0.0,
+                  std::function<common::HeadAngles(double)> joints_at, double t0_s = 0.0,
                   double period_s = 1.0 / 30.0)
       : renderer_(renderer),
         rig_(rig),
@@ -33,7 +33,7 @@ class SimCameraSource : public vision::CameraSource {
   std::string describe() const override { return "simulated stereo head"; }
 
   // One exposure at given joint angles (what the trigger latches) and time.
-  vision::StereoFrame expose(const vision::JointAngles& q, double t_s) {
+  vision::StereoFrame expose(const common::HeadAngles& q, double t_s) {
     const world::RigJoints rq{q.pan_rad, q.elevation_rad, q.vergence_left_rad,
                               q.vergence_right_rad};
     const world::StereoImages im = renderer_.render_stereo(rig_, robot_, rq, t_s);
@@ -52,7 +52,7 @@ class SimCameraSource : public vision::CameraSource {
   world::Renderer& renderer_;
   const world::HeadRig& rig_;
   world::GroundPose robot_;
-  std::function<vision::JointAngles(double)> joints_at_;
+  std::function<common::HeadAngles(double)> joints_at_;
   double t_s_;
   double period_s_;
 };

@@ -32,7 +32,7 @@ std::int32_t to_micro(double value) {
   throw RobotError{"value " + std::to_string(value) + " is out of the headlink range"};
 }
 
-vision::JointAngles head_of(const std::array<std::int32_t, headlink::kAxisCount>& p) {
+common::HeadAngles head_of(const std::array<std::int32_t, headlink::kAxisCount>& p) {
   return {from_micro(p[0]), from_micro(p[1]), from_micro(p[2]), from_micro(p[3])};
 }
 
@@ -444,7 +444,7 @@ void ClientRobot::set_head_limits(double max_velocity_rad_s, double max_accel_ra
   }
 }
 
-double ClientRobot::saccade(const vision::JointAngles& q) {
+double ClientRobot::saccade(const common::HeadAngles& q) {
   check_motion_allowed();
   const std::array<std::int32_t, headlink::kHeadAxisCount> target{
       to_micro(q.pan_rad), to_micro(q.elevation_rad), to_micro(q.vergence_left_rad),
@@ -483,9 +483,9 @@ void ClientRobot::check_head_faults() {
                     now_s()};
 }
 
-vision::JointAngles ClientRobot::head_angles() const {
+common::HeadAngles ClientRobot::head_angles() const {
   std::lock_guard lock{telemetry_->mutex};
-  return telemetry_->axes ? head_of(telemetry_->axes->position) : vision::JointAngles{};
+  return telemetry_->axes ? head_of(telemetry_->axes->position) : common::HeadAngles{};
 }
 
 template <class F>
@@ -527,7 +527,7 @@ void ClientRobot::stop() {
   }
 }
 
-OdometryPose ClientRobot::odometry() const {
+common::GroundPose ClientRobot::odometry() const {
   std::lock_guard lock{telemetry_->mutex};
   if (!telemetry_->odometry) return {};
   const auto& o = *telemetry_->odometry;
@@ -562,7 +562,7 @@ vision::StereoFrame ClientRobot::capture() {
     f.joints_latched = true;
     ++frames_latched_;
   } else {
-    f.joints = t.axes ? head_of(t.axes->position) : vision::JointAngles{};
+    f.joints = t.axes ? head_of(t.axes->position) : common::HeadAngles{};
     f.joints_latched = false;
   }
   ++frames_;

@@ -20,7 +20,7 @@ using slam::PoseVector;
 // The far end of a run: within this of the farthest reach from the start.
 constexpr double kFarEndStretchM = 1.0;
 
-Pose2 to_pose2(const PoseVector& p) {
+common::GroundPose to_pose2(const PoseVector& p) {
   return {p[0], p[1], p[2]};
 }
 

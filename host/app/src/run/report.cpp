@@ -22,6 +22,8 @@
 #include <string_view>
 #include <vector>
 
+#include "vergence/common/angles.hpp"
+
 namespace vergence::app {
 namespace {
 
@@ -53,11 +55,11 @@ void write_file(const fs::path& file, Body&& body) {
 // ---------------------------------------------------------------------------------------------
 // Numbers
 
-double position_error(const Pose2& truth, const Pose2& estimate) {
+double position_error(const common::GroundPose& truth, const common::GroundPose& estimate) {
   return std::hypot(truth.x_m - estimate.x_m, truth.z_m - estimate.z_m);
 }
 
-double heading_error(const Pose2& truth, const Pose2& estimate) {
+double heading_error(const common::GroundPose& truth, const common::GroundPose& estimate) {
   return wrap_heading(truth.phi_rad - estimate.phi_rad);
 }
 
@@ -497,7 +499,7 @@ std::string ellipse_points(const PlanView& v, double cx, double cz, double a, do
 }
 
 // An oriented triangle for a robot pose: tip forward (sin phi, cos phi).
-std::string robot_triangle(const PlanView& v, const Pose2& p, std::string_view fill,
+std::string robot_triangle(const PlanView& v, const common::GroundPose& p, std::string_view fill,
                            std::string_view stroke) {
   if (!std::isfinite(p.x_m) || !std::isfinite(p.z_m) || !std::isfinite(p.phi_rad)) return {};
   const double cx = v.X(p.x_m);
@@ -521,13 +523,13 @@ std::string trajectory_points(const PlanView& v, const RunRecord& run, double t_
   std::vector<std::size_t> steps;
   for (std::size_t i = 0; i < run.steps.size(); ++i) {
     const auto& s = run.steps[i];
-    const Pose2& p = truth ? s.truth : s.estimate;
+    const common::GroundPose& p = truth ? s.truth : s.estimate;
     if (s.t_s <= t_end + 1e-9 && std::isfinite(p.x_m) && std::isfinite(p.z_m)) steps.push_back(i);
   }
   std::string pts;
   for (const std::size_t k : decimate(steps.size())) {
     const auto& s = run.steps[steps[k]];
-    const Pose2& p = truth ? s.truth : s.estimate;
+    const common::GroundPose& p = truth ? s.truth : s.estimate;
     fmt::format_to(std::back_inserter(pts), "{},{} ", px(v.X(p.x_m)), px(v.Y(p.z_m)));
   }
   return pts;
@@ -1029,10 +1031,7 @@ constexpr std::string_view kStandardKeys[] = {"scenario",
 // Public
 
 double wrap_heading(double rad) {
-  if (!std::isfinite(rad)) return rad;
-  double w = std::remainder(rad, 2 * kPi);  // [-pi, pi]
-  if (w <= -kPi) w += 2 * kPi;
-  return w;
+  return common::wrap_angle(rad);
 }
 
 double chi2_quantile_wilson_hilferty(double p, double dof) {
@@ -1137,7 +1136,7 @@ void write_tum(const RunRecord& run, bool truth, const fs::path& file) {
   std::string text = "# t x y z qx qy qz qw\n";
   auto out = std::back_inserter(text);
   for (const auto& s : run.steps) {
-    const Pose2& p = truth ? s.truth : s.estimate;
+    const common::GroundPose& p = truth ? s.truth : s.estimate;
     if (!std::isfinite(s.t_s) || !std::isfinite(p.x_m) || !std::isfinite(p.z_m) ||
         !std::isfinite(p.phi_rad)) {
       continue;

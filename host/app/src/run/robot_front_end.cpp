@@ -8,32 +8,23 @@
 
 namespace vergence::app {
 
-vision::JointAngles to_joints(const active::HeadAngles& q) {
-  return {q.pan_rad, q.elevation_rad, q.vergence_left_rad, q.vergence_right_rad};
-}
-
-active::HeadAngles to_head_angles(const vision::JointAngles& q) {
-  return {q.pan_rad, q.elevation_rad, q.vergence_left_rad, q.vergence_right_rad};
-}
-
 RobotFrontEnd::RobotFrontEnd(RobotPort& robot, const vision::HeadModel& head)
     : robot_(robot), head_(head), limits_(robot.head_limits()) {}
 
-active::Odometry RobotFrontEnd::odometry() const {
-  const OdometryPose o = robot_.odometry();
-  return {o.x_m, o.z_m, o.heading_rad};
+common::GroundPose RobotFrontEnd::odometry() const {
+  return robot_.odometry();
 }
 
-active::HeadAngles RobotFrontEnd::head_angles() const {
-  return to_head_angles(robot_.head_angles());
+common::HeadAngles RobotFrontEnd::head_angles() const {
+  return robot_.head_angles();
 }
 
-active::HeadAngles RobotFrontEnd::fixation_of(const slam::Vec3& point_in_robot) const {
-  return to_head_angles(vision::fixate(head_.geometry, point_in_robot));
+common::HeadAngles RobotFrontEnd::fixation_of(const slam::Vec3& point_in_robot) const {
+  return vision::fixate(head_.geometry, point_in_robot);
 }
 
-double RobotFrontEnd::saccade_duration(const active::HeadAngles& from,
-                                       const active::HeadAngles& to) const {
+double RobotFrontEnd::saccade_duration(const common::HeadAngles& from,
+                                       const common::HeadAngles& to) const {
   const std::array<double, 4> a{from.pan_rad, from.elevation_rad, from.vergence_left_rad,
                                 from.vergence_right_rad};
   const std::array<double, 4> b{to.pan_rad, to.elevation_rad, to.vergence_left_rad,
@@ -47,9 +38,9 @@ double RobotFrontEnd::saccade_duration(const active::HeadAngles& from,
   return d.ok() ? *d.value : 1.0;
 }
 
-std::optional<double> RobotFrontEnd::saccade(const active::HeadAngles& target) {
+std::optional<double> RobotFrontEnd::saccade(const common::HeadAngles& target) {
   try {
-    return robot_.saccade(to_joints(target));
+    return robot_.saccade(target);
   } catch (const EmergencyStop&) {
     throw;  // ends the run
   } catch (const LinkLost&) {
@@ -74,15 +65,15 @@ std::optional<slam::Vec3> RobotFrontEnd::measure(slam::FeatureId id, const slam:
 }
 
 std::optional<active::Acquisition> RobotFrontEnd::acquire(
-    double region_fraction, const std::function<void(const active::HeadAngles&)>& look) {
+    double region_fraction, const std::function<void(const common::HeadAngles&)>& look) {
   acquired_ = cv::Mat{};
   // Its own copy: `look` captures into last_ while acquire_feature still reads the first frame.
   const vision::StereoFrame first = last_;
   const cv::Rect region = vision::central_region(first.left.size(), region_fraction);
   const vision::AcquireResult a = vision::acquire_feature(
       head_, first, region,
-      [&](const vision::JointAngles& next) {
-        look(to_head_angles(next));
+      [&](const common::HeadAngles& next) {
+        look(next);
         return last_;
       },
       frontend_);

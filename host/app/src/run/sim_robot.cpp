@@ -312,7 +312,7 @@ void SimRobot::set_head_limits(double max_velocity_rad_s, double max_accel_rad_s
   }
 }
 
-double SimRobot::saccade(const vision::JointAngles& q) {
+double SimRobot::saccade(const common::HeadAngles& q) {
   headlink::Saccade s;
   s.axis_mask = headlink::kHeadAxes;
   s.target = {to_micro(q.pan_rad), to_micro(q.elevation_rad), to_micro(q.vergence_left_rad),
@@ -330,7 +330,7 @@ double SimRobot::saccade(const vision::JointAngles& q) {
   return from_micro(planned.duration_us);
 }
 
-vision::JointAngles SimRobot::head_angles() const {
+common::HeadAngles SimRobot::head_angles() const {
   const auto& p = impl_->latest_axes.position;
   return {from_micro(p[0]), from_micro(p[1]), from_micro(p[2]), from_micro(p[3])};
 }
@@ -358,7 +358,7 @@ void SimRobot::stop() {
   drive(from_micro(impl_->last_steer_urad), 0.0);
 }
 
-OdometryPose SimRobot::odometry() const {
+common::GroundPose SimRobot::odometry() const {
   const auto& o = impl_->latest_odometry;
   return {from_micro(o.x_um), from_micro(o.z_um), from_micro(o.heading_urad)};
 }
@@ -396,9 +396,9 @@ vision::StereoFrame SimRobot::capture() {
   return f;
 }
 
-std::optional<Pose2> SimRobot::true_pose() const {
+std::optional<common::GroundPose> SimRobot::true_pose() const {
   const auto& vp = impl_->emu.plant().vehicle().pose();
-  return Pose2{vp.x_m, vp.z_m, vp.heading_rad};
+  return common::GroundPose{vp.x_m, vp.z_m, vp.heading_rad};
 }
 
 std::optional<Eigen::Vector3d> SimRobot::true_point_at_left(const Eigen::Vector2d& px) const {
@@ -418,8 +418,8 @@ std::optional<Eigen::Vector3d> SimRobot::true_point_at_left(const Eigen::Vector2
   return s.left_in_world * cam;
 }
 
-std::optional<cv::Mat> SimRobot::surveyed_left_image(const Pose2& from,
-                                                     const vision::JointAngles& q) {
+std::optional<cv::Mat> SimRobot::surveyed_left_image(const common::GroundPose& from,
+                                                     const common::HeadAngles& q) {
   Impl& s = *impl_;
   world::RigJoints j;
   j.pan_rad = q.pan_rad;

@@ -162,12 +162,12 @@ class ActiveMapper {
 
  private:
   slam::Vec3 in_robot(const slam::Vec3& world_point) const;
-  HeadAngles fixation_of(slam::FeatureId id) const;
-  bool look_at(const HeadAngles& q);
-  void look_and_wait(const HeadAngles& q);
+  common::HeadAngles fixation_of(slam::FeatureId id) const;
+  bool look_at(const common::HeadAngles& q);
+  void look_and_wait(const common::HeadAngles& q);
   void measure(slam::FeatureId id, StepOutcome& step);
   void measure_standing(slam::FeatureId id);
-  std::optional<slam::FeatureId> acquire_at(const HeadAngles& q, double region_fraction,
+  std::optional<slam::FeatureId> acquire_at(const common::HeadAngles& q, double region_fraction,
                                             const std::string& label);
   bool learn_appearance(slam::FeatureId id, const std::string& label, const std::string& kind,
                         const slam::Vec3& truth);
@@ -197,7 +197,7 @@ class ActiveMapper {
   std::vector<slam::FixationOption> fixation_options_;
   std::vector<slam::MotionStep> steps_;
   std::vector<PendingLandmark> pending_;
-  Odometry last_odometry_;
+  common::GroundPose last_odometry_;
   std::map<slam::FeatureId, FeatureInfo> features_;
   std::optional<slam::FeatureId> fixated_;
   double head_busy_until_ = 0.0;

@@ -14,24 +14,10 @@
 #include <functional>
 #include <optional>
 
+#include "vergence/common/pose.hpp"
 #include "vergence/slam/types.hpp"
 
 namespace vergence::active {
-
-// The four joint angles of the stereo head.
-struct HeadAngles {
-  double pan_rad = 0.0;
-  double elevation_rad = 0.0;
-  double vergence_left_rad = 0.0;
-  double vergence_right_rad = 0.0;
-};
-
-// Integrated odometry as the robot reports it (its own frame, its start pose at boot).
-struct Odometry {
-  double x_m = 0.0;
-  double z_m = 0.0;
-  double heading_rad = 0.0;
-};
 
 // A feature initialised in the last frames (acquire): its idealised head measurement
 // (pan, elevation, vergence of the fixated point) and, in simulation, the scene point it is.
@@ -49,18 +35,19 @@ class FrontEnd {
   virtual void wait_until(double t_s) = 0;
   // Holds the base still (before a look that must not be taken on the move).
   virtual void stop() = 0;
-  virtual Odometry odometry() const = 0;
+  virtual common::GroundPose odometry() const = 0;
 
   // The head's angles from the latest telemetry.
-  virtual HeadAngles head_angles() const = 0;
+  virtual common::HeadAngles head_angles() const = 0;
   // The joint angles that fixate a point given in the robot frame.
-  virtual HeadAngles fixation_of(const slam::Vec3& point_in_robot) const = 0;
+  virtual common::HeadAngles fixation_of(const slam::Vec3& point_in_robot) const = 0;
   // How long a saccade from `from` to `to` takes (the head controller's own planner and limits).
-  virtual double saccade_duration(const HeadAngles& from, const HeadAngles& to) const = 0;
+  virtual double saccade_duration(const common::HeadAngles& from,
+                                  const common::HeadAngles& to) const = 0;
   // Commands a saccade; its planned duration, or nullopt if the head refused it (outside its
   // soft limits; the front end says why). What must end the run (a lost link, an e-stop, a
   // faulted axis) is thrown and passes through the policy untouched.
-  virtual std::optional<double> saccade(const HeadAngles& target) = 0;
+  virtual std::optional<double> saccade(const common::HeadAngles& target) = 0;
 
   // Captures a stereo frame; the calls below work on the last one captured.
   virtual void capture() = 0;
@@ -72,7 +59,7 @@ class FrontEnd {
   // fixating it with `look` (which turns the head, waits for it and captures) until it
   // converges; nullopt if that failed. Its appearance is kept until adopt() or the next acquire.
   virtual std::optional<Acquisition> acquire(
-      double region_fraction, const std::function<void(const HeadAngles&)>& look) = 0;
+      double region_fraction, const std::function<void(const common::HeadAngles&)>& look) = 0;
   // Gives the appearance of the last acquisition to the filter's new feature `id`.
   virtual void adopt(slam::FeatureId id) = 0;
   // Learns the appearance of landmark `id` (known: surveyed; else from the last frame) at the

@@ -6,15 +6,13 @@
 #include <Eigen/Core>
 
 #include <cmath>
-#include <numbers>
+
+#include "vergence/common/angles.hpp"
 
 namespace vergence::grid {
 
-// Wraps an angle to (-pi, pi].
-inline double wrap_angle(double a_rad) {
-  a_rad = std::remainder(a_rad, 2.0 * std::numbers::pi);
-  return a_rad <= -std::numbers::pi ? a_rad + 2.0 * std::numbers::pi : a_rad;
-}
+// The wrap to (−π, π] of every host library (vergence/common/angles.hpp).
+using common::wrap_angle;
 
 struct Pose2 {
   double x = 0.0;      // m

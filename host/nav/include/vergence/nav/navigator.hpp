@@ -14,16 +14,10 @@
 #include <string>
 #include <utility>
 
+#include "vergence/common/pose.hpp"
 #include "vergence/nav/plan.hpp"
 
 namespace vergence::nav {
-
-// The robot's pose on the ground in W (see plan.hpp for the frame).
-struct Pose2 {
-  double x_m = 0.0;
-  double z_m = 0.0;
-  double phi_rad = 0.0;
-};
 
 struct VehicleLimits {
   double wheelbase_m = 0.5;    // L, > 0
@@ -81,10 +75,11 @@ struct DriveCommand {
 //   s = atan(L k) = atan(2 L sin(alpha) / d),
 // clamped to +-max_steer_rad. A target on the left gives positive steering. A target at (or
 // within 1 mm of) the pose gives 0.
-double steer_towards(const Pose2& pose, const Waypoint& target, const VehicleLimits& limits);
+double steer_towards(const common::GroundPose& pose, const Waypoint& target,
+                     const VehicleLimits& limits);
 
 // Bearing of `target` relative to the heading of `pose`, in (-pi, pi], positive to the left.
-double bearing_to(const Pose2& pose, const Waypoint& target);
+double bearing_to(const common::GroundPose& pose, const Waypoint& target);
 
 class Navigator {
  public:
@@ -110,7 +105,8 @@ class Navigator {
   //    to. The via point is dropped once the landmark is passed along the line.
   //  * kSteps: the distance between successive estimates is summed; once it reaches step_m the
   //    command is step_pause (speed 0) until resume().
-  DriveCommand update(const Pose2& estimate, std::span<const LandmarkEstimate> landmarks);
+  DriveCommand update(const common::GroundPose& estimate,
+                      std::span<const LandmarkEstimate> landmarks);
 
   // Ends a step pause; the next step is counted from the next update.
   void resume();

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <numbers>
 
+#include "vergence/common/angles.hpp"
+
 namespace vergence::slam {
 
 using Vec3 = Eigen::Vector3d;
@@ -39,12 +41,7 @@ struct MotionStep {
   Mat3 Q = Mat3::Zero();
 };
 
-/// Wraps an angle to (-pi, pi].
-inline double wrap_angle(double angle_rad) {
-  constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  double a = angle_rad - kTwoPi * std::floor((angle_rad + std::numbers::pi) / kTwoPi);
-  if (a <= -std::numbers::pi) a += kTwoPi;
-  return a;
-}
+/// The wrap to (−π, π] of every host library (vergence/common/angles.hpp).
+using common::wrap_angle;
 
 }  // namespace vergence::slam

@@ -12,6 +12,7 @@
 //         --T(optical_centre_offset), flip to (x right, y down, z forward)--> camera frame.
 #pragma once
 
+#include "vergence/common/pose.hpp"
 #include "vergence/vision/camera.hpp"
 
 #include <Eigen/Core>
@@ -21,13 +22,6 @@
 #include <string>
 
 namespace vergence::vision {
-
-struct JointAngles {
-  double pan_rad = 0.0;
-  double elevation_rad = 0.0;
-  double vergence_left_rad = 0.0;
-  double vergence_right_rad = 0.0;
-};
 
 struct HeadGeometry {
   double interocular_m = 0.180;  // I: distance between the two vergence axes (Escher head)
@@ -62,7 +56,7 @@ struct CameraPoses {
 };
 
 // Forward kinematics: joint angles -> both cameras' poses in the robot frame.
-CameraPoses camera_poses(const HeadGeometry& g, const JointAngles& q);
+CameraPoses camera_poses(const HeadGeometry& g, const common::HeadAngles& q);
 
 // The head centre (0, H, 0) in the robot frame: origin of the idealised head's h vector.
 Eigen::Vector3d head_centre(const HeadGeometry& g);
@@ -80,11 +74,11 @@ Eigen::Vector3d ideal_point(const IdealAngles& a, double interocular_m);
 
 // Joint angles that fixate a point (robot frame): both optical axes through it. Exact for the
 // idealised head; with offsets a Gauss-Newton refinement of the image-centre residuals.
-JointAngles fixate(const HeadGeometry& g, const Eigen::Vector3d& point_robot);
+common::HeadAngles fixate(const HeadGeometry& g, const Eigen::Vector3d& point_robot);
 
 // The point closest to both rays (mid-point method), robot frame; nullopt when the rays are
 // parallel or the point is behind either camera.
-std::optional<Eigen::Vector3d> triangulate(const HeadModel& head, const JointAngles& q,
+std::optional<Eigen::Vector3d> triangulate(const HeadModel& head, const common::HeadAngles& q,
                                            const Eigen::Vector2d& px_left,
                                            const Eigen::Vector2d& px_right);
 
@@ -93,7 +87,7 @@ struct StereoProjection {
   std::optional<Eigen::Vector2d> left;
   std::optional<Eigen::Vector2d> right;
 };
-StereoProjection project(const HeadModel& head, const JointAngles& q,
+StereoProjection project(const HeadModel& head, const common::HeadAngles& q,
                          const Eigen::Vector3d& point_robot);
 
 // Noise of the image positions and of the latched joint angles, from which the measurement
@@ -116,7 +110,7 @@ struct IdealMeasurement {
 
 // Matched image positions + the joint angles at exposure -> (alpha, e, gamma) and its noise,
 // by triangulation with the real geometry and first-order propagation.
-std::optional<IdealMeasurement> measure_ideal(const HeadModel& head, const JointAngles& q,
+std::optional<IdealMeasurement> measure_ideal(const HeadModel& head, const common::HeadAngles& q,
                                               const Eigen::Vector2d& px_left,
                                               const Eigen::Vector2d& px_right,
                                               const MeasurementNoiseOptions& noise = {});
@@ -131,7 +125,7 @@ struct StereoEllipses {
   ImageEllipse left;
   ImageEllipse right;
 };
-std::optional<StereoEllipses> project_innovation(const HeadModel& head, const JointAngles& q,
+std::optional<StereoEllipses> project_innovation(const HeadModel& head, const common::HeadAngles& q,
                                                  const IdealAngles& predicted,
                                                  const Eigen::Matrix3d& S);
 

@@ -46,7 +46,7 @@ struct FeatureMeasurement {
 };
 
 // Distance (right-image pixels) of px_right from the epipolar line of px_left at joint angles q.
-double epipolar_error_px(const HeadModel& head, const JointAngles& q,
+double epipolar_error_px(const HeadModel& head, const common::HeadAngles& q,
                          const Eigen::Vector2d& px_left, const Eigen::Vector2d& px_right);
 
 // Measures a saved patch in a stereo frame inside the given image ellipses.
@@ -56,13 +56,13 @@ FeatureMeasurement measure_feature(const HeadModel& head, const StereoFrame& fra
 
 // Drives the head to joint angles and returns the stereo frame exposed there (the app wires it
 // to the link and a camera source; tests wire it to the renderer).
-using SaccadeAndCapture = std::function<StereoFrame(const JointAngles&)>;
+using SaccadeAndCapture = std::function<StereoFrame(const common::HeadAngles&)>;
 
 struct AcquiredFeature {
   cv::Mat patch;  // saved at first sight, never updated afterwards
   Eigen::Vector2d first_left_px = Eigen::Vector2d::Zero();
   IdealMeasurement measurement;  // from the last (fixated) frame
-  JointAngles fixation;          // joint angles of that frame
+  common::HeadAngles fixation;   // joint angles of that frame
   int iterations = 0;
   bool converged = false;
 };

@@ -72,7 +72,7 @@ PatchMatch search_ellipse(const cv::Mat& gray, const cv::Mat& patch, const Image
 // Searches the right image along the epipolar curve of the left pixel (depths min..max along
 // the left ray, at joint angles q), within epipolar_half_width_px of it.
 PatchMatch search_epipolar(const cv::Mat& right_gray, const cv::Mat& patch, const HeadModel& head,
-                           const JointAngles& q, const Eigen::Vector2d& left_px,
+                           const common::HeadAngles& q, const Eigen::Vector2d& left_px,
                            const PatchOptions& opts = {});
 
 // Normalised SSD between two equally sized 8-bit patches (2 when either is flat).

@@ -19,7 +19,7 @@ struct StereoFrame {
   cv::Mat left;
   cv::Mat right;
   double time_s = 0.0;
-  JointAngles joints;
+  common::HeadAngles joints;
   bool joints_latched = false;  // false when the source knows no head angles (e.g. a video)
 };
 

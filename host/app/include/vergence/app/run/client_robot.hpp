@@ -85,12 +85,12 @@ class ClientRobot final : public RobotPort {
   double now_s() const override;
   void wait_until(double t_s) override;
   HeadLimits head_limits() override;
-  double saccade(const vision::JointAngles& target) override;
-  vision::JointAngles head_angles() const override;
+  double saccade(const common::HeadAngles& target) override;
+  common::HeadAngles head_angles() const override;
   // Throw RobotError when the node refuses (the message names the faults it reported).
   void drive(double steering_rad, double speed_mps) override;
   void stop() override;
-  OdometryPose odometry() const override;
+  common::GroundPose odometry() const override;
   // Throws CamerasEnded when the camera source has ended (a video file or image sequence).
   vision::StereoFrame capture() override;
   std::string describe() const override;

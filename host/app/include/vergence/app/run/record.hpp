@@ -12,19 +12,15 @@
 #include <utility>
 #include <vector>
 
-namespace vergence::app {
+#include "vergence/common/pose.hpp"
 
-struct Pose2 {
-  double x_m = 0.0;
-  double z_m = 0.0;
-  double phi_rad = 0.0;
-};
+namespace vergence::app {
 
 // The truth of a run on a real robot: unknown, written as NaN (null in metrics.json; left out
 // of trajectory_gt.tum and the figures).
-inline constexpr Pose2 kUnknownPose{std::numeric_limits<double>::quiet_NaN(),
-                                    std::numeric_limits<double>::quiet_NaN(),
-                                    std::numeric_limits<double>::quiet_NaN()};
+inline constexpr common::GroundPose kUnknownPose{std::numeric_limits<double>::quiet_NaN(),
+                                                 std::numeric_limits<double>::quiet_NaN(),
+                                                 std::numeric_limits<double>::quiet_NaN()};
 
 // One feature of the map at a moment: the estimate with its world-frame covariance, and the
 // truth when the simulation knows it (the nearest scene point the feature was initialised on).
@@ -42,8 +38,8 @@ struct FeatureSnapshot {
 // One filter step (one camera frame interval).
 struct StepRecord {
   double t_s = 0.0;
-  Pose2 truth = kUnknownPose;
-  Pose2 estimate;
+  common::GroundPose truth = kUnknownPose;
+  common::GroundPose estimate;
   Eigen::Matrix3d pose_covariance = Eigen::Matrix3d::Zero();  // over (x, z, phi)
   // The feature fixated (searched for) in this step, if any, and whether it was measured.
   std::optional<std::uint32_t> fixated;
@@ -56,8 +52,8 @@ struct StepRecord {
 struct Snapshot {
   double t_s = 0.0;
   std::string caption;
-  Pose2 truth = kUnknownPose;
-  Pose2 estimate;
+  common::GroundPose truth = kUnknownPose;
+  common::GroundPose estimate;
   Eigen::Matrix3d pose_covariance = Eigen::Matrix3d::Zero();
   std::vector<FeatureSnapshot> features;
 };

@@ -16,9 +16,6 @@
 
 namespace vergence::app {
 
-vision::JointAngles to_joints(const active::HeadAngles& q);
-active::HeadAngles to_head_angles(const vision::JointAngles& q);
-
 class RobotFrontEnd : public active::FrontEnd {
  public:
   // Reads the head's limits from the robot once (its parameters).
@@ -27,18 +24,18 @@ class RobotFrontEnd : public active::FrontEnd {
   double now_s() const override { return robot_.now_s(); }
   void wait_until(double t_s) override { robot_.wait_until(t_s); }
   void stop() override { robot_.stop(); }
-  active::Odometry odometry() const override;
-  active::HeadAngles head_angles() const override;
-  active::HeadAngles fixation_of(const slam::Vec3& point_in_robot) const override;
-  double saccade_duration(const active::HeadAngles& from,
-                          const active::HeadAngles& to) const override;
+  common::GroundPose odometry() const override;
+  common::HeadAngles head_angles() const override;
+  common::HeadAngles fixation_of(const slam::Vec3& point_in_robot) const override;
+  double saccade_duration(const common::HeadAngles& from,
+                          const common::HeadAngles& to) const override;
   // Refusals are printed and answered nullopt; EmergencyStop, LinkLost and HeadFaulted pass.
-  std::optional<double> saccade(const active::HeadAngles& target) override;
+  std::optional<double> saccade(const common::HeadAngles& target) override;
   void capture() override { last_ = robot_.capture(); }
   std::optional<slam::Vec3> measure(slam::FeatureId id, const slam::Vec3& h,
                                     const slam::Mat3& S) override;
   std::optional<active::Acquisition> acquire(
-      double region_fraction, const std::function<void(const active::HeadAngles&)>& look) override;
+      double region_fraction, const std::function<void(const common::HeadAngles&)>& look) override;
   void adopt(slam::FeatureId id) override;
   bool learn_appearance(slam::FeatureId id, const slam::PoseVector& pose,
                         const slam::Vec3& point_in_robot, bool known) override;

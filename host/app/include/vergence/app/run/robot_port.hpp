@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "vergence/app/run/record.hpp"
+#include "vergence/common/pose.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/sources.hpp"
 
@@ -28,13 +29,6 @@ struct AxisLimits {
 struct HeadLimits {
   AxisLimits pan, elevation, vergence;
   double servo_rate_hz = 10000.0;
-};
-
-// Integrated odometry the head controller reports (its own frame, the start pose at boot).
-struct OdometryPose {
-  double x_m = 0.0;
-  double z_m = 0.0;
-  double heading_rad = 0.0;
 };
 
 // Thrown by a RobotPort's motion commands (drive, saccade) while the robot's e-stop is engaged:
@@ -91,22 +85,22 @@ class RobotPort {
 
   virtual HeadLimits head_limits() = 0;
   // Commands a synchronised saccade of the head; returns its planned duration in seconds.
-  virtual double saccade(const vision::JointAngles& target) = 0;
+  virtual double saccade(const common::HeadAngles& target) = 0;
   // The head's angles from the latest telemetry.
-  virtual vision::JointAngles head_angles() const = 0;
+  virtual common::HeadAngles head_angles() const = 0;
 
   // Base: steering angle (rad, positive left) and drive speed (m/s).
   virtual void drive(double steering_rad, double speed_mps) = 0;
   virtual void stop() = 0;
 
-  virtual OdometryPose odometry() const = 0;
+  virtual common::GroundPose odometry() const = 0;
 
   // Triggers both cameras and returns the frame with the latched head angles. Throws
   // CamerasEnded at the end of a finite source.
   virtual vision::StereoFrame capture() = 0;
 
   // Simulation only: ground truth for the outputs (nullopt on a real robot).
-  virtual std::optional<Pose2> true_pose() const { return std::nullopt; }
+  virtual std::optional<common::GroundPose> true_pose() const { return std::nullopt; }
   // The world point seen at a left-image pixel of the last capture (for the true map).
   virtual std::optional<Eigen::Vector3d> true_point_at_left(const Eigen::Vector2d&) const {
     return std::nullopt;
@@ -116,8 +110,8 @@ class RobotPort {
   // known feature): the left image a survey of the world took from robot pose `from` with the
   // head at q. The simulation renders it from the scene; a robot without a landmark library
   // has none (nullopt), and the pipeline then learns the patch from its own camera.
-  virtual std::optional<cv::Mat> surveyed_left_image(const Pose2& /*from*/,
-                                                     const vision::JointAngles& /*q*/) {
+  virtual std::optional<cv::Mat> surveyed_left_image(const common::GroundPose& /*from*/,
+                                                     const common::HeadAngles& /*q*/) {
     return std::nullopt;
   }
 

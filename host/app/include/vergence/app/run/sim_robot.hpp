@@ -44,16 +44,16 @@ class SimRobot final : public RobotPort {
   double now_s() const override;
   void wait_until(double t_s) override;
   HeadLimits head_limits() override;
-  double saccade(const vision::JointAngles& target) override;
-  vision::JointAngles head_angles() const override;
+  double saccade(const common::HeadAngles& target) override;
+  common::HeadAngles head_angles() const override;
   void drive(double steering_rad, double speed_mps) override;
   void stop() override;
-  OdometryPose odometry() const override;
+  common::GroundPose odometry() const override;
   vision::StereoFrame capture() override;
-  std::optional<Pose2> true_pose() const override;
+  std::optional<common::GroundPose> true_pose() const override;
   std::optional<Eigen::Vector3d> true_point_at_left(const Eigen::Vector2d& px) const override;
-  std::optional<cv::Mat> surveyed_left_image(const Pose2& from,
-                                             const vision::JointAngles& q) override;
+  std::optional<cv::Mat> surveyed_left_image(const common::GroundPose& from,
+                                             const common::HeadAngles& q) override;
   std::string describe() const override;
 
   // Writes head planner limits (all four head axes) into the node's parameters.
