@@ -24,25 +24,13 @@ common::GroundPose to_pose2(const PoseVector& p) {
   return {p[0], p[1], p[2]};
 }
 
-active::FixationPolicy policy_of(FixationPolicy f) {
-  switch (f) {
-    case FixationPolicy::track:
-      return active::FixationPolicy::track;
-    case FixationPolicy::scripted:
-      return active::FixationPolicy::scripted;
-    case FixationPolicy::switching:
-      break;
-  }
-  return active::FixationPolicy::switching;
-}
-
 // The active-vision policy's options from the scenario, the head model and the landmarks.
 active::ActiveMapperOptions mapper_options(const PipelineInputs& in) {
   const Scenario& sc = in.scenario;
   active::ActiveMapperOptions o;
   o.name = sc.name;
   o.frame_period_s = 1.0 / sc.frame_rate_hz;
-  o.fixation = policy_of(sc.fixation);
+  o.fixation = sc.fixation;
   o.min_visible_features = sc.min_visible_features;
   o.delete_min_attempts = sc.delete_min_attempts;
   o.stationary_measurements = sc.stationary_measurements;

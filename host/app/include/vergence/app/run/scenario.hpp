@@ -23,6 +23,7 @@
 //                    rotation_per_m_rad: 0.02}  # the host's odometry model (slam::OdometryOptions)
 #pragma once
 
+#include "vergence/active/active_mapper.hpp"
 #include "vergence/app/nearest_names.hpp"
 #include "vergence/nav/plan.hpp"
 #include "vergence/world/scene.hpp"
@@ -42,7 +43,9 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class FixationPolicy { switching, track, scripted };
+// How the head chooses what to fixate: the active mapper's own policy (switching, track,
+// scripted), named in the scenario file.
+using active::FixationPolicy;
 
 struct PriorLandmark {
   std::string label;
