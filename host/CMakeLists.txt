@@ -1,3 +1,3 @@
-# The robot-PC side. Order follows the dependency directions: common, link, gpio, vision, slam,
+# The robot-PC side. Order follows the dependency directions: common, topics, link, gpio, vision, slam,
 # active, grid, nav, coop, app.
-vergence_add_subdirectories(common link gpio vision slam active grid nav coop app)
+vergence_add_subdirectories(common topics link gpio vision slam active grid nav coop app)

@@ -1,0 +1,40 @@
+// Topic names and frame ids of the typed stream (docs/topics.md). Topics follow ROS 2's naming
+// (absolute, lower_snake_case); the recorder, the live server and the ROS 2 publisher use them
+// as they are. Frames follow REP-105 (map → odom → base_link) and REP-103 (x forward, y left,
+// z up), plus the paper's world frame W for Vergence's own messages.
+#pragma once
+
+#include <string_view>
+
+namespace vergence::topics {
+
+namespace topic {
+// The run.
+inline constexpr std::string_view kRunInfo = "/run/info";        // RunInfo
+inline constexpr std::string_view kRunSummary = "/run/summary";  // RunSummary
+inline constexpr std::string_view kLog = "/rosout";              // Log
+// The active-vision filter.
+inline constexpr std::string_view kSlamStep = "/slam/step";            // ActiveStep
+inline constexpr std::string_view kSlamFeatures = "/slam/features";    // FeatureMap
+inline constexpr std::string_view kSlamPose = "/slam/pose";            // PoseWithCovarianceStamped
+inline constexpr std::string_view kSlamLandmarks = "/slam/landmarks";  // MarkerArray
+// The robot.
+inline constexpr std::string_view kTf = "/tf";                               // TFMessage
+inline constexpr std::string_view kOdom = "/odom";                           // Odometry
+inline constexpr std::string_view kJointStates = "/joint_states";            // JointState
+inline constexpr std::string_view kLeftImage = "/camera/left/image_raw";     // Image
+inline constexpr std::string_view kRightImage = "/camera/right/image_raw";   // Image
+inline constexpr std::string_view kLeftInfo = "/camera/left/camera_info";    // CameraInfo
+inline constexpr std::string_view kRightInfo = "/camera/right/camera_info";  // CameraInfo
+}  // namespace topic
+
+namespace frame {
+inline constexpr std::string_view kWorld = "world";  // the paper's W: x left, y up, z forward
+inline constexpr std::string_view kMap = "map";
+inline constexpr std::string_view kOdom = "odom";
+inline constexpr std::string_view kBaseLink = "base_link";
+inline constexpr std::string_view kLeftCameraOptical = "left_camera_optical_frame";
+inline constexpr std::string_view kRightCameraOptical = "right_camera_optical_frame";
+}  // namespace frame
+
+}  // namespace vergence::topics

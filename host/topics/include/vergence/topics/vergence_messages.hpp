@@ -1,0 +1,136 @@
+// The messages of Vergence's own that ROS 2 has no type for: the active-vision filter's step,
+// its map of features with their covariances and attempt counts, and a run's description and
+// summary. Each is a ROS 2 message too (package vergence_msgs, its definition in kRosType's
+// name; docs/topics.md lists the fields), built only of ROS's field types, so a recorder or a
+// ROS 2 publisher carries it like any other.
+//
+// Positions here are in the paper's world frame W (x left, y up, z forward) and the robot's pose
+// on the ground is (x, z, φ), φ from +z towards +x — the filter's own numbers, exactly, because
+// the outputs (metrics.json, the TUM files, map.yaml) are computed from them and must not change
+// by a round trip through a quaternion. The ROS-frame views of the same quantities (the pose
+// with covariance in `map`, the landmarks as markers) are published beside them (convert.hpp).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "vergence/topics/ros_messages.hpp"
+
+namespace vergence::topics {
+
+inline constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+
+// A pose on the ground in W (common::GroundPose as a message). NaN where unknown: the truth of a
+// run on a real robot.
+struct GroundPose {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/GroundPose";
+  double x_m = 0.0;
+  double z_m = 0.0;
+  double phi_rad = 0.0;
+};
+
+inline constexpr GroundPose kUnknownGroundPose{kUnknown, kUnknown, kUnknown};
+
+// Row-major 3×3 over (x, z, φ) of the ground pose, or over (x, y, z) of a feature in W.
+using Covariance3 = std::array<double, 9>;
+
+// One step of the active-vision filter (one camera frame interval), topic /slam/step.
+struct ActiveStep {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/ActiveStep";
+  Header header;  // robot time of the step; frame "world" (W)
+  GroundPose estimate;
+  Covariance3 pose_covariance{};
+  GroundPose truth = kUnknownGroundPose;  // the simulation's; unknown on a real robot
+  bool has_fixation = false;              // a feature was fixated (searched for) in this step
+  std::uint32_t fixated_id = 0;
+  bool measured = false;  // ... and found and used
+  std::vector<std::uint32_t> visible_ids;
+  std::vector<double> visible_volumes;  // V_S of each visible feature, m³ (same order)
+};
+
+struct Feature {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/Feature";
+  std::uint32_t id = 0;
+  std::string label;               // a landmark's label from the world file; empty otherwise
+  std::string kind = "estimated";  // "estimated", "prior" or "known"
+  Point position;                  // in W
+  Covariance3 covariance{};        // in W
+  bool has_truth = false;
+  Point truth;  // the world point the feature was initialised on (simulation)
+  std::uint32_t attempts = 0;
+  std::uint32_t successes = 0;
+};
+
+// The map and the robot at a moment, topic /slam/features: published at the start, at the
+// scenario's snapshot times, at chosen events ("before re-fixation") and at the end ("end").
+struct FeatureMap {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/FeatureMap";
+  Header header;        // frame "world"
+  std::string caption;  // "start", "t = 30 s", "end", ...
+  GroundPose estimate;
+  Covariance3 pose_covariance{};
+  GroundPose truth = kUnknownGroundPose;
+  std::vector<Feature> features;
+};
+
+struct Point2 {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/Point2";
+  double x_m = 0.0;
+  double z_m = 0.0;
+};
+
+struct Segment2 {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/Segment2";
+  double x0_m = 0.0, z0_m = 0.0, x1_m = 0.0, z1_m = 0.0;
+};
+
+struct NamedPoint2 {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/NamedPoint2";
+  std::string label;
+  double x_m = 0.0;
+  double z_m = 0.0;
+};
+
+// What a run is, topic /run/info, once at its start (transient local for late joiners).
+struct RunInfo {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/RunInfo";
+  Header header;
+  std::string scenario;
+  std::uint64_t seed = 0;
+  std::vector<Point2> waypoints;        // in W, in plan order
+  std::vector<Segment2> scene_outline;  // walls and outlines for a top view (simulation)
+  std::vector<NamedPoint2> obstacles;   // landmarks the navigator keeps clear of
+};
+
+// How a run ended and what it counted, topic /run/summary, once at its end.
+struct RunSummary {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/RunSummary";
+  Header header;
+  std::uint64_t features_initialised = 0;
+  std::uint64_t features_deleted = 0;
+  std::uint64_t measurements = 0;         // accepted updates
+  std::uint64_t failed_measurements = 0;  // searches that found nothing or were gated out
+  std::uint64_t fixation_switches = 0;    // saccades from one feature to another
+  std::uint64_t acquisition_failures = 0;
+  std::uint64_t saccades_refused = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  // The head controller was lost (head_link_lost) or latched a fault on a head axis
+  // (head_faulted) at that robot time; the message says where and why.
+  bool head_link_lost = false;
+  double head_link_lost_at_s = 0.0;
+  std::string head_link_lost_message;
+  bool head_faulted = false;
+  double head_faulted_at_s = 0.0;
+  std::string head_faulted_message;
+  // Numbers of the run's own (refixation, final selection, how it ended), in the order they
+  // arose.
+  std::vector<std::string> metric_names;
+  std::vector<double> metric_values;
+};
+
+}  // namespace vergence::topics
