@@ -17,7 +17,7 @@ add_library(vergence::app_run ALIAS vergence_app_run)
 target_include_directories(vergence_app_run PUBLIC include)
 target_link_libraries(vergence_app_run
   PUBLIC vergence::common vergence::active vergence::slam vergence::nav vergence::vision vergence::world vergence::link
-         vergence::grid vergence::coop vergence::app_console Eigen3::Eigen
+         vergence::grid vergence::coop vergence::topics vergence::report vergence::app_console Eigen3::Eigen
   PRIVATE vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp
           fmt::fmt)
 vergence_warnings(vergence_app_run)

@@ -36,10 +36,10 @@
 #include "vergence/app/run/campus.hpp"
 #include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
-#include "vergence/app/run/report.hpp"
 #include "vergence/app/run/scenario.hpp"
 #include "vergence/app/run/sim_robot.hpp"
 #include "vergence/nav/navigator.hpp"
+#include "vergence/report/report.hpp"
 #include "vergence/vision/error.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/video_source.hpp"
@@ -309,8 +309,8 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
 }
 
 // The simulated robot: the scenario's plant, head rig and world.
-vergence::app::RunRecord run_simulated(const RunArgs& a, const vergence::app::Scenario& sc,
-                                       vergence::app::PipelineInputs& in) {
+vergence::report::RunRecord run_simulated(const RunArgs& a, const vergence::app::Scenario& sc,
+                                          vergence::app::PipelineInputs& in) {
   namespace app = vergence::app;
   app::SimRobotOptions so;
   so.robot_file = sc.robot;
@@ -324,7 +324,7 @@ vergence::app::RunRecord run_simulated(const RunArgs& a, const vergence::app::Sc
     robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
   std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
   in.landmarks = robot.scene().landmarks;
-  app::RunRecord record = app::run_pipeline(robot, in);
+  vergence::report::RunRecord record = app::run_pipeline(robot, in);
   // The plan view of the scene for the report: every vertical surface (walls, doors, box sides)
   // as its footprint on the ground.
   for (const auto& q : robot.scene().quads) {
@@ -336,8 +336,8 @@ vergence::app::RunRecord run_simulated(const RunArgs& a, const vergence::app::Sc
 }
 
 // A robot: the head controller behind the link options, the cameras from VideoCapture.
-vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Scenario& sc,
-                                      vergence::app::PipelineInputs& in) {
+vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Scenario& sc,
+                                         vergence::app::PipelineInputs& in) {
   namespace app = vergence::app;
   // The prior knowledge: the landmarks of the scenario's world file (nothing is rendered).
   try {
@@ -378,7 +378,7 @@ vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Sce
     if (sc.set_head_limits)
       robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
     std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
-    app::RunRecord record = app::run_pipeline(robot, in);
+    vergence::report::RunRecord record = app::run_pipeline(robot, in);
     const app::ClientRobotStats st = robot.stats();
     std::fprintf(stderr,
                  "run: %llu saccades (%llu refused), %llu frames (%llu with latched head angles), "
@@ -486,7 +486,8 @@ void run(const RunArgs& a) {
       console.status(line);
     };
   }
-  app::RunRecord record = on_robot ? run_on_robot(a, sc, in) : run_simulated(a, sc, in);
+  vergence::report::RunRecord record =
+      on_robot ? run_on_robot(a, sc, in) : run_simulated(a, sc, in);
   console.end_status();
   const int stop_signal = g_stop_signal;
   if (stop_signal != 0) record.interrupted_by = signal_name(stop_signal);
@@ -494,11 +495,11 @@ void run(const RunArgs& a) {
     if (name == "ended_with_the_cameras" && value > 0)
       std::fprintf(stderr, "run: the cameras have no more frames; the run ends there\n");
   try {
-    app::write_run_outputs(record, out);
+    vergence::report::write_run_outputs(record, out);
   } catch (const std::exception& e) {
     throw vergence::app::job_error(e.what());
   }
-  const app::Metrics m = app::compute_metrics(record);
+  const vergence::report::Metrics m = vergence::report::compute_metrics(record);
   if (stop_signal != 0) {
     char when[64];
     std::snprintf(when, sizeof when, "%.1f", m.sim_time_s);

@@ -1,14 +1,12 @@
-# Tests of the `vergence run` library: scenario files, the outputs, and the pipeline on the
+# Tests of the `vergence run` library: scenario files and the pipeline on the
 # simulated robot (short runs; the whole scenarios are the system tests in tests/system).
 file(GLOB _app_run_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 list(REMOVE_ITEM _app_run_tests "${CMAKE_CURRENT_SOURCE_DIR}/head_motion_test.cpp")
-# The slam tests' support gives report_test.cpp its chi^2 reference.
 vergence_add_gtest(app_run_test
-  SOURCES ${_app_run_tests} ${CMAKE_CURRENT_SOURCE_DIR}/../slam/test_support.cpp
+  SOURCES ${_app_run_tests}
   LIBS vergence::app_run vergence::emulator vergence_emulator_bridges nlohmann_json::nlohmann_json
        yaml-cpp
   TIMEOUT 300)
-target_include_directories(app_run_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../slam)
 target_compile_definitions(app_run_test PRIVATE VERGENCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # robot_path_test.cpp runs the real-robot path against a `vergence-hil --pty` child process and
 # the `vergence run` CLI.

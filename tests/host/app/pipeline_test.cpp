@@ -53,7 +53,7 @@ class FiniteCameraRobot final : public RobotPort {
 };
 
 // The pipeline on a plan straight ahead for 5 m, at most 60 s.
-RunRecord run_straight(RobotPort& robot) {
+report::RunRecord run_straight(RobotPort& robot) {
   PipelineInputs in;
   in.scenario.name = "edge";
   in.scenario.max_sim_time_s = 60;
@@ -62,7 +62,7 @@ RunRecord run_straight(RobotPort& robot) {
   return run_pipeline(robot, in);
 }
 
-bool has_metric(const RunRecord& r, const std::string& name) {
+bool has_metric(const report::RunRecord& r, const std::string& name) {
   for (const auto& [n, value] : r.extra_metrics)
     if (n == name && value == 1.0) return true;
   return false;
@@ -103,7 +103,7 @@ class EstopRobot final : public RobotPort {
 
 TEST(Pipeline, AnEmergencyStopEndsTheRunWithItsRecord) {
   EstopRobot robot{3.0};
-  const RunRecord r = run_straight(robot);
+  const report::RunRecord r = run_straight(robot);
   EXPECT_TRUE(has_metric(r, "ended_by_emergency_stop"));
   EXPECT_LT(r.sim_time_s, 10.0);
   EXPECT_GE(robot.stops, 1);  // the base was told to stop at the end as well
@@ -113,7 +113,7 @@ TEST(Pipeline, AnEmergencyStopEndsTheRunWithItsRecord) {
 
 TEST(Pipeline, ARecordingThatEndsEndsTheRunWithItsRecord) {
   FiniteCameraRobot robot{12};
-  const RunRecord r = run_straight(robot);
+  const report::RunRecord r = run_straight(robot);
   EXPECT_TRUE(has_metric(r, "ended_with_the_cameras"));
   EXPECT_LT(r.sim_time_s, 60.0);  // not run to the time limit
   EXPECT_GT(robot.saccades, 0);   // it did try to look for features

@@ -29,13 +29,13 @@
 #include "shell.hpp"
 #include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
-#include "vergence/app/run/report.hpp"
 #include "vergence/app/run/scenario.hpp"
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/fw/params.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/nav/plan.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/report/report.hpp"
 #include "vergence/transport/serial.hpp"
 #include "vergence/vision/video_source.hpp"
 #include "vergence/world/scene.hpp"
@@ -164,7 +164,7 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
   }
   LoopingFiles cameras{(dir / "left_%04d.png").string(), (dir / "right_%04d.png").string()};
 
-  app::RunRecord record;
+  vergence::report::RunRecord record;
   app::HeadLimits limits;
   common::GroundPose odometry;
   app::ClientRobotStats stats;
@@ -218,7 +218,7 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
 
   // The outputs, without ground truth.
   const fs::path out = dir / "out";
-  app::write_run_outputs(record, out);
+  vergence::report::write_run_outputs(record, out);
   for (const char* f :
        {"metrics.json", "trajectory_est.tum", "trajectory_gt.tum", "map.yaml", "report.html"})
     EXPECT_TRUE(fs::exists(out / f)) << f;

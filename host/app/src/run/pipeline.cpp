@@ -10,6 +10,9 @@
 #include "vergence/active/active_mapper.hpp"
 #include "vergence/app/console.hpp"
 #include "vergence/app/run/robot_front_end.hpp"
+#include "vergence/report/collector.hpp"
+#include "vergence/topics/convert.hpp"
+#include "vergence/topics/names.hpp"
 
 namespace vergence::app {
 namespace {
@@ -17,11 +20,22 @@ namespace {
 using slam::FeatureId;
 using slam::PoseVector;
 
-// The far end of a run: within this of the farthest reach from the start.
-constexpr double kFarEndStretchM = 1.0;
+namespace topic = topics::topic;
 
-common::GroundPose to_pose2(const PoseVector& p) {
+topics::GroundPose ground_pose(const PoseVector& p) {
   return {p[0], p[1], p[2]};
+}
+
+topics::Covariance3 covariance3(const Eigen::Matrix3d& m) {
+  topics::Covariance3 c{};
+  for (Eigen::Index i = 0; i < 3; ++i)
+    for (Eigen::Index j = 0; j < 3; ++j)
+      c[static_cast<std::size_t>(i * 3 + j)] = m(i, j);
+  return c;
+}
+
+topics::Point point(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
 }
 
 // The active-vision policy's options from the scenario, the head model and the landmarks.
@@ -55,29 +69,27 @@ active::ActiveMapperOptions mapper_options(const PipelineInputs& in) {
   return o;
 }
 
-// The wiring of one run: the loop over camera frames, the navigator, and the record of what
-// happened (for the outputs). The policy is active::ActiveMapper's.
+// The wiring of one run: the loop over camera frames and the navigator, publishing what happens
+// onto the bus. The policy is active::ActiveMapper's.
 class Pipeline {
  public:
-  Pipeline(RobotPort& robot, const PipelineInputs& in)
+  Pipeline(RobotPort& robot, const PipelineInputs& in, topics::Bus& bus)
       : robot_(robot),
         in_(in),
+        bus_(bus),
         sc_(in.scenario),
         period_s_(1.0 / sc_.frame_rate_hz),
         front_(robot, in.head),
         mapper_(front_, mapper_options(in)),
         navigator_(in.plan, vehicle_limits()) {
-    record_.scenario = sc_.name;
-    record_.seed = in.seed;
-    for (const auto& w : in.plan.waypoints)
-      record_.waypoints.emplace_back(w.x_m, w.z_m);
-    mapper_.on_standing_step = [this](const active::StepOutcome& o) { record_step(o); };
+    mapper_.on_standing_step = [this](const active::StepOutcome& o) { publish_step(o); };
     wall_start_ = std::chrono::steady_clock::now();
   }
 
-  RunRecord run() {
+  void run() {
     mapper_.add_landmarks();
     add_obstacles();
+    publish_info();
     if (sc_.initial_features > 0) mapper_.acquire_features(sc_.initial_features);
     snapshot("start");
     std::size_t next_snapshot = 0;
@@ -98,7 +110,7 @@ class Pipeline {
         const nav::DriveCommand cmd = navigate();
         const bool moving = !cmd.finished && !cmd.step_pause && cmd.speed_mps > 0.0;
         if (cmd.finished) {
-          record_step(step);
+          publish_step(step);
           if (scripted()) refixate_at_end();
           if (sc_.final_selection) final_selection();
           break;
@@ -119,7 +131,7 @@ class Pipeline {
           drive(cmd);
           mapper_.choose_fixation(moving);
         }
-        record_step(step);
+        publish_step(step);
         while (next_snapshot < snaps.size() && robot_.now_s() >= snaps[next_snapshot])
           snapshot("t = " + std::to_string(static_cast<int>(snaps[next_snapshot++])) + " s");
         if (in_.progress && robot_.now_s() >= next_progress) {
@@ -129,42 +141,45 @@ class Pipeline {
       }
     } catch (const CamerasEnded&) {
       // A finite camera source (a recording) is over: the run ends here, outputs and all.
-      record_.extra_metrics.emplace_back("ended_with_the_cameras", 1.0);
+      extra("ended_with_the_cameras", 1.0);
     } catch (const EmergencyStop& e) {
       // The e-stop stopped the robot: the run ends with what it has.
       app::Console::err().message("run: %s: the run ends here", e.what());
-      record_.extra_metrics.emplace_back("ended_by_emergency_stop", 1.0);
+      log(topics::Log::kError, std::string{e.what()} + ": the run ends here");
+      extra("ended_by_emergency_stop", 1.0);
     } catch (const LinkLost& e) {
       // The head controller is gone: nothing can be commanded or waited for; its watchdog has
       // stopped the axes. The run ends with what was known until then.
-      record_.head_link_lost_at_s = e.at_s();
-      record_.head_link_lost_message = e.what();
+      link_lost(e);
     } catch (const HeadFaulted& e) {
       // A head axis faulted: it will not move again until the fault is cleared by hand.
-      record_.head_faulted_at_s = e.at_s();
-      record_.head_faulted_message = e.what();
+      summary_.head_faulted = true;
+      summary_.head_faulted_at_s = e.at_s();
+      summary_.head_faulted_message = e.what();
+      log(topics::Log::kError, e.what());
     }
-    if (!record_.head_link_lost_at_s) {
+    if (!summary_.head_link_lost) {
       try {
         robot_.stop();
         robot_.wait_until(robot_.now_s() + 0.5);
       } catch (const LinkLost& e) {
-        record_.head_link_lost_at_s = e.at_s();
-        record_.head_link_lost_message = e.what();
+        link_lost(e);
       }
     }
     mapper_.predict();
     snapshot("end");
-    record_.final_map = features_snapshot();
     const active::ActiveCounters& c = mapper_.counters();
-    record_.features_initialised = c.features_initialised;
-    record_.features_deleted = c.features_deleted;
-    record_.measurements = c.measurements;
-    record_.failed_measurements = c.failed_measurements;
-    record_.fixation_switches = c.fixation_switches;
-    record_.sim_time_s = robot_.now_s();
-    record_.wall_time_s = wall_s();
-    return std::move(record_);
+    summary_.header.stamp = topics::Time::from_seconds(robot_.now_s());
+    summary_.features_initialised = c.features_initialised;
+    summary_.features_deleted = c.features_deleted;
+    summary_.measurements = c.measurements;
+    summary_.failed_measurements = c.failed_measurements;
+    summary_.fixation_switches = c.fixation_switches;
+    summary_.acquisition_failures = c.acquisition_failures;
+    summary_.saccades_refused = c.saccades_refused;
+    summary_.sim_time_s = robot_.now_s();
+    summary_.wall_time_s = wall_s();
+    bus_.publish(topic::kRunSummary, std::move(summary_));
   }
 
  private:
@@ -177,6 +192,43 @@ class Pipeline {
     v.max_speed_mps = 0.5;
     v.can_reverse = true;
     return v;
+  }
+
+  void link_lost(const LinkLost& e) {
+    summary_.head_link_lost = true;
+    summary_.head_link_lost_at_s = e.at_s();
+    summary_.head_link_lost_message = e.what();
+    log(topics::Log::kError, e.what());
+  }
+
+  // A number of the run's own for metrics.json (RunSummary's metrics, in the order they arise).
+  void extra(std::string name, double value) {
+    summary_.metric_names.push_back(std::move(name));
+    summary_.metric_values.push_back(value);
+  }
+
+  void log(std::uint8_t level, std::string text) {
+    if (!bus_.wanted(topic::kLog)) return;
+    topics::Log m;
+    m.stamp = topics::Time::from_seconds(robot_.now_s());
+    m.level = level;
+    m.name = "vergence.run";
+    m.msg = std::move(text);
+    bus_.publish(topic::kLog, std::move(m));
+  }
+
+  // /run/info: what the run is, before its first step.
+  void publish_info() {
+    topics::RunInfo info;
+    info.header.stamp = topics::Time::from_seconds(robot_.now_s());
+    info.header.frame_id = topics::frame::kWorld;
+    info.scenario = sc_.name;
+    info.seed = in_.seed;
+    for (const auto& w : in_.plan.waypoints)
+      info.waypoints.push_back({w.x_m, w.z_m});
+    for (const auto& o : obstacles_)
+      info.obstacles.push_back({o.label, o.x_m, o.z_m});
+    bus_.publish(topic::kRunInfo, std::move(info));
   }
 
   bool stop_requested() const { return in_.stop_requested && in_.stop_requested(); }
@@ -200,6 +252,8 @@ class Pipeline {
   void drive(const nav::DriveCommand& cmd) {
     robot_.drive(cmd.steer_rad, cmd.speed_mps);
     mapper_.set_control(cmd.speed_mps, cmd.steer_rad);
+    speed_mps_ = cmd.speed_mps;
+    steer_rad_ = cmd.steer_rad;
   }
 
   nav::DriveCommand navigate() {
@@ -222,10 +276,10 @@ class Pipeline {
     snapshot("before re-fixation");
     const double sigma_before = mapper_.position_sigma_m(), error_before = error();
     mapper_.refixate(*id);
-    record_.extra_metrics.emplace_back("refixation_sigma_before_m", sigma_before);
-    record_.extra_metrics.emplace_back("refixation_sigma_after_m", mapper_.position_sigma_m());
-    record_.extra_metrics.emplace_back("refixation_error_before_m", error_before);
-    record_.extra_metrics.emplace_back("refixation_error_after_m", error());
+    extra("refixation_sigma_before_m", sigma_before);
+    extra("refixation_sigma_after_m", mapper_.position_sigma_m());
+    extra("refixation_error_before_m", error_before);
+    extra("refixation_error_after_m", error());
   }
 
   // §V-A at the end of a run: standing still after long tracking of one feature, the choice
@@ -234,107 +288,81 @@ class Pipeline {
     robot_.stop();
     const auto s = mapper_.final_selection();
     if (!s) return;
-    record_.extra_metrics.emplace_back("final_selection_is_tracked",
-                                       s->chose_the_tracked ? 1.0 : 0.0);
-    record_.extra_metrics.emplace_back("final_selection_information_rank", s->information_rank);
-    record_.extra_metrics.emplace_back("final_selection_candidates", s->candidates);
-    record_.extra_metrics.emplace_back("final_selection_tracked_volume_rank",
-                                       s->tracked_volume_rank);
+    extra("final_selection_is_tracked", s->chose_the_tracked ? 1.0 : 0.0);
+    extra("final_selection_information_rank", s->information_rank);
+    extra("final_selection_candidates", s->candidates);
+    extra("final_selection_tracked_volume_rank", s->tracked_volume_rank);
   }
 
-  // --- records --------------------------------------------------------------------------------
-  void record_step(const active::StepOutcome& o) {
-    StepRecord s;
-    s.t_s = o.t_s;
-    s.fixated = o.fixated;
+  // --- the stream -------------------------------------------------------------------------
+  // /slam/step (what the outputs are made of), then the ROS views of the same step for the sinks
+  // that want them: /slam/pose, /odom and /tf.
+  void publish_step(const active::StepOutcome& o) {
+    const topics::Time stamp = topics::Time::from_seconds(o.t_s);
+    topics::ActiveStep s;
+    s.header.stamp = stamp;
+    s.header.frame_id = topics::frame::kWorld;
+    s.has_fixation = o.fixated.has_value();
+    s.fixated_id = o.fixated.value_or(0);
     s.measured = o.measured;
-    s.estimate = to_pose2(mapper_.pose());
-    s.pose_covariance = mapper_.filter().pose_covariance();
-    if (const auto t = robot_.true_pose()) s.truth = *t;
-    s.volumes = mapper_.visible_volumes();
-    track_obstacles(s);
-    // The error where the robot is farthest from its start (the "far end" of §VI and §VII).
-    const double reach = std::hypot(s.truth.x_m, s.truth.z_m);
-    if (std::isfinite(reach) && reach >= far_reach_) {
-      far_reach_ = reach;
-      far_error_ = std::hypot(s.truth.x_m - s.estimate.x_m, s.truth.z_m - s.estimate.z_m);
+    s.estimate = ground_pose(mapper_.pose());
+    s.pose_covariance = covariance3(mapper_.filter().pose_covariance());
+    if (const auto t = robot_.true_pose()) s.truth = topics::to_message(*t);
+    for (const auto& [id, volume] : mapper_.visible_volumes()) {
+      s.visible_ids.push_back(id);
+      s.visible_volumes.push_back(volume);
     }
-    record_.steps.push_back(std::move(s));
-  }
-
-  // Closest approach of the true robot to each obstacle, and on which side it passed.
-  void track_obstacles(const StepRecord& s) {
-    if (!std::isfinite(s.truth.x_m)) return;  // a real robot: no truth to judge by
-    for (const auto& o : obstacles_) {
-      const double dx = o.x_m - s.truth.x_m, dz = o.z_m - s.truth.z_m;
-      const double d = std::hypot(dx, dz);
-      auto& best = closest_[o.label];
-      if (best.first == 0.0 || d < best.first) {
-        // Robot's left is (cos phi, -sin phi): obstacle on the right <=> robot passes left of it.
-        const double left = dx * std::cos(s.truth.phi_rad) - dz * std::sin(s.truth.phi_rad);
-        best = {d, left < 0 ? 1.0 : -1.0};
+    if (bus_.wanted(topic::kSlamPose)) bus_.publish(topic::kSlamPose, topics::pose_message(s));
+    const bool want_odom = bus_.wanted(topic::kOdom), want_tf = bus_.wanted(topic::kTf);
+    if (want_odom || want_tf) {
+      const common::GroundPose odometry = robot_.odometry();
+      if (want_odom) {
+        const double yaw_rate = speed_mps_ * std::tan(steer_rad_) / vehicle_limits().wheelbase_m;
+        bus_.publish(topic::kOdom, topics::odometry_message(stamp, odometry, speed_mps_, yaw_rate));
       }
+      if (want_tf)
+        bus_.publish(topic::kTf,
+                     topics::ground_transforms(stamp, topics::from_message(s.estimate), odometry));
     }
+    bus_.publish(topic::kSlamStep, std::move(s));
   }
 
-  std::vector<FeatureSnapshot> features_snapshot() const {
+  std::vector<topics::Feature> features() const {
     const slam::Filter& filter = mapper_.filter();
-    std::vector<FeatureSnapshot> out;
+    std::vector<topics::Feature> out;
     for (const auto& r : filter.features()) {
-      FeatureSnapshot f;
+      topics::Feature f;
       f.id = r.id;
-      f.position = filter.feature_position(r.id);
-      f.covariance = filter.feature_covariance(r.id);
+      f.position = point(filter.feature_position(r.id));
+      f.covariance = covariance3(filter.feature_covariance(r.id));
       f.attempts = r.attempts;
       f.successes = r.successes;
       if (const active::FeatureInfo* i = mapper_.info(r.id)) {
         f.label = i->label;
         f.kind = i->kind;
-        f.truth = i->truth;
+        if (i->truth) {
+          f.has_truth = true;
+          f.truth = point(*i->truth);
+        }
       }
       out.push_back(std::move(f));
     }
     return out;
   }
 
+  // /slam/features (and /slam/landmarks, its markers): the map and the robot now.
   void snapshot(const std::string& caption) {
-    Snapshot s;
-    s.t_s = robot_.now_s();
-    s.caption = caption;
-    if (const auto t = robot_.true_pose()) s.truth = *t;
-    s.estimate = to_pose2(mapper_.pose());
-    s.pose_covariance = mapper_.filter().pose_covariance();
-    s.features = features_snapshot();
-    record_.snapshots.push_back(std::move(s));
-    if (caption == "end") {
-      const active::ActiveCounters& c = mapper_.counters();
-      record_.extra_metrics.emplace_back("acquisition_failures",
-                                         static_cast<double>(c.acquisition_failures));
-      record_.extra_metrics.emplace_back("far_end_position_error_m", far_error_);
-      record_.extra_metrics.emplace_back("far_end_rms_position_error_m", far_end_rms_error());
-      record_.extra_metrics.emplace_back("saccades_refused",
-                                         static_cast<double>(c.saccades_refused));
-      for (const auto& [label, c2] : closest_) {
-        record_.extra_metrics.emplace_back("obstacle_" + label + "_min_distance_m", c2.first);
-        record_.extra_metrics.emplace_back("obstacle_" + label + "_passed_left", c2.second);
-      }
-    }
-  }
-
-  // The world-frame position error over the far end of the run (§VII): RMS over the steps where
-  // the true robot is within kFarEndStretchM of its farthest reach from the start, out and
-  // back. Steadier than the single step at the farthest point, which one measurement more or
-  // less can halve. NaN on a real robot.
-  double far_end_rms_error() const {
-    double sum = 0.0;
-    int n = 0;
-    for (const auto& s : record_.steps) {
-      if (!(std::hypot(s.truth.x_m, s.truth.z_m) >= far_reach_ - kFarEndStretchM)) continue;
-      const double e = std::hypot(s.truth.x_m - s.estimate.x_m, s.truth.z_m - s.estimate.z_m);
-      sum += e * e;
-      ++n;
-    }
-    return n > 0 ? std::sqrt(sum / n) : std::numeric_limits<double>::quiet_NaN();
+    topics::FeatureMap m;
+    m.header.stamp = topics::Time::from_seconds(robot_.now_s());
+    m.header.frame_id = topics::frame::kWorld;
+    m.caption = caption;
+    if (const auto t = robot_.true_pose()) m.truth = topics::to_message(*t);
+    m.estimate = ground_pose(mapper_.pose());
+    m.pose_covariance = covariance3(mapper_.filter().pose_covariance());
+    m.features = features();
+    if (bus_.wanted(topic::kSlamLandmarks))
+      bus_.publish(topic::kSlamLandmarks, topics::landmark_markers(m, mapper_.fixated()));
+    bus_.publish(topic::kSlamFeatures, std::move(m));
   }
 
   void report_progress(const nav::DriveCommand& cmd) {
@@ -355,24 +383,32 @@ class Pipeline {
 
   RobotPort& robot_;
   const PipelineInputs& in_;
+  topics::Bus& bus_;
   const Scenario& sc_;
   double period_s_;
   RobotFrontEnd front_;
   active::ActiveMapper mapper_;
   nav::Navigator navigator_;
   std::vector<nav::LandmarkEstimate> obstacles_;
-  std::map<std::string, std::pair<double, double>> closest_;
-  double far_reach_ = 0.0;
-  double far_error_ = std::numeric_limits<double>::quiet_NaN();
-  RunRecord record_;
+  double speed_mps_ = 0.0, steer_rad_ = 0.0;  // the base's last command
+  topics::RunSummary summary_;
   std::chrono::steady_clock::time_point wall_start_;
 };
 
 }  // namespace
 
-RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs) {
-  Pipeline p{robot, inputs};
-  return p.run();
+void run_pipeline(RobotPort& robot, const PipelineInputs& inputs, topics::Bus& bus) {
+  Pipeline p{robot, inputs, bus};
+  p.run();
+}
+
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs) {
+  topics::Bus bus;
+  auto collector = std::make_shared<report::RunCollector>();
+  bus.attach_inline(collector);
+  run_pipeline(robot, inputs, bus);
+  bus.close();
+  return collector->take();
 }
 
 }  // namespace vergence::app

@@ -17,7 +17,6 @@
 #include <string>
 #include <vector>
 
-#include "vergence/app/run/record.hpp"
 #include "vergence/app/run/robot_port.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/vision/sources.hpp"

@@ -18,10 +18,11 @@
 #include <random>
 #include <string>
 
-#include "vergence/app/run/record.hpp"
 #include "vergence/app/run/robot_port.hpp"
 #include "vergence/app/run/scenario.hpp"
 #include "vergence/nav/navigator.hpp"
+#include "vergence/report/record.hpp"
+#include "vergence/topics/bus.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/measurement.hpp"
 #include "vergence/world/scene.hpp"
@@ -56,7 +57,13 @@ class PipelineError : public std::runtime_error {
 };
 
 // Runs the scenario to the end of its plan (or max_sim_time_s, or until stop_requested, or the
-// robot's LinkLost, recorded in head_link_lost_at_s) and returns what happened.
-RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs);
+// robot's LinkLost, said in /run/summary's head_link_lost) and publishes onto `bus` what it sees
+// and estimates (docs/topics.md): /run/info first, /slam/step every step with /slam/pose,
+// /odom and /tf for the sinks that want them, /slam/features (and /slam/landmarks) at the start,
+// the snapshot times and the end, /rosout for what ended a run early, /run/summary last.
+void run_pipeline(RobotPort& robot, const PipelineInputs& inputs, topics::Bus& bus);
+
+// The same, with a report::RunCollector attached inline: returns the record of the run.
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs);
 
 }  // namespace vergence::app

@@ -13,7 +13,6 @@
 
 #include <opencv2/core.hpp>
 
-#include "vergence/app/run/record.hpp"
 #include "vergence/common/pose.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/sources.hpp"

@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
-#include "vergence/app/run/record.hpp"
+#include "vergence/report/record.hpp"
 
-namespace vergence::app {
+namespace vergence::report {
 
 // The numbers of a run. Every field goes into metrics.json under its own name. A value that is
 // undefined for the record (an error of a run without steps, the NEES of a run without a usable
@@ -72,4 +72,4 @@ void write_report_html(const Metrics& m, const RunRecord& run, const std::filesy
 // report.html into it. Every writer throws std::runtime_error naming the file on I/O failure.
 void write_run_outputs(const RunRecord& run, const std::filesystem::path& dir);
 
-}  // namespace vergence::app
+}  // namespace vergence::report

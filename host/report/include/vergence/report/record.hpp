@@ -14,7 +14,7 @@
 
 #include "vergence/common/pose.hpp"
 
-namespace vergence::app {
+namespace vergence::report {
 
 // The truth of a run on a real robot: unknown, written as NaN (null in metrics.json; left out
 // of trajectory_gt.tum and the figures).
@@ -94,4 +94,4 @@ struct RunRecord {
   std::vector<std::pair<std::string, double>> extra_metrics;
 };
 
-}  // namespace vergence::app
+}  // namespace vergence::report

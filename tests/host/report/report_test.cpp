@@ -1,5 +1,5 @@
 // The writer of a run's outputs: metrics on hand-built records, and every file read back.
-#include "vergence/app/run/report.hpp"
+#include "vergence/report/report.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -19,7 +19,7 @@
 
 #include "test_support.hpp"  // tests/host/slam: the chi^2 reference
 
-namespace vergence::app {
+namespace vergence::report {
 namespace {
 
 namespace fs = std::filesystem;
@@ -581,4 +581,4 @@ TEST_F(TempDir, WriteFailureIsDetected) {
 }
 
 }  // namespace
-}  // namespace vergence::app
+}  // namespace vergence::report

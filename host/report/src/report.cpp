@@ -1,5 +1,5 @@
 // The writer of a run's outputs; see report.hpp and docs/run-outputs.md.
-#include "vergence/app/run/report.hpp"
+#include "vergence/report/report.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -24,7 +24,7 @@
 
 #include "vergence/common/angles.hpp"
 
-namespace vergence::app {
+namespace vergence::report {
 namespace {
 
 namespace fs = std::filesystem;
@@ -1288,4 +1288,4 @@ void write_run_outputs(const RunRecord& run, const fs::path& dir) {
   write_report_html(m, run, dir / "report.html");
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::report
