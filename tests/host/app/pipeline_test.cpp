@@ -1,11 +1,19 @@
 // The pipeline on a stand-in robot (no emulator, no renderer): what it does at the edges of a
-// run rather than how well it maps — a recording that ends mid-run, an e-stop.
+// run rather than how well it maps — a recording that ends mid-run, an e-stop — and the stream
+// of typed messages it publishes.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <condition_variable>
+#include <map>
+#include <mutex>
 #include <opencv2/core.hpp>
 
 #include "vergence/app/run/pipeline.hpp"
+#include "vergence/app/run/robot_front_end.hpp"
 #include "vergence/nav/plan.hpp"
+#include "vergence/report/collector.hpp"
+#include "vergence/topics/names.hpp"
 #include "vergence/vision/head.hpp"
 
 namespace vergence::app {
@@ -53,13 +61,17 @@ class FiniteCameraRobot final : public RobotPort {
 };
 
 // The pipeline on a plan straight ahead for 5 m, at most 60 s.
-report::RunRecord run_straight(RobotPort& robot) {
+PipelineInputs straight_ahead() {
   PipelineInputs in;
   in.scenario.name = "edge";
   in.scenario.max_sim_time_s = 60;
   in.plan = nav::parse_plan("waypoints: [[0.0, 5.0]]\n", "plan.yaml");
   in.head = vision::HeadModel{};
-  return run_pipeline(robot, in);
+  return in;
+}
+
+report::RunRecord run_straight(RobotPort& robot) {
+  return run_pipeline(robot, straight_ahead());
 }
 
 bool has_metric(const report::RunRecord& r, const std::string& name) {
@@ -119,6 +131,180 @@ TEST(Pipeline, ARecordingThatEndsEndsTheRunWithItsRecord) {
   EXPECT_GT(robot.saccades, 0);   // it did try to look for features
   EXPECT_FALSE(r.snapshots.empty());
   EXPECT_EQ(r.snapshots.back().caption, "end");
+}
+
+// Keeps every message of every topic.
+class Everything : public topics::Sink {
+ public:
+  std::string name() const override { return "everything"; }
+  void receive(const topics::Message& m) override { messages.push_back(m); }
+  std::vector<const topics::Message*> on(std::string_view topic) const {
+    std::vector<const topics::Message*> out;
+    for (const auto& m : messages)
+      if (m.topic == topic) out.push_back(&m);
+    return out;
+  }
+  std::vector<topics::Message> messages;
+};
+
+TEST(PipelineStream, EveryTopicCarriesItsTypeInItsFrameAndTimeOrder) {
+  FiniteCameraRobot robot{40};
+  const PipelineInputs in = straight_ahead();
+  topics::Bus bus;
+  auto all = std::make_shared<Everything>();
+  bus.attach_inline(all);
+  run_pipeline(robot, in, bus);
+  bus.close();
+  namespace topic = topics::topic;
+  ASSERT_FALSE(all->messages.empty());
+  EXPECT_EQ(all->messages.front().topic, topic::kRunInfo) << "the run is described first";
+  EXPECT_EQ(all->messages.back().topic, topic::kRunSummary) << "and summed up last";
+  const auto info = all->messages.front().get<topics::RunInfo>();
+  ASSERT_NE(info, nullptr);
+  EXPECT_EQ(info->scenario, "edge");
+  ASSERT_EQ(info->waypoints.size(), 1U);
+  EXPECT_EQ(info->waypoints[0].z_m, 5.0);
+
+  const auto steps = all->on(topic::kSlamStep);
+  ASSERT_GE(steps.size(), 3U);  // a grey world: most frames go into looking for features
+  EXPECT_EQ(all->on(topic::kSlamPose).size(), steps.size()) << "one pose per step";
+  EXPECT_EQ(all->on(topic::kTf).size(), steps.size());
+  EXPECT_EQ(all->on(topic::kOdom).size(), steps.size());
+  for (const auto* m : all->on(topic::kSlamPose))
+    EXPECT_EQ(m->get<topics::PoseWithCovarianceStamped>()->header.frame_id, topics::frame::kMap);
+  for (const auto* m : all->on(topic::kOdom)) {
+    const auto* o = m->get<topics::Odometry>();
+    ASSERT_NE(o, nullptr);
+    EXPECT_EQ(o->header.frame_id, topics::frame::kOdom);
+    EXPECT_EQ(o->child_frame_id, topics::frame::kBaseLink);
+  }
+  // Each topic's stamps never go back, and the pose is the step's estimate in ROS's axes.
+  std::map<std::string, double> last;
+  for (const auto& m : all->messages) {
+    const double t = m.stamp.seconds();
+    EXPECT_GE(t, last[m.topic]) << m.topic;
+    last[m.topic] = t;
+  }
+  const auto* step = steps.back()->get<topics::ActiveStep>();
+  const auto* pose = all->on(topic::kSlamPose).back()->get<topics::PoseWithCovarianceStamped>();
+  EXPECT_EQ(pose->pose.pose.position.x, step->estimate.z_m);
+  EXPECT_EQ(pose->pose.pose.position.y, step->estimate.x_m);
+
+  // Every captured frame: both images with their calibration, and the head's joints.
+  const auto left = all->on(topic::kLeftImage);
+  ASSERT_FALSE(left.empty());
+  EXPECT_EQ(all->on(topic::kRightImage).size(), left.size());
+  EXPECT_EQ(all->on(topic::kLeftInfo).size(), left.size());
+  EXPECT_EQ(all->on(topic::kJointStates).size(), left.size());
+  const auto* image = left.front()->get<topics::Image>();
+  EXPECT_EQ(image->header.frame_id, topics::frame::kLeftCameraOptical);
+  EXPECT_EQ(image->encoding, "mono8");
+  EXPECT_EQ(image->width, 640U);
+  EXPECT_EQ(image->step, 640U);
+  ASSERT_EQ(image->data.size, 640U * 480U);
+  EXPECT_EQ(image->data.data[1000], 128) << "the frame's own pixels";
+  const auto* info_left = all->on(topic::kLeftInfo).front()->get<topics::CameraInfo>();
+  EXPECT_EQ(info_left->k[0], in.head.left.fx_px);
+  EXPECT_EQ(info_left->k[2], in.head.left.cx_px);
+  EXPECT_EQ(info_left->distortion_model, "plumb_bob");
+  const auto* joints = all->on(topic::kJointStates).front()->get<topics::JointState>();
+  EXPECT_EQ(joints->name.size(), 4U);
+  EXPECT_EQ(joints->position.size(), 4U);
+
+  // The map at the start and at the end, with its markers.
+  const auto maps = all->on(topic::kSlamFeatures);
+  ASSERT_GE(maps.size(), 2U);
+  EXPECT_EQ(maps.front()->get<topics::FeatureMap>()->caption, "start");
+  EXPECT_EQ(maps.back()->get<topics::FeatureMap>()->caption, "end");
+  EXPECT_EQ(all->on(topic::kSlamLandmarks).size(), maps.size());
+  // Why the run ended is a log line as well as a metric.
+  const auto summary = all->messages.back().get<topics::RunSummary>();
+  ASSERT_FALSE(summary->metric_names.empty());
+  EXPECT_EQ(summary->metric_names.front(), "ended_with_the_cameras");
+}
+
+TEST(PipelineStream, AnEmergencyStopIsAnErrorOnRosout) {
+  EstopRobot robot{3.0};
+  topics::Bus bus;
+  auto all = std::make_shared<Everything>();
+  bus.attach_inline(all);
+  run_pipeline(robot, straight_ahead(), bus);
+  bus.close();
+  const auto logs = all->on(topics::topic::kLog);
+  ASSERT_EQ(logs.size(), 1U);
+  const auto* l = logs.front()->get<topics::Log>();
+  EXPECT_EQ(l->level, topics::Log::kError);
+  EXPECT_NE(l->msg.find("e-stop"), std::string::npos) << l->msg;
+}
+
+// A queued sink that stalls on its first message until the run is over.
+class Stalled : public topics::Sink {
+ public:
+  std::string name() const override { return "stalled"; }
+  void receive(const topics::Message&) override {
+    std::unique_lock lock{mutex_};
+    released_.wait(lock, [this] { return released; });
+  }
+  void release() {
+    std::lock_guard lock{mutex_};
+    released = true;
+    released_.notify_all();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable released_;
+  bool released = false;
+};
+
+TEST(PipelineStream, AStalledSinkNeitherBlocksTheRunNorChangesItsRecord) {
+  FiniteCameraRobot alone_robot{40};
+  const report::RunRecord alone = run_pipeline(alone_robot, straight_ahead());
+
+  FiniteCameraRobot robot{40};
+  topics::Bus bus;
+  auto collector = std::make_shared<report::RunCollector>();
+  auto stalled = std::make_shared<Stalled>();
+  bus.attach_inline(collector);
+  bus.attach_queued(stalled, 8);
+  run_pipeline(robot, straight_ahead(), bus);  // returns although the sink never reads
+  stalled->release();
+  bus.close();
+  const report::RunRecord with = collector->take();
+  ASSERT_EQ(with.steps.size(), alone.steps.size());
+  for (std::size_t i = 0; i < with.steps.size(); ++i) {
+    EXPECT_EQ(with.steps[i].estimate.x_m, alone.steps[i].estimate.x_m);
+    EXPECT_EQ(with.steps[i].estimate.z_m, alone.steps[i].estimate.z_m);
+  }
+  ASSERT_EQ(with.extra_metrics.size(), alone.extra_metrics.size());
+  for (std::size_t i = 0; i < with.extra_metrics.size(); ++i) {
+    const auto& [name, value] = with.extra_metrics[i];
+    EXPECT_EQ(name, alone.extra_metrics[i].first);
+    if (!std::isnan(alone.extra_metrics[i].second)) {
+      EXPECT_EQ(value, alone.extra_metrics[i].second) << name;
+    }
+  }
+  const auto stats = bus.stats();
+  ASSERT_EQ(stats.size(), 2U);
+  EXPECT_GT(stats[1].dropped, 0U) << "the stalled sink lost its oldest messages, and says so";
+  EXPECT_EQ(stats[0].dropped, 0U);
+}
+
+TEST(CameraMessages, ARationalModelKeepsItsEightCoefficients) {
+  vision::CameraModel c;
+  c.distortion = {0.1, -0.2, 0.001, 0.002, 0.05, 0.3, 0.0, 0.0};
+  const topics::CameraInfo m = camera_info(c);
+  EXPECT_EQ(m.distortion_model, "rational_polynomial");
+  ASSERT_EQ(m.d.size(), 8U);
+  EXPECT_EQ(m.d[5], 0.3);
+  EXPECT_EQ(m.p[3], 0.0) << "a single camera: no baseline term";
+  c.distortion[5] = 0.0;
+  EXPECT_EQ(camera_info(c).d.size(), 5U);
+  EXPECT_THROW(image_message(cv::Mat(4, 4, CV_16UC1)), std::invalid_argument);
+  const topics::Image colour = image_message(cv::Mat(4, 6, CV_8UC3, cv::Scalar(1, 2, 3)));
+  EXPECT_EQ(colour.encoding, "bgr8");
+  EXPECT_EQ(colour.step, 18U);
+  EXPECT_EQ(colour.data.data[2], 3);
 }
 
 }  // namespace

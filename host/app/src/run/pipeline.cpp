@@ -82,6 +82,7 @@ class Pipeline {
         front_(robot, in.head),
         mapper_(front_, mapper_options(in)),
         navigator_(in.plan, vehicle_limits()) {
+    front_.publish_to(&bus_);
     mapper_.on_standing_step = [this](const active::StepOutcome& o) { publish_step(o); };
     wall_start_ = std::chrono::steady_clock::now();
   }

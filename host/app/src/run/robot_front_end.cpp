@@ -1,15 +1,78 @@
 #include "vergence/app/run/robot_front_end.hpp"
 
 #include <array>
+#include <stdexcept>
 
 #include "vergence/app/console.hpp"
 #include "vergence/fw/trajectory.hpp"
+#include "vergence/topics/names.hpp"
 #include "vergence/vision/patch.hpp"
 
 namespace vergence::app {
 
+topics::CameraInfo camera_info(const vision::CameraModel& c) {
+  topics::CameraInfo m;
+  m.width = static_cast<std::uint32_t>(c.width_px);
+  m.height = static_cast<std::uint32_t>(c.height_px);
+  const bool rational = c.distortion[5] != 0.0 || c.distortion[6] != 0.0 || c.distortion[7] != 0.0;
+  m.distortion_model = rational ? "rational_polynomial" : "plumb_bob";
+  m.d.assign(c.distortion.begin(), c.distortion.begin() + (rational ? 8 : 5));
+  m.k = {c.fx_px, 0.0, c.cx_px, 0.0, c.fy_px, c.cy_px, 0.0, 0.0, 1.0};
+  m.r = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+  m.p = {c.fx_px, 0.0, c.cx_px, 0.0, 0.0, c.fy_px, c.cy_px, 0.0, 0.0, 0.0, 1.0, 0.0};
+  return m;
+}
+
+topics::Image image_message(const cv::Mat& image) {
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    throw std::invalid_argument{"image_message: an 8-bit image of 1 or 3 channels is needed"};
+  topics::Image m;
+  m.width = static_cast<std::uint32_t>(image.cols);
+  m.height = static_cast<std::uint32_t>(image.rows);
+  m.encoding = image.channels() == 1 ? "mono8" : "bgr8";
+  m.step = static_cast<std::uint32_t>(image.cols * image.channels());
+  auto pixels = std::make_shared<const cv::Mat>(image.clone());  // continuous, and ours
+  m.data.data = pixels->data;
+  m.data.size = pixels->total() * pixels->elemSize();
+  m.data.owner = std::move(pixels);
+  return m;
+}
+
 RobotFrontEnd::RobotFrontEnd(RobotPort& robot, const vision::HeadModel& head)
     : robot_(robot), head_(head), limits_(robot.head_limits()) {}
+
+void RobotFrontEnd::capture() {
+  last_ = robot_.capture();
+  if (bus_ == nullptr) return;
+  namespace topic = topics::topic;
+  namespace frame = topics::frame;
+  const topics::Time stamp = topics::Time::from_seconds(robot_.now_s());
+  if (bus_->wanted(topic::kJointStates)) {
+    topics::JointState j;
+    j.header.stamp = stamp;
+    j.name = {"head_pan", "head_elevation", "head_vergence_left", "head_vergence_right"};
+    j.position = {last_.joints.pan_rad, last_.joints.elevation_rad, last_.joints.vergence_left_rad,
+                  last_.joints.vergence_right_rad};
+    bus_->publish(topic::kJointStates, std::move(j));
+  }
+  const auto camera = [&](std::string_view image_topic, std::string_view info_topic,
+                          std::string_view optical, const cv::Mat& image,
+                          const vision::CameraModel& model) {
+    if (bus_->wanted(image_topic) && !image.empty()) {
+      topics::Image m = image_message(image);
+      m.header = {stamp, std::string{optical}};
+      bus_->publish(image_topic, std::move(m));
+    }
+    if (bus_->wanted(info_topic)) {
+      topics::CameraInfo m = camera_info(model);
+      m.header = {stamp, std::string{optical}};
+      bus_->publish(info_topic, std::move(m));
+    }
+  };
+  camera(topic::kLeftImage, topic::kLeftInfo, frame::kLeftCameraOptical, last_.left, head_.left);
+  camera(topic::kRightImage, topic::kRightInfo, frame::kRightCameraOptical, last_.right,
+         head_.right);
+}
 
 common::GroundPose RobotFrontEnd::odometry() const {
   return robot_.odometry();

@@ -11,6 +11,7 @@
 
 #include "vergence/active/front_end.hpp"
 #include "vergence/app/run/robot_port.hpp"
+#include "vergence/topics/bus.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/measurement.hpp"
 
@@ -20,6 +21,11 @@ class RobotFrontEnd : public active::FrontEnd {
  public:
   // Reads the head's limits from the robot once (its parameters).
   RobotFrontEnd(RobotPort& robot, const vision::HeadModel& head);
+
+  // Every captured frame goes onto the bus too, for the sinks that want it (topics/names.hpp):
+  // both images (their own copies) with their camera_info, and the head's joint states at the
+  // exposure.
+  void publish_to(topics::Bus* bus) { bus_ = bus; }
 
   double now_s() const override { return robot_.now_s(); }
   void wait_until(double t_s) override { robot_.wait_until(t_s); }
@@ -31,7 +37,7 @@ class RobotFrontEnd : public active::FrontEnd {
                           const common::HeadAngles& to) const override;
   // Refusals are printed and answered nullopt; EmergencyStop, LinkLost and HeadFaulted pass.
   std::optional<double> saccade(const common::HeadAngles& target) override;
-  void capture() override { last_ = robot_.capture(); }
+  void capture() override;
   std::optional<slam::Vec3> measure(slam::FeatureId id, const slam::Vec3& h,
                                     const slam::Mat3& S) override;
   std::optional<active::Acquisition> acquire(
@@ -49,6 +55,15 @@ class RobotFrontEnd : public active::FrontEnd {
   vision::StereoFrame last_;
   cv::Mat acquired_;  // the last acquisition's patch, until adopted
   std::map<slam::FeatureId, cv::Mat> patches_;
+  topics::Bus* bus_ = nullptr;
 };
+
+// A camera's calibration as sensor_msgs/CameraInfo: K, identity R, P = [K | 0], "plumb_bob"
+// (k1 k2 p1 p2 k3) or "rational_polynomial" when k4..k6 are used.
+topics::CameraInfo camera_info(const vision::CameraModel& camera);
+
+// An 8-bit image (1 or 3 channels, BGR) as sensor_msgs/Image ("mono8", "bgr8"): a copy of its
+// pixels that the sinks share. Throws std::invalid_argument for another type.
+topics::Image image_message(const cv::Mat& image);
 
 }  // namespace vergence::app
