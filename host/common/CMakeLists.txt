@@ -1,7 +1,10 @@
 # vergence::common — the few things every host library shares: the ground pose and the head's
-# joint angles (pose.hpp), and reading a config or map file with the checks every reader needs (a
-# regular file, a bounded size). Header-only, standard library only.
+# joint angles (pose.hpp), the angle wrap (angles.hpp), reading a config or map file with the
+# checks every reader needs (a regular file, a bounded size), and the central-difference
+# Jacobian every analytic Jacobian is tested against (numeric_jacobian.hpp). Header-only; the
+# standard library and Eigen.
 add_library(vergence_common INTERFACE)
 add_library(vergence::common ALIAS vergence_common)
 target_include_directories(vergence_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vergence_common INTERFACE Eigen3::Eigen)
 target_compile_features(vergence_common INTERFACE cxx_std_20)

@@ -7,38 +7,32 @@
 #include <cmath>
 #include <random>
 
+#include "jacobian.hpp"
+
 namespace vergence::grid {
 namespace {
 
-// Finite-difference Jacobians of the bicycle model against the analytic ones.
+// The bicycle model's analytic Jacobians against central differences (the heading's
+// differences wrapped, tests/support/jacobian.hpp).
 TEST(BicycleModel, JacobiansMatchFiniteDifferences) {
   const BicycleModel m{2.7};
   const double dt = 0.1;
-  const double h = 1e-6;
   for (const auto& [state, u] :
        {std::pair{Eigen::Vector3d{1.0, -2.0, 0.3}, BicycleInput{5.0, 0.2}},
         std::pair{Eigen::Vector3d{0.0, 0.0, -2.9}, BicycleInput{-1.5, -0.4}},
         std::pair{Eigen::Vector3d{10.0, 3.0, 1.2}, BicycleInput{12.0, 0.0}}}) {
-    const Eigen::Matrix3d F = m.jacobian_state(state, u, dt);
-    for (int j = 0; j < 3; ++j) {
-      Eigen::Vector3d d = Eigen::Vector3d::Zero();
-      d(j) = h;
-      Eigen::Vector3d col = (m.predict(state + d, u, dt) - m.predict(state - d, u, dt)) / (2 * h);
-      col(2) = wrap_angle(col(2) * 2 * h) / (2 * h);
-      for (int i = 0; i < 3; ++i)
-        EXPECT_NEAR(F(i, j), col(i), 1e-6) << i << "," << j;
-    }
-    const Eigen::Matrix<double, 3, 2> G = m.jacobian_input(state, u, dt);
-    const BicycleInput dv{u.speed_mps + h, u.steering_rad};
-    const BicycleInput dv2{u.speed_mps - h, u.steering_rad};
-    const BicycleInput ds{u.speed_mps, u.steering_rad + h};
-    const BicycleInput ds2{u.speed_mps, u.steering_rad - h};
-    const Eigen::Vector3d gv = (m.predict(state, dv, dt) - m.predict(state, dv2, dt)) / (2 * h);
-    const Eigen::Vector3d gs = (m.predict(state, ds, dt) - m.predict(state, ds2, dt)) / (2 * h);
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(G(i, 0), gv(i), 1e-6);
-      EXPECT_NEAR(G(i, 1), gs(i), 1e-6);
-    }
+    const BicycleInput input = u;
+    const auto of_state = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+      return m.predict(Eigen::Vector3d{x}, input, dt);
+    };
+    EXPECT_TRUE(vergence::test::jacobian_matches(m.jacobian_state(state, u, dt), of_state, state,
+                                                 1e-6, {2}));
+    const auto of_input = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
+      return m.predict(Eigen::Vector3d{state}, BicycleInput{v(0), v(1)}, dt);
+    };
+    EXPECT_TRUE(vergence::test::jacobian_matches(m.jacobian_input(state, u, dt), of_input,
+                                                 Eigen::Vector2d{u.speed_mps, u.steering_rad}, 1e-6,
+                                                 {2}));
   }
 }
 

@@ -6,12 +6,13 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "jacobian.hpp"
 #include "test_support.hpp"
 
 namespace vergence::slam {
 namespace {
 
-using testing::jacobian_matches;
+using vergence::test::jacobian_matches;
 
 constexpr double kPi = std::numbers::pi;
 

@@ -7,38 +7,6 @@
 
 namespace vergence::slam::testing {
 
-Eigen::MatrixXd numeric_jacobian(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
-                                 const Eigen::VectorXd& x, double step) {
-  const Eigen::VectorXd f0 = f(x);
-  Eigen::MatrixXd J(f0.size(), x.size());
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const double h = step * std::max(1.0, std::abs(x(i)));
-    Eigen::VectorXd xp = x, xm = x;
-    xp(i) += h;
-    xm(i) -= h;
-    J.col(i) = (f(xp) - f(xm)) / (2.0 * h);
-  }
-  return J;
-}
-
-::testing::AssertionResult jacobian_matches(
-    const Eigen::MatrixXd& analytic,
-    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
-    double tol) {
-  const Eigen::MatrixXd numeric = numeric_jacobian(f, x);
-  if (numeric.rows() != analytic.rows() || numeric.cols() != analytic.cols()) {
-    return ::testing::AssertionFailure()
-           << "shape " << analytic.rows() << "x" << analytic.cols() << " vs numeric "
-           << numeric.rows() << "x" << numeric.cols();
-  }
-  const Eigen::ArrayXXd err = (analytic - numeric).array().abs();
-  const Eigen::ArrayXXd lim = tol * (1.0 + numeric.array().abs());
-  if ((err <= lim).all()) return ::testing::AssertionSuccess();
-  std::ostringstream os;
-  os << "analytic:\n" << analytic << "\nnumeric:\n" << numeric << "\nat x = " << x.transpose();
-  return ::testing::AssertionFailure() << os.str();
-}
-
 namespace {
 
 // Series for P(a, x), x < a + 1.

@@ -1,5 +1,5 @@
-// Shared helpers of the SLAM tests: a generic finite-difference Jacobian checker, chi^2
-// quantiles, and small synthetic scenes.
+// Shared helpers of the SLAM tests: chi^2 quantiles and small synthetic scenes (the Jacobian
+// check is tests/support/jacobian.hpp, shared with the grid tests).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -13,17 +13,6 @@
 #include "vergence/slam/head_model.hpp"
 
 namespace vergence::slam::testing {
-
-/// Central-difference Jacobian of f at x.
-Eigen::MatrixXd numeric_jacobian(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
-                                 const Eigen::VectorXd& x, double step = 1e-6);
-
-/// Passes if |analytic - numeric| <= tol * (1 + |numeric|) element-wise; the message shows
-/// both matrices.
-::testing::AssertionResult jacobian_matches(
-    const Eigen::MatrixXd& analytic,
-    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
-    double tol = 1e-6);
 
 /// Regularised lower incomplete gamma P(a, x).
 double gamma_p(double a, double x);
