@@ -1,4 +1,5 @@
-# vergence_link: the headlink client of the robot PC — sessions (Client), clock sync, parameters
+# vergence_link: the headlink client of the robot PC — sessions (Client), one-shot motion with
+# arrival and fault reports (motion.hpp), clock sync, parameters
 # by name, firmware update and decoding of captures. The transports it talks through are
 # vergence::transport (protocol/transport), linked PUBLIC because the client's interface takes a
 # transport::MessageChannel.
@@ -6,6 +7,7 @@ add_library(vergence_link
   src/clock_sync.cpp
   src/client.cpp
   src/decode.cpp
+  src/motion.cpp
   src/params.cpp
   src/updater.cpp)
 add_library(vergence::link ALIAS vergence_link)

@@ -30,6 +30,7 @@
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/link/decode.hpp"
+#include "vergence/link/motion.hpp"
 #include "vergence/link/params.hpp"
 #include "vergence/link/updater.hpp"
 #include "vergence/transport/connection.hpp"
@@ -43,6 +44,18 @@ using namespace std::chrono_literals;
 using vergence::app::CommandError;
 namespace link = vergence::link;
 namespace transport = vergence::transport;
+using link::axis_name;
+using link::axis_report;
+using link::clear_faults;
+using link::driving;
+using link::first;
+using link::for_axes;
+using link::homed;
+using link::mode_of;
+using link::MotionWatch;
+using link::position_of;
+using link::prepare_motion;
+using link::request_motion;
 
 using vergence::app::add_link_options;
 using vergence::app::LinkOptions;
@@ -55,6 +68,7 @@ void run(F&& f) {
   try {
     f();
   } catch (const link::ClientError& e) {
+    if (e.kind() == link::ClientError::Kind::not_fitted) throw vergence::app::usage_error(e.what());
     throw vergence::app::device_error(e.what());
   } catch (const transport::LinkError& e) {
     throw vergence::app::device_error(e.what());
@@ -138,353 +152,18 @@ std::string fault_list(std::uint32_t bits) {
   return names.view().empty() ? "none" : std::string{names.view()};
 }
 
-// Waits (bounded) for the first message of type M from the node.
-template <class M>
-std::optional<M> first(link::Client& client, transport::Duration timeout) {
-  std::mutex m;
-  std::condition_variable cv;
-  std::optional<M> got;
-  const int id = client.subscribe<M>([&](const M& msg, const link::TelemetryMeta&) {
-    std::lock_guard lock{m};
-    if (!got) got = msg;
-    cv.notify_all();
-  });
-  {
-    std::unique_lock lock{m};
-    cv.wait_for(lock, timeout, [&] { return got.has_value(); });
-  }
-  client.unsubscribe(id);
-  std::lock_guard lock{m};
-  return got;
-}
-
-// One-shot motion from the command line. The head controller's watchdog stops every axis
-// heartbeat_timeout_s (0.1 s) after the last heartbeat, that is right after a command exits, and
-// latches watchdog_expired. So the motion commands (move, saccade, home) first clear that fault
-// if the previous command left it, enable the axes they drive if they are off (not home: the
-// firmware homes idle axes, and an axis that homes on its index cannot be enabled before), keep
-// the session (and its heartbeat) until the outcome is known, plus --hold seconds, and exit
-// with it: 0 when every axis got there (where each ended is printed), Exit::device naming the
-// fault and where each axis stopped when one did not. For continuous control, a program keeps
-// one session (vergence::link::Client, or `vergence run`).
-// FaultClear for one code (or all). The node refuses to clear watchdog_expired while it has not
-// heard a heartbeat within its timeout, and a new session's first heartbeats may still be on
-// their way: the refusal is retried for a few heartbeat periods before it stands.
-void clear_faults(link::Client& client, std::optional<headlink::FaultCode> code = std::nullopt) {
-  for (int attempt = 0;; ++attempt) {
-    std::this_thread::sleep_for(50ms);
-    try {
-      if (code) {
-        client.fault_clear(static_cast<std::uint16_t>(*code));
-      } else {
-        client.fault_clear();
-      }
-      return;
-    } catch (const link::ClientError& e) {
-      if (e.kind() != link::ClientError::Kind::refused || attempt >= 5) throw;
-    }
-  }
-}
-
-// An axis has arrived when the node holds it (its profile has ended) within this of the target.
-// The firmware has no arrival tolerance of its own (its position loop settles to a few encoder
-// counts, 1e-4 rad on the default head); 1 mrad is what the vision's fixation needs.
-constexpr double kArrivalToleranceRad = 1e-3;
-constexpr std::int32_t kArrivalToleranceWire = 1000;  // µrad (µm on drive)
-// An axis held off its target this long after its profile ended has not arrived.
-constexpr auto kSettleTime = 500ms;
-// No AxisStates for this long (the node sends 100 a second): the node or the link is gone.
-constexpr auto kTelemetrySilence = 1s;  // (the message below says so)
-
-// The session's latest AxisStates and the faults the node reported since the command started.
-class MotionWatch {
- public:
-  explicit MotionWatch(link::Client& client) : client_(client) {
-    states_id_ = client.subscribe<headlink::AxisStates>(
-        [this](const headlink::AxisStates& m, const link::TelemetryMeta&) {
-          std::lock_guard lock{m_};
-          latest_ = m;
-          ++count_;
-          cv_.notify_all();
-        });
-    faults_id_ = client.subscribe<headlink::FaultReport>(
-        [this](const headlink::FaultReport& m, const link::TelemetryMeta&) {
-          std::lock_guard lock{m_};
-          if (m.active) reports_.push_back(m);
-        });
-  }
-  ~MotionWatch() {
-    client_.unsubscribe(states_id_);
-    client_.unsubscribe(faults_id_);
-  }
-  MotionWatch(const MotionWatch&) = delete;
-  MotionWatch& operator=(const MotionWatch&) = delete;
-
-  // AxisStates received so far.
-  std::uint64_t count() const {
-    std::lock_guard lock{m_};
-    return count_;
-  }
-  // Waits for an AxisStates received after the first `after` ones for which done(states)
-  // holds. Returns it with true, or the latest with false once `deadline` passes. Throws
-  // Exit::device when none arrives for kTelemetrySilence.
-  template <class Done>
-  std::pair<headlink::AxisStates, bool> wait(std::uint64_t after,
-                                             transport::SteadyClock::time_point deadline,
-                                             Done&& done) {
-    std::unique_lock lock{m_};
-    std::uint64_t seen = 0;
-    auto last_rx = transport::SteadyClock::now();
-    for (;;) {
-      const auto silent_at = last_rx + kTelemetrySilence;
-      cv_.wait_until(lock, std::min(deadline, silent_at), [&] { return count_ != seen; });
-      const auto now = transport::SteadyClock::now();
-      if (count_ != seen) {
-        seen = count_;
-        last_rx = now;
-        if (count_ > after && done(latest_)) return {latest_, true};
-      }
-      if (now >= deadline && count_ > 0) return {latest_, false};
-      if (now >= silent_at)
-        throw vergence::app::device_error(
-            "no telemetry from the head controller for 1 s: it stopped answering or the link "
-            "was lost (check it with `vergence head status`)");
-    }
-  }
-  // The faults reported on axis i (or on the node) since the command started, by name.
-  std::string faults_of(std::size_t i, std::uint8_t status) const {
-    std::vector<std::string> names;
-    {
-      std::lock_guard lock{m_};
-      for (const auto& r : reports_) {
-        if (r.axis != i && r.axis != headlink::kNoAxis) continue;
-        auto n = name_of(r.code);
-        if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
-      }
-    }
-    // The status bits, for a fault the node reported before this session (or a lost report).
-    namespace af = headlink::axis_fault;
-    const auto bits = headlink::status_faults(status);
-    const std::pair<std::uint16_t, const char*> known[] = {{af::kLimitSwitch, "limit_switch"},
-                                                           {af::kFollowingError, "following_error"},
-                                                           {af::kOvercurrent, "overcurrent"},
-                                                           {af::kEncoder, "encoder"}};
-    for (const auto& [bit, n] : known)
-      if ((bits & bit) != 0 && std::find(names.begin(), names.end(), n) == names.end())
-        names.emplace_back(n);
-    std::string out;
-    for (const auto& n : names)
-      out += (out.empty() ? "" : ", ") + n;
-    return out;
-  }
-
- private:
-  link::Client& client_;
-  int states_id_ = -1;
-  int faults_id_ = -1;
-  mutable std::mutex m_;
-  std::condition_variable cv_;
-  headlink::AxisStates latest_{};
-  std::uint64_t count_ = 0;
-  std::vector<headlink::FaultReport> reports_;
-};
-
-headlink::AxisMode mode_of(const headlink::AxisStates& s, std::size_t i) {
-  return headlink::status_mode(s.status[i]);
-}
-bool homed(const headlink::AxisStates& s, std::size_t i) {
-  return (headlink::status_faults(s.status[i]) & headlink::axis_fault::kNotHomed) == 0;
-}
-bool driving(headlink::AxisMode m) {
-  return m == headlink::AxisMode::holding || m == headlink::AxisMode::moving ||
-         m == headlink::AxisMode::velocity;
-}
-std::string axis_name(std::size_t i) {
-  return name_of(static_cast<headlink::AxisId>(i));
-}
-double position_of(const headlink::AxisStates& s, std::size_t i) {
-  return headlink::units::from_micro(s.position[i]);
-}
-template <class F>
-void for_axes(std::uint8_t mask, F&& f) {
-  for (std::size_t i = 0; i < headlink::kAxisCount; ++i)
-    if ((mask & (1U << i)) != 0) f(i);
-}
-
-// "pan at 0.500012 (holding, faults: following_error)" — one axis as a sentence part.
-std::string axis_report(const MotionWatch& w, const headlink::AxisStates& s, std::size_t i) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%s at %.6f", axis_name(i).c_str(), position_of(s, i));
-  std::string out = std::string{buf} + " (" + name_of(mode_of(s, i));
-  if (const auto f = w.faults_of(i, s.status[i]); !f.empty()) out += ", faults: " + f;
-  return out + ")";
-}
-
-// Sends a motion request; when the node refuses it, says where each axis of `mask` is and
-// what its faults are (an axis may fault between the preparation and the request).
-template <class F>
-auto request_motion(MotionWatch& w, std::uint8_t mask, F&& send) {
-  try {
-    return send();
-  } catch (const link::ClientError& e) {
-    if (e.kind() != link::ClientError::Kind::refused) throw;
-    auto waited = w.wait(w.count(), transport::SteadyClock::now() + 200ms,
-                         [](const headlink::AxisStates&) { return true; });
-    headlink::AxisStates& s = waited.first;
-    std::string what;
-    for_axes(mask, [&](std::size_t i) { what += "\n  " + axis_report(w, s, i); });
-    throw vergence::app::device_error(std::string{e.what()} + what);
-  }
-}
-
-// Clears the watchdog fault the previous command left on the axes of `mask`, then, with
-// `enable`, enables those that are off and waits until the node holds them. Every other
-// obstacle ends the command with Exit::device and what to do.
-void prepare_motion(link::Client& client, MotionWatch& w, std::uint8_t mask,
-                    transport::Duration timeout, bool enable = true) {
-  using vergence::app::device_error;
-  const auto deadline = transport::SteadyClock::now() + std::max<transport::Duration>(timeout, 1s);
-  const auto any = [](const headlink::AxisStates&) { return true; };
-  auto waited = w.wait(0, deadline, any);
-  headlink::AxisStates& s = waited.first;
-  bool& got = waited.second;
-  if (!got)
-    throw device_error("no AxisStates from the head controller within the timeout (--timeout)");
-  for_axes(mask, [&](std::size_t i) {
-    if (mode_of(s, i) == headlink::AxisMode::absent)
-      throw vergence::app::usage_error(axis_name(i) + " is not fitted on this head controller");
-  });
-  bool faulted = false;
-  for_axes(mask,
-           [&](std::size_t i) { faulted = faulted || mode_of(s, i) == headlink::AxisMode::fault; });
-  if (faulted) {
-    clear_faults(client, headlink::FaultCode::watchdog_expired);
-    const auto after = w.count();
-    std::tie(s, got) = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
-      bool clear = true;
-      for_axes(mask, [&](std::size_t i) {
-        clear = clear && mode_of(now, i) != headlink::AxisMode::fault;
-      });
-      return clear;
-    });
-    if (!got) {
-      std::string which;
-      for_axes(mask, [&](std::size_t i) {
-        if (mode_of(s, i) == headlink::AxisMode::fault)
-          which += (which.empty() ? "" : "; ") + axis_report(w, s, i);
-      });
-      throw device_error("a latched fault that a motion command does not clear: " + which +
-                         ". Find its cause, then `vergence head faults --clear`");
-    }
-  }
-  if (!enable) return;
-  std::uint8_t off = 0;
-  std::string unhomed;
-  for_axes(mask, [&](std::size_t i) {
-    if (driving(mode_of(s, i))) return;
-    off = static_cast<std::uint8_t>(off | (1U << i));
-    if (!homed(s, i)) unhomed += (unhomed.empty() ? "" : ", ") + axis_name(i);
-  });
-  if (!unhomed.empty()) throw device_error(unhomed + " not homed: run `vergence head home` first");
-  if (off == 0) return;
-  client.enable_axes(off, true);
-  const auto after = w.count();
-  std::tie(s, got) = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
-    bool on = true;
-    for_axes(off, [&](std::size_t i) { on = on && driving(mode_of(now, i)); });
-    return on;
-  });
-  if (!got) {
-    std::string which;
-    for_axes(off, [&](std::size_t i) {
-      if (!driving(mode_of(s, i))) which += (which.empty() ? "" : "; ") + axis_report(w, s, i);
-    });
-    throw device_error("the head controller did not enable " + which);
-  }
-}
-
-// Keeps the session until every axis of `mask` holds within kArrivalToleranceRad of its
-// `target` (wire units, µrad), or one stopped short (a fault, a quick stop, a disable, or held
-// off its target for kSettleTime), or `timeout` passed. Prints where each axis ended, then
-// keeps it `hold_s` more; throws Exit::device naming the faults and where each axis stopped
-// when one did not arrive or faulted while held.
-void wait_for_arrival(MotionWatch& w, std::uint8_t mask,
-                      const std::array<std::int32_t, headlink::kAxisCount>& target,
-                      std::uint64_t after, transport::Duration timeout, double hold_s) {
-  using vergence::app::device_error;
-  const auto deadline = transport::SteadyClock::now() + timeout;
-  std::array<std::optional<transport::SteadyClock::time_point>, headlink::kAxisCount> held_off{};
-  const auto at_target = [&](const headlink::AxisStates& s, std::size_t i) {
-    return mode_of(s, i) == headlink::AxisMode::holding &&
-           std::abs(std::int64_t{s.position[i]} - target[i]) <= kArrivalToleranceWire;
-  };
-  auto waited = w.wait(after, deadline, [&](const headlink::AxisStates& now) {
-    bool all = true, stopped = false;
-    const auto t = transport::SteadyClock::now();
-    for_axes(mask, [&](std::size_t i) {
-      const auto m = mode_of(now, i);
-      if (at_target(now, i)) return;
-      all = false;
-      if (m == headlink::AxisMode::holding) {
-        if (!held_off[i]) held_off[i] = t;
-        stopped = stopped || t - *held_off[i] > kSettleTime;
-      } else if (m == headlink::AxisMode::moving) {
-        held_off[i].reset();
-      } else {
-        stopped = true;  // fault, quick stop, disabled
-      }
-    });
-    return all || stopped;
-  });
-  headlink::AxisStates& s = waited.first;
-  bool& got = waited.second;
-  bool arrived = true;
-  for_axes(mask, [&](std::size_t i) { arrived = arrived && at_target(s, i); });
-  if (!arrived) {
-    // Let the axes that stop come to rest, for their final positions and fault reports.
-    std::tie(s, got) =
-        w.wait(w.count(), transport::SteadyClock::now() + 1s, [&](const headlink::AxisStates& now) {
-          bool rest = true;
-          for_axes(mask, [&](std::size_t i) {
-            const auto m = mode_of(now, i);
-            rest = rest && m != headlink::AxisMode::moving && m != headlink::AxisMode::quick_stop;
-          });
-          return rest;
-        });
-    std::string what;
-    for_axes(mask, [&](std::size_t i) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%s target %.6f: ", axis_name(i).c_str(),
-                    headlink::units::from_micro(target[i]));
-      what += std::string{"\n  "} + buf + (at_target(s, i) ? "arrived, " : "NOT REACHED, ") +
-              axis_report(w, s, i);
-    });
-    char tolerance[32];
-    std::snprintf(tolerance, sizeof tolerance, "%g", kArrivalToleranceRad);
-    throw device_error(std::string{"the head did not reach its target (within "} + tolerance +
-                       " rad):" + what +
-                       "\n  `vergence head faults` shows the latched faults; clear them with "
-                       "`--clear` once their cause is gone");
-  }
-  for_axes(mask, [&](std::size_t i) {
-    std::printf("%s at %.6f (target %.6f)\n", axis_name(i).c_str(), position_of(s, i),
+// Waits for the motion's arrival (link::wait_for_arrival), prints where each axis ended, then
+// holds the axes `hold_s` more (link::hold_axes).
+void arrive_and_hold(link::MotionWatch& w, std::uint8_t mask,
+                     const std::array<std::int32_t, headlink::kAxisCount>& target,
+                     std::uint64_t after, transport::Duration timeout, double hold_s) {
+  const headlink::AxisStates s = link::wait_for_arrival(w, mask, target, after, timeout);
+  link::for_axes(mask, [&](std::size_t i) {
+    std::printf("%s at %.6f (target %.6f)\n", link::axis_name(i).c_str(), link::position_of(s, i),
                 headlink::units::from_micro(target[i]));
   });
   std::fflush(stdout);
-  if (hold_s <= 0) return;
-  const auto until =
-      transport::SteadyClock::now() +
-      std::chrono::duration_cast<transport::Duration>(std::chrono::duration<double>{hold_s});
-  std::tie(s, got) = w.wait(w.count(), until, [&](const headlink::AxisStates& now) {
-    bool lost = false;
-    for_axes(mask, [&](std::size_t i) { lost = lost || !driving(mode_of(now, i)); });
-    return lost;
-  });
-  if (got) {
-    std::string what;
-    for_axes(mask, [&](std::size_t i) { what += "\n  " + axis_report(w, s, i); });
-    throw device_error("the head stopped holding during --hold:" + what);
-  }
+  link::hold_axes(w, mask, hold_s);
 }
 
 constexpr const char* kMotionFooter =
@@ -756,7 +435,7 @@ void setup_head(CLI::App& top) {
         request_motion(w, headlink::axis_bit(a), [&] { s->client->move_axis(a, t[i], v, acc); });
         std::printf("%s moving to %.6f\n", axis->c_str(), *target);
         std::fflush(stdout);
-        wait_for_arrival(w, headlink::axis_bit(a), t, after, 30s, *hold);
+        arrive_and_hold(w, headlink::axis_bit(a), t, after, 30s, *hold);
       });
     });
   }
@@ -799,8 +478,8 @@ void setup_head(CLI::App& top) {
         std::printf("saccade planned: %.1f ms (starts at node time %u µs)\n",
                     plan.duration_us / 1000.0, plan.start_us);
         std::fflush(stdout);
-        wait_for_arrival(w, mask, all, after, std::chrono::microseconds{plan.duration_us} + 2s,
-                         *hold);
+        arrive_and_hold(w, mask, all, after, std::chrono::microseconds{plan.duration_us} + 2s,
+                        *hold);
       });
     });
   }
@@ -895,7 +574,7 @@ void setup_head(CLI::App& top) {
               stopped = true;
             } else if (!homed(now, i)) {
               done = false;
-              stopped = stopped || transport::SteadyClock::now() - started > kSettleTime;
+              stopped = stopped || transport::SteadyClock::now() - started > link::kSettleTime;
             }
           });
           return done || stopped;

@@ -29,9 +29,20 @@
 
 namespace vergence::link {
 
+// The link library's one error. not_fitted and motion come from motion.hpp: an axis the head
+// controller does not have, and an axis that did not get where it was sent (or stopped holding).
 class ClientError : public std::runtime_error {
  public:
-  enum class Kind { timeout, refused, version_mismatch, schema_mismatch, link, not_connected };
+  enum class Kind {
+    timeout,
+    refused,
+    version_mismatch,
+    schema_mismatch,
+    link,
+    not_connected,
+    not_fitted,
+    motion
+  };
   ClientError(Kind kind, const std::string& text) : std::runtime_error{text}, kind_{kind} {}
   Kind kind() const { return kind_; }
 
