@@ -2,6 +2,7 @@
 #include "vergence/nav/plan.hpp"
 
 #include "vergence/common/read_file.hpp"
+#include "vergence/common/yaml_reader.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -28,101 +29,19 @@ constexpr int kMaxLaps = 100000;
 constexpr std::size_t kMaxBytes = 1U << 20U;
 constexpr int kMaxDepth = 16;
 
-// Walks the document, remembering the source for the errors.
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+using common::yaml::Range;
+using common::yaml::Reader;
 
-  const std::string& source() const { return source_; }
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key,
-                         const std::string& problem) const {
-    int line = 0;
-    if (node.IsDefined()) {
-      const YAML::Mark mark = node.Mark();
-      if (!mark.is_null()) line = mark.line + 1;
-    }
-    throw NavError(source_, line, key, problem);
-  }
-
-  static std::string shown(const YAML::Node& node) {
-    if (node.IsScalar()) {
-      std::string text = node.Scalar();
-      if (text.size() > 40) text = text.substr(0, 40) + "...";
-      return "'" + text + "'";
-    }
-    if (node.IsMap()) return "a map";
-    if (node.IsSequence()) return "a list";
-    return "nothing";
-  }
-
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-
-  void expect_keys(const YAML::Node& map, const std::string& path,
-                   std::initializer_list<std::string_view> allowed) const {
-    for (const auto& entry : map) {
-      if (!entry.first.IsScalar()) {
-        fail(entry.first, path, "expected plain keys, got " + shown(entry.first));
-      }
-      const std::string key = entry.first.Scalar();
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string list;
-        for (const std::string_view a : allowed) {
-          if (!list.empty()) list += ", ";
-          list += a;
-        }
-        fail(entry.first, join(path, key), "unknown key; expected one of: " + list);
-      }
-    }
-  }
-
-  // A finite number; `minimum` bounds it from below (strictly when `strict`).
-  double number(const YAML::Node& node, const std::string& key, double minimum, bool strict) const {
-    const std::string expected =
-        std::isinf(minimum)
-            ? std::string("a finite number")
-            : "a finite number " + std::string(strict ? "> " : ">= ") + format(minimum);
-    double value = 0.0;
-    bool ok = node.IsScalar();
-    if (ok) {
-      try {
-        value = node.as<double>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok || !std::isfinite(value) || (strict ? value <= minimum : value < minimum)) {
-      fail(node, key, "expected " + expected + ", got " + shown(node));
-    }
-    return value;
-  }
-
-  std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar() || node.Scalar().empty()) {
-      fail(node, key, "expected a non-empty string, got " + shown(node));
-    }
-    return node.Scalar();
-  }
-
- private:
-  static std::string format(double v) {
-    std::ostringstream out;
-    out << v;
-    return out.str();
-  }
-
-  std::string source_;
-};
+void throw_nav_error(const common::yaml::Problem& p) {
+  throw NavError(p.source, p.line, p.key, p.what);
+}
 
 Waypoint read_waypoint(const Reader& r, const YAML::Node& node, const std::string& key) {
   if (!node.IsSequence() || node.size() != 2) {
     r.fail(node, key, "expected a point [x_m, z_m], got " + Reader::shown(node));
   }
-  const double lowest = -std::numeric_limits<double>::infinity();
-  return {r.number(node[0], key + "[0]", lowest, false),
-          r.number(node[1], key + "[1]", lowest, false)};
+  return {r.number(node[0], key + "[0]", Range::any()),
+          r.number(node[1], key + "[1]", Range::any())};
 }
 
 ObstacleRule read_rule(const Reader& r, const YAML::Node& node, const std::string& key) {
@@ -132,20 +51,13 @@ ObstacleRule read_rule(const Reader& r, const YAML::Node& node, const std::strin
   ObstacleRule rule;
   const YAML::Node keep = node["keep"];
   if (!keep.IsDefined()) r.fail(node, key + ".keep", "missing; expected left or right");
-  const std::string side = r.text(keep, key + ".keep");
-  if (side == "left") {
-    rule.side = Side::left;
-  } else if (side == "right") {
-    rule.side = Side::right;
-  } else {
-    r.fail(keep, key + ".keep", "expected left or right, got " + Reader::shown(keep));
-  }
+  rule.side = r.choice<Side>(keep, key + ".keep", {{"left", Side::left}, {"right", Side::right}});
   const YAML::Node of = node["of"];
   if (!of.IsDefined()) r.fail(node, key + ".of", "missing; expected a landmark label");
   rule.landmark = r.text(of, key + ".of");
   if (const YAML::Mark mark = of.Mark(); !mark.is_null()) rule.line = mark.line + 1;
   if (const YAML::Node c = node["clearance_m"]; c.IsDefined()) {
-    rule.clearance_m = r.number(c, key + ".clearance_m", 0.0, false);
+    rule.clearance_m = r.number(c, key + ".clearance_m", Range::at_least(0.0));
   }
   return rule;
 }
@@ -159,40 +71,20 @@ Plan read_plan(const Reader& r, const YAML::Node& root) {
   plan.name = std::filesystem::path(r.source()).stem().string();
   if (const YAML::Node n = root["name"]; n.IsDefined()) plan.name = r.text(n, "name");
   if (const YAML::Node n = root["mode"]; n.IsDefined()) {
-    const std::string mode = r.text(n, "mode");
-    if (mode == "continuous") {
-      plan.mode = MotionMode::continuous;
-    } else if (mode == "steps") {
-      plan.mode = MotionMode::steps;
-    } else {
-      r.fail(n, "mode", "expected continuous or steps, got " + Reader::shown(n));
-    }
+    plan.mode = r.choice<MotionMode>(
+        n, "mode", {{"continuous", MotionMode::continuous}, {"steps", MotionMode::steps}});
   }
   if (const YAML::Node n = root["step_m"]; n.IsDefined()) {
-    plan.step_m = r.number(n, "step_m", 0.0, true);
+    plan.step_m = r.number(n, "step_m", Range::above(0.0));
   }
   if (const YAML::Node n = root["speed_mps"]; n.IsDefined()) {
-    plan.speed_mps = r.number(n, "speed_mps", 0.0, true);
+    plan.speed_mps = r.number(n, "speed_mps", Range::above(0.0));
   }
   if (const YAML::Node n = root["arrive_tolerance_m"]; n.IsDefined()) {
-    plan.arrive_tolerance_m = r.number(n, "arrive_tolerance_m", 0.0, true);
+    plan.arrive_tolerance_m = r.number(n, "arrive_tolerance_m", Range::above(0.0));
   }
   if (const YAML::Node n = root["laps"]; n.IsDefined()) {
-    long long laps = 0;
-    bool ok = n.IsScalar();
-    if (ok) {
-      try {
-        laps = n.as<long long>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
-    }
-    if (!ok || laps < 1 || laps > kMaxLaps) {
-      r.fail(
-          n, "laps",
-          "expected an integer in [1, " + std::to_string(kMaxLaps) + "], got " + Reader::shown(n));
-    }
-    plan.laps = static_cast<int>(laps);
+    plan.laps = static_cast<int>(r.integer(n, "laps", 1, kMaxLaps));
   }
   const YAML::Node waypoints = root["waypoints"];
   if (!waypoints.IsDefined()) {
@@ -215,35 +107,6 @@ Plan read_plan(const Reader& r, const YAML::Node& root) {
     }
   }
   return plan;
-}
-
-// yaml-cpp parses nested collections recursively; a hostile file could exhaust the stack. No
-// plan nests more than three levels, so refuse deep nesting (and huge files) up front.
-void check_shape(const std::string& source, const std::string& text) {
-  if (text.size() > kMaxBytes) {
-    throw NavError(source, 0, "",
-                   "expected a plan under 1 MiB, got " + std::to_string(text.size()) + " bytes");
-  }
-  int flow_depth = 0;
-  int line = 1;
-  int dashes = 0;
-  bool line_start = true;
-  for (const char c : text) {
-    if (c == '\n') {
-      ++line;
-      dashes = 0;
-      line_start = true;
-      continue;
-    }
-    if (c == '[' || c == '{') ++flow_depth;
-    if (c == ']' || c == '}') flow_depth = std::max(0, flow_depth - 1);
-    if (line_start && c == '-') ++dashes;
-    if (line_start && c != '-' && c != ' ') line_start = false;
-    if (flow_depth > kMaxDepth || dashes > kMaxDepth) {
-      throw NavError(source, line, "",
-                     "expected at most " + std::to_string(kMaxDepth) + " levels of nesting");
-    }
-  }
 }
 
 bool finite(double v) {
@@ -284,14 +147,11 @@ void validate_plan(const Plan& plan, const std::string& source) {
 }
 
 Plan parse_plan(const std::string& yaml_text, const std::string& source) {
-  const Reader reader{source};
-  check_shape(source, yaml_text);
+  const Reader reader{source, throw_nav_error};
+  const YAML::Node root =
+      reader.load(yaml_text, kMaxBytes, kMaxDepth, "a plan (a map with at least waypoints)");
   Plan plan;
   try {
-    const YAML::Node root = YAML::Load(yaml_text);
-    if (!root.IsDefined() || root.IsNull()) {
-      throw NavError(source, 0, "", "the plan is empty; expected a map with at least waypoints");
-    }
     plan = read_plan(reader, root);
   } catch (const YAML::Exception& e) {
     throw NavError(source, e.mark.is_null() ? 0 : e.mark.line + 1, "", "not valid YAML: " + e.msg);
