@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string_view>
 
+#include "vergence/common/yaml_reader.hpp"
+
 namespace vergence::grid {
 namespace {
 
@@ -21,17 +23,16 @@ namespace {
   throw MapFileError(source + ": " + what);
 }
 
-double read_number(const YAML::Node& doc, const char* key, const std::string& source) {
+void throw_map_error(const common::yaml::Problem& p) {
+  throw MapFileError(p.message());
+}
+
+// A key the map_server format requires.
+YAML::Node required(const common::yaml::Reader& r, const YAML::Node& doc, const char* key,
+                    const std::string& shape) {
   const YAML::Node n = doc[key];
-  if (!n) fail(source, std::string("missing key '") + key + "'");
-  double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    fail(source, std::string("key '") + key + "' must be a number");
-  }
-  if (!std::isfinite(v)) fail(source, std::string("key '") + key + "' must be finite");
-  return v;
+  if (!n) r.fail(doc, key, "missing key '" + std::string{key} + "'; expected " + shape);
+  return n;
 }
 
 }  // namespace
@@ -47,76 +48,38 @@ void check_map_cells(int width, int height, const std::string& source) {
 }
 
 MapMetadata parse_map_yaml(std::string_view yaml_text, const std::string& source) {
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::Exception& e) {
-    fail(source, std::string("not valid YAML (") + e.what() + ")");
-  }
-  if (!doc.IsMap())
-    fail(source, "expected a YAML mapping with keys image, resolution, origin, ...");
+  using common::yaml::Range;
+  const common::yaml::Reader r{source, throw_map_error};
+  const YAML::Node doc = r.load(std::string(yaml_text), common::kMaxYamlFileBytes, 4,
+                                "a map_server map (image, resolution, origin, ...)");
+  r.expect_map(doc, "", "a YAML mapping with keys image, resolution, origin, ...");
   // map_server's keys and no others: a misspelt key would otherwise be dropped silently and its
   // default taken instead.
-  static constexpr std::string_view kKeys[] = {
-      "image", "resolution", "origin", "occupied_thresh", "free_thresh", "negate", "mode"};
-  for (const auto& entry : doc) {
-    const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string{};
-    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
-      fail(source, "unknown key '" + key +
-                       "' (a map_server map has image, resolution, origin, occupied_thresh, "
-                       "free_thresh, negate and mode)");
-    }
-  }
+  r.expect_keys(
+      doc, "",
+      {"image", "resolution", "origin", "occupied_thresh", "free_thresh", "negate", "mode"});
   MapMetadata meta;
-  const YAML::Node image = doc["image"];
-  if (!image || !image.IsScalar() || image.Scalar().empty()) {
-    fail(source, "missing key 'image' (the PGM file name)");
-  }
-  meta.image = image.Scalar();
-  meta.resolution_m = read_number(doc, "resolution", source);
-  if (!(meta.resolution_m > 0.0)) fail(source, "key 'resolution' must be > 0 (metres per cell)");
-  const YAML::Node origin = doc["origin"];
-  if (!origin || !origin.IsSequence() || origin.size() != 3) {
-    fail(source, "key 'origin' must be a list [x, y, yaw]");
-  }
-  double o[3] = {};
-  for (std::size_t i = 0; i < 3; ++i) {
-    try {
-      o[i] = origin[i].as<double>();
-    } catch (const YAML::Exception&) {
-      fail(source, "key 'origin' must hold three numbers [x, y, yaw]");
-    }
-    if (!std::isfinite(o[i])) fail(source, "key 'origin' must hold finite numbers");
-  }
-  meta.origin = {o[0], o[1], o[2]};
-  meta.occupied_thresh = read_number(doc, "occupied_thresh", source);
-  meta.free_thresh = read_number(doc, "free_thresh", source);
-  if (!(meta.free_thresh >= 0.0 && meta.free_thresh <= meta.occupied_thresh &&
-        meta.occupied_thresh <= 1.0)) {
-    fail(source, "expected 0 <= free_thresh <= occupied_thresh <= 1");
-  }
-  const YAML::Node negate = doc["negate"];
-  if (!negate) fail(source, "missing key 'negate' (0 or 1)");
-  const std::string negate_text = negate.IsScalar() ? negate.Scalar() : std::string{};
-  if (negate_text == "0" || negate_text == "false") {
-    meta.negate = false;
-  } else if (negate_text == "1" || negate_text == "true") {
-    meta.negate = true;
-  } else {
-    fail(source, "key 'negate' must be 0, 1, true or false, got '" + negate_text + "'");
-  }
-  if (const YAML::Node mode = doc["mode"]) {
-    const std::string m = mode.IsScalar() ? mode.Scalar() : std::string{};
-    if (m == "trinary") {
-      meta.mode = MapMode::trinary;
-    } else if (m == "scale") {
-      meta.mode = MapMode::scale;
-    } else if (m == "raw") {
-      meta.mode = MapMode::raw;
-    } else {
-      fail(source, "key 'mode' must be trinary, scale or raw, got '" + m + "'");
-    }
-  }
+  meta.image = r.text(required(r, doc, "image", "the PGM file name"), "image");
+  meta.resolution_m =
+      r.number(required(r, doc, "resolution", "metres per cell"), "resolution", Range::above(0.0));
+  const YAML::Node origin = required(r, doc, "origin", "a list [x, y, yaw]");
+  if (!origin.IsSequence() || origin.size() != 3)
+    r.fail(origin, "origin", "expected a list [x, y, yaw], got " + r.shown(origin));
+  meta.origin = {r.number(origin[0], "origin[0]", Range::any()),
+                 r.number(origin[1], "origin[1]", Range::any()),
+                 r.number(origin[2], "origin[2]", Range::any())};
+  meta.occupied_thresh = r.number(required(r, doc, "occupied_thresh", "a number in [0, 1]"),
+                                  "occupied_thresh", Range::between(0.0, 1.0));
+  meta.free_thresh = r.number(required(r, doc, "free_thresh", "a number in [0, 1]"), "free_thresh",
+                              Range::between(0.0, 1.0));
+  if (meta.free_thresh > meta.occupied_thresh)
+    r.fail(doc["free_thresh"], "free_thresh", "expected 0 <= free_thresh <= occupied_thresh <= 1");
+  meta.negate = r.choice<bool>(required(r, doc, "negate", "0 or 1"), "negate",
+                               {{"0", false}, {"1", true}, {"false", false}, {"true", true}});
+  if (const YAML::Node mode = doc["mode"])
+    meta.mode = r.choice<MapMode>(
+        mode, "mode",
+        {{"trinary", MapMode::trinary}, {"scale", MapMode::scale}, {"raw", MapMode::raw}});
   return meta;
 }
 

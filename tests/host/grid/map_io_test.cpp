@@ -195,12 +195,13 @@ TEST(MapIo, UnknownKeysAndBadNegateAreRefusedNamingKeyAndFile) {
       "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
   write(dir / "typo.yaml", base + "negate: 0\nsmallhdr: 1\n");
   const std::string typo = message_of(dir / "typo.yaml");
-  EXPECT_NE(typo.find("typo.yaml"), std::string::npos) << typo;
-  EXPECT_NE(typo.find("unknown key 'smallhdr'"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("typo.yaml:7:"), std::string::npos) << "file and line: " << typo;
+  EXPECT_NE(typo.find("unknown key"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("(smallhdr)"), std::string::npos) << typo;
   write(dir / "negate.yaml", base + "negate: 2\n");
   const std::string negate = message_of(dir / "negate.yaml");
-  EXPECT_NE(negate.find("negate.yaml"), std::string::npos) << negate;
-  EXPECT_NE(negate.find("'negate' must be 0, 1, true or false, got '2'"), std::string::npos)
+  EXPECT_NE(negate.find("negate.yaml:6:"), std::string::npos) << negate;
+  EXPECT_NE(negate.find("expected 0, 1, false or true, got '2' (negate)"), std::string::npos)
       << negate;
   for (const char* ok : {"negate: 1\n", "negate: true\n", "negate: false\n"}) {
     write(dir / "ok.yaml", base + ok);
