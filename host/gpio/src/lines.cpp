@@ -1,6 +1,7 @@
 #include "vergence/gpio/lines.hpp"
 
 #include "vergence/common/read_file.hpp"
+#include "vergence/common/yaml_reader.hpp"
 
 #include <poll.h>
 #include <sys/eventfd.h>
@@ -45,94 +46,77 @@ std::bitset<32> flags_for(const LineConfig& c) {
   return c.active_low ? gpiod::line_request::FLAG_ACTIVE_LOW : std::bitset<32>{};
 }
 
-LineConfig parse_line(const YAML::Node& node, const std::string& source, const std::string& key) {
-  const std::string where = source + ": gpio." + key;
-  if (!node.IsMap())
-    throw GpioError{where + ": expected a mapping {chip: ..., line: ..., active_low: ...}"};
-  for (const auto& kv : node) {
-    const auto k = kv.first.as<std::string>();
-    if (k != "chip" && k != "line" && k != "active_low")
-      throw GpioError{where + ": unknown key '" + k + "' (expected chip, line, active_low)"};
-  }
+using common::yaml::Reader;
+
+void throw_gpio_error(const common::yaml::Problem& p) {
+  throw GpioError{p.message()};
+}
+
+LineConfig parse_line(const Reader& r, const YAML::Node& node, const std::string& key) {
+  r.expect_map(node, key, "a mapping {chip: ..., line: ..., active_low: ...}");
+  r.expect_keys(node, key, {"chip", "line", "active_low"});
   LineConfig c;
-  if (!node["chip"] || !node["chip"].IsScalar() || node["chip"].as<std::string>().empty())
-    throw GpioError{where + ".chip: expected a chip name such as gpiochip0"};
-  c.chip = node["chip"].as<std::string>();
-  if (!node["line"] || !node["line"].IsScalar())
-    throw GpioError{where + ".line: expected a line offset (0, 1, ...) or a line name"};
-  const auto text = node["line"].as<std::string>();
-  if (!text.empty() && text.find_first_not_of("0123456789") == std::string::npos) {
-    if (text.size() > 4) throw GpioError{where + ".line: offset " + text + " is out of range"};
-    c.offset = static_cast<unsigned>(std::stoul(text));
-  } else if (!text.empty()) {
+  const YAML::Node chip = node["chip"];
+  if (!chip.IsDefined() || !chip.IsScalar() || chip.Scalar().empty())
+    r.fail(chip.IsDefined() ? chip : node, key + ".chip",
+           "expected a chip name such as gpiochip0, got " + Reader::shown(chip));
+  c.chip = chip.Scalar();
+  const YAML::Node line = node["line"];
+  if (!line.IsDefined() || !line.IsScalar() || line.Scalar().empty())
+    r.fail(line.IsDefined() ? line : node, key + ".line",
+           "expected a line offset (0, 1, ...) or a line name, got " + Reader::shown(line));
+  const std::string& text = line.Scalar();
+  if (text.find_first_not_of("0123456789") == std::string::npos)
+    c.offset = static_cast<unsigned>(r.integer(line, key + ".line", 0, 9999));
+  else
     c.line_name = text;
-  } else {
-    throw GpioError{where + ".line: expected a line offset or name, got an empty value"};
-  }
-  if (node["active_low"]) {
-    try {
-      c.active_low = node["active_low"].as<bool>();
-    } catch (const YAML::Exception&) {
-      throw GpioError{where + ".active_low: expected true or false"};
-    }
-  }
+  if (const YAML::Node low = node["active_low"]) c.active_low = r.boolean(low, key + ".active_low");
   return c;
 }
 
 template <class T>
-T parse_positive(const YAML::Node& node, const std::string& where) {
-  try {
-    const auto v = node.as<long long>();
-    if (v <= 0 || v > 10'000'000)
-      throw GpioError{where + ": expected a positive number, got " + std::to_string(v)};
-    return T{v};
-  } catch (const YAML::Exception&) {
-    throw GpioError{where + ": expected a positive whole number"};
-  }
+T parse_positive(const Reader& r, const YAML::Node& node, const std::string& key) {
+  return T{r.integer(node, key, 1, 10'000'000)};
 }
 
 }  // namespace
 
 GpioConfig parse_gpio_config(const YAML::Node& gpio, const std::string& source) {
+  const Reader r{source, throw_gpio_error};
   GpioConfig config;
   if (!gpio || gpio.IsNull()) return config;
-  if (!gpio.IsMap()) throw GpioError{source + ": gpio: expected a mapping of named lines"};
-  for (const auto& kv : gpio) {
-    const auto key = kv.first.as<std::string>();
-    if (key == "camera_trigger")
-      config.camera_trigger = parse_line(kv.second, source, key);
-    else if (key == "estop")
-      config.estop = parse_line(kv.second, source, key);
-    else if (key == "head_reset")
-      config.head_reset = parse_line(kv.second, source, key);
-    else if (key == "head_boot0")
-      config.head_boot0 = parse_line(kv.second, source, key);
-    else if (key == "trigger_pulse_us")
-      config.trigger_pulse =
-          parse_positive<std::chrono::microseconds>(kv.second, source + ": gpio." + key);
-    else if (key == "reset_hold_ms")
-      config.reset_hold =
-          parse_positive<std::chrono::milliseconds>(kv.second, source + ": gpio." + key);
-    else
-      throw GpioError{source + ": gpio: unknown key '" + key +
-                      "' (expected camera_trigger, trigger_pulse_us, estop, head_reset, "
-                      "head_boot0, reset_hold_ms)"};
-  }
+  r.expect_map(gpio, "gpio", "a mapping of named lines");
+  r.expect_keys(
+      gpio, "gpio",
+      {"camera_trigger", "trigger_pulse_us", "estop", "head_reset", "head_boot0", "reset_hold_ms"});
+  const auto line = [&](const char* key, std::optional<LineConfig>& out) {
+    if (const YAML::Node n = gpio[key]) out = parse_line(r, n, std::string{"gpio."} + key);
+  };
+  line("camera_trigger", config.camera_trigger);
+  line("estop", config.estop);
+  line("head_reset", config.head_reset);
+  line("head_boot0", config.head_boot0);
+  if (const YAML::Node n = gpio["trigger_pulse_us"])
+    config.trigger_pulse = parse_positive<std::chrono::microseconds>(r, n, "gpio.trigger_pulse_us");
+  if (const YAML::Node n = gpio["reset_hold_ms"])
+    config.reset_hold = parse_positive<std::chrono::milliseconds>(r, n, "gpio.reset_hold_ms");
   if (config.head_boot0 && !config.head_reset)
-    throw GpioError{source + ": gpio.head_boot0 needs gpio.head_reset (BOOT0 is sampled at reset)"};
+    r.fail(gpio["head_boot0"], "gpio.head_boot0",
+           "needs gpio.head_reset (BOOT0 is sampled at reset)");
   return config;
+}
+
+GpioConfig parse_gpio_text(const std::string& yaml_text, const std::string& source) {
+  const Reader r{source, throw_gpio_error};
+  const YAML::Node root = r.load(yaml_text, common::kMaxYamlFileBytes, 16, "a robot file");
+  if (!root.IsMap()) return {};
+  return parse_gpio_config(root["gpio"], source);
 }
 
 GpioConfig load_gpio_config(const std::string& yaml_file) {
   const common::FileText file = common::read_file_bounded(yaml_file, common::kMaxYamlFileBytes);
   if (!file.ok) throw GpioError{yaml_file + ": the GPIO file " + file.error};
-  YAML::Node root;
-  try {
-    root = YAML::Load(file.text);
-  } catch (const YAML::Exception& e) {
-    throw GpioError{yaml_file + ": " + e.what()};
-  }
-  return parse_gpio_config(root["gpio"], yaml_file);
+  return parse_gpio_text(file.text, yaml_file);
 }
 
 struct OutputLine::Impl {

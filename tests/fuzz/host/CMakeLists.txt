@@ -10,6 +10,10 @@ vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp
   LIBS vergence::vision)
 # link (issue #6): candump logs, stream captures and parameter YAML.
 vergence_add_fuzzer(fuzz_link_decode SOURCES fuzz_link_decode.cpp LIBS vergence::link)
+# gpio: the robot file's named lines (camera trigger, e-stop, head reset and BOOT0).
+if(TARGET vergence_gpio)
+  vergence_add_fuzzer(fuzz_gpio_config SOURCES fuzz_gpio_config.cpp LIBS vergence::gpio)
+endif()
 # nav (issue #9): plans of waypoints and obstacle rules.
 vergence_add_fuzzer(fuzz_nav_plan SOURCES fuzz_nav_plan.cpp LIBS vergence::nav)
 # app (issue #9): the scenario files of `vergence run`.

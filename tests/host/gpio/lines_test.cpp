@@ -51,24 +51,28 @@ TEST(GpioConfigParse, EmptyOrMissingSectionHasNoLines) {
   EXPECT_EQ(c.trigger_pulse.count(), 100);  // documented default
 }
 
+// Every problem: the file and line, what was expected and what was found, and the key path.
 TEST(GpioConfigParse, ErrorsNameFileKeyAndExpectation) {
-  EXPECT_NE(error_of("gpio: 3\n").find("robot.yaml: gpio: expected a mapping"), std::string::npos);
-  EXPECT_NE(error_of("gpio: {estop: {line: 3}}\n").find("gpio.estop.chip"), std::string::npos);
-  EXPECT_NE(error_of("gpio: {estop: {chip: c}}\n").find("gpio.estop.line"), std::string::npos);
-  EXPECT_NE(error_of("gpio: {estop: {chip: c, line: 1, active_low: maybe}}\n")
-                .find("active_low: expected true or false"),
-            std::string::npos);
-  EXPECT_NE(error_of("gpio: {estop: {chip: c, line: 1, pin: 2}}\n").find("unknown key 'pin'"),
-            std::string::npos);
-  EXPECT_NE(error_of("gpio: {trigger: {chip: c, line: 1}}\n").find("unknown key 'trigger'"),
-            std::string::npos);
-  EXPECT_NE(error_of("gpio: {trigger_pulse_us: -5}\n").find("positive"), std::string::npos);
-  EXPECT_NE(error_of("gpio: {trigger_pulse_us: fast}\n").find("positive whole number"),
-            std::string::npos);
-  EXPECT_NE(error_of("gpio: {head_boot0: {chip: c, line: 1}}\n").find("needs gpio.head_reset"),
-            std::string::npos);
-  EXPECT_NE(error_of("gpio: {estop: {chip: c, line: 123456}}\n").find("out of range"),
-            std::string::npos);
+  const auto has = [](const std::string& text, const std::string& part) {
+    const std::string e = error_of(text);
+    EXPECT_NE(e.find(part), std::string::npos) << "'" << part << "' not in: " << e;
+  };
+  has("gpio: 3\n", "robot.yaml:1: expected a mapping of named lines, got '3' (gpio)");
+  has("gpio: {estop: {line: 3}}\n",
+      "expected a chip name such as gpiochip0, got nothing (gpio.estop.chip)");
+  has("gpio: {estop: {chip: c}}\n", "(gpio.estop.line)");
+  has("gpio: {estop: {chip: c, line: 1, active_low: maybe}}\n",
+      "expected true or false, got 'maybe' (gpio.estop.active_low)");
+  has("gpio: {estop: {chip: c, line: 1, pin: 2}}\n",
+      "unknown key; expected one of: chip, line, active_low (gpio.estop.pin)");
+  has("gpio: {trigger: {chip: c, line: 1}}\n", "unknown key");
+  has("gpio: {trigger: {chip: c, line: 1}}\n", "(gpio.trigger)");
+  has("gpio: {trigger_pulse_us: -5}\n",
+      "expected an integer in [1, 10000000], got '-5' (gpio.trigger_pulse_us)");
+  has("gpio: {trigger_pulse_us: fast}\n", "got 'fast'");
+  has("gpio: {head_boot0: {chip: c, line: 1}}\n", "needs gpio.head_reset");
+  has("gpio: {estop: {chip: c, line: 123456}}\n", "expected an integer in [0, 9999], got '123456'");
+  has("gpio:\n  estop:\n    chip: c\n    line: 1\n    pin: 2\n", "robot.yaml:5:");
 }
 
 TEST(GpioConfigLoad, MissingFileIsNamed) {

@@ -98,6 +98,7 @@ class Reader {
 
   // How a value is shown in a message: 'text' (cut at 40 characters), "a map", "a list".
   static std::string shown(const YAML::Node& node) {
+    if (!node.IsDefined()) return "nothing";
     if (node.IsScalar()) {
       std::string text = node.Scalar();
       if (text.size() > 40) text = text.substr(0, 40) + "...";
@@ -153,14 +154,16 @@ class Reader {
     }
   }
 
-  // The map `node` is; a missing or other node is a problem.
+  // The map `node` is; a missing or other node is a problem. (Every check here takes a node
+  // that may be missing — yaml-cpp's node for an absent key — and calls it "nothing".)
   void expect_map(const YAML::Node& node, const std::string& key, const std::string& shape) const {
-    if (!node.IsMap()) fail(node, key, "expected " + shape + ", got " + shown(node));
+    if (!node.IsDefined() || !node.IsMap())
+      fail(node, key, "expected " + shape + ", got " + shown(node));
   }
 
   double number(const YAML::Node& node, const std::string& key, const Range& range) const {
     double value = 0.0;
-    bool ok = node.IsScalar();
+    bool ok = node.IsDefined() && node.IsScalar();
     if (ok) {
       try {
         value = node.as<double>();
@@ -176,7 +179,7 @@ class Reader {
   long long integer(const YAML::Node& node, const std::string& key, long long min,
                     long long max) const {
     long long value = 0;
-    bool ok = node.IsScalar();
+    bool ok = node.IsDefined() && node.IsScalar();
     if (ok) {
       try {
         value = node.as<long long>();
@@ -193,13 +196,13 @@ class Reader {
 
   bool boolean(const YAML::Node& node, const std::string& key) const {
     bool value = false;
-    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value))
+    if (!node.IsDefined() || !node.IsScalar() || !YAML::convert<bool>::decode(node, value))
       fail(node, key, "expected true or false, got " + shown(node));
     return value;
   }
 
   std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar() || node.Scalar().empty())
+    if (!node.IsDefined() || !node.IsScalar() || node.Scalar().empty())
       fail(node, key, "expected a non-empty string, got " + shown(node));
     return node.Scalar();
   }
@@ -208,7 +211,7 @@ class Reader {
   template <class T>
   T choice(const YAML::Node& node, const std::string& key,
            std::initializer_list<std::pair<std::string_view, T>> options) const {
-    const std::string value = node.IsScalar() ? node.Scalar() : std::string{};
+    const std::string value = node.IsDefined() && node.IsScalar() ? node.Scalar() : std::string{};
     for (const auto& [name, v] : options)
       if (name == value) return v;
     std::string list;

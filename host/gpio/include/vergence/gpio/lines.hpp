@@ -55,6 +55,8 @@ struct GpioConfig {
 //     head_boot0: {chip: gpiochip0, line: 23}
 // Throws GpioError naming `source` (a file name, for messages), the key and what was expected.
 GpioConfig parse_gpio_config(const YAML::Node& gpio, const std::string& source);
+// The gpio section of a robot file's text (empty when it has none); throws GpioError.
+GpioConfig parse_gpio_text(const std::string& yaml_text, const std::string& source);
 GpioConfig load_gpio_config(const std::string& yaml_file);
 
 // One requested output line. Values are logical (true = active), polarity applied by libgpiod.

@@ -1,0 +1,1 @@
+gpio: {estop: {chip: c, line: 1, pin: 2}}
