@@ -24,6 +24,18 @@ struct Shared {
   Channel<T> to_b;
 };
 
+// Waits on `cv` until `ready()` or the timeout. A zero (or negative) timeout asks only what is
+// there now: it returns at once, without the timed wait, which even when already expired costs
+// a futex system call and a trip through the scheduler (a lockstep simulation polls the link
+// this way thousands of times a simulated second).
+template <class Ready>
+bool wait_ready(std::condition_variable& cv, std::unique_lock<std::mutex>& lock, Duration timeout,
+                Ready ready) {
+  if (ready()) return true;
+  if (timeout <= Duration::zero()) return false;
+  return cv.wait_for(lock, timeout, ready);
+}
+
 template <class T>
 void close_channel(Channel<T>& channel) {
   {
@@ -55,8 +67,9 @@ class InProcessFrameEnd final : public FrameTransport {
     }
     auto& ch = tx();
     std::unique_lock lock{ch.mutex};
-    const bool room = ch.writable.wait_for(
-        lock, timeout, [&] { return ch.closed || ch.items.size() < options_.queue_frames; });
+    const bool room = wait_ready(ch.writable, lock, timeout, [&] {
+      return ch.closed || ch.items.size() < options_.queue_frames;
+    });
     if (ch.closed) return IoStatus::disconnected;
     if (!room) {
       update_stats([](LinkStats& s) { ++s.tx_queue_full; });
@@ -77,7 +90,7 @@ class InProcessFrameEnd final : public FrameTransport {
   IoStatus receive(CanFrame& frame, Duration timeout) override {
     auto& ch = rx();
     std::unique_lock lock{ch.mutex};
-    ch.readable.wait_for(lock, timeout, [&] { return ch.closed || !ch.items.empty(); });
+    wait_ready(ch.readable, lock, timeout, [&] { return ch.closed || !ch.items.empty(); });
     if (ch.items.empty()) return ch.closed ? IoStatus::disconnected : IoStatus::timeout;
     frame = ch.items.front();
     ch.items.pop_front();
@@ -117,7 +130,7 @@ class InProcessStreamEnd final : public StreamTransport {
     std::size_t done = 0;
     std::unique_lock lock{ch.mutex};
     while (done < bytes.size()) {
-      const bool room = ch.writable.wait_for(lock, deadline.remaining(), [&] {
+      const bool room = wait_ready(ch.writable, lock, deadline.remaining(), [&] {
         return ch.closed || ch.items.size() < options_.queue_bytes;
       });
       if (ch.closed) return finish_write(done, IoStatus::disconnected);
@@ -135,7 +148,7 @@ class InProcessStreamEnd final : public StreamTransport {
     if (buffer.empty()) return {IoStatus::ok, 0};
     auto& ch = rx();
     std::unique_lock lock{ch.mutex};
-    ch.readable.wait_for(lock, timeout, [&] { return ch.closed || !ch.items.empty(); });
+    wait_ready(ch.readable, lock, timeout, [&] { return ch.closed || !ch.items.empty(); });
     if (ch.items.empty()) return {ch.closed ? IoStatus::disconnected : IoStatus::timeout, 0};
     const std::size_t n = std::min(buffer.size(), ch.items.size());
     std::copy_n(ch.items.begin(), n, buffer.begin());
