@@ -142,31 +142,60 @@ void Renderer::draw_quad(const Quad& q, const Eigen::Isometry3d& world_to_cam, c
   const float footprint_per_m = static_cast<float>(tex.texels_per_m() / in.fx_px);
   const float near = static_cast<float>(options_.near_m);
   const float bright = static_cast<float>(q.brightness);
+  // Columns where the outline crosses each row, sampled at the row's centre +- 0.5: the
+  // crossings of every edge with the lines y = j + 0.5 (j = v0 - 1 .. v1), and the outline's
+  // points within half a pixel of each row centre. Each edge visits only the lines it spans,
+  // rather than every row testing every edge; the values, and so their minimum and maximum,
+  // are the same.
   const std::size_t m = outline.size();
-  for (int y = v0; y <= v1; ++y) {
-    // Columns where the outline crosses this row (sampled at the row's centre +- 0.5).
-    double xmin = std::numeric_limits<double>::max();
-    double xmax = -xmin;
-    for (const double yy : {y - 0.5, y + 0.5}) {
-      for (std::size_t i = 0; i < m; ++i) {
-        const Eigen::Vector2d& a = outline[i];
-        const Eigen::Vector2d& b = outline[(i + 1) % m];
-        if ((a.y() <= yy && b.y() >= yy) || (b.y() <= yy && a.y() >= yy)) {
-          const double dy = b.y() - a.y();
-          const double x = std::abs(dy) < 1e-12 ? std::min(a.x(), b.x())
-                                                : a.x() + (yy - a.y()) / dy * (b.x() - a.x());
-          const double x2 = std::abs(dy) < 1e-12 ? std::max(a.x(), b.x()) : x;
-          xmin = std::min(xmin, x);
-          xmax = std::max(xmax, x2);
-        }
+  const int rows = v1 - v0 + 1;
+  constexpr double kNone = std::numeric_limits<double>::max();
+  // line_lo[k], line_hi[k]: the crossings of the line y = v0 - 1 + k + 0.5, k = 0 .. rows.
+  line_lo_.assign(static_cast<std::size_t>(rows) + 1, kNone);
+  line_hi_.assign(static_cast<std::size_t>(rows) + 1, -kNone);
+  for (std::size_t i = 0; i < m; ++i) {
+    const Eigen::Vector2d& a = outline[i];
+    const Eigen::Vector2d& b = outline[i + 1 == m ? 0 : i + 1];
+    const double lo = std::min(a.y(), b.y());
+    const double hi = std::max(a.y(), b.y());
+    // Candidate lines with a margin of one; the exact test below decides.
+    const int k0 = std::max(0, static_cast<int>(std::floor(lo)) - v0 - 1);
+    const int k1 = std::min(rows, static_cast<int>(std::ceil(hi)) - v0 + 1);
+    const double dy = b.y() - a.y();
+    for (int k = k0; k <= k1; ++k) {
+      const double yy = (v0 - 1 + k) + 0.5;
+      if ((a.y() <= yy && b.y() >= yy) || (b.y() <= yy && a.y() >= yy)) {
+        const double x = std::abs(dy) < 1e-12 ? std::min(a.x(), b.x())
+                                              : a.x() + (yy - a.y()) / dy * (b.x() - a.x());
+        const double x2 = std::abs(dy) < 1e-12 ? std::max(a.x(), b.x()) : x;
+        auto& l = line_lo_[static_cast<std::size_t>(k)];
+        auto& h = line_hi_[static_cast<std::size_t>(k)];
+        l = std::min(l, x);
+        h = std::max(h, x2);
       }
     }
-    for (const auto& p : outline) {
+  }
+  // row_lo[r], row_hi[r]: row y = v0 + r, from its two lines and the points near its centre.
+  row_lo_.resize(static_cast<std::size_t>(rows));
+  row_hi_.resize(static_cast<std::size_t>(rows));
+  for (int r = 0; r < rows; ++r) {
+    const auto k = static_cast<std::size_t>(r);
+    row_lo_[k] = std::min(line_lo_[k], line_lo_[k + 1]);
+    row_hi_[k] = std::max(line_hi_[k], line_hi_[k + 1]);
+  }
+  for (const auto& p : outline) {
+    const int c = static_cast<int>(std::floor(p.y()));
+    for (int y = std::max(v0, c - 1); y <= std::min(v1, c + 2); ++y) {
       if (std::abs(p.y() - y) <= 0.5) {
-        xmin = std::min(xmin, p.x());
-        xmax = std::max(xmax, p.x());
+        const auto k = static_cast<std::size_t>(y - v0);
+        row_lo_[k] = std::min(row_lo_[k], p.x());
+        row_hi_[k] = std::max(row_hi_[k], p.x());
       }
     }
+  }
+  for (int y = v0; y <= v1; ++y) {
+    const double xmin = row_lo_[static_cast<std::size_t>(y - v0)];
+    const double xmax = row_hi_[static_cast<std::size_t>(y - v0)];
     if (xmin > xmax) continue;
     const int u0 = std::max(0, static_cast<int>(std::floor(xmin)) - 1);
     const int u1 = std::min(in.width_px - 1, static_cast<int>(std::ceil(xmax)) + 1);

@@ -57,6 +57,8 @@ class Renderer {
   cv::RNG rng_;
   std::vector<RayTable> ray_tables_;
   cv::Mat depth_;
+  // draw_quad's work space: the outline's extent on each row (kept to spare the allocations).
+  std::vector<double> line_lo_, line_hi_, row_lo_, row_hi_;
 };
 
 }  // namespace vergence::world
