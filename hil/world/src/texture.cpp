@@ -137,8 +137,44 @@ Texture Texture::make(const TextureSpec& spec, const std::string& what) {
     cv::pyrDown(t.levels_.back(), down);
     t.levels_.push_back(down);
   }
+  float scale = 1.0f;
+  for (const cv::Mat& img : t.levels_) {
+    Level l;
+    l.data = img.data;
+    l.step = img.step[0];
+    l.cols = img.cols;
+    l.rows = img.rows;
+    l.inv_cols = 1.0 / img.cols;
+    l.inv_rows = 1.0 / img.rows;
+    l.per_m = t.per_m_f_ / scale;
+    t.unpacked_.push_back(l);
+    scale *= 2.0f;
+  }
   return t;
 }
+
+namespace {
+
+// i mod n in [0, n) (n > 0) for any i, as `i % n`, plus n when negative, gives it; by the
+// reciprocal and a correction rather than an integer division, which is slow and not
+// pipelined (two per sample).
+int wrap_index(int i, int n, double inv_n) {
+  int r = i - static_cast<int>(i * inv_n) * n;
+  while (r < 0)
+    r += n;
+  while (r >= n)
+    r -= n;
+  return r;
+}
+
+// std::floor of a float of magnitude below 2^31, as an int: without SSE4.1 the library floor
+// is a long sequence, and the cast after it is needed anyway.
+int floor_int(float x) {
+  const int i = static_cast<int>(x);
+  return static_cast<float>(i) > x ? i - 1 : i;
+}
+
+}  // namespace
 
 float Texture::sample(float s_m, float t_m, float texels_per_pixel) const {
   int lv = 0;
@@ -148,24 +184,24 @@ float Texture::sample(float s_m, float t_m, float texels_per_pixel) const {
     scale *= 2.0f;
     ++lv;
   }
-  const cv::Mat& img = levels_[static_cast<std::size_t>(lv)];
-  const float per_m = per_m_f_ / scale;
+  const Level& img = unpacked_[static_cast<std::size_t>(lv)];
+  const float per_m = img.per_m;  // per_m_f_ / scale, exactly (scale is a power of two)
   const float x = s_m * per_m - 0.5f;
   const float y = t_m * per_m - 0.5f;
-  const float fx = std::floor(x);
-  const float fy = std::floor(y);
-  const float ax = x - fx;
-  const float ay = y - fy;
+  const int ix = floor_int(x);
+  const int iy = floor_int(y);
+  const float ax = x - static_cast<float>(ix);
+  const float ay = y - static_cast<float>(iy);
   const int w = img.cols;
   const int h = img.rows;
-  int x0 = static_cast<int>(fx) % w;
-  int y0 = static_cast<int>(fy) % h;
-  if (x0 < 0) x0 += w;
-  if (y0 < 0) y0 += h;
+  const int x0 = wrap_index(ix, w, img.inv_cols);
+  const int y0 = wrap_index(iy, h, img.inv_rows);
   const int x1 = x0 + 1 == w ? 0 : x0 + 1;
   const int y1 = y0 + 1 == h ? 0 : y0 + 1;
-  const float* r0 = img.ptr<float>(y0);
-  const float* r1 = img.ptr<float>(y1);
+  const auto* r0 =
+      reinterpret_cast<const float*>(img.data + img.step * static_cast<std::size_t>(y0));
+  const auto* r1 =
+      reinterpret_cast<const float*>(img.data + img.step * static_cast<std::size_t>(y1));
   const float top = r0[x0] + ax * (r0[x1] - r0[x0]);
   const float bottom = r1[x0] + ax * (r1[x1] - r1[x0]);
   return top + ay * (bottom - top);

@@ -38,7 +38,19 @@ class Texture {
   int levels() const { return static_cast<int>(levels_.size()); }
 
  private:
+  // What sample() reads of one level, unpacked from its cv::Mat (whose buffer it points into,
+  // shared by every copy of the Texture): sample() runs for every pixel drawn.
+  struct Level {
+    const std::uint8_t* data = nullptr;
+    std::size_t step = 0;  // bytes per row
+    int cols = 0;
+    int rows = 0;
+    double inv_cols = 0.0;
+    double inv_rows = 0.0;
+    float per_m = 0.0f;  // texels per metre of this level
+  };
   std::vector<cv::Mat> levels_;  // CV_32F, level 0 full resolution
+  std::vector<Level> unpacked_;  // one per level
   double texels_per_m_ = 1.0;
   float per_m_f_ = 1.0f;
 };
