@@ -32,8 +32,16 @@ double process_cpu_s() {
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
+// What one run did, from its record (whose type and home change as the outputs move on).
+struct RunSummary {
+  double sim_time_s = 0.0;
+  double measurements = 0.0;
+  double features = 0.0;
+  double fixation_switches = 0.0;
+};
+
 // One simulated run of a scenario as `vergence run --scenario NAME --seed 1 --quiet` does it.
-app::RunRecord run_scenario(const std::string& name) {
+RunSummary run_scenario(const std::string& name) {
   const std::string config = VERGENCE_SOURCE_DIR "/config";
   app::CheckedScenario checked = app::load_checked_scenario(app::resolve_scenario(name, config));
   app::PipelineInputs in;
@@ -52,14 +60,17 @@ app::RunRecord run_scenario(const std::string& name) {
     robot.set_head_limits(checked.scenario.head_max_velocity_rad_s,
                           checked.scenario.head_max_accel_rad_s2);
   in.landmarks = robot.scene().landmarks;
-  return app::run_pipeline(robot, in);
+  const auto record = app::run_pipeline(robot, in);
+  return {record.sim_time_s, static_cast<double>(record.measurements),
+          static_cast<double>(record.features_initialised),
+          static_cast<double>(record.fixation_switches)};
 }
 
 void BM_CorridorRoundTrip(benchmark::State& state) {
   double sim_s = 0.0;
   double wall_s = 0.0;
   double cpu_s = 0.0;
-  app::RunRecord last;
+  RunSummary last;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_s();
@@ -74,9 +85,9 @@ void BM_CorridorRoundTrip(benchmark::State& state) {
   state.counters["real_time_factor"] = wall_s > 0.0 ? sim_s / wall_s : 0.0;
   state.counters["real_time_factor_cpu"] = cpu_s > 0.0 ? sim_s / cpu_s : 0.0;
   state.counters["sim_time_s"] = last.sim_time_s;
-  state.counters["measurements"] = static_cast<double>(last.measurements);
-  state.counters["features"] = static_cast<double>(last.features_initialised);
-  state.counters["fixation_switches"] = static_cast<double>(last.fixation_switches);
+  state.counters["measurements"] = last.measurements;
+  state.counters["features"] = last.features;
+  state.counters["fixation_switches"] = last.fixation_switches;
 }
 BENCHMARK(BM_CorridorRoundTrip)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
