@@ -12,5 +12,5 @@ add_library(vergence_link
   src/updater.cpp)
 add_library(vergence::link ALIAS vergence_link)
 target_include_directories(vergence_link PUBLIC include)
-target_link_libraries(vergence_link PUBLIC vergence::headlink vergence::transport nlohmann_json::nlohmann_json Threads::Threads PRIVATE yaml-cpp)
+target_link_libraries(vergence_link PUBLIC vergence::headlink vergence::transport nlohmann_json::nlohmann_json Threads::Threads PRIVATE vergence::common yaml-cpp)
 vergence_warnings(vergence_link)

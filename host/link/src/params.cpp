@@ -1,5 +1,8 @@
 #include "vergence/link/params.hpp"
 
+#include "vergence/common/read_file.hpp"
+#include "vergence/common/yaml_reader.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <bit>
@@ -139,27 +142,35 @@ std::string params_to_yaml(const ParamSet& params, const headlink::Hello& node) 
   return std::string{out.c_str()} + "\n";
 }
 
+namespace {
+
+void throw_file_error(const common::yaml::Problem& p) {
+  throw ClientError(ClientError::Kind::invalid_file, p.message());
+}
+
+}  // namespace
+
 ParamSet params_from_yaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error{source + ": not valid YAML: " + e.what()};
-  }
+  using common::yaml::Reader;
+  const Reader r{source, throw_file_error};
+  const YAML::Node root = r.load(text, common::kMaxYamlFileBytes, 8,
+                                 "a parameter file with `headlink_params: 1` (as written by "
+                                 "`vergence head params dump`)");
   if (!root.IsMap() || !root["headlink_params"])
-    throw std::runtime_error{source +
-                             ": expected a parameter file with `headlink_params: 1` "
-                             "(as written by `vergence head params dump`)"};
-  if (root["headlink_params"].as<std::string>() != "1")
-    throw std::runtime_error{source + ": headlink_params: this host reads version 1, the file is " +
-                             root["headlink_params"].as<std::string>()};
-  const auto list = root["params"];
-  if (!list || !list.IsMap())
-    throw std::runtime_error{source + ": params: expected a mapping id or name → {type, value}"};
+    r.fail(root, "",
+           "expected a parameter file with `headlink_params: 1` (as written by `vergence head "
+           "params dump`)");
+  r.expect_keys(root, "", {"headlink_params", "node", "params"});
+  if (const YAML::Node version = root["headlink_params"];
+      !version.IsScalar() || version.Scalar() != "1")
+    r.fail(version, "headlink_params",
+           "this host reads version 1, the file is " + Reader::shown(version));
+  const YAML::Node list = root["params"];
+  r.expect_map(list, "params", "a mapping id or name → {type, value}");
   ParamSet params;
   for (const auto& kv : list) {
-    const auto key = kv.first.as<std::string>();
-    const std::string where = source + ": params." + key;
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string{};
+    const std::string where = Reader::join("params", key);
     unsigned long id = 0;
     if (const auto named = headlink::find_param(std::string_view{key})) {
       id = named->id;
@@ -169,27 +180,33 @@ ParamSet params_from_yaml(const std::string& text, const std::string& source) {
         id = std::stoul(key, &used);
         if (used != key.size() || id >= headlink::kAllParams) throw std::out_of_range{"id"};
       } catch (const std::exception&) {
-        throw std::runtime_error{where +
-                                 ": expected a parameter id from 0 to 65534 or a parameter name "
-                                 "(`vergence head params dump` writes both)"};
+        r.fail(kv.first, where,
+               "expected a parameter id from 0 to 65534 or a parameter name "
+               "(`vergence head params dump` writes both), got " +
+                   Reader::shown(kv.first));
       }
     }
-    if (!kv.second.IsMap() || !kv.second["type"] || !kv.second["value"])
-      throw std::runtime_error{where + ": expected {type: ..., value: ...}"};
-    if (const auto name = kv.second["name"]) {
+    const YAML::Node entry = kv.second;
+    r.expect_map(entry, where, "{type: ..., value: ...}");
+    r.expect_keys(entry, where, {"type", "value", "name"});
+    if (const YAML::Node name = entry["name"]) {
       const std::string expected = param_name(static_cast<std::uint16_t>(id));
-      if (name.as<std::string>() != expected)
-        throw std::runtime_error{
-            where + ": name: '" + name.as<std::string>() + "' is not the name of parameter " +
-            std::to_string(id) +
-            (expected.empty() ? " (this host knows no name for it)" : " ('" + expected + "')")};
+      const std::string given = r.text(name, where + ".name");
+      if (given != expected)
+        r.fail(
+            name, where + ".name",
+            "'" + given + "' is not the name of parameter " + std::to_string(id) +
+                (expected.empty() ? " (this host knows no name for it)" : " ('" + expected + "')"));
     }
+    const YAML::Node type = entry["type"], value = entry["value"];
     try {
-      const auto type = parse_param_type(kv.second["type"].as<std::string>());
-      params[static_cast<std::uint16_t>(id)] = {
-          type, parse_param_value(type, kv.second["value"].as<std::string>())};
+      const auto t = parse_param_type(r.text(type, where + ".type"));
+      if (!value.IsDefined() || !value.IsScalar())
+        r.fail(value.IsDefined() ? value : entry, where + ".value",
+               "expected a " + std::string{type_name(t)} + " value, got " + Reader::shown(value));
+      params[static_cast<std::uint16_t>(id)] = {t, parse_param_value(t, value.Scalar())};
     } catch (const std::invalid_argument& e) {
-      throw std::runtime_error{where + ": " + e.what()};
+      r.fail(value.IsDefined() ? value : entry, where, e.what());
     }
   }
   return params;

@@ -419,8 +419,8 @@ TEST_F(HeadOnEmulator, ParametersGoByTheirCatalogueNames) {
                           "  264: {type: float32, value: 4, name: pan.max_accel_rad_s2}\n";
   const Output mismatch = run(head("params load " + named.string()));
   EXPECT_NE(mismatch.status, 0);
-  EXPECT_NE(mismatch.text.find("params.264: name: 'pan.max_accel_rad_s2' is not the name of "
-                               "parameter 264 ('pan.max_velocity_rad_s')"),
+  EXPECT_NE(mismatch.text.find(":3: 'pan.max_accel_rad_s2' is not the name of parameter 264 "
+                               "('pan.max_velocity_rad_s') (params.264.name)"),
             std::string::npos)
       << mismatch.text;
   EXPECT_NE(run(head("params get 264")).text.find("264 float32 3 "), std::string::npos);

@@ -30,7 +30,9 @@
 namespace vergence::link {
 
 // The link library's one error. not_fitted and motion come from motion.hpp: an axis the head
-// controller does not have, and an axis that did not get where it was sent (or stopped holding).
+// controller does not have, and an axis that did not get where it was sent (or stopped holding);
+// invalid_file from params.hpp: a parameter file that cannot be used (its message names the file,
+// the line and the key).
 class ClientError : public std::runtime_error {
  public:
   enum class Kind {
@@ -41,7 +43,8 @@ class ClientError : public std::runtime_error {
     link,
     not_connected,
     not_fitted,
-    motion
+    motion,
+    invalid_file
   };
   ClientError(Kind kind, const std::string& text) : std::runtime_error{text}, kind_{kind} {}
   Kind kind() const { return kind_; }

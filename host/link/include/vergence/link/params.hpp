@@ -35,7 +35,8 @@ ParamSet read_all_params(Client& client);
 std::string param_name(std::uint16_t id);
 std::string param_label(std::uint16_t id);
 std::string params_to_yaml(const ParamSet& params, const headlink::Hello& node);
-// Throws std::runtime_error naming `source`, the key and what was expected.
+// Throws ClientError (Kind::invalid_file) naming `source`, the line, the key and what was
+// expected.
 ParamSet params_from_yaml(const std::string& text, const std::string& source);
 // Sets each parameter; returns one line per refusal ("param 264 (pan.max_velocity_rad_s):
 // above_max"), empty when all took.
