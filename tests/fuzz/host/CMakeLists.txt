@@ -14,6 +14,8 @@ vergence_add_fuzzer(fuzz_link_decode SOURCES fuzz_link_decode.cpp LIBS vergence:
 if(TARGET vergence_gpio)
   vergence_add_fuzzer(fuzz_gpio_config SOURCES fuzz_gpio_config.cpp LIBS vergence::gpio)
 endif()
+# topics: CDR, as a recording or a ROS 2 peer hands it over, for every published type.
+vergence_add_fuzzer(fuzz_topics_cdr SOURCES fuzz_topics_cdr.cpp LIBS vergence::topics)
 # nav (issue #9): plans of waypoints and obstacle rules.
 vergence_add_fuzzer(fuzz_nav_plan SOURCES fuzz_nav_plan.cpp LIBS vergence::nav)
 # app (issue #9): the scenario files of `vergence run`.
