@@ -12,6 +12,8 @@ vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp
 vergence_add_fuzzer(fuzz_link_decode SOURCES fuzz_link_decode.cpp LIBS vergence::link)
 # nav (issue #9): plans of waypoints and obstacle rules.
 vergence_add_fuzzer(fuzz_nav_plan SOURCES fuzz_nav_plan.cpp LIBS vergence::nav)
+# active (issue 17): the prior-knowledge file, the `landmarks:` of a world file.
+vergence_add_fuzzer(fuzz_active_landmarks SOURCES fuzz_active_landmarks.cpp LIBS vergence::active)
 # app (issue #9): the scenario files of `vergence run`.
 if(TARGET vergence_app_run)
   vergence_add_fuzzer(fuzz_app_scenario SOURCES fuzz_app_scenario.cpp LIBS vergence::app_run)

@@ -1,0 +1,3 @@
+landmarks:
+  - {label: a, position: [0, 0, 1]}
+  - {label: a, position: [0, .nan]}
