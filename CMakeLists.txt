@@ -18,6 +18,10 @@ include(VergenceSubdirs)
 include(VergenceDirections)
 
 option(VERGENCE_FUZZ "Build only the libFuzzer targets (clang; the 'fuzz' preset)" OFF)
+# OFF: the robot build. `vergence` without host/sim and without hil/ (no emulator, plant or world
+# is configured, nor the tests, which need them): `run` works on a robot (--serial/--can/--usb)
+# and says that the simulation was not built in.
+option(VERGENCE_WITH_SIM "Build the simulated robot (host/sim) and hil/ into vergence, and the tests" ON)
 set(VERGENCE_FUZZ_SECONDS 30 CACHE STRING "Seconds each libFuzzer target runs under ctest")
 # A fixed seed makes the fuzz preset's runs repeatable, so a red CI can be reproduced and a
 # green one is not luck. Explore with -DVERGENCE_FUZZ_SEED=0 (libFuzzer picks a random seed)
@@ -53,9 +57,15 @@ endif()
 
 add_subdirectory(protocol ${_vergence_libs_all})
 add_subdirectory(firmware ${_vergence_libs_all})
-add_subdirectory(hil ${_vergence_libs_all})
+if(VERGENCE_WITH_SIM)
+  add_subdirectory(hil ${_vergence_libs_all})
+endif()
 add_subdirectory(host ${_vergence_libs_all})
-add_subdirectory(tests)
+if(VERGENCE_WITH_SIM)
+  add_subdirectory(tests)
+else()
+  message(STATUS "vergence: VERGENCE_WITH_SIM=OFF: no hil/, no host/sim, no tests (they need them)")
+endif()
 
 # The layout's directions, enforced (cmake/VergenceDirections.cmake): hil/ and protocol/ (its
 # transports included) never depend on host/.

@@ -2,8 +2,9 @@
 # host/app/cmd_<name>.cmake that adds the source and the libraries it needs:
 #   target_sources(vergence PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cmd_<name>.cpp)
 #   target_link_libraries(vergence PRIVATE vergence::<lib> ...)
-# The pipeline of `vergence run` (scenario, simulated robot, active SLAM loop, outputs) as a
-# library, so that tests and benchmarks drive it without the CLI.
+# The pipeline of `vergence run` (scenario, the robot port over a link, active SLAM loop,
+# outputs) as a library, so that tests and benchmarks drive it without the CLI. No hil: the
+# simulated robot is host/sim (vergence::sim), which the executable links when VERGENCE_WITH_SIM.
 # The stderr console (a status line redrawn in place, messages on lines of their own), shared by
 # the pipeline and the commands.
 add_library(vergence_app_console STATIC src/console.cpp)
@@ -16,10 +17,10 @@ add_library(vergence_app_run STATIC ${_vergence_run_sources})
 add_library(vergence::app_run ALIAS vergence_app_run)
 target_include_directories(vergence_app_run PUBLIC include)
 target_link_libraries(vergence_app_run
-  PUBLIC vergence::common vergence::active vergence::slam vergence::nav vergence::vision vergence::world vergence::link
-         vergence::grid vergence::coop vergence::app_console Eigen3::Eigen
-  PRIVATE vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp
-          fmt::fmt)
+  PUBLIC vergence::common vergence::active vergence::slam vergence::nav vergence::vision vergence::link
+         vergence::app_console Eigen3::Eigen
+  # fw_core: the firmware's own trajectory planner prices the saccades (robot_front_end.cpp).
+  PRIVATE vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)
 vergence_warnings(vergence_app_run)
 
 # The robot's safety wiring (the e-stop input to the head controller's quick stop): GPIO and the

@@ -28,22 +28,25 @@
 #include <string>
 #include <vector>
 
+#include "vergence/active/landmark_file.hpp"
 #include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
 #include "vergence/app/estop_guard.hpp"
 #include "vergence/app/link_options.hpp"
-#include "vergence/app/run/campus.hpp"
 #include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/app/run/report.hpp"
 #include "vergence/app/run/scenario.hpp"
-#include "vergence/app/run/sim_robot.hpp"
 #include "vergence/nav/navigator.hpp"
 #include "vergence/vision/error.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/video_source.hpp"
-#include "vergence/world/scene.hpp"
+#if VERGENCE_WITH_SIM
+#include "vergence/sim/campus.hpp"
+#include "vergence/sim/sim_robot.hpp"
+#include "vergence/sim/world_files.hpp"
+#endif
 
 #include <nlohmann/json.hpp>
 
@@ -155,20 +158,22 @@ const char* signal_name(int sig) {
   return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
 }
 
+#if VERGENCE_WITH_SIM
 // The parent of a cooperative-grid run: DDS confined to loopback, one process per vehicle.
 void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
   namespace app = vergence::app;
-  app::CampusScenario sc;
+  namespace sim = vergence::sim;
+  sim::CampusScenario sc;
   try {
-    sc = app::load_campus_scenario(file);
-    (void)app::check_campus_references(sc);  // a bad world or reference fails here, once
+    sc = sim::load_campus_scenario(file);
+    (void)sim::check_campus_references(sc);  // a bad world or reference fails here, once
   } catch (const std::exception& e) {
     throw CommandError{e.what(), 2};
   }
   const std::string out = a.out.empty() ? "run-" + sc.name : a.out;
   check_output_dir(out);
   if (!a.vehicle.empty()) {
-    app::CampusVehicleOptions vo;
+    sim::CampusVehicleOptions vo;
     vo.seed = a.seed;
     vo.out_dir = out;
     vo.dds_domain = a.dds_domain;
@@ -178,7 +183,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
     vo.stop_requested = [] { return g_stop_signal != 0; };
     bool completed = false;
     try {
-      completed = app::run_campus_vehicle(sc, a.vehicle, vo);
+      completed = sim::run_campus_vehicle(sc, a.vehicle, vo);
     } catch (const std::exception& e) {
       throw CommandError{"run[" + a.vehicle + "]: " + e.what()};
     }
@@ -280,7 +285,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
   const std::string interrupted_by = stop_signal != 0 ? signal_name(stop_signal) : "";
   if (stop_signal != 0) {
     try {
-      app::write_campus_outputs(sc, out, a.seed, wall, interrupted_by);
+      sim::write_campus_outputs(sc, out, a.seed, wall, interrupted_by);
     } catch (const std::exception& e) {
       throw vergence::app::job_error(e.what());
     }
@@ -289,7 +294,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
         vergence::app::code(vergence::app::Exit::interrupted)};
   }
   try {
-    app::write_campus_outputs(sc, out, a.seed, wall);
+    sim::write_campus_outputs(sc, out, a.seed, wall);
     std::ifstream mf{std::filesystem::path(out) / "metrics.json"};
     const auto m = nlohmann::json::parse(mf);
     const auto num = [&](const char* k) {
@@ -312,18 +317,19 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
 vergence::app::RunRecord run_simulated(const RunArgs& a, const vergence::app::Scenario& sc,
                                        vergence::app::PipelineInputs& in) {
   namespace app = vergence::app;
-  app::SimRobotOptions so;
+  namespace sim = vergence::sim;
+  sim::SimRobotOptions so;
   so.robot_file = sc.robot;
   so.head_geometry_file = sc.head_geometry;
   so.world_file = sc.world;
   so.seed = a.seed;
   so.realtime = a.realtime;
   so.slip_scale = sc.slip_scale;
-  app::SimRobot robot{so};
+  sim::SimRobot robot{so};
   if (sc.set_head_limits)
     robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
   std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
-  in.landmarks = robot.scene().landmarks;
+  in.landmarks = sim::scene_landmarks(robot.scene());
   app::RunRecord record = app::run_pipeline(robot, in);
   // The plan view of the scene for the report: every vertical surface (walls, doors, box sides)
   // as its footprint on the ground.
@@ -335,13 +341,33 @@ vergence::app::RunRecord run_simulated(const RunArgs& a, const vergence::app::Sc
   return record;
 }
 
+#else
+// Built with -DVERGENCE_WITH_SIM=OFF: no simulator (host/sim, hil/) in this executable.
+[[noreturn]] void no_simulator(const std::string& what) {
+  throw CommandError{
+      "this vergence was built without the simulator (-DVERGENCE_WITH_SIM=OFF): " + what +
+          " cannot run here; run on a robot with --can, --usb or --serial, "
+          "or build with -DVERGENCE_WITH_SIM=ON",
+      2};
+}
+
+void run_cooperative(const RunArgs&, const std::filesystem::path& file) {
+  no_simulator("the cooperative-grid scenario " + file.string());
+}
+
+vergence::app::RunRecord run_simulated(const RunArgs&, const vergence::app::Scenario& sc,
+                                       vergence::app::PipelineInputs&) {
+  no_simulator("scenario " + sc.name + " in simulation (no --can, --usb or --serial given)");
+}
+#endif
+
 // A robot: the head controller behind the link options, the cameras from VideoCapture.
 vergence::app::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Scenario& sc,
                                       vergence::app::PipelineInputs& in) {
   namespace app = vergence::app;
   // The prior knowledge: the landmarks of the scenario's world file (nothing is rendered).
   try {
-    in.landmarks = vergence::world::load_scene(sc.world.string()).landmarks;
+    in.landmarks = vergence::active::load_landmarks(sc.world);
   } catch (const std::exception& e) {
     throw CommandError{e.what(), 2};
   }
@@ -451,6 +477,10 @@ void run(const RunArgs& a) {
                                    /*head_geometry_overridden=*/!a.head_geometry.empty());
     sc = std::move(checked.scenario);
     plan = std::move(checked.plan);
+#if VERGENCE_WITH_SIM
+    // The simulation renders the whole world file: all of it is checked here too.
+    if (!app::link_given(a.link)) vergence::sim::check_world_file(sc.world);
+#endif
     head = vergence::vision::load_head_model(a.head_geometry.empty() ? sc.head_geometry.string()
                                                                      : a.head_geometry);
   } catch (const std::exception& e) {

@@ -17,7 +17,9 @@ vergence_add_fuzzer(fuzz_active_landmarks SOURCES fuzz_active_landmarks.cpp LIBS
 # app (issue #9): the scenario files of `vergence run`.
 if(TARGET vergence_app_run)
   vergence_add_fuzzer(fuzz_app_scenario SOURCES fuzz_app_scenario.cpp LIBS vergence::app_run)
-  # ... and the cooperative-grid ones (issue #10, two-vehicles-campus).
+endif()
+# sim: the cooperative-grid scenario files (issue #10, two-vehicles-campus).
+if(TARGET vergence_sim)
   vergence_add_fuzzer(fuzz_app_campus_scenario SOURCES fuzz_app_campus_scenario.cpp
-    LIBS vergence::app_run)
+    LIBS vergence::sim)
 endif()

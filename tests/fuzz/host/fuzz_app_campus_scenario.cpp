@@ -1,18 +1,18 @@
 // libFuzzer target: the cooperative-grid scenario files of `vergence run`
-// (app::parse_campus_scenario). Any input must either parse or be refused with a
+// (sim::parse_campus_scenario). Any input must either parse or be refused with a
 // ScenarioError; anything else escaping is a bug.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
-#include "vergence/app/run/campus.hpp"
+#include "vergence/sim/campus.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    (void)vergence::app::parse_campus_scenario(text, "/fuzz/scenarios/input.yaml");
+    (void)vergence::sim::parse_campus_scenario(text, "/fuzz/scenarios/input.yaml");
   } catch (const vergence::app::ScenarioError&) {
   }
   return 0;

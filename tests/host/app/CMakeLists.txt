@@ -5,7 +5,8 @@ list(REMOVE_ITEM _app_run_tests "${CMAKE_CURRENT_SOURCE_DIR}/head_motion_test.cp
 # The slam tests' support gives report_test.cpp its chi^2 reference.
 vergence_add_gtest(app_run_test
   SOURCES ${_app_run_tests} ${CMAKE_CURRENT_SOURCE_DIR}/../slam/test_support.cpp
-  LIBS vergence::app_run vergence::emulator vergence_emulator_bridges nlohmann_json::nlohmann_json
+  LIBS vergence::app_run vergence::grid vergence::emulator vergence_emulator_bridges
+       nlohmann_json::nlohmann_json
        yaml-cpp
   TIMEOUT 300)
 target_include_directories(app_run_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../slam)

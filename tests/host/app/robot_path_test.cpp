@@ -27,6 +27,7 @@
 
 #include "hil_process.hpp"
 #include "shell.hpp"
+#include "vergence/active/landmark_file.hpp"
 #include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/app/run/report.hpp"
@@ -38,7 +39,6 @@
 #include "vergence/plant/config.hpp"
 #include "vergence/transport/serial.hpp"
 #include "vergence/vision/video_source.hpp"
-#include "vergence/world/scene.hpp"
 
 extern char** environ;
 
@@ -145,7 +145,7 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
   in.scenario = app::load_scenario(dir / "scenario.yaml");
   in.plan = nav::load_plan(in.scenario.plan);
   in.head = vision::load_head_model(in.scenario.head_geometry.string());
-  in.landmarks = world::load_scene(in.scenario.world.string()).landmarks;
+  in.landmarks = active::load_landmarks(in.scenario.world);
   write_frames(dir, in.head, 3);
 
   HilProcess hil{40.0};

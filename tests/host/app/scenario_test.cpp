@@ -10,7 +10,6 @@
 
 #include "cli_support.hpp"
 
-#include "vergence/app/run/campus.hpp"
 #include "vergence/app/run/scenario.hpp"
 
 namespace vergence::app {

@@ -39,8 +39,7 @@ active::ActiveMapperOptions mapper_options(const PipelineInputs& in) {
   o.known_landmarks = sc.known_landmarks;
   for (const auto& p : sc.prior_landmarks)
     o.prior_landmarks.push_back({p.label, p.sigma_m});
-  for (const auto& l : in.landmarks)
-    o.landmarks.push_back({l.label, l.position});
+  o.landmarks = in.landmarks;
   o.max_time_s = sc.max_sim_time_s;
   o.stop_requested = in.stop_requested;
   if (sc.odometry_translation_fraction)
@@ -189,7 +188,7 @@ class Pipeline {
   void add_obstacles() {
     for (const auto& label : sc_.obstacles) {
       const auto it = std::find_if(in_.landmarks.begin(), in_.landmarks.end(),
-                                   [&](const world::Landmark& l) { return l.label == label; });
+                                   [&](const active::Landmark& l) { return l.label == label; });
       if (it == in_.landmarks.end())
         throw PipelineError{"scenario " + sc_.name + ": no landmark labelled '" + label +
                             "' in the world file"};

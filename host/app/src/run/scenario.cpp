@@ -1,5 +1,6 @@
 #include "vergence/app/run/scenario.hpp"
 
+#include "vergence/active/landmark_file.hpp"
 #include "vergence/common/read_file.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -263,7 +264,7 @@ void check_named_file(const Scenario& sc, const char* key, const std::filesystem
 }  // namespace
 
 void check_references(const Scenario& sc, const nav::Plan& plan,
-                      const std::vector<world::Landmark>& landmarks) {
+                      const std::vector<active::Landmark>& landmarks) {
   std::vector<std::string> labels;
   for (const auto& l : landmarks)
     labels.push_back(l.label);
@@ -315,9 +316,23 @@ CheckedScenario load_checked_scenario(const std::filesystem::path& file,
   if (!head_geometry_overridden) check_named_file(sc, "head_geometry", sc.head_geometry);
   check_named_file(sc, "plan", sc.plan);
   out.plan = nav::load_plan(sc.plan);
-  out.landmarks = world::load_scene(sc.world.string()).landmarks;
+  out.landmarks = active::load_landmarks(sc.world);
   check_references(sc, out.plan, out.landmarks);
   return out;
+}
+
+std::string scenario_kind(const std::filesystem::path& file) {
+  const std::string text = read_scenario_file(file);
+  if (text.size() > (1U << 20))
+    throw ScenarioError{file.string() + ": larger than 1 MiB; a scenario file is a few lines"};
+  try {
+    const YAML::Node root = YAML::Load(text);
+    if (root.IsMap() && root["kind"] && root["kind"].IsScalar())
+      return root["kind"].as<std::string>();
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError{file.string() + ": not valid YAML: " + e.what()};
+  }
+  return "active-slam";
 }
 
 std::filesystem::path resolve_scenario(const std::string& name_or_path,

@@ -24,7 +24,6 @@
 #include "vergence/nav/navigator.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/measurement.hpp"
-#include "vergence/world/scene.hpp"
 
 namespace vergence::app {
 
@@ -41,8 +40,8 @@ struct PipelineInputs {
   Scenario scenario;
   nav::Plan plan;
   vision::HeadModel head;  // what the host believes about its head
-  // Landmarks with their world positions (the prior-knowledge file; here the world's list).
-  std::vector<world::Landmark> landmarks;
+  // Landmarks with their world positions (the prior-knowledge file: the world file's list).
+  std::vector<active::Landmark> landmarks;
   std::uint64_t seed = 1;
   std::function<void(const Progress&)> progress;  // called about once per simulated second
   // Asked once per step (and between the looks of an acquisition): true ends the run there,

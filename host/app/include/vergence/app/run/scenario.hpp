@@ -26,7 +26,6 @@
 #include "vergence/active/active_mapper.hpp"
 #include "vergence/app/nearest_names.hpp"
 #include "vergence/nav/plan.hpp"
-#include "vergence/world/scene.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -96,26 +95,31 @@ struct Scenario {
 struct CheckedScenario {
   Scenario scenario;
   nav::Plan plan;
-  std::vector<world::Landmark> landmarks;
+  std::vector<active::Landmark> landmarks;
 };
 
 // Throws ScenarioError naming the file, the key and what is wrong.
 Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file);
 Scenario load_scenario(const std::filesystem::path& file);
 // load_scenario, then every cross-reference checked at load time, before anything starts: the
-// files it names (world, robot, head_geometry, plan) exist, the plan and the world are valid,
-// every landmark label (known_landmarks, prior_landmarks, obstacles, script, refixate, and the
-// plan's rules[].of) names a landmark of the world, and every rule's landmark is one of the
-// scenario's obstacles (otherwise the navigator never sees it and the rule is silently off).
-// Throws ScenarioError "FILE:LINE: KEY: 'bad' ... (nearest: a, b)" naming the file that holds
-// the bad reference; NavError and WorldError of the plan and world pass through.
-// `head_geometry_overridden` (vergence run --head-geometry): the scenario's own head file is not
-// used, so it need not exist.
+// files it names (world, robot, head_geometry, plan) exist, the plan and the world's landmarks
+// (active::load_landmarks: the prior-knowledge part of the world file, read without hil; the
+// simulator checks the rest of the world when it loads it) are valid, every landmark label
+// (known_landmarks, prior_landmarks, obstacles, script, refixate, and the plan's rules[].of) names
+// a landmark of the world, and every rule's landmark is one of the scenario's obstacles (otherwise
+// the navigator never sees it and the rule is silently off). Throws ScenarioError "FILE:LINE: KEY:
+// 'bad' ... (nearest: a, b)" naming the file that holds the bad reference; NavError and ActiveError
+// of the plan and the landmarks pass through. `head_geometry_overridden` (vergence run
+// --head-geometry): the scenario's own head file is not used, so it need not exist.
 CheckedScenario load_checked_scenario(const std::filesystem::path& file,
                                       bool head_geometry_overridden = false);
 // The label checks of load_checked_scenario on parts already loaded.
 void check_references(const Scenario& sc, const nav::Plan& plan,
-                      const std::vector<world::Landmark>& landmarks);
+                      const std::vector<active::Landmark>& landmarks);
+
+// "cooperative-grid" for a campus scenario (host/sim, campus.hpp), "active-slam" (the default)
+// for the others. Throws ScenarioError when the file cannot be read or is not YAML.
+std::string scenario_kind(const std::filesystem::path& file);
 
 // The text of a scenario file; ScenarioError when it cannot be read.
 std::string read_scenario_file(const std::filesystem::path& file);

@@ -1,13 +1,14 @@
 // The simulated laser and GPS behind the host's ScanSource / GpsSource interfaces (issue #8):
 // samples at the vehicle's true pose on their clock, in the frames the grid library expects.
-#include "vergence/app/run/sim_sensors.hpp"
+#include "vergence/sim/sim_sensors.hpp"
+#include "vergence/coop/vehicle.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-namespace vergence::app {
+namespace vergence::sim {
 namespace {
 
 // A wall across the road at z = 20 (x from -10 to 10), 3 m high.
@@ -55,7 +56,7 @@ TEST(SimScanSource, EndPointsLandOnTheWallInTheGridFrame) {
   lo.mount_forward_m = 0.5;
   const world::GroundPose pose{1.0, 3.0, 0.3};
   SimScanSource scans{scene, lo, [&](double) { return pose; }, {}};
-  const grid::LaserScan g = to_grid_scan(*scans.next());
+  const grid::LaserScan g = coop::to_grid_scan(*scans.next());
   const grid::Pose2 sensor = to_grid_pose(pose).compose({0.5, 0.0, 0.0});
   const auto points = g.points();
   ASSERT_GT(points.size(), 50U);
@@ -87,7 +88,7 @@ TEST(SimGpsSource, FixesCarryThePapersBiasAroundTheTruePosition) {
     EXPECT_NEAR(f->time_s, 0.2 * n, 1e-9);
     ex += f->x_m;
     ez += f->z_m - 2.0 * f->time_s;
-    const Eigen::Vector2d g = to_grid_xy(*f);
+    const Eigen::Vector2d g = coop::to_grid_xy(*f);
     EXPECT_DOUBLE_EQ(g.x(), f->z_m);
     EXPECT_DOUBLE_EQ(g.y(), f->x_m);
     ++n;
@@ -98,4 +99,4 @@ TEST(SimGpsSource, FixesCarryThePapersBiasAroundTheTruePosition) {
 }
 
 }  // namespace
-}  // namespace vergence::app
+}  // namespace vergence::sim

@@ -1,6 +1,6 @@
 // metrics.json and report.html of a cooperative-grid run, from the two vehicles' results
 // (vehicle-<name>.json, written by run_campus_vehicle). Field meanings: docs/run-outputs.md.
-#include "vergence/app/run/campus.hpp"
+#include "vergence/sim/campus.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -13,7 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace vergence::app {
+namespace vergence::sim {
 namespace {
 
 using nlohmann::json;
@@ -289,4 +289,4 @@ std::string write_campus_outputs(const CampusScenario& sc, const std::filesystem
   return m.dump(2);
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::sim

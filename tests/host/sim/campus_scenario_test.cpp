@@ -1,6 +1,6 @@
 // Cooperative-grid scenario files (two-vehicles-campus): the shipped one loads with the paper's
 // GPS degradation and points at a world that exists; bad files are refused naming the key.
-#include "vergence/app/run/campus.hpp"
+#include "vergence/sim/campus.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,8 +11,11 @@
 
 #include <unistd.h>
 
-namespace vergence::app {
+namespace vergence::sim {
 namespace {
+
+using app::resolve_scenario;
+using app::scenario_kind;
 
 const std::filesystem::path kConfig{VERGENCE_CONFIG_DIR};
 
@@ -169,4 +172,4 @@ TEST(CampusScenario, ThePedestrianOfTheOvertakingNamesAMoverOfTheWorld) {
 }
 
 }  // namespace
-}  // namespace vergence::app
+}  // namespace vergence::sim

@@ -1,21 +1,6 @@
-// One vehicle of the cooperative grid-mapping scenario (Li & Nashashibi 2012): laser scans and
-// GPS fixes from hil/world through the sensor adapters at the true pose of the scenario's
-// trajectory; odometry simulated here, on the host side (the true increment with slip noise, as
-// wheel odometry would give it); ML scan matching into the local grid (§II-A); the GPS EKF on
-// the corrected odometry (§II-B); moving objects by inconsistency (§IV). Every exchange period
-// it publishes its grid, poses and objects over DDS, waits for the other vehicle's of the same
-// simulated time (so both processes advance in lockstep and the run is deterministic), and, when
-// the other is in range, runs a few generations of the dynamic GA (§III-C) and fuses the
-// objects.
-#include "vergence/app/run/campus.hpp"
-#include "vergence/app/run/sim_sensors.hpp"
-#include "vergence/coop/coop_node.hpp"
-#include "vergence/grid/genetic_merger.hpp"
-#include "vergence/grid/gps_ekf.hpp"
-#include "vergence/grid/local_mapper.hpp"
-#include "vergence/grid/map_io.hpp"
-#include "vergence/grid/map_merge.hpp"
-#include "vergence/grid/moving_objects.hpp"
+// One vehicle of the cooperative grid mapping (vehicle.hpp): local SLAM, the GPS EKF, the DDS
+// exchange, the dynamic GA merge and the fusion of moving objects.
+#include "vergence/coop/vehicle.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -24,33 +9,23 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <numbers>
-#include <random>
+#include <optional>
 #include <stdexcept>
 
-namespace vergence::app {
+#include "vergence/coop/coop_node.hpp"
+#include "vergence/grid/genetic_merger.hpp"
+#include "vergence/grid/gps_ekf.hpp"
+#include "vergence/grid/map_io.hpp"
+#include "vergence/grid/map_merge.hpp"
+
+namespace vergence::coop {
 namespace {
 
 using nlohmann::json;
 
 json pose_json(const grid::Pose2& p) {
   return json::array({p.x, p.y, p.theta});
-}
-
-struct Truth {
-  world::Mover mover;
-  world::GroundPose at(double t) const {
-    const Eigen::Vector3d p = mover.pose_at(t);
-    return {p[0], p[1], p[2]};
-  }
-};
-
-// Distance from a point to an object's axis-aligned extent (0 inside).
-double distance_to_extent(const grid::MovingObject& o, const Eigen::Vector2d& p) {
-  const double dx = std::max({o.min.x() - p.x(), 0.0, p.x() - o.max.x()});
-  const double dy = std::max({o.min.y() - p.y(), 0.0, p.y() - o.max.y()});
-  return std::hypot(dx, dy);
 }
 
 // The local map frame's pose in the global frame, T = G ∘ L⁻¹, and its covariance to first
@@ -74,94 +49,6 @@ long known_cells(const grid::OccupancyGrid& g) {
   return n;
 }
 
-struct Counts {
-  long single_hits = 0;
-  long coop_hits = 0;
-  long total = 0;
-  long hidden_single_hits = 0;
-  long hidden_coop_hits = 0;
-  long hidden_total = 0;
-  long single_true = 0;
-  long single_objects = 0;
-  long coop_true = 0;
-  long coop_objects = 0;
-};
-
-// The ground truth of the movers at one time, in this vehicle's true local map frame (its
-// start pose), and the scoring of detections against it.
-struct GroundTruthView {
-  const CampusScenario& sc;
-  const std::vector<world::Mover>& pedestrians;
-  world::Mover other_vehicle;
-  grid::Pose2 start_truth;
-  double t;
-
-  Eigen::Vector2d in_map(const world::Mover& m) const {
-    const Eigen::Vector3d p = m.pose_at(t);
-    return start_truth.inverse().apply(Eigen::Vector2d{p[1], p[0]});
-  }
-  // A detection is true when it lies on a pedestrian or on the other vehicle.
-  bool is_true(const grid::MovingObject& o) const {
-    for (const auto& m : pedestrians)
-      if (distance_to_extent(o, in_map(m)) <= sc.detection_match_m) return true;
-    return distance_to_extent(o, in_map(other_vehicle)) <=
-           sc.detection_match_m +
-               0.5 * std::max(other_vehicle.size_m.x(), other_vehicle.size_m.z());
-  }
-  void record_paths(json& paths) const {
-    for (const auto& m : pedestrians) {
-      const Eigen::Vector2d p = in_map(m);
-      paths[m.name].push_back({t, p.x(), p.y()});
-    }
-    const Eigen::Vector2d p = in_map(other_vehicle);
-    paths[other_vehicle.name].push_back({t, p.x(), p.y()});
-  }
-  // Precision of the own and the fused detections; recall of the moving pedestrians within
-  // detection_radius_m of the vehicle (and of the hidden one while overtaking).
-  void score(const std::vector<grid::MovingObject>& own,
-             const std::vector<grid::MovingObject>& fused, const grid::Pose2& vehicle_in_map,
-             bool overtaking_vehicle, Counts& counts, json& detections) const {
-    for (const auto& o : own) {
-      ++counts.single_objects;
-      counts.single_true += is_true(o) ? 1 : 0;
-    }
-    for (const auto& o : fused) {
-      ++counts.coop_objects;
-      const bool ok = is_true(o);
-      counts.coop_true += ok ? 1 : 0;
-      detections.push_back({{"t_s", t},
-                            {"x", o.centroid.x()},
-                            {"y", o.centroid.y()},
-                            {"sources", o.sources},
-                            {"true", ok}});
-    }
-    const bool overtaking =
-        overtaking_vehicle && t >= sc.overtaking_from_s && t <= sc.overtaking_to_s;
-    for (const auto& m : pedestrians) {
-      const Eigen::Vector3d a = m.pose_at(t - 0.25);
-      const Eigen::Vector3d b = m.pose_at(t + 0.25);
-      if (std::hypot(b[0] - a[0], b[1] - a[1]) < 0.05) continue;  // standing: not moving
-      const Eigen::Vector2d p = in_map(m);
-      if ((p - vehicle_in_map.translation()).norm() > sc.detection_radius_m) continue;
-      const auto seen = [&](const std::vector<grid::MovingObject>& objs) {
-        for (const auto& o : objs)
-          if (distance_to_extent(o, p) <= sc.detection_match_m) return true;
-        return false;
-      };
-      const bool s1 = seen(own);
-      const bool s2 = seen(fused);
-      ++counts.total;
-      counts.single_hits += s1 ? 1 : 0;
-      counts.coop_hits += s2 ? 1 : 0;
-      if (overtaking && m.name == sc.overtaking_pedestrian) {
-        ++counts.hidden_total;
-        counts.hidden_single_hits += s1 ? 1 : 0;
-        counts.hidden_coop_hits += s2 ? 1 : 0;
-      }
-    }
-  }
-};
-
 // What this vehicle knows of the other, from DDS.
 struct PeerState {
   std::optional<grid::OccupancyGrid> map;
@@ -169,13 +56,13 @@ struct PeerState {
   std::optional<grid::Pose2> global;         // the vehicle itself
 };
 
-// Waits for the other vehicle's messages of simulated time t: its map-frame pose (reliable)
-// and, in a map period, its map (reliable); its objects are best effort, so they get a short
-// grace once the rest is there. Returns its objects of time t (empty if they were lost).
-// std::nullopt: `stop` asked the run to end while it waited.
+// Waits for the other vehicle's messages of time t: its map-frame pose (reliable) and, in a map
+// period, its map (reliable); its objects are best effort, so they get a short grace once the
+// rest is there. Returns its objects of time t (empty if they were lost). std::nullopt: `stop`
+// asked the run to end while it waited.
 std::optional<std::vector<grid::MovingObject>> receive_from_peer(
-    coop::CoopNode& node, const std::string& other_robot, double t, bool map_expected,
-    double timeout_s, PeerState& peer, const std::function<bool()>& stop) {
+    CoopNode& node, const std::string& other_robot, double t, bool map_expected, double timeout_s,
+    PeerState& peer, const std::function<bool()>& stop) {
   std::vector<grid::MovingObject> objects;
   bool got_pose = false;
   bool got_map = !map_expected;
@@ -217,83 +104,49 @@ std::optional<std::vector<grid::MovingObject>> receive_from_peer(
 
 }  // namespace
 
-bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
-                        const CampusVehicleOptions& opt) {
+grid::LaserScan to_grid_scan(const vision::LaserScan& scan) {
+  grid::LaserScan g;
+  g.angle_min_rad = scan.angle_min_rad;
+  g.angle_increment_rad = scan.angle_increment_rad;
+  g.range_min_m = 0.05;
+  g.range_max_m = scan.max_range_m;
+  g.ranges_m = scan.ranges_m;
+  return g;
+}
+
+Eigen::Vector2d to_grid_xy(const vision::GpsFix& fix) {
+  return {fix.z_m, fix.x_m};
+}
+
+bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::GpsSource& gps,
+                 OdometrySource& odometry, VehicleTruth& truth) {
   const auto stop_requested = [&opt] { return opt.stop_requested && opt.stop_requested(); };
-  const CampusVehicle* self = sc.find_vehicle(name);
-  if (self == nullptr) throw ScenarioError{sc.file.string() + ": no vehicle named '" + name + "'"};
-  const std::size_t self_index = self == &sc.vehicles[0] ? 0 : 1;
-  const CampusVehicle& other = sc.vehicles[1 - self_index];
+  const std::string& name = opt.name;
   const auto wall_start = std::chrono::steady_clock::now();
 
-  // The world as this vehicle's laser sees it: the other vehicle is one more moving box.
-  world::Scene scene = world::load_scene(sc.world.string());
-  std::vector<world::Mover> pedestrians;
-  for (const auto& m : scene.movers)
-    if (m.name.rfind("pedestrian", 0) == 0) pedestrians.push_back(m);
-  scene.movers.push_back(other.as_mover());
-  const Truth truth{self->as_mover()};
-  const Truth other_truth{other.as_mover()};
-  const TruePoseAt true_pose = [&truth](double t) { return truth.at(t); };
-
-  const std::uint64_t seed = opt.seed * 1000003ULL + 7919ULL * (self_index + 1);
-  world::LaserOptions lo;
-  lo.angle_min_rad = -0.5 * sc.laser_fov_rad;
-  lo.angle_max_rad = 0.5 * sc.laser_fov_rad;
-  lo.resolution_rad = sc.laser_resolution_rad;
-  lo.range_sigma_m = sc.laser_range_sigma_m;
-  lo.max_range_m = sc.laser_max_range_m;
-  lo.mount_height_m = sc.laser_mount_height_m;
-  lo.mount_forward_m = sc.laser_mount_forward_m;
-  lo.seed = seed + 1;
-  SimScanSource scans{scene, lo, true_pose, {0.0, sc.scan_period_s, sc.duration_s}};
-  world::GpsOptions go;
-  go.noise_sigma_m = self->gps_noise_sigma_m;
-  go.bias_offset_x_m = self->gps_bias_x_m;
-  go.bias_offset_z_m = self->gps_bias_z_m;
-  go.bias_sigma_m = 0.0;  // the paper's degradation: a constant bias plus white noise
-  go.seed = seed + 2;
-  SimGpsSource gps{go, true_pose, {0.0, sc.gps_period_s, sc.duration_s}};
-  std::mt19937_64 odo_rng{seed + 3};
-  std::normal_distribution<double> n01{0.0, 1.0};
-
-  grid::LocalMapperOptions mo;
-  mo.width_cells = sc.grid_width_cells;
-  mo.height_cells = sc.grid_height_cells;
-  mo.resolution_m = sc.grid_resolution_m;
-  mo.sensor_in_vehicle = {sc.laser_mount_forward_m, 0.0, 0.0};
-  // Only cells hit by several scans attract the matcher: a vehicle driving ahead moves its back
-  // by about a cell per scan and is never seen moving by inconsistency (it drives into its own
-  // shadow), so at the default threshold (one hit) it drags the matched pose along with it.
-  mo.matcher.occupied_threshold = sc.slam_occupied_threshold;
-  // Outdoors walls are mostly seen at grazing angles, where the beams that hit farther along
-  // cross the wall's own cells: a hit must outweigh several such misses or the walls fade.
-  mo.sensor_model.prob_hit = sc.slam_prob_hit;
-  mo.sensor_model.prob_miss = sc.slam_prob_miss;
-  mo.matcher.prior_sigma_xy_m = sc.slam_prior_sigma_xy_m;
-  mo.matcher.prior_sigma_theta_rad = sc.slam_prior_sigma_theta_rad;
+  const grid::LocalMapperOptions& mo = opt.mapper;
   grid::LocalMapper mapper{mo};
-  grid::MovingObjectOptions detection_options;
-  detection_options.static_margin_cells = sc.detection_static_margin_cells;
 
-  // The EKF starts at the first GPS fix with a rough heading (a compass-grade 0.1 rad).
-  const grid::Pose2 start_truth = to_grid_pose(truth.at(0.0));
-  const grid::Pose2 other_start_truth = to_grid_pose(other_truth.at(0.0));
+  // The EKF starts at the first GPS fix with the heading sensor's reading.
+  const grid::Pose2 start_truth = truth.pose_at(0.0);
+  const grid::Pose2 other_start_truth = truth.other_start();
   const grid::Pose2 truth_other_in_self = start_truth.between(other_start_truth);
-  std::optional<vision::GpsFix> first_fix = gps.next();
+  const std::optional<vision::GpsFix> first_fix = gps.next();
+  if (!first_fix) throw std::runtime_error("vehicle " + name + ": no GPS fix to start from");
   const Eigen::Vector2d first_xy = to_grid_xy(*first_fix);
   grid::GpsEkfOptions eo;
-  eo.gps_sigma_m = self->gps_noise_sigma_m;
+  eo.gps_sigma_m = opt.gps_sigma_m;
   eo.speed_sigma_mps = 0.05;
-  const Eigen::Vector3d x0{first_xy.x(), first_xy.y(), start_truth.theta + 0.1 * n01(odo_rng)};
-  const Eigen::Vector3d sd0{self->gps_noise_sigma_m, self->gps_noise_sigma_m, 0.2};
+  const Eigen::Vector3d x0{first_xy.x(), first_xy.y(), odometry.initial_heading_rad()};
+  const Eigen::Vector3d sd0{opt.gps_sigma_m, opt.gps_sigma_m, 0.2};
   grid::GpsEkf ekf{x0, sd0.cwiseAbs2().asDiagonal(), eo};
+  std::optional<vision::GpsFix> next_fix = gps.next();
 
-  coop::CoopNodeOptions co;
-  co.robot = opt.topic_prefix + self->name;
+  CoopNodeOptions co;
+  co.robot = opt.topic_prefix + name;
   co.domain_id = opt.dds_domain;
-  coop::CoopNode node{co};
-  const std::string other_robot = opt.topic_prefix + other.name;
+  CoopNode node{co};
+  const std::string other_robot = opt.topic_prefix + opt.other_name;
   node.subscribe(other_robot);
   {
     const auto deadline =
@@ -301,7 +154,7 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
     while (!node.peers_matched()) {
       if (stop_requested()) break;  // the outputs below say that nothing was simulated
       if (std::chrono::steady_clock::now() > deadline)
-        throw std::runtime_error("vehicle " + name + ": the other vehicle (" + other.name +
+        throw std::runtime_error("vehicle " + name + ": the other vehicle (" + opt.other_name +
                                  ") did not appear on DDS within " +
                                  std::to_string(static_cast<int>(opt.peer_timeout_s)) + " s");
       node.wait_for_data(0.02);
@@ -313,23 +166,19 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   // has seen, and at the default (0.5, the paper's "unknown") pushing B off A altogether would
   // out-score the true overlap.
   grid::MergeObjectiveOptions merge_options;
-  merge_options.unknown_value = sc.merge_unknown_value;
+  merge_options.unknown_value = opt.merge_unknown_value;
   PeerState peer;
   std::optional<grid::Pose2> estimate;
   std::optional<grid::Pose2> first_prior;
-  Counts counts;
   json merges = json::array();
-  json detections = json::array();
   json trajectory = json::array();
-  json mover_paths = json::object();  // name -> [[t, x, y], ...] in the true local map frame
   double first_merge_s = -1.0;
   bool reference_is_other = false;
 
   grid::Pose2 pose{};  // corrected odometry: the vehicle in its local map frame
-  grid::Pose2 prev_truth = start_truth;
   std::vector<grid::MovingObject> ego_objects;
   const long steps_per_exchange =
-      std::max(1L, std::lround(sc.exchange_period_s / sc.scan_period_s));
+      std::max(1L, std::lround(opt.exchange_period_s / opt.scan_period_s));
   long k = 0;
   int period = 0;
   double next_progress = 0.0;
@@ -343,14 +192,8 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
     const std::optional<vision::LaserScan> scan = scans.next();
     if (!scan) break;
     const double t = scan->time_s;
-    const grid::Pose2 now_truth = to_grid_pose(truth.at(t));
-    // Odometry: the true increment with slip on the distance and a heading error growing with it.
-    grid::Pose2 inc = prev_truth.between(now_truth);
-    const double dist = std::hypot(inc.x, inc.y);
-    inc.x *= 1.0 + sc.odometry_slip_sigma * n01(odo_rng);
-    inc.y *= 1.0 + sc.odometry_slip_sigma * n01(odo_rng);
-    inc.theta += sc.odometry_heading_sigma_rad_per_m * dist * n01(odo_rng);
-    prev_truth = now_truth;
+    const grid::Pose2 now_truth = truth.pose_at(t);
+    const grid::Pose2 inc = odometry.increment_to(t);
 
     const grid::LaserScan g = to_grid_scan(*scan);
     const grid::Pose2 predicted = pose.compose(inc);
@@ -360,17 +203,16 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
     grid::MovingObjectDetection det;
     if (k > 0) {
       det = grid::detect_moving_objects(g, pose.compose(mo.sensor_in_vehicle), mapper.map(),
-                                        detection_options);
+                                        opt.detection);
       mapper.insert(grid::without_moving_points(g, det), pose);
     } else {
       mapper.insert(g, pose);
     }
     ego_objects = det.objects;
-    if (k > 0) ekf.predict_increment(corrected, sc.scan_period_s);
-    while (gps.next_time_s() <= t + 1e-9) {
-      const std::optional<vision::GpsFix> f = gps.next();
-      if (!f) break;
-      ekf.update_gps(to_grid_xy(*f));
+    if (k > 0) ekf.predict_increment(corrected, opt.scan_period_s);
+    while (next_fix && next_fix->time_s <= t + 1e-9) {
+      ekf.update_gps(to_grid_xy(*next_fix));
+      next_fix = gps.next();
     }
     const grid::Pose2 global = ekf.pose();
     const grid::Pose2 truth_local = start_truth.between(now_truth);
@@ -382,7 +224,7 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
       Eigen::Matrix3d cov_map;
       const grid::Pose2 map_in_global =
           map_frame_in_global(global, pose, ekf.covariance(), cov_map);
-      const bool map_period = (period - 1) % sc.map_every == 0;
+      const bool map_period = (period - 1) % opt.map_every == 0;
       if (map_period) node.publish_map(mapper.map(), t);
       node.publish_objects(ego_objects, t);
       node.publish_pose(global, ekf.covariance(), t);
@@ -400,7 +242,7 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
       std::vector<grid::MovingObject> fused = ego_objects;
       const bool in_range =
           peer.global &&
-          (global.translation() - peer.global->translation()).norm() < sc.comm_range_m;
+          (global.translation() - peer.global->translation()).norm() < opt.comm_range_m;
       if (in_range && peer.map && peer.map_in_global) {
         const grid::Pose2 prior = map_in_global.between(*peer.map_in_global);
         // The objective is asymmetric: it scores the points of one map on the other, and
@@ -425,7 +267,7 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
         // The first period runs the GA to convergence (with its restarts), as an offline merge
         // would; later ones a few generations each, from the population carried over.
         const grid::GeneticResult r =
-            ga.run(objective, first_merge_s == t ? 0 : sc.generations_per_period);
+            ga.run(objective, first_merge_s == t ? 0 : opt.generations_per_period);
         estimate = reference_is_other ? r.b_in_a.inverse() : r.b_in_a;
         const double ex = estimate->x - truth_other_in_self.x;
         const double ey = estimate->y - truth_other_in_self.y;
@@ -451,10 +293,7 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
         fused = grid::fuse_moving_objects(ego_objects, moved);
       }
 
-      const GroundTruthView truth_view{sc, pedestrians, other.as_mover(), start_truth, t};
-      truth_view.record_paths(mover_paths);
-      truth_view.score(ego_objects, fused, truth_local, name == sc.overtaking_vehicle, counts,
-                       detections);
+      truth.score_objects(t, ego_objects, fused, truth_local);
       if (opt.progress && t + 1e-9 >= next_progress) {
         next_progress = t + 2.0;
         const double wall =
@@ -483,31 +322,20 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   grid::save_map(mapper.map(), opt.out_dir / (stem + "-local.yaml"));
   json out;
   out["name"] = name;
-  out["other"] = other.name;
-  out["sim_time_s"] = stopped ? last_t : sc.duration_s;
+  out["other"] = opt.other_name;
+  out["sim_time_s"] = stopped ? last_t : opt.duration_s;
   out["interrupted"] = stopped;
   out["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   out["scans"] = k;
-  out["resolution_m"] = sc.grid_resolution_m;
+  out["resolution_m"] = mo.resolution_m;
   out["truth_other_in_self"] = pose_json(truth_other_in_self);
   out["start_truth"] = pose_json(start_truth);
   out["other_start_truth"] = pose_json(other_start_truth);
   out["first_merge_s"] = first_merge_s;
   out["merges"] = merges;
-  out["detections"] = detections;
   out["trajectory"] = trajectory;
-  out["mover_paths"] = mover_paths;
-  out["counts"] = {{"single_hits", counts.single_hits},
-                   {"coop_hits", counts.coop_hits},
-                   {"total", counts.total},
-                   {"hidden_single_hits", counts.hidden_single_hits},
-                   {"hidden_coop_hits", counts.hidden_coop_hits},
-                   {"hidden_total", counts.hidden_total},
-                   {"single_true", counts.single_true},
-                   {"single_objects", counts.single_objects},
-                   {"coop_true", counts.coop_true},
-                   {"coop_objects", counts.coop_objects}};
+  truth.write_scores(out);
   out["dds_dropped"] = {{"maps", node.drops().maps},
                         {"poses", node.drops().poses},
                         {"objects", node.drops().objects}};
@@ -533,4 +361,4 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   return !stopped;
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::coop

@@ -1,4 +1,4 @@
-#include "vergence/app/run/campus.hpp"
+#include "vergence/sim/campus.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -10,7 +10,10 @@
 #include <system_error>
 #include <vector>
 
-namespace vergence::app {
+namespace vergence::sim {
+
+using app::nearest_names;
+
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -125,20 +128,6 @@ const CampusVehicle* CampusScenario::find_vehicle(const std::string& n) const {
   for (const auto& v : vehicles)
     if (v.name == n) return &v;
   return nullptr;
-}
-
-std::string scenario_kind(const std::filesystem::path& file) {
-  const std::string text = read_scenario_file(file);
-  if (text.size() > (1U << 20))
-    throw ScenarioError{file.string() + ": larger than 1 MiB; a scenario file is a few lines"};
-  try {
-    const YAML::Node root = YAML::Load(text);
-    if (root.IsMap() && root["kind"] && root["kind"].IsScalar())
-      return root["kind"].as<std::string>();
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError{file.string() + ": not valid YAML: " + e.what()};
-  }
-  return "active-slam";
 }
 
 CampusScenario parse_campus_scenario(const std::string& yaml_text,
@@ -256,7 +245,7 @@ CampusScenario parse_campus_scenario(const std::string& yaml_text,
 }
 
 CampusScenario load_campus_scenario(const std::filesystem::path& file) {
-  return parse_campus_scenario(read_scenario_file(file), file);
+  return parse_campus_scenario(app::read_scenario_file(file), file);
 }
 
 world::Scene check_campus_references(const CampusScenario& sc) {
@@ -283,4 +272,4 @@ world::Scene check_campus_references(const CampusScenario& sc) {
   return scene;
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::sim

@@ -40,7 +40,10 @@
 #include <string>
 #include <vector>
 
-namespace vergence::app {
+namespace vergence::sim {
+
+// A campus scenario file's errors are those of every scenario file of `vergence run`.
+using app::ScenarioError;
 
 struct CampusVehicle {
   std::string name;
@@ -96,10 +99,6 @@ struct CampusScenario {
   const CampusVehicle* find_vehicle(const std::string& name) const;
 };
 
-// "cooperative-grid" for a campus scenario, "active-slam" (the default) for the others.
-// Throws ScenarioError when the file cannot be read or is not YAML.
-std::string scenario_kind(const std::filesystem::path& file);
-
 // Throws ScenarioError naming the file, the key and what is wrong.
 CampusScenario parse_campus_scenario(const std::string& yaml_text,
                                      const std::filesystem::path& file);
@@ -111,9 +110,9 @@ CampusScenario load_campus_scenario(const std::filesystem::path& file);
 // ScenarioError "FILE:LINE: KEY: 'bad' ... (nearest: ...)"; WorldError passes through.
 world::Scene check_campus_references(const CampusScenario& sc);
 
-}  // namespace vergence::app
+}  // namespace vergence::sim
 
-namespace vergence::app {
+namespace vergence::sim {
 
 // One vehicle of a cooperative-grid scenario, as its own process (`vergence run` spawns two).
 struct CampusVehicleOptions {
@@ -128,7 +127,9 @@ struct CampusVehicleOptions {
   std::function<bool()> stop_requested;
 };
 
-// Runs the vehicle through the scenario and writes its outputs; returns false when
+// Runs the vehicle through the scenario — coop::run_vehicle (the paper's pipeline) fed by the
+// simulated laser and GPS of hil/world, odometry from the true path with slip noise, and the
+// scenario's ground truth to score it — and writes its outputs; returns false when
 // stop_requested ended it early. Throws ScenarioError, world::WorldError, coop::DdsError, or
 // std::runtime_error when the other vehicle stops answering.
 bool run_campus_vehicle(const CampusScenario& scenario, const std::string& vehicle,
@@ -141,4 +142,4 @@ std::string write_campus_outputs(const CampusScenario& scenario,
                                  const std::filesystem::path& out_dir, std::uint64_t seed,
                                  double wall_time_s, const std::string& interrupted_by = {});
 
-}  // namespace vergence::app
+}  // namespace vergence::sim

@@ -1,4 +1,4 @@
-#include "vergence/app/run/sim_robot.hpp"
+#include "vergence/sim/sim_robot.hpp"
 
 #include <bit>
 #include <chrono>
@@ -21,7 +21,11 @@
 #include "vergence/world/renderer.hpp"
 #include "vergence/world/rig.hpp"
 
-namespace vergence::app {
+namespace vergence::sim {
+
+using app::head_param_id;
+using app::HeadLimits;
+
 namespace {
 
 constexpr std::uint8_t kNode = headlink::kDefaultHeadNodeId;
@@ -441,4 +445,4 @@ std::uint64_t SimRobot::telemetry_lost() const {
   return impl_->lost;
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::sim

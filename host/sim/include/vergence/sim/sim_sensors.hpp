@@ -1,7 +1,7 @@
 // The seam between the simulated world and the host's sensor interfaces for the grid-mapping
 // scenarios (issue #8): hil/world's LaserScanner and GpsReceiver exposed as vision::ScanSource and
 // vision::GpsSource, sampled at the simulated vehicle's true pose. hil never includes host, so the
-// adapters live with the code that wires both, the app (as the camera adapter does).
+// adapters live with the code that wires both, host/sim (as the camera adapter does).
 //
 // Frames: W's ground plane is (x left, z forward), heading from +z towards +x; the grid library's
 // 2D frame is ROS's (X forward, Y left, θ counter-clockwise). X = z, Y = x, θ = heading, and a
@@ -20,7 +20,7 @@
 #include <optional>
 #include <string>
 
-namespace vergence::app {
+namespace vergence::sim {
 
 // The simulated vehicle's true ground pose at a time (the scenario's trajectory).
 using TruePoseAt = std::function<world::GroundPose(double t_s)>;
@@ -67,10 +67,6 @@ class SimGpsSource final : public vision::GpsSource {
 // W ground pose <-> the grid library's 2D pose (X = z, Y = x, θ = heading).
 grid::Pose2 to_grid_pose(const world::GroundPose& p);
 world::GroundPose to_ground_pose(const grid::Pose2& p);
-// A scan from a ScanSource as the grid library's LaserScan (same beams; no return at or beyond
-// max_range_m).
-grid::LaserScan to_grid_scan(const vision::LaserScan& scan);
-// A GPS fix as a position in the grid library's global frame.
-Eigen::Vector2d to_grid_xy(const vision::GpsFix& fix);
+// (A scan and a fix as the grid library's: coop::to_grid_scan and coop::to_grid_xy.)
 
-}  // namespace vergence::app
+}  // namespace vergence::sim

@@ -1,9 +1,9 @@
-#include "vergence/app/run/sim_sensors.hpp"
+#include "vergence/sim/sim_sensors.hpp"
 
 #include <cstdio>
 #include <utility>
 
-namespace vergence::app {
+namespace vergence::sim {
 
 SimScanSource::SimScanSource(const world::Scene& scene, const world::LaserOptions& laser,
                              TruePoseAt true_pose, SampleClock clock)
@@ -58,18 +58,4 @@ world::GroundPose to_ground_pose(const grid::Pose2& p) {
   return {p.y, p.x, p.theta};
 }
 
-grid::LaserScan to_grid_scan(const vision::LaserScan& scan) {
-  grid::LaserScan g;
-  g.angle_min_rad = scan.angle_min_rad;
-  g.angle_increment_rad = scan.angle_increment_rad;
-  g.range_min_m = 0.05;
-  g.range_max_m = scan.max_range_m;
-  g.ranges_m = scan.ranges_m;
-  return g;
-}
-
-Eigen::Vector2d to_grid_xy(const vision::GpsFix& fix) {
-  return {fix.z_m, fix.x_m};
-}
-
-}  // namespace vergence::app
+}  // namespace vergence::sim

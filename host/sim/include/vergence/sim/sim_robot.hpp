@@ -17,7 +17,7 @@
 #include "vergence/app/run/robot_port.hpp"
 #include "vergence/world/scene.hpp"
 
-namespace vergence::app {
+namespace vergence::sim {
 
 class SimError : public std::runtime_error {
  public:
@@ -34,7 +34,7 @@ struct SimRobotOptions {
   double slip_scale = 1.0;  // multiplies the robot file's wheel slip noise (scenario slip_scale)
 };
 
-class SimRobot final : public RobotPort {
+class SimRobot final : public app::RobotPort {
  public:
   // Loads the files, boots the emulated head controller, handshakes, enables and homes it.
   // Throws SimError (or the loaders' errors) naming what failed.
@@ -43,7 +43,7 @@ class SimRobot final : public RobotPort {
 
   double now_s() const override;
   void wait_until(double t_s) override;
-  HeadLimits head_limits() override;
+  app::HeadLimits head_limits() override;
   double saccade(const common::HeadAngles& target) override;
   common::HeadAngles head_angles() const override;
   void drive(double steering_rad, double speed_mps) override;
@@ -68,4 +68,4 @@ class SimRobot final : public RobotPort {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace vergence::app
+}  // namespace vergence::sim

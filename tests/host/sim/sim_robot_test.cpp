@@ -4,9 +4,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "vergence/app/run/sim_robot.hpp"
+#include "vergence/sim/sim_robot.hpp"
 
-namespace vergence::app {
+namespace vergence::sim {
 namespace {
 
 SimRobotOptions corridor_robot() {
@@ -43,4 +43,4 @@ TEST(SimRobotSurvey, FromTheTruePoseItIsTheCameraFrameAndFromElsewhereItIsNot) {
 }
 
 }  // namespace
-}  // namespace vergence::app
+}  // namespace vergence::sim
