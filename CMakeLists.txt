@@ -68,5 +68,9 @@ else()
 endif()
 
 # The layout's directions, enforced (cmake/VergenceDirections.cmake): hil/ and protocol/ (its
-# transports included) never depend on host/.
+# transports included) never depend on host/; protocol/ never depends on hil/; nothing under host/
+# links hil/ but host/sim (the simulated robot and vehicles) and the `vergence` executable that
+# links it — so the robot path (vergence::app_run and everything below it) builds without hil.
 vergence_forbid_links(FROM hil protocol TO host)
+vergence_forbid_links(FROM protocol TO hil)
+vergence_forbid_links(FROM host TO hil EXCEPT host/sim vergence)

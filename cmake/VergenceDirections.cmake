@@ -2,7 +2,7 @@
 # configured: a library may only depend downwards. Called once, at the end of the top-level
 # CMakeLists.txt, when every target exists.
 #
-# vergence_forbid_links(FROM <dir>... TO <dir>...)
+# vergence_forbid_links(FROM <dir>... TO <dir>... [EXCEPT <dir-or-target>...])
 #   Every target defined under one of the FROM folders (relative to the project's source root,
 #   found by each target's SOURCE_DIR, over BUILDSYSTEM_TARGETS of every directory, recursively)
 #   must not depend on a target defined under one of the TO folders — neither directly nor
@@ -10,7 +10,10 @@
 #   INTERFACE_LINK_LIBRARIES (so PRIVATE, PUBLIC and INTERFACE links, and a static library's
 #   $<LINK_ONLY:...> ones, all count), aliases resolved. Imported targets (the system's packages)
 #   are not the project's and are not followed. Targets under tests/ are never in FROM (they
-#   may link what they test, from any layer). A break fails the configuration with
+#   may link what they test, from any layer). EXCEPT names the folders (relative to the
+#   source root) and the targets that the rule does not start from — host/sim and the `vergence`
+#   executable for "host/ never links hil/" — though a path *through* them still counts: a host
+#   library that links host/sim reaches hil/ and is refused. A break fails the configuration with
 #   FATAL_ERROR, naming the target, the forbidden target and the path between them.
 include_guard(GLOBAL)
 
@@ -75,7 +78,7 @@ function(_vergence_folder_of path folders out)
 endfunction()
 
 function(vergence_forbid_links)
-  cmake_parse_arguments(RULE "" "" "FROM;TO" ${ARGN})
+  cmake_parse_arguments(RULE "" "" "FROM;TO;EXCEPT" ${ARGN})
   if(NOT RULE_FROM OR NOT RULE_TO)
     message(FATAL_ERROR "vergence_forbid_links: give FROM <folder>... and TO <folder>...")
   endif()
@@ -84,7 +87,11 @@ function(vergence_forbid_links)
   foreach(start IN LISTS all_targets)
     get_target_property(start_dir ${start} SOURCE_DIR)
     _vergence_folder_of("${start_dir}" "${RULE_FROM}" from_folder)
-    if(from_folder STREQUAL "")
+    if(from_folder STREQUAL "" OR start IN_LIST RULE_EXCEPT)
+      continue()
+    endif()
+    _vergence_folder_of("${start_dir}" "${RULE_EXCEPT}" except_folder)
+    if(NOT except_folder STREQUAL "")
       continue()
     endif()
     # Breadth first over what `start` depends on; `via_<t>` remembers how <t> was reached.
@@ -122,10 +129,15 @@ function(vergence_forbid_links)
   if(NOT breaks STREQUAL "")
     list(JOIN RULE_FROM "/, " from_text)
     list(JOIN RULE_TO "/, " to_text)
+    set(except_text "")
+    if(RULE_EXCEPT)
+      list(JOIN RULE_EXCEPT ", " except_text)
+      set(except_text " (only ${except_text} may)")
+    endif()
     message(FATAL_ERROR
-      "Layout direction broken: ${from_text}/ must not depend on ${to_text}/ "
+      "Layout direction broken: ${from_text}/ must not depend on ${to_text}/${except_text} "
       "(../shared/design/ARCHITECTURE.md, 'Directions that must never be broken').${breaks}\n"
       "Move what the target needs down to a library it may use (the transports are in "
-      "protocol/transport), or move the target up.")
+      "protocol/transport, the simulated robot in host/sim), or move the target up.")
   endif()
 endfunction()
