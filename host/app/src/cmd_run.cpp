@@ -486,6 +486,11 @@ void run(const RunArgs& a) {
   } catch (const std::exception& e) {
     throw CommandError{e.what(), 2};
   }
+#if !VERGENCE_WITH_SIM
+  // Refused before anything is printed or written.
+  if (!app::link_given(a.link))
+    no_simulator("scenario " + sc.name + " in simulation (no --can, --usb or --serial given)");
+#endif
   if (a.duration_s > 0.0) sc.max_sim_time_s = a.duration_s;
   const std::string out = a.out.empty() ? "run-" + sc.name : a.out;
   check_output_dir(out);
