@@ -18,7 +18,7 @@ add_library(vergence::app_run ALIAS vergence_app_run)
 target_include_directories(vergence_app_run PUBLIC include)
 target_link_libraries(vergence_app_run
   PUBLIC vergence::common vergence::active vergence::slam vergence::nav vergence::vision vergence::link
-         vergence::app_console Eigen3::Eigen
+         vergence::topics vergence::report vergence::app_console Eigen3::Eigen
   # fw_core: the firmware's own trajectory planner prices the saccades (robot_front_end.cpp).
   PRIVATE vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)
 vergence_warnings(vergence_app_run)
