@@ -4,7 +4,8 @@ file(GLOB _app_run_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.c
 list(REMOVE_ITEM _app_run_tests "${CMAKE_CURRENT_SOURCE_DIR}/head_motion_test.cpp")
 vergence_add_gtest(app_run_test
   SOURCES ${_app_run_tests}
-  LIBS vergence::app_run vergence::emulator vergence_emulator_bridges nlohmann_json::nlohmann_json
+  LIBS vergence::app_run vergence::grid vergence::emulator vergence_emulator_bridges
+       nlohmann_json::nlohmann_json
        yaml-cpp
   TIMEOUT 300)
 target_compile_definitions(app_run_test PRIVATE VERGENCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
