@@ -19,7 +19,8 @@
 
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/app/run/scenario.hpp"
-#include "vergence/app/run/sim_robot.hpp"
+#include "vergence/sim/sim_robot.hpp"
+#include "vergence/sim/world_files.hpp"
 #include "vergence/vision/head.hpp"
 
 namespace {
@@ -49,17 +50,17 @@ RunSummary run_scenario(const std::string& name) {
   in.plan = checked.plan;
   in.head = vergence::vision::load_head_model(checked.scenario.head_geometry.string());
   in.seed = 1;
-  app::SimRobotOptions so;
+  vergence::sim::SimRobotOptions so;
   so.robot_file = checked.scenario.robot;
   so.head_geometry_file = checked.scenario.head_geometry;
   so.world_file = checked.scenario.world;
   so.seed = in.seed;
   so.slip_scale = checked.scenario.slip_scale;
-  app::SimRobot robot{so};
+  vergence::sim::SimRobot robot{so};
   if (checked.scenario.set_head_limits)
     robot.set_head_limits(checked.scenario.head_max_velocity_rad_s,
                           checked.scenario.head_max_accel_rad_s2);
-  in.landmarks = robot.scene().landmarks;
+  in.landmarks = vergence::sim::scene_landmarks(robot.scene());
   const auto record = app::run_pipeline(robot, in);
   return {record.sim_time_s, static_cast<double>(record.measurements),
           static_cast<double>(record.features_initialised),
