@@ -14,10 +14,12 @@
 #include <stdexcept>
 
 #include "vergence/coop/coop_node.hpp"
+#include "vergence/coop/vehicle_topics.hpp"
 #include "vergence/grid/genetic_merger.hpp"
 #include "vergence/grid/gps_ekf.hpp"
 #include "vergence/grid/map_io.hpp"
 #include "vergence/grid/map_merge.hpp"
+#include "vergence/topics/names.hpp"
 
 namespace vergence::coop {
 namespace {
@@ -175,6 +177,8 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
   double first_merge_s = -1.0;
   bool reference_is_other = false;
 
+  topics::Bus* const bus = opt.bus;
+  const VehicleNames names{name};
   grid::Pose2 pose{};  // corrected odometry: the vehicle in its local map frame
   std::vector<grid::MovingObject> ego_objects;
   const long steps_per_exchange =
@@ -217,6 +221,13 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
     const grid::Pose2 global = ekf.pose();
     const grid::Pose2 truth_local = start_truth.between(now_truth);
     trajectory.push_back({t, pose_json(now_truth), pose_json(pose), pose_json(global)});
+    const topics::Time stamp = topics::Time::from_seconds(t);
+    if (bus != nullptr) {
+      if (bus->wanted(names.scan)) bus->publish(names.scan, scan_message(*scan, names.laser_frame));
+      if (bus->wanted(names.local_pose))
+        bus->publish(names.local_pose, planar_pose_message(pose, Eigen::Matrix3d::Zero(), stamp,
+                                                           names.local_map_frame));
+    }
 
     if (k > 0 && k % steps_per_exchange == 0) {
       ++period;
@@ -229,6 +240,16 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
       node.publish_objects(ego_objects, t);
       node.publish_pose(global, ekf.covariance(), t);
       node.publish_pose(map_in_global, cov_map, t, co.robot + "/map");
+      if (bus != nullptr) {
+        if (map_period && bus->wanted(names.local_map))
+          bus->publish(names.local_map,
+                       occupancy_message(mapper.map(), stamp, names.local_map_frame));
+        if (bus->wanted(names.global_pose))
+          bus->publish(names.global_pose, planar_pose_message(global, ekf.covariance(), stamp,
+                                                              std::string{topics::frame::kMap}));
+        if (bus->wanted(topics::topic::kTf))
+          bus->publish(topics::topic::kTf, vehicle_transforms(names, map_in_global, pose, stamp));
+      }
       const std::optional<std::vector<grid::MovingObject>> received = receive_from_peer(
           node, other_robot, t, map_period, opt.peer_timeout_s, peer, opt.stop_requested);
       if (!received) {
@@ -294,6 +315,9 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
       }
 
       truth.score_objects(t, ego_objects, fused, truth_local);
+      if (bus != nullptr && bus->wanted(names.moving_objects))
+        bus->publish(names.moving_objects,
+                     object_markers(ego_objects, fused, stamp, names.local_map_frame));
       if (opt.progress && t + 1e-9 >= next_progress) {
         next_progress = t + 2.0;
         const double wall =

@@ -275,6 +275,7 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   vo.peer_timeout_s = opt.peer_timeout_s;
   vo.progress = opt.progress;
   vo.stop_requested = opt.stop_requested;
+  vo.bus = opt.bus;
   return coop::run_vehicle(vo, scans, gps, odometry, ground_truth);
 }
 

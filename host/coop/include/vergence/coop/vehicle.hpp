@@ -22,6 +22,7 @@
 #include "vergence/grid/local_mapper.hpp"
 #include "vergence/grid/moving_objects.hpp"
 #include "vergence/grid/pose2.hpp"
+#include "vergence/topics/bus.hpp"
 #include "vergence/vision/sources.hpp"
 
 namespace vergence::coop {
@@ -48,6 +49,10 @@ struct VehicleOptions {
   // Asked between scans (and while waiting for the other vehicle): true ends the run there,
   // and the outputs hold what was known ("interrupted": true in vehicle-<name>.json).
   std::function<bool()> stop_requested;
+  // Where the vehicle publishes what it sees and estimates (vehicle_topics.hpp; none: nowhere):
+  // every scan its laser scan and scan-matched pose, every exchange period its GPS-EKF pose,
+  // its moving objects (and the fused ones), /tf, and in a map period its local grid.
+  topics::Bus* bus = nullptr;
 };
 
 // The vehicle's wheel odometry and its heading sensor.

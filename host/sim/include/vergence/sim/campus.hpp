@@ -32,6 +32,7 @@
 #pragma once
 
 #include "vergence/app/run/scenario.hpp"
+#include "vergence/topics/bus.hpp"
 #include "vergence/world/scene.hpp"
 
 #include <cstdint>
@@ -125,6 +126,8 @@ struct CampusVehicleOptions {
   // Asked between scans (and while waiting for the other vehicle): true ends the run there,
   // and the outputs hold what was known ("interrupted": true in vehicle-<name>.json).
   std::function<bool()> stop_requested;
+  // The typed stream the vehicle publishes onto (coop/vehicle_topics.hpp); none: nowhere.
+  topics::Bus* bus = nullptr;
 };
 
 // Runs the vehicle through the scenario — coop::run_vehicle (the paper's pipeline) fed by the

@@ -1,0 +1,52 @@
+// What a grid vehicle publishes onto the typed stream (docs/topics.md), built from the grid
+// library's types. Topics are under the vehicle's name (/a/scan, ...); frames per vehicle:
+// "<name>/local_map" (its local SLAM map, its start pose), "<name>/base_link", "<name>/laser";
+// "map" is the global (GPS) frame both vehicles share. Coordinates are the grid library's and
+// ROS's (X forward, Y left, θ counter-clockwise): no conversion.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "vergence/grid/moving_objects.hpp"
+#include "vergence/grid/occupancy_grid.hpp"
+#include "vergence/grid/pose2.hpp"
+#include "vergence/topics/ros_messages.hpp"
+#include "vergence/vision/sources.hpp"
+
+namespace vergence::coop {
+
+// Topic and frame names of vehicle `name`.
+struct VehicleNames {
+  explicit VehicleNames(const std::string& name);
+  std::string scan, local_pose, global_pose, local_map, moving_objects;  // topics
+  std::string local_map_frame, base_frame, laser_frame;                  // frames
+};
+
+// The grid as nav_msgs/OccupancyGrid: cells 0..100 (occupied percent), −1 unknown, row-major
+// from the origin cell; the origin's pose with its yaw.
+topics::OccupancyGrid occupancy_message(const grid::OccupancyGrid& map, const topics::Time& stamp,
+                                        const std::string& frame);
+
+// A scan as sensor_msgs/LaserScan; a beam with no return is +inf (REP-117).
+topics::LaserScan scan_message(const vision::LaserScan& scan, const std::string& frame);
+
+// A planar pose with its 3×3 covariance over (x, y, θ) as a PoseWithCovarianceStamped.
+topics::PoseWithCovarianceStamped planar_pose_message(const grid::Pose2& pose,
+                                                      const Eigen::Matrix3d& covariance,
+                                                      const topics::Time& stamp,
+                                                      const std::string& frame);
+
+// The moving objects as boxes (namespace "own": this vehicle's; "fused": after the other's were
+// added; an object seen by both is orange), 1 m tall, all earlier markers deleted first.
+topics::MarkerArray object_markers(const std::vector<grid::MovingObject>& own,
+                                   const std::vector<grid::MovingObject>& fused,
+                                   const topics::Time& stamp, const std::string& frame);
+
+// /tf: map → <name>/local_map (the local map frame in the global frame) and
+// <name>/local_map → <name>/base_link (the scan-matched pose).
+topics::TFMessage vehicle_transforms(const VehicleNames& names, const grid::Pose2& map_in_global,
+                                     const grid::Pose2& pose, const topics::Time& stamp);
+
+}  // namespace vergence::coop

@@ -1,0 +1,124 @@
+#include "vergence/coop/vehicle_topics.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "vergence/grid/map_io.hpp"
+#include "vergence/topics/convert.hpp"
+#include "vergence/topics/names.hpp"
+
+namespace vergence::coop {
+namespace {
+
+topics::Pose planar(const grid::Pose2& p) {
+  return {{p.x, p.y, 0.0}, topics::yaw_quaternion(p.theta)};
+}
+
+topics::Transform transform(const grid::Pose2& p) {
+  return {{p.x, p.y, 0.0}, topics::yaw_quaternion(p.theta)};
+}
+
+}  // namespace
+
+VehicleNames::VehicleNames(const std::string& name)
+    : scan{"/" + name + "/scan"},
+      local_pose{"/" + name + "/local_pose"},
+      global_pose{"/" + name + "/global_pose"},
+      local_map{"/" + name + "/local_map"},
+      moving_objects{"/" + name + "/moving_objects"},
+      local_map_frame{name + "/local_map"},
+      base_frame{name + "/base_link"},
+      laser_frame{name + "/laser"} {}
+
+topics::OccupancyGrid occupancy_message(const grid::OccupancyGrid& map, const topics::Time& stamp,
+                                        const std::string& frame) {
+  topics::OccupancyGrid m;
+  m.header = {stamp, frame};
+  m.info.map_load_time = stamp;
+  m.info.resolution = static_cast<float>(map.resolution_m());
+  m.info.width = static_cast<std::uint32_t>(map.width());
+  m.info.height = static_cast<std::uint32_t>(map.height());
+  m.info.origin = planar(map.origin());
+  m.data = grid::cells_from_grid(map);
+  return m;
+}
+
+topics::LaserScan scan_message(const vision::LaserScan& scan, const std::string& frame) {
+  topics::LaserScan m;
+  m.header = {topics::Time::from_seconds(scan.time_s), frame};
+  m.angle_min = static_cast<float>(scan.angle_min_rad);
+  m.angle_increment = static_cast<float>(scan.angle_increment_rad);
+  const std::size_t n = scan.ranges_m.size();
+  m.angle_max = static_cast<float>(scan.angle_min_rad + scan.angle_increment_rad *
+                                                            static_cast<double>(n > 0 ? n - 1 : 0));
+  m.range_min = 0.0F;
+  m.range_max = static_cast<float>(scan.max_range_m);
+  m.ranges.reserve(n);
+  for (const float r : scan.ranges_m)
+    m.ranges.push_back(std::isfinite(r) && r > 0.0F && r < m.range_max
+                           ? r
+                           : std::numeric_limits<float>::infinity());
+  return m;
+}
+
+topics::PoseWithCovarianceStamped planar_pose_message(const grid::Pose2& pose,
+                                                      const Eigen::Matrix3d& c,
+                                                      const topics::Time& stamp,
+                                                      const std::string& frame) {
+  topics::PoseWithCovarianceStamped m;
+  m.header = {stamp, frame};
+  m.pose.pose = planar(pose);
+  constexpr std::size_t kTo[3] = {0, 1, 5};  // x, y, θ → X, Y, yaw
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t j = 0; j < 3; ++j)
+      m.pose.covariance[kTo[i] * 6 + kTo[j]] =
+          c(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+  return m;
+}
+
+topics::MarkerArray object_markers(const std::vector<grid::MovingObject>& own,
+                                   const std::vector<grid::MovingObject>& fused,
+                                   const topics::Time& stamp, const std::string& frame) {
+  topics::MarkerArray out;
+  topics::Marker clear;
+  clear.header = {stamp, frame};
+  clear.action = topics::Marker::kDeleteAll;
+  out.markers.push_back(std::move(clear));
+  const auto boxes = [&](const std::vector<grid::MovingObject>& objects, const char* ns) {
+    std::int32_t id = 0;
+    for (const grid::MovingObject& o : objects) {
+      topics::Marker m;
+      m.header = {stamp, frame};
+      m.ns = ns;
+      m.id = id++;
+      m.type = topics::Marker::kCube;
+      const Eigen::Vector2d centre = 0.5 * (o.min + o.max);
+      m.pose.position = {centre.x(), centre.y(), 0.5};
+      m.scale = {std::max(o.max.x() - o.min.x(), 0.1), std::max(o.max.y() - o.min.y(), 0.1), 1.0};
+      const bool both = (o.sources & ~1U) != 0U && (o.sources & 1U) != 0U;
+      m.color = both ? topics::ColorRGBA{1.0F, 0.5F, 0.0F, 0.7F}
+                     : topics::ColorRGBA{0.9F, 0.1F, 0.1F, 0.6F};
+      out.markers.push_back(std::move(m));
+    }
+  };
+  boxes(own, "own");
+  boxes(fused, "fused");
+  return out;
+}
+
+topics::TFMessage vehicle_transforms(const VehicleNames& names, const grid::Pose2& map_in_global,
+                                     const grid::Pose2& pose, const topics::Time& stamp) {
+  topics::TFMessage tf;
+  topics::TransformStamped a;
+  a.header = {stamp, std::string{topics::frame::kMap}};
+  a.child_frame_id = names.local_map_frame;
+  a.transform = transform(map_in_global);
+  topics::TransformStamped b;
+  b.header = {stamp, names.local_map_frame};
+  b.child_frame_id = names.base_frame;
+  b.transform = transform(pose);
+  tf.transforms = {std::move(a), std::move(b)};
+  return tf;
+}
+
+}  // namespace vergence::coop
