@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <condition_variable>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -226,6 +228,15 @@ TEST(Bus, PublishersOnSeveralThreadsKeepTheirOwnOrder) {
     const std::uint32_t p = l / 10000;
     ASSERT_EQ(l % 10000, next[p]++) << "publisher " << p;
   }
+}
+
+TEST(Docs, TopicsMdHasARowForEveryTopic) {
+  std::ifstream in{std::string{VERGENCE_SOURCE_DIR} + "/docs/topics.md"};
+  ASSERT_TRUE(in.good());
+  const std::string doc{std::istreambuf_iterator<char>{in}, {}};
+  for (const std::string_view t : topics::topic::kAll)
+    EXPECT_NE(doc.find("`" + std::string{t} + "`"), std::string::npos)
+        << t << " not in docs/topics.md";
 }
 
 TEST(Time, FromSecondsRoundsToTheNanosecondAndCarries) {

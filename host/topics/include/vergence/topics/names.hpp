@@ -4,6 +4,7 @@
 // z up), plus the paper's world frame W for Vergence's own messages.
 #pragma once
 
+#include <array>
 #include <string_view>
 
 namespace vergence::topics {
@@ -26,6 +27,11 @@ inline constexpr std::string_view kLeftImage = "/camera/left/image_raw";     // 
 inline constexpr std::string_view kRightImage = "/camera/right/image_raw";   // Image
 inline constexpr std::string_view kLeftInfo = "/camera/left/camera_info";    // CameraInfo
 inline constexpr std::string_view kRightInfo = "/camera/right/camera_info";  // CameraInfo
+
+// Every topic of `vergence run` (docs/topics.md has a row for each; a test checks it).
+inline constexpr std::array kAll{kRunInfo,   kRunSummary,    kLog,      kSlamStep, kSlamFeatures,
+                                 kSlamPose,  kSlamLandmarks, kTf,       kOdom,     kJointStates,
+                                 kLeftImage, kRightImage,    kLeftInfo, kRightInfo};
 }  // namespace topic
 
 namespace frame {
