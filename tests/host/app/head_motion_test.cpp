@@ -115,12 +115,15 @@ TEST(HeadMotion, MoveIntoAStuckLimitSwitchExitsDevice) {
   EXPECT_NE(r.text.find("limit_switch"), std::string::npos) << r.text;
 }
 
-// The link goes silent 3 s into the emulator's run, while a slow move (8 s) is under way.
+// The link goes silent 8 s into the emulator's run, while a slow move (12.5 s) is under way.
+// The fault's time is the emulator's, which runs from its start: the margin before it covers
+// relax_watchdog and the start of `vergence head move` on a loaded machine (at 3 s, a CI machine
+// under load once reached the bus-off before the move's Hello).
 TEST(HeadMotion, MoveExitsDeviceWhenTheHeadControllerFallsSilent) {
-  Hil hil{{"--fault", "bus_off,start_s=3"}};
+  Hil hil{{"--fault", "bus_off,start_s=8"}};
   ASSERT_FALSE(hil.pty().empty()) << hil.output();
   relax_watchdog(hil);
-  const auto r = vergence_head(hil, "move pan 2.5 --velocity 0.3");
+  const auto r = vergence_head(hil, "move pan 2.5 --velocity 0.2");
   EXPECT_EQ(r.status, 3) << r.text;
   EXPECT_NE(r.text.find("no telemetry from the head controller for 1 s"), std::string::npos)
       << r.text;
