@@ -3,103 +3,97 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <cmath>
+#include <cstddef>
 
 #include "vergence/common/read_file.hpp"
+#include "vergence/common/yaml_reader.hpp"
 
 namespace vergence::active {
 namespace {
 
-// The file and the key path, for the errors ("FILE:LINE: key 'K': expected ...", as the world
-// loader words them).
-struct Reader {
-  const std::string& source;
+using common::yaml::Range;
+using common::yaml::Reader;
 
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key,
-                         const std::string& expected) const {
-    std::string where = source;
-    if (n.IsDefined() && !n.Mark().is_null()) where += ":" + std::to_string(n.Mark().line + 1);
-    throw ActiveError{where + ": key '" + key + "': expected " + expected};
-  }
+// A world file nests its textures, planes and movers a few levels deep; this bounds a hostile
+// one before yaml-cpp's recursive parser sees it.
+constexpr int kMaxDepth = 16;
 
-  double number(const YAML::Node& n, const std::string& key) const {
-    double v = 0.0;
-    if (!n.IsDefined() || !n.IsScalar() || !YAML::convert<double>::decode(n, v) ||
-        !std::isfinite(v))
-      fail(n, key, "a number");
-    return v;
-  }
+void throw_active_error(const common::yaml::Problem& p) {
+  throw ActiveError{p.message()};
+}
 
-  std::string text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsDefined() || !n.IsScalar() || n.Scalar().empty()) fail(n, key, "a non-empty string");
-    return n.Scalar();
-  }
+// "a list of 2", "a map", "'x'": what was found where a position was expected.
+std::string shown_list(const YAML::Node& n) {
+  return n.IsDefined() && n.IsSequence() ? "a list of " + std::to_string(n.size())
+                                         : Reader::shown(n);
+}
 
-  slam::Vec3 position(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsDefined() || !n.IsSequence() || n.size() != 3)
-      fail(n, key, "a sequence of 3 numbers [x, y, z] in metres");
-    slam::Vec3 p;
-    for (std::size_t i = 0; i < 3; ++i)
-      p[static_cast<Eigen::Index>(i)] = number(n[i], key + "[" + std::to_string(i) + "]");
-    return p;
-  }
+slam::Vec3 position(const Reader& r, const YAML::Node& n, const std::string& key) {
+  if (!n.IsDefined() || !n.IsSequence() || n.size() != 3)
+    r.fail(n, key, "expected a list of 3 numbers [x, y, z] in metres, got " + shown_list(n));
+  slam::Vec3 p;
+  for (std::size_t i = 0; i < 3; ++i)
+    p[static_cast<Eigen::Index>(i)] = r.number(n[i], Reader::index(key, i), Range::any());
+  return p;
+}
 
-  Landmark entry(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsMap()) fail(n, key, "a mapping {label, position, kind, radius_m}");
-    for (const auto& kv : n) {
-      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string{};
-      if (k != "label" && k != "position" && k != "kind" && k != "radius_m")
-        fail(kv.first, key + "." + k, "one of the keys kind, label, position, radius_m");
-    }
-    // A missing key has no line of its own: the entry's is named.
-    if (!n["label"].IsDefined()) fail(n, key + ".label", "a label (the entry has none)");
-    if (!n["position"].IsDefined())
-      fail(n, key + ".position", "a position [x, y, z] in metres (the entry has none)");
-    Landmark l;
-    l.label = text(n["label"], key + ".label");
-    l.position = position(n["position"], key + ".position");
-    if (const YAML::Node kind = n["kind"]; kind.IsDefined() && !kind.IsNull()) {
-      const std::string k = text(kind, key + ".kind");
-      if (k != "known" && k != "obstacle") fail(kind, key + ".kind", "known or obstacle");
-    }
-    if (const YAML::Node r = n["radius_m"]; r.IsDefined() && !r.IsNull()) {
-      if (number(r, key + ".radius_m") < 0.0) fail(r, key + ".radius_m", "a radius >= 0");
-    }
-    return l;
+Landmark entry(const Reader& r, const YAML::Node& n, const std::string& key) {
+  r.expect_map(n, key, "a mapping {label, position, kind, radius_m}");
+  r.expect_keys(n, key, {"label", "position", "kind", "radius_m"});
+  // A missing key has no line of its own: the entry's is named.
+  const YAML::Node label = n["label"];
+  if (!label.IsDefined()) r.fail(n, Reader::join(key, "label"), "expected a label, got nothing");
+  const YAML::Node at = n["position"];
+  if (!at.IsDefined())
+    r.fail(n, Reader::join(key, "position"),
+           "expected a position [x, y, z] in metres, got nothing");
+  Landmark l;
+  l.label = r.text(label, Reader::join(key, "label"));
+  l.position = position(r, at, Reader::join(key, "position"));
+  // kind and radius_m are checked, not kept: what is an obstacle is the scenario's to say.
+  if (const YAML::Node kind = n["kind"]; kind.IsDefined() && !kind.IsNull())
+    static_cast<void>(
+        r.choice<int>(kind, Reader::join(key, "kind"), {{"known", 0}, {"obstacle", 1}}));
+  if (const YAML::Node radius = n["radius_m"]; radius.IsDefined() && !radius.IsNull())
+    static_cast<void>(r.number(radius, Reader::join(key, "radius_m"), Range::at_least(0.0)));
+  return l;
+}
+
+std::vector<Landmark> read_landmarks(const Reader& r, const YAML::Node& root) {
+  std::vector<Landmark> out;
+  if (!root.IsMap())
+    r.fail(root, "", "expected a mapping with a landmarks: list, got " + Reader::shown(root));
+  const YAML::Node list = root["landmarks"];
+  if (!list.IsDefined() || list.IsNull()) return out;
+  if (!list.IsSequence())
+    r.fail(list, "landmarks", "expected a list of {label, position}, got " + Reader::shown(list));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string key = Reader::index("landmarks", i);
+    Landmark l = entry(r, list[i], key);
+    const auto taken =
+        std::find_if(out.begin(), out.end(), [&](const Landmark& o) { return o.label == l.label; });
+    if (taken != out.end())
+      r.fail(list[i]["label"], key + ".label",
+             "expected a unique label, got '" + l.label + "', which landmarks[" +
+                 std::to_string(taken - out.begin()) + "] has");
+    out.push_back(std::move(l));
   }
-};
+  return out;
+}
 
 }  // namespace
 
 std::vector<Landmark> parse_landmarks(const std::string& yaml_text, const std::string& source) {
-  const Reader r{source};
-  YAML::Node root;
+  const Reader r{source, throw_active_error};
+  const YAML::Node root =
+      r.load(yaml_text, common::kMaxYamlFileBytes, kMaxDepth, "a world file with landmarks:");
   try {
-    root = YAML::Load(yaml_text);
+    return read_landmarks(r, root);
   } catch (const YAML::Exception& e) {
-    throw ActiveError{source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML (" +
-                      e.msg + ")"};
+    // Whatever yaml-cpp throws past the checks (a malformed node deep inside) still names the
+    // file and the line.
+    r.fail_at(e.mark.is_null() ? 0 : e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
-  std::vector<Landmark> out;
-  try {
-    if (!root.IsMap()) r.fail(root, "(top level)", "a mapping with a landmarks: list");
-    const YAML::Node list = root["landmarks"];
-    if (!list.IsDefined() || list.IsNull()) return out;
-    if (!list.IsSequence()) r.fail(list, "landmarks", "a sequence of {label, position}");
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string key = "landmarks[" + std::to_string(i) + "]";
-      Landmark l = r.entry(list[i], key);
-      if (std::any_of(out.begin(), out.end(),
-                      [&](const Landmark& o) { return o.label == l.label; }))
-        r.fail(list[i]["label"], key + ".label", "a unique label ('" + l.label + "' is taken)");
-      out.push_back(std::move(l));
-    }
-  } catch (const YAML::Exception& e) {
-    // Whatever yaml-cpp throws past the checks above (a malformed node deep inside) still names
-    // the file.
-    throw ActiveError{source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg};
-  }
-  return out;
 }
 
 std::vector<Landmark> load_landmarks(const std::filesystem::path& file) {

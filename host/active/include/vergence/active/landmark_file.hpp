@@ -20,9 +20,10 @@
 
 namespace vergence::active {
 
-// The landmarks of `yaml_text` in file order. Throws ActiveError "SOURCE:LINE: key 'KEY':
-// expected WHAT" naming the entry and the key that is wrong (a missing label or position, a
-// position that is not 3 finite numbers, a duplicate label, an unknown key).
+// The landmarks of `yaml_text` in file order, read with the common YAML reader. Throws ActiveError
+// "SOURCE:LINE: expected WHAT, got VALUE (KEY)" naming the entry and the key that is wrong (a
+// missing label or position, a position that is not 3 finite numbers, a duplicate label, an
+// unknown key, a kind other than known or obstacle, a negative radius_m).
 std::vector<Landmark> parse_landmarks(const std::string& yaml_text, const std::string& source);
 // The same, read from a file (a regular file of at most common::kMaxYamlFileBytes); ActiveError
 // naming the file when it cannot be read.
