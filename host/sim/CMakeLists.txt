@@ -16,6 +16,6 @@ target_include_directories(vergence_sim PUBLIC include)
 target_link_libraries(vergence_sim
   PUBLIC vergence::app_run vergence::active vergence::coop vergence::grid vergence::vision
          vergence::world Eigen3::Eigen
-  PRIVATE vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp
-          fmt::fmt)
+  PRIVATE vergence::common vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json
+          yaml-cpp fmt::fmt)
 vergence_warnings(vergence_sim)

@@ -128,8 +128,9 @@ TEST(SystemCampus, ABadScenarioFileIsAClearErrorBeforeAnyProcessStarts) {
   const int rc = std::system(cmd.c_str());
   EXPECT_NE(rc, 0);
   const std::string err = slurp(dir / "err");
-  EXPECT_NE(err.find("bad.yaml: vehicles: must be a list of exactly two vehicles"),
-            std::string::npos)
+  EXPECT_NE(
+      err.find("bad.yaml:4: expected a list of exactly two vehicles, got a list of 0 (vehicles)"),
+      std::string::npos)
       << err;
   EXPECT_FALSE(fs::exists(dir / "out" / "metrics.json"));
   fs::remove_all(dir);

@@ -3,12 +3,15 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <cmath>
+#include <cstddef>
+#include <initializer_list>
 #include <numbers>
-#include <set>
-#include <sstream>
+#include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
+
+#include "vergence/common/yaml_reader.hpp"
 
 namespace vergence::sim {
 
@@ -17,101 +20,239 @@ using app::nearest_names;
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
+// A scenario is a few lines: two vehicles with a trajectory each.
+constexpr std::size_t kMaxBytes = 1U << 20U;
+constexpr int kMaxDepth = 8;
 
-class Reader {
+using common::yaml::Range;
+using common::yaml::Reader;
+
+void throw_scenario_error(const common::yaml::Problem& p) {
+  throw ScenarioError{p.message()};
+}
+
+// "a list of 2", "a map", "'x'": what was found where a list of a given length was expected.
+std::string shown_list(const YAML::Node& n) {
+  return n.IsDefined() && n.IsSequence() ? "a list of " + std::to_string(n.size())
+                                         : Reader::shown(n);
+}
+
+// The keys of one map of the file, read with their defaults and ranges. A missing key that is
+// required is named at its map's line (it has none of its own).
+class Section {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  // `shape` says what the map is in a message; by default "a map {KEYS}".
+  Section(const Reader& r, const YAML::Node& map, std::string path,
+          std::initializer_list<std::string_view> keys, std::string shape = {})
+      : r_(r), map_(map), path_(std::move(path)) {
+    if (shape.empty()) {
+      for (const std::string_view k : keys)
+        shape += (shape.empty() ? "a map {" : ", ") + std::string{k};
+      shape += "}";
+    }
+    r_.expect_map(map_, path_, shape);
+    r_.expect_keys(map_, path_, keys);
+  }
 
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw ScenarioError{source_ + ": " + key + ": " + what};
+  std::string key(const char* k) const { return Reader::join(path_, k); }
+  YAML::Node node(const char* k) const { return map_[k]; }
+  const YAML::Node& map() const { return map_; }
+
+  double number(const char* k, double fallback, const Range& range) const {
+    const YAML::Node n = map_[k];
+    return n ? r_.number(n, key(k), range) : fallback;
   }
-  void keys(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed) {
-    if (!n.IsMap()) fail(path, "must be a map");
-    for (const auto& kv : n) {
-      const std::string k = kv.first.as<std::string>();
-      if (!allowed.contains(k)) {
-        std::string list;
-        for (const auto& a : allowed)
-          list += (list.empty() ? "" : ", ") + a;
-        fail(path.empty() ? k : path + "." + k, "unknown key (expected one of " + list + ")");
-      }
-    }
+  double required_number(const char* k, const Range& range) const {
+    const YAML::Node n = map_[k];
+    if (!n) r_.fail(map_, key(k), "expected " + range.describe() + ", got nothing");
+    return r_.number(n, key(k), range);
   }
-  double number(const YAML::Node& parent, const char* key, const std::string& path, double fallback,
-                double min, double max) const {
-    const YAML::Node n = parent[key];
-    const std::string where = path.empty() ? key : path + "." + key;
-    if (!n) return fallback;
-    double v = 0.0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(where, "must be a number");
-    if (!std::isfinite(v) || v < min || v > max) {
-      std::ostringstream s;
-      s << "must be a number in [" << min << ", " << max << "]";
-      fail(where, s.str());
-    }
-    return v;
+  int integer(const char* k, int fallback, int min, int max) const {
+    const YAML::Node n = map_[k];
+    return n ? static_cast<int>(r_.integer(n, key(k), min, max)) : fallback;
   }
-  double required_number(const YAML::Node& parent, const char* key, const std::string& path,
-                         double min, double max) const {
-    if (!parent[key]) fail(path.empty() ? key : path + "." + key, "missing");
-    return number(parent, key, path, 0.0, min, max);
+  std::string required_text(const char* k, const std::string& expected) const {
+    const YAML::Node n = map_[k];
+    if (!n) r_.fail(map_, key(k), "expected " + expected + ", got nothing");
+    return r_.text(n, key(k));
   }
-  std::string text(const YAML::Node& parent, const char* key, const std::string& path,
-                   bool required) const {
-    const YAML::Node n = parent[key];
-    const std::string where = path.empty() ? key : path + "." + key;
-    if (!n) {
-      if (required) fail(where, "missing");
-      return {};
-    }
-    if (!n.IsScalar()) fail(where, "must be a string");
-    return n.as<std::string>();
+  // Free text that may be empty or absent.
+  std::string optional_text(const char* k) const {
+    const YAML::Node n = map_[k];
+    if (!n) return {};
+    if (!n.IsScalar()) r_.fail(n, key(k), "expected a string, got " + Reader::shown(n));
+    return n.Scalar();
   }
 
  private:
-  std::string source_;
+  const Reader& r_;
+  YAML::Node map_;
+  std::string path_;
 };
 
-CampusVehicle parse_vehicle(Reader& r, const YAML::Node& n, const std::string& p) {
-  r.keys(n, p, {"name", "size", "gps", "trajectory"});
+CampusVehicle parse_vehicle(const Reader& r, const YAML::Node& n, const std::string& p) {
+  const Section v_map{r, n, p, {"name", "size", "gps", "trajectory"}};
   CampusVehicle v;
-  v.name = r.text(n, "name", p, true);
-  if (v.name.empty() || v.name.size() > 32 ||
+  v.name = v_map.required_text("name", "a vehicle name");
+  if (v.name.size() > 32 ||
       v.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
-    r.fail(p + ".name", "must be 1 to 32 characters of a-z, 0-9 and _ (it names DDS topics)");
+    r.fail(n["name"], p + ".name",
+           "expected 1 to 32 characters of a-z, 0-9 and _ (it names DDS topics), got " +
+               Reader::shown(n["name"]));
   if (const YAML::Node s = n["size"]) {
     if (!s.IsSequence() || s.size() != 3)
-      r.fail(p + ".size", "must be [width, height, length] in metres");
-    for (std::size_t i = 0; i < 3; ++i) {
-      double d = 0.0;
-      if (!s[i].IsScalar() || !YAML::convert<double>::decode(s[i], d) || !std::isfinite(d) ||
-          d <= 0.0 || d > 20.0)
-        r.fail(p + ".size", "must be [width, height, length], each in (0, 20] m");
-      v.size_m[static_cast<Eigen::Index>(i)] = d;
-    }
+      r.fail(s, p + ".size", "expected [width, height, length] in metres, got " + shown_list(s));
+    for (std::size_t i = 0; i < 3; ++i)
+      v.size_m[static_cast<Eigen::Index>(i)] =
+          r.number(s[i], Reader::index(p + ".size", i), Range{0.0, 20.0, true, false});
   }
   const YAML::Node g = n["gps"];
-  if (!g) r.fail(p + ".gps", "missing (bias_x_m, bias_z_m, noise_sigma_m)");
-  r.keys(g, p + ".gps", {"bias_x_m", "bias_z_m", "noise_sigma_m"});
-  v.gps_bias_x_m = r.number(g, "bias_x_m", p + ".gps", 0.0, -100.0, 100.0);
-  v.gps_bias_z_m = r.number(g, "bias_z_m", p + ".gps", 0.0, -100.0, 100.0);
-  v.gps_noise_sigma_m = r.number(g, "noise_sigma_m", p + ".gps", 7.0, 0.01, 100.0);
+  if (!g) r.fail(n, p + ".gps", "expected a map {bias_x_m, bias_z_m, noise_sigma_m}, got nothing");
+  const Section gps{r, g, p + ".gps", {"bias_x_m", "bias_z_m", "noise_sigma_m"}};
+  v.gps_bias_x_m = gps.number("bias_x_m", 0.0, Range::between(-100.0, 100.0));
+  v.gps_bias_z_m = gps.number("bias_z_m", 0.0, Range::between(-100.0, 100.0));
+  v.gps_noise_sigma_m = gps.number("noise_sigma_m", 7.0, Range::between(0.01, 100.0));
   const YAML::Node t = n["trajectory"];
   if (!t || !t.IsSequence() || t.size() < 2)
-    r.fail(p + ".trajectory", "must be a list of at least two {t_s, x_m, z_m, heading_rad}");
+    r.fail(t ? t : n, p + ".trajectory",
+           "expected a list of at least two {t_s, x_m, z_m, heading_rad}, got " + shown_list(t));
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const std::string q = p + ".trajectory[" + std::to_string(i) + "]";
-    r.keys(t[i], q, {"t_s", "x_m", "z_m", "heading_rad"});
+    const Section point{
+        r, t[i], Reader::index(p + ".trajectory", i), {"t_s", "x_m", "z_m", "heading_rad"}};
     world::TrajectoryPoint tp;
-    tp.t_s = r.required_number(t[i], "t_s", q, 0.0, 86400.0);
-    tp.x_m = r.required_number(t[i], "x_m", q, -1e5, 1e5);
-    tp.z_m = r.required_number(t[i], "z_m", q, -1e5, 1e5);
-    tp.heading_rad = r.number(t[i], "heading_rad", q, 0.0, -10.0, 10.0);
+    tp.t_s = point.required_number("t_s", Range::between(0.0, 86400.0));
+    tp.x_m = point.required_number("x_m", Range::between(-1e5, 1e5));
+    tp.z_m = point.required_number("z_m", Range::between(-1e5, 1e5));
+    tp.heading_rad = point.number("heading_rad", 0.0, Range::between(-10.0, 10.0));
     if (!v.trajectory.empty() && !(tp.t_s > v.trajectory.back().t_s))
-      r.fail(q + ".t_s", "must be later than the previous point's");
+      r.fail(point.node("t_s"), point.key("t_s"),
+             "expected a time later than the previous point's (" +
+                 Range::format(v.trajectory.back().t_s) + " s), got " +
+                 Reader::shown(point.node("t_s")));
     v.trajectory.push_back(tp);
   }
   return v;
+}
+
+CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
+                                    const std::filesystem::path& file) {
+  const Section top{r,
+                    root,
+                    "",
+                    {"kind", "name", "description", "world", "duration_s", "scan_period_s",
+                     "gps_period_s", "exchange_period_s", "map_every", "comm_range_m",
+                     "generations_per_period", "merge_unknown_value", "grid", "laser", "odometry",
+                     "slam", "detection", "overtaking", "vehicles"},
+                    "a scenario (a YAML map)"};
+  if (top.required_text("kind", "cooperative-grid") != "cooperative-grid")
+    r.fail(
+        root["kind"], "kind",
+        "expected cooperative-grid for this kind of scenario, got " + Reader::shown(root["kind"]));
+  CampusScenario s;
+  s.file = file;
+  s.name = top.required_text("name", "a scenario name");
+  s.description = top.optional_text("description");
+  const std::filesystem::path w = top.required_text("world", "a world file");
+  s.world = w.is_absolute() ? w : (file.parent_path() / w).lexically_normal();
+  s.world_line = Reader::line_of(root["world"]);
+  s.duration_s = top.number("duration_s", s.duration_s, Range::between(1.0, 3600.0));
+  s.scan_period_s = top.number("scan_period_s", s.scan_period_s, Range::between(0.01, 1.0));
+  s.gps_period_s = top.number("gps_period_s", s.gps_period_s, Range::between(0.01, 10.0));
+  s.exchange_period_s =
+      top.number("exchange_period_s", s.exchange_period_s, Range::between(0.05, 60.0));
+  if (s.exchange_period_s < s.scan_period_s)
+    r.fail(root["exchange_period_s"], "exchange_period_s",
+           "expected at least scan_period_s (" + Range::format(s.scan_period_s) + "), got " +
+               Reader::shown(root["exchange_period_s"]));
+  s.map_every = top.integer("map_every", s.map_every, 1, 1000);
+  s.comm_range_m = top.number("comm_range_m", s.comm_range_m, Range::between(1.0, 1e4));
+  s.generations_per_period =
+      top.integer("generations_per_period", s.generations_per_period, 1, 1000);
+  s.merge_unknown_value =
+      top.number("merge_unknown_value", s.merge_unknown_value, Range::between(0.0, 1.0));
+  if (const YAML::Node g = root["grid"]) {
+    const Section grid{r, g, "grid", {"width_cells", "height_cells", "resolution_m"}};
+    s.grid_width_cells = grid.integer("width_cells", s.grid_width_cells, 16, 4000);
+    s.grid_height_cells = grid.integer("height_cells", s.grid_height_cells, 16, 4000);
+    s.grid_resolution_m =
+        grid.number("resolution_m", s.grid_resolution_m, Range::between(0.02, 2.0));
+  }
+  if (const YAML::Node l = root["laser"]) {
+    const Section laser{r,
+                        l,
+                        "laser",
+                        {"fov_deg", "resolution_deg", "max_range_m", "range_sigma_m",
+                         "mount_forward_m", "mount_height_m"}};
+    s.laser_fov_rad =
+        kDeg * laser.number("fov_deg", s.laser_fov_rad / kDeg, Range::between(1.0, 360.0));
+    s.laser_resolution_rad = kDeg * laser.number("resolution_deg", s.laser_resolution_rad / kDeg,
+                                                 Range::between(0.05, 10.0));
+    s.laser_max_range_m =
+        laser.number("max_range_m", s.laser_max_range_m, Range::between(1.0, 200.0));
+    s.laser_range_sigma_m =
+        laser.number("range_sigma_m", s.laser_range_sigma_m, Range::between(0.0, 1.0));
+    s.laser_mount_forward_m =
+        laser.number("mount_forward_m", s.laser_mount_forward_m, Range::between(-10.0, 10.0));
+    s.laser_mount_height_m =
+        laser.number("mount_height_m", s.laser_mount_height_m, Range::between(0.05, 5.0));
+  }
+  if (const YAML::Node o = root["odometry"]) {
+    const Section odometry{r, o, "odometry", {"slip_sigma", "heading_sigma_rad_per_m"}};
+    s.odometry_slip_sigma =
+        odometry.number("slip_sigma", s.odometry_slip_sigma, Range::between(0.0, 1.0));
+    s.odometry_heading_sigma_rad_per_m = odometry.number(
+        "heading_sigma_rad_per_m", s.odometry_heading_sigma_rad_per_m, Range::between(0.0, 1.0));
+  }
+  if (const YAML::Node m = root["slam"]) {
+    const Section slam{r,
+                       m,
+                       "slam",
+                       {"prob_hit", "prob_miss", "occupied_threshold", "prior_sigma_xy_m",
+                        "prior_sigma_theta_rad"}};
+    s.slam_prob_hit = slam.number("prob_hit", s.slam_prob_hit, Range::between(0.51, 0.99));
+    s.slam_prob_miss = slam.number("prob_miss", s.slam_prob_miss, Range::between(0.01, 0.49));
+    s.slam_occupied_threshold =
+        slam.number("occupied_threshold", s.slam_occupied_threshold, Range::between(0.5, 0.99));
+    s.slam_prior_sigma_xy_m =
+        slam.number("prior_sigma_xy_m", s.slam_prior_sigma_xy_m, Range::between(0.001, 10.0));
+    s.slam_prior_sigma_theta_rad = slam.number(
+        "prior_sigma_theta_rad", s.slam_prior_sigma_theta_rad, Range::between(0.0001, 3.0));
+  }
+  if (const YAML::Node d = root["detection"]) {
+    const Section detection{r, d, "detection", {"radius_m", "match_m", "static_margin_cells"}};
+    s.detection_static_margin_cells =
+        detection.integer("static_margin_cells", s.detection_static_margin_cells, 0, 5);
+    s.detection_radius_m =
+        detection.number("radius_m", s.detection_radius_m, Range::between(1.0, 200.0));
+    s.detection_match_m =
+        detection.number("match_m", s.detection_match_m, Range::between(0.05, 10.0));
+  }
+  const YAML::Node vs = root["vehicles"];
+  if (!vs || !vs.IsSequence() || vs.size() != 2)
+    r.fail(vs ? vs : root, "vehicles",
+           "expected a list of exactly two vehicles, got " + shown_list(vs));
+  for (std::size_t i = 0; i < vs.size(); ++i)
+    s.vehicles.push_back(parse_vehicle(r, vs[i], Reader::index("vehicles", i)));
+  if (s.vehicles[0].name == s.vehicles[1].name)
+    r.fail(vs[1]["name"], "vehicles[1].name",
+           "expected a name other than vehicles[0]'s, got " + Reader::shown(vs[1]["name"]));
+  if (const YAML::Node o = root["overtaking"]) {
+    const Section overtaking{r, o, "overtaking", {"vehicle", "from_s", "to_s", "pedestrian"}};
+    s.overtaking_vehicle = overtaking.required_text("vehicle", "the name of one of the vehicles");
+    if (s.find_vehicle(s.overtaking_vehicle) == nullptr)
+      r.fail(o["vehicle"], "overtaking.vehicle",
+             "expected the name of one of the vehicles, " + s.vehicles[0].name + " or " +
+                 s.vehicles[1].name + ", got " + Reader::shown(o["vehicle"]));
+    s.overtaking_from_s = overtaking.required_number("from_s", Range::between(0.0, 86400.0));
+    s.overtaking_to_s = overtaking.required_number("to_s", Range::between(0.0, 86400.0));
+    if (!(s.overtaking_to_s > s.overtaking_from_s))
+      r.fail(o["to_s"], "overtaking.to_s",
+             "expected a time later than from_s (" + Range::format(s.overtaking_from_s) +
+                 " s), got " + Reader::shown(o["to_s"]));
+    s.overtaking_pedestrian = overtaking.required_text("pedestrian", "a mover of the world");
+    s.overtaking_pedestrian_line = Reader::line_of(o["pedestrian"]);
+  }
+  return s;
 }
 
 }  // namespace
@@ -132,115 +273,12 @@ const CampusVehicle* CampusScenario::find_vehicle(const std::string& n) const {
 
 CampusScenario parse_campus_scenario(const std::string& yaml_text,
                                      const std::filesystem::path& file) {
-  const std::string source = file.string();
-  if (yaml_text.size() > (1U << 20))
-    throw ScenarioError{source + ": larger than 1 MiB; a scenario file is a few lines"};
-  YAML::Node root;
+  const Reader r{file.string(), throw_scenario_error};
+  const YAML::Node root = r.load(yaml_text, kMaxBytes, kMaxDepth, "a scenario");
   try {
-    root = YAML::Load(yaml_text);
+    return read_campus_scenario(r, root, file);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError{source + ": not valid YAML: " + e.what()};
-  }
-  Reader r{source};
-  try {
-    if (!root.IsMap()) throw ScenarioError{source + ": a scenario is a YAML map"};
-    r.keys(root, "",
-           {"kind", "name", "description", "world", "duration_s", "scan_period_s", "gps_period_s",
-            "exchange_period_s", "map_every", "comm_range_m", "generations_per_period",
-            "merge_unknown_value", "grid", "laser", "odometry", "slam", "detection", "overtaking",
-            "vehicles"});
-    if (r.text(root, "kind", "", true) != "cooperative-grid")
-      r.fail("kind", "must be 'cooperative-grid' for this kind of scenario");
-    CampusScenario s;
-    s.file = file;
-    s.name = r.text(root, "name", "", true);
-    s.description = r.text(root, "description", "", false);
-    const std::filesystem::path w = r.text(root, "world", "", true);
-    s.world = w.is_absolute() ? w : (file.parent_path() / w).lexically_normal();
-    s.world_line = root["world"].Mark().is_null() ? 0 : root["world"].Mark().line + 1;
-    s.duration_s = r.number(root, "duration_s", "", s.duration_s, 1.0, 3600.0);
-    s.scan_period_s = r.number(root, "scan_period_s", "", s.scan_period_s, 0.01, 1.0);
-    s.gps_period_s = r.number(root, "gps_period_s", "", s.gps_period_s, 0.01, 10.0);
-    s.exchange_period_s = r.number(root, "exchange_period_s", "", s.exchange_period_s, 0.05, 60.0);
-    if (s.exchange_period_s < s.scan_period_s)
-      r.fail("exchange_period_s", "must be at least scan_period_s");
-    s.map_every = static_cast<int>(r.number(root, "map_every", "", s.map_every, 1, 1000));
-    s.comm_range_m = r.number(root, "comm_range_m", "", s.comm_range_m, 1.0, 1e4);
-    s.generations_per_period = static_cast<int>(
-        r.number(root, "generations_per_period", "", s.generations_per_period, 1, 1000));
-    s.merge_unknown_value =
-        r.number(root, "merge_unknown_value", "", s.merge_unknown_value, 0.0, 1.0);
-    if (const YAML::Node g = root["grid"]) {
-      r.keys(g, "grid", {"width_cells", "height_cells", "resolution_m"});
-      s.grid_width_cells =
-          static_cast<int>(r.number(g, "width_cells", "grid", s.grid_width_cells, 16, 4000));
-      s.grid_height_cells =
-          static_cast<int>(r.number(g, "height_cells", "grid", s.grid_height_cells, 16, 4000));
-      s.grid_resolution_m = r.number(g, "resolution_m", "grid", s.grid_resolution_m, 0.02, 2.0);
-    }
-    if (const YAML::Node l = root["laser"]) {
-      r.keys(l, "laser",
-             {"fov_deg", "resolution_deg", "max_range_m", "range_sigma_m", "mount_forward_m",
-              "mount_height_m"});
-      s.laser_fov_rad = kDeg * r.number(l, "fov_deg", "laser", s.laser_fov_rad / kDeg, 1, 360);
-      s.laser_resolution_rad =
-          kDeg * r.number(l, "resolution_deg", "laser", s.laser_resolution_rad / kDeg, 0.05, 10);
-      s.laser_max_range_m = r.number(l, "max_range_m", "laser", s.laser_max_range_m, 1, 200);
-      s.laser_range_sigma_m =
-          r.number(l, "range_sigma_m", "laser", s.laser_range_sigma_m, 0.0, 1.0);
-      s.laser_mount_forward_m =
-          r.number(l, "mount_forward_m", "laser", s.laser_mount_forward_m, -10, 10);
-      s.laser_mount_height_m =
-          r.number(l, "mount_height_m", "laser", s.laser_mount_height_m, 0.05, 5);
-    }
-    if (const YAML::Node o = root["odometry"]) {
-      r.keys(o, "odometry", {"slip_sigma", "heading_sigma_rad_per_m"});
-      s.odometry_slip_sigma = r.number(o, "slip_sigma", "odometry", s.odometry_slip_sigma, 0, 1);
-      s.odometry_heading_sigma_rad_per_m = r.number(o, "heading_sigma_rad_per_m", "odometry",
-                                                    s.odometry_heading_sigma_rad_per_m, 0, 1);
-    }
-    if (const YAML::Node m = root["slam"]) {
-      r.keys(m, "slam",
-             {"prob_hit", "prob_miss", "occupied_threshold", "prior_sigma_xy_m",
-              "prior_sigma_theta_rad"});
-      s.slam_prob_hit = r.number(m, "prob_hit", "slam", s.slam_prob_hit, 0.51, 0.99);
-      s.slam_prob_miss = r.number(m, "prob_miss", "slam", s.slam_prob_miss, 0.01, 0.49);
-      s.slam_occupied_threshold =
-          r.number(m, "occupied_threshold", "slam", s.slam_occupied_threshold, 0.5, 0.99);
-      s.slam_prior_sigma_xy_m =
-          r.number(m, "prior_sigma_xy_m", "slam", s.slam_prior_sigma_xy_m, 0.001, 10);
-      s.slam_prior_sigma_theta_rad =
-          r.number(m, "prior_sigma_theta_rad", "slam", s.slam_prior_sigma_theta_rad, 0.0001, 3);
-    }
-    if (const YAML::Node d = root["detection"]) {
-      r.keys(d, "detection", {"radius_m", "match_m", "static_margin_cells"});
-      s.detection_static_margin_cells = static_cast<int>(
-          r.number(d, "static_margin_cells", "detection", s.detection_static_margin_cells, 0, 5));
-      s.detection_radius_m = r.number(d, "radius_m", "detection", s.detection_radius_m, 1, 200);
-      s.detection_match_m = r.number(d, "match_m", "detection", s.detection_match_m, 0.05, 10);
-    }
-    const YAML::Node vs = root["vehicles"];
-    if (!vs || !vs.IsSequence() || vs.size() != 2)
-      r.fail("vehicles", "must be a list of exactly two vehicles");
-    for (std::size_t i = 0; i < vs.size(); ++i)
-      s.vehicles.push_back(parse_vehicle(r, vs[i], "vehicles[" + std::to_string(i) + "]"));
-    if (s.vehicles[0].name == s.vehicles[1].name)
-      r.fail("vehicles[1].name", "must differ from vehicles[0].name");
-    if (const YAML::Node o = root["overtaking"]) {
-      r.keys(o, "overtaking", {"vehicle", "from_s", "to_s", "pedestrian"});
-      s.overtaking_vehicle = r.text(o, "vehicle", "overtaking", true);
-      if (s.find_vehicle(s.overtaking_vehicle) == nullptr)
-        r.fail("overtaking.vehicle", "must name one of the vehicles");
-      s.overtaking_from_s = r.required_number(o, "from_s", "overtaking", 0, 86400);
-      s.overtaking_to_s = r.required_number(o, "to_s", "overtaking", 0, 86400);
-      if (!(s.overtaking_to_s > s.overtaking_from_s))
-        r.fail("overtaking.to_s", "must be later than from_s");
-      s.overtaking_pedestrian = r.text(o, "pedestrian", "overtaking", true);
-      s.overtaking_pedestrian_line = o["pedestrian"].Mark().line + 1;
-    }
-    return s;
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError{source + ": " + e.what()};
+    r.fail_at(e.mark.is_null() ? 0 : e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
 }
 

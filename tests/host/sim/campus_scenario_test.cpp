@@ -83,36 +83,72 @@ TEST(CampusScenario, DefaultsAndTheVehicleAsAMover) {
 }
 
 TEST(CampusScenario, ErrorsNameTheKey) {
-  EXPECT_NE(error_of("kind: cooperative-grid\nname: t\n").find("world: missing"),
-            std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "colour: red\n").find("colour: unknown key"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "duration_s: -1\n").find("duration_s: must be a number in"),
-            std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "laser: {fov_deg: .nan}\n").find("laser.fov_deg"),
-            std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "slam: {prob_hit: 0.3}\n").find("slam.prob_hit"),
-            std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "overtaking: {vehicle: c, from_s: 1, to_s: 2, pedestrian: p}\n")
-                .find("overtaking.vehicle: must name one of the vehicles"),
-            std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "overtaking: {vehicle: a, from_s: 3, to_s: 2, pedestrian: p}\n")
-                .find("overtaking.to_s"),
-            std::string::npos);
-  EXPECT_NE(error_of("kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles: []\n")
-                .find("vehicles: must be a list of exactly two"),
-            std::string::npos);
-  EXPECT_NE(error_of("kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles:\n"
-                     "  - {name: A B, gps: {}, trajectory: []}\n  - {name: b}\n")
-                .find("vehicles[0].name"),
-            std::string::npos);
-  EXPECT_NE(error_of("kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles:\n"
-                     "  - {name: a, gps: {}, trajectory: [{t_s: 1, x_m: 0, z_m: 0}, "
-                     "{t_s: 1, x_m: 0, z_m: 1}]}\n  - {name: b}\n")
-                .find("vehicles[0].trajectory[1].t_s: must be later"),
-            std::string::npos);
-  EXPECT_NE(error_of("kind: active-slam\nname: t\n").find("kind: must be 'cooperative-grid'"),
-            std::string::npos);
-  EXPECT_NE(error_of("[1, 2").find("not valid YAML"), std::string::npos);
+  // Every problem as the common YAML reader words it: "FILE:LINE: expected ..., got ... (KEY)".
+  struct Case {
+    std::string text;
+    const char* expected;
+  };
+  const std::string two_points = "trajectory: [{t_s: 0, x_m: 0, z_m: 0}, {t_s: 1, x_m: 0, z_m: 1}]";
+  const Case cases[] = {
+      {"kind: cooperative-grid\nname: t\n",
+       "/x/s.yaml:1: expected a world file, got nothing (world)"},
+      {kMinimal + "colour: red\n", "/x/s.yaml:7: unknown key; expected one of: kind, "},
+      {kMinimal + "colour: red\n", "(colour)"},
+      {kMinimal + "duration_s: -1\n",
+       "/x/s.yaml:7: expected a number in [1, 3600], got '-1' (duration_s)"},
+      {kMinimal + "laser: {fov_deg: .nan}\n",
+       "expected a number in [1, 360], got '.nan' (laser.fov_deg)"},
+      {kMinimal + "slam: {prob_hit: 0.3}\n",
+       "expected a number in [0.51, 0.99], got '0.3' (slam.prob_hit)"},
+      {kMinimal + "map_every: 2.5\n", "expected an integer in [1, 1000], got '2.5' (map_every)"},
+      {kMinimal + "exchange_period_s: 0.05\nscan_period_s: 0.1\n",
+       "expected at least scan_period_s (0.1), got '0.05' (exchange_period_s)"},
+      {kMinimal + "overtaking: {vehicle: c, from_s: 1, to_s: 2, pedestrian: p}\n",
+       "/x/s.yaml:7: expected the name of one of the vehicles, a or b, got 'c' "
+       "(overtaking.vehicle)"},
+      {kMinimal + "overtaking: {vehicle: a, from_s: 3, to_s: 2, pedestrian: p}\n",
+       "expected a time later than from_s (3 s), got '2' (overtaking.to_s)"},
+      {kMinimal + "overtaking: {vehicle: a, from_s: 1, to_s: 2}\n",
+       "expected a mover of the world, got nothing (overtaking.pedestrian)"},
+      {"kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles: []\n",
+       "/x/s.yaml:4: expected a list of exactly two vehicles, got a list of 0 (vehicles)"},
+      {"kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles:\n"
+       "  - {name: A B, gps: {}, trajectory: []}\n  - {name: b}\n",
+       "/x/s.yaml:5: expected 1 to 32 characters of a-z, 0-9 and _ (it names DDS topics), got "
+       "'A B' (vehicles[0].name)"},
+      {"kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles:\n"
+       "  - {name: a, gps: {}, trajectory: [{t_s: 1, x_m: 0, z_m: 0}, "
+       "{t_s: 1, x_m: 0, z_m: 1}]}\n  - {name: b}\n",
+       "expected a time later than the previous point's (1 s), got '1' "
+       "(vehicles[0].trajectory[1].t_s)"},
+      {"kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles:\n"
+       "  - {name: a, " +
+           two_points + "}\n  - {name: b}\n",
+       "/x/s.yaml:5: expected a map {bias_x_m, bias_z_m, noise_sigma_m}, got nothing "
+       "(vehicles[0].gps)"},
+      {"kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles:\n"
+       "  - {name: a, size: [1, 2], gps: {}, " +
+           two_points + "}\n  - {name: b}\n",
+       "expected [width, height, length] in metres, got a list of 2 (vehicles[0].size)"},
+      {"kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles:\n"
+       "  - {name: a, size: [1, 0, 2], gps: {}, " +
+           two_points + "}\n  - {name: b}\n",
+       "expected a number in (0, 20], got '0' (vehicles[0].size[1])"},
+      {"kind: cooperative-grid\nname: t\nworld: w.yaml\nvehicles:\n"
+       "  - {name: a, gps: {}, " +
+           two_points + "}\n  - {name: a, gps: {}, " + two_points + "}\n",
+       "/x/s.yaml:6: expected a name other than vehicles[0]'s, got 'a' (vehicles[1].name)"},
+      {"kind: active-slam\nname: t\n",
+       "/x/s.yaml:1: expected cooperative-grid for this kind of scenario, got 'active-slam' "
+       "(kind)"},
+      {"- a list\n", "/x/s.yaml:1: expected a scenario (a YAML map), got a list"},
+      {"", "/x/s.yaml: the file is empty; expected a scenario"},
+      {"[1, 2", "/x/s.yaml:1: not valid YAML"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_of(c.text);
+    EXPECT_NE(e.find(c.expected), std::string::npos) << c.text << "\n gave: " << e;
+  }
 }
 
 TEST(CampusScenario, AMissingFileIsAnErrorNamingIt) {
