@@ -1,6 +1,7 @@
 #include "vergence/vision/camera.hpp"
 
 #include "vergence/common/read_file.hpp"
+#include "vergence/common/yaml_reader.hpp"
 
 #include "matrix_io.hpp"
 
@@ -124,6 +125,14 @@ bool number_char(char c) {
   return (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E';
 }
 
+// A calibration or a head geometry file is a few matrices; an opencv-matrix nests two levels.
+constexpr std::size_t kMaxFileStorageBytes = 1U << 20U;
+constexpr int kMaxFileStorageDepth = 4;
+
+void throw_vision_error(const common::yaml::Problem& p) {
+  throw VisionError(p.message());
+}
+
 // The subset of YAML that OpenCV's FileStorage writes for these files, line by line: the
 // "%YAML:1.0" header, "---", comments, "key: scalar", "key: !!opencv-matrix" with indented
 // "rows/cols/dt/data" entries, and flow lists of numbers that may continue over lines. Anything
@@ -199,18 +208,17 @@ void check_filestorage_subset(const std::string& text, const std::string& source
 }  // namespace
 
 cv::FileStorage open_filestorage_text(const std::string& text, const std::string& source) {
-  constexpr std::size_t kMaxBytes = 1U << 20;
-  if (text.size() > kMaxBytes)
-    throw VisionError(source + ": larger than 1 MiB; not a calibration or geometry file");
-  check_filestorage_subset(text, source);
+  // yaml-cpp cannot read OpenCV's "%YAML:1.0" directive: it is left out, its newline kept so that
+  // every line keeps its number in the messages.
   const bool has_header = text.rfind("%YAML", 0) == 0;
   const std::string body = has_header ? text.substr(std::min(text.size(), text.find('\n'))) : text;
-  try {
-    if (!YAML::Load(body).IsMap())
-      throw VisionError(source + ": the top level is not a map of keys");
-  } catch (const YAML::Exception& e) {
-    throw VisionError(source + ": not valid YAML (" + std::string{e.what()} + ")");
-  }
+  // Bounded, valid YAML and a map of keys first (the common reader's checks and messages), then
+  // the subset OpenCV writes: OpenCV's parser is never given anything else.
+  const common::yaml::Reader r{source, throw_vision_error};
+  const YAML::Node root = r.load(body, kMaxFileStorageBytes, kMaxFileStorageDepth,
+                                 "a calibration or geometry file (OpenCV FileStorage YAML)");
+  r.expect_map(root, "", "a map of keys (OpenCV FileStorage YAML)");
+  check_filestorage_subset(text, source);
   cv::FileStorage fs;
   try {
     fs.open(has_header ? text : "%YAML:1.0\n" + text,

@@ -9,10 +9,11 @@
 namespace vergence::vision {
 
 // Opens FileStorage YAML text (with or without its "%YAML:1.0" line) for reading. The text is
-// checked first — at most 1 MiB, no control bytes, valid UTF-8, a YAML map that yaml-cpp
-// parses — because OpenCV's own parser loops forever on some corrupt inputs (found by
-// fuzz_vision_calibration) and lets std::length_error out on others. Throws VisionError naming
-// the source and what is wrong.
+// checked first — by the common YAML reader (at most 1 MiB, bounded nesting, valid YAML, a map
+// of keys: "SOURCE:LINE: not valid YAML: ..."), then for the subset OpenCV writes (printable
+// ASCII, key: value lines, lists of numbers) — because OpenCV's own parser loops forever on some
+// corrupt inputs (found by fuzz_vision_calibration) and lets std::length_error out on others.
+// Throws VisionError naming the source, the line and what is wrong.
 cv::FileStorage open_filestorage_text(const std::string& text, const std::string& source);
 
 // Reads fs[key] as a single-channel matrix of one of `shapes` (rows, cols), converted to
