@@ -76,6 +76,9 @@ TEST(FirmwareImageFile, BadFilesAreRefusedWithTheReason) {
     try {
       link::load_firmware_image(p);
     } catch (const link::UpdateError& e) {
+      // Every update failure is a ClientError too: one catch sees every link failure.
+      const link::ClientError& as_client = e;
+      EXPECT_EQ(as_client.kind(), link::ClientError::Kind::update);
       return e.what();
     }
     return "accepted";
@@ -181,6 +184,15 @@ TEST(Updater, ResumingWithAnotherImageStartsOver) {
   stop.progress = [&](const link::UpdateProgress& p) { written = p.bytes_done; };
   stop.cancelled = [&] { return written >= 8192; };
   EXPECT_THROW(link::update_firmware(host.client, first, stop), link::UpdateError);
+  // An interrupted update is one of the link library's errors, of its own kind.
+  try {
+    written = 0;
+    link::update_firmware(host.client, first, stop);
+    ADD_FAILURE() << "not interrupted";
+  } catch (const link::ClientError& e) {
+    EXPECT_EQ(e.kind(), link::ClientError::Kind::interrupted) << e.what();
+    EXPECT_NE(dynamic_cast<const link::UpdateInterrupted*>(&e), nullptr) << e.what();
+  }
   const auto second = link::check_firmware_image(test_image({5, 0, 0}), "second");
   const link::UpdateResult r = link::update_firmware(host.client, second);
   EXPECT_EQ(r.after, (image::Version{5, 0, 0}));

@@ -29,10 +29,13 @@
 
 namespace vergence::link {
 
-// The link library's one error. not_fitted and motion come from motion.hpp: an axis the head
-// controller does not have, and an axis that did not get where it was sent (or stopped holding);
-// invalid_file from params.hpp: a parameter file that cannot be used (its message names the file,
-// the line and the key).
+// The link library's one error family: `catch (const link::ClientError&)` sees every link
+// failure. not_fitted and motion come from motion.hpp: an axis the head controller does not
+// have, and an axis that did not get where it was sent (or stopped holding); invalid_file from
+// params.hpp: a parameter file that cannot be used (its message names the file, the line and the
+// key); update and interrupted from updater.hpp, thrown as its UpdateError and
+// UpdateInterrupted (a firmware update that failed, or was stopped by its caller), for the
+// callers that say more about those.
 class ClientError : public std::runtime_error {
  public:
   enum class Kind {
@@ -44,7 +47,9 @@ class ClientError : public std::runtime_error {
     not_connected,
     not_fitted,
     motion,
-    invalid_file
+    invalid_file,
+    update,
+    interrupted
   };
   ClientError(Kind kind, const std::string& text) : std::runtime_error{text}, kind_{kind} {}
   Kind kind() const { return kind_; }

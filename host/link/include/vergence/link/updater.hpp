@@ -25,7 +25,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,15 +34,20 @@
 
 namespace vergence::link {
 
-class UpdateError : public std::runtime_error {
+// A firmware update that failed (an image that cannot be used, a step the node refused or did
+// not answer): a ClientError of Kind::update, so that a caller catching ClientError sees it too.
+class UpdateError : public ClientError {
  public:
-  using std::runtime_error::runtime_error;
+  explicit UpdateError(const std::string& text) : ClientError{Kind::update, text} {}
+
+ protected:
+  UpdateError(Kind kind, const std::string& text) : ClientError{kind, text} {}
 };
 // The update was stopped by UpdateOptions::cancelled (the node stays in its bootloader, the
-// same update resumes it).
+// same update resumes it): Kind::interrupted.
 class UpdateInterrupted : public UpdateError {
  public:
-  using UpdateError::UpdateError;
+  explicit UpdateInterrupted(const std::string& text) : UpdateError{Kind::interrupted, text} {}
 };
 
 struct FirmwareImage {
