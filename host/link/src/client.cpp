@@ -179,9 +179,20 @@ void Client::connect() {
     clock_sync_.reset();
     time_syncs_ = 0;
   }
+  // The session feeds the node's watchdog from the moment connect() returns, not from whenever
+  // the ticker thread first runs: on a loaded machine that can be tens of milliseconds later,
+  // and a command sent meanwhile reached the node ahead of every heartbeat of this session —
+  // after the silence since the previous session, just before the watchdog stopped the axes
+  // (a one-shot `vergence head saccade` was accepted, then the axes faulted). Every message
+  // the caller sends from now on is behind this one on the link.
+  if (options_.heartbeat)
+    send_or_throw(
+        channel_.send_message(headlink::Heartbeat{0}, options_.node_id, options_.heartbeat_period),
+        "Heartbeat");
+  const auto next_heartbeat = transport::SteadyClock::now() + options_.heartbeat_period;
   running_ = true;
   receiver_ = std::thread{[this] { receive_loop(); }};
-  ticker_ = std::thread{[this] { tick_loop(); }};
+  ticker_ = std::thread{[this, next_heartbeat] { this->tick_loop(next_heartbeat); }};
 }
 
 void Client::disconnect() {
@@ -317,9 +328,8 @@ void Client::handle(const transport::ReceivedMessage& m) {
     cb(m, meta);
 }
 
-void Client::tick_loop() {
-  std::uint32_t seq = 0;
-  auto next_heartbeat = transport::SteadyClock::now();
+void Client::tick_loop(transport::SteadyClock::time_point next_heartbeat) {
+  std::uint32_t seq = 1;  // connect() sent heartbeat 0
   auto next_sync = transport::SteadyClock::now();
   auto next_hello = transport::SteadyClock::now();
   std::unique_lock lock{mutex_};

@@ -1,5 +1,7 @@
 #include "vergence/link/motion.hpp"
 
+#include "headlink/params.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <thread>
@@ -27,6 +29,17 @@ void clear_faults(Client& client, std::optional<headlink::FaultCode> code) {
     }
   }
 }
+
+namespace {
+
+// Returns once the node has taken this session's first heartbeat: connect() sent it before
+// anything else, and the node handles what it receives in order, so its answer to a request
+// sent now comes after it. (A ParamGet of heartbeat_timeout_s: a request without effects.)
+void await_first_heartbeat_taken(Client& client) {
+  static_cast<void>(client.param_get(headlink::find_param("heartbeat_timeout_s")->id));
+}
+
+}  // namespace
 
 headlink::AxisMode mode_of(const headlink::AxisStates& s, std::size_t i) {
   return headlink::status_mode(s.status[i]);
@@ -71,6 +84,20 @@ void prepare_motion(Client& client, MotionWatch& w, std::uint8_t mask, transport
     if (mode_of(s, i) == headlink::AxisMode::absent)
       throw ClientError(ClientError::Kind::not_fitted,
                         axis_name(i) + " is not fitted on this head controller");
+  });
+  // The samples so far may predate the node's taking this session's first heartbeat: the
+  // previous session's watchdog (heartbeat_timeout_s after its last heartbeat) may fire after
+  // they were sent, and a motion decided on them is refused or stopped by a fault this command
+  // would have cleared. Decide on a sample sent after it; an axis the watchdog is stopping
+  // shows quick_stop for a moment, then fault: wait for the fault.
+  await_first_heartbeat_taken(client);
+  std::tie(s, got) = w.wait(w.count(), deadline, [&](const headlink::AxisStates& now) {
+    bool settled = true;
+    for_axes(mask, [&](std::size_t i) {
+      settled = settled && !(mode_of(now, i) == headlink::AxisMode::quick_stop &&
+                             w.reported(i, headlink::FaultCode::watchdog_expired));
+    });
+    return settled;
   });
   bool faulted = false;
   for_axes(mask,

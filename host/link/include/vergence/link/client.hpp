@@ -2,8 +2,9 @@
 //   - connect(): Hello handshake with the protocol's version rules (a different major, or the
 //     same version with a different schema hash, is refused with a message naming both sides'
 //     versions and what to do);
-//   - a heartbeat at the configured rate (the node quick-stops without it) and periodic time
-//     sync (ClockSync: offset and drift of the node clock);
+//   - a heartbeat at the configured rate (the node quick-stops without it), the first sent by
+//     connect() itself, so every command of the session reaches the node behind one; periodic
+//     time sync (ClockSync: offset and drift of the node clock);
 //   - commands, each answered by the node (Ack, SaccadePlanned, ParamValue) or failing with a
 //     ClientError that says why;
 //   - telemetry to subscribers, with gaps counted per stream by sequence number;
@@ -191,7 +192,9 @@ class Client {
   headlink::Hello make_hello() const;
   void check_hello(const headlink::Hello& hello) const;
   void receive_loop();
-  void tick_loop();
+  // Heartbeats (the first due at `next_heartbeat`: connect() sent the one before), time syncs
+  // and, while the node is lost, Hellos.
+  void tick_loop(transport::SteadyClock::time_point next_heartbeat);
   void handle(const transport::ReceivedMessage& message);
   // Sends a command with a fresh tag and waits for the reply carrying that tag.
   template <headlink::Message Command>

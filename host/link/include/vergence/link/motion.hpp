@@ -128,6 +128,13 @@ class MotionWatch {
             "was lost (check it with `vergence head status`)");
     }
   }
+  // Whether the node reported `code` active on axis i (or on the node) since the command started.
+  bool reported(std::size_t i, headlink::FaultCode code) const {
+    std::lock_guard lock{m_};
+    return std::any_of(reports_.begin(), reports_.end(), [&](const headlink::FaultReport& r) {
+      return r.code == code && (r.axis == i || r.axis == headlink::kNoAxis);
+    });
+  }
   // The faults reported on axis i (or on the node) since the command started, by name.
   std::string faults_of(std::size_t i, std::uint8_t status) const {
     std::vector<std::string> names;
@@ -200,7 +207,9 @@ auto request_motion(MotionWatch& w, std::uint8_t mask, F&& send) {
 
 // Clears the watchdog fault the previous command left on the axes of `mask`, then, with
 // `enable`, enables those that are off and waits until the node holds them. Every other
-// obstacle ends the command with Exit::device and what to do.
+// obstacle ends the command with Exit::device and what to do. What it decides on is the state
+// the node shows after it has taken this session's first heartbeat: the previous session's
+// watchdog may fire while this one connects, after the first AxisStates it receives were sent.
 void prepare_motion(Client& client, MotionWatch& w, std::uint8_t mask, transport::Duration timeout,
                     bool enable = true);
 
