@@ -2,8 +2,9 @@
 //   - connect(): Hello handshake with the protocol's version rules (a different major, or the
 //     same version with a different schema hash, is refused with a message naming both sides'
 //     versions and what to do);
-//   - a heartbeat at the configured rate (the node quick-stops without it) and periodic time
-//     sync (ClockSync: offset and drift of the node clock);
+//   - a heartbeat at the configured rate (the node quick-stops without it), the first sent by
+//     connect() itself, so every command of the session reaches the node behind one; periodic
+//     time sync (ClockSync: offset and drift of the node clock);
 //   - commands, each answered by the node (Ack, SaccadePlanned, ParamValue) or failing with a
 //     ClientError that says why;
 //   - telemetry to subscribers, with gaps counted per stream by sequence number;
@@ -29,10 +30,13 @@
 
 namespace vergence::link {
 
-// The link library's one error. not_fitted and motion come from motion.hpp: an axis the head
-// controller does not have, and an axis that did not get where it was sent (or stopped holding);
-// invalid_file from params.hpp: a parameter file that cannot be used (its message names the file,
-// the line and the key).
+// The link library's one error family: `catch (const link::ClientError&)` sees every link
+// failure. not_fitted and motion come from motion.hpp: an axis the head controller does not
+// have, and an axis that did not get where it was sent (or stopped holding); invalid_file from
+// params.hpp: a parameter file that cannot be used (its message names the file, the line and the
+// key); update and interrupted from updater.hpp, thrown as its UpdateError and
+// UpdateInterrupted (a firmware update that failed, or was stopped by its caller), for the
+// callers that say more about those.
 class ClientError : public std::runtime_error {
  public:
   enum class Kind {
@@ -44,7 +48,9 @@ class ClientError : public std::runtime_error {
     not_connected,
     not_fitted,
     motion,
-    invalid_file
+    invalid_file,
+    update,
+    interrupted
   };
   ClientError(Kind kind, const std::string& text) : std::runtime_error{text}, kind_{kind} {}
   Kind kind() const { return kind_; }
@@ -186,7 +192,9 @@ class Client {
   headlink::Hello make_hello() const;
   void check_hello(const headlink::Hello& hello) const;
   void receive_loop();
-  void tick_loop();
+  // Heartbeats (the first due at `next_heartbeat`: connect() sent the one before), time syncs
+  // and, while the node is lost, Hellos.
+  void tick_loop(transport::SteadyClock::time_point next_heartbeat);
   void handle(const transport::ReceivedMessage& message);
   // Sends a command with a fresh tag and waits for the reply carrying that tag.
   template <headlink::Message Command>
