@@ -2,4 +2,5 @@
 # src/link_options.cpp: the --can/--usb/--serial options and session, shared with `vergence run`.
 target_sources(vergence PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cmd_head.cpp
                                ${CMAKE_CURRENT_LIST_DIR}/src/link_options.cpp)
-target_link_libraries(vergence PRIVATE vergence::link vergence::gpio nlohmann_json::nlohmann_json)
+target_link_libraries(vergence PRIVATE vergence::link vergence::gpio vergence::common
+                                       nlohmann_json::nlohmann_json)

@@ -14,8 +14,8 @@ add_library(vergence_sim STATIC
 add_library(vergence::sim ALIAS vergence_sim)
 target_include_directories(vergence_sim PUBLIC include)
 target_link_libraries(vergence_sim
-  PUBLIC vergence::app_run vergence::active vergence::coop vergence::grid vergence::vision
-         vergence::world Eigen3::Eigen
+  PUBLIC vergence::robot vergence::scenario vergence::active vergence::coop vergence::grid
+         vergence::vision vergence::world Eigen3::Eigen
   PRIVATE vergence_emulator_bridges vergence::fw_core nlohmann_json::nlohmann_json yaml-cpp
           fmt::fmt)
 vergence_warnings(vergence_sim)

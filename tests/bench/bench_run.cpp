@@ -18,7 +18,7 @@
 #include <string>
 
 #include "vergence/app/run/pipeline.hpp"
-#include "vergence/app/run/scenario.hpp"
+#include "vergence/scenario/scenario.hpp"
 #include "vergence/sim/sim_robot.hpp"
 #include "vergence/sim/world_files.hpp"
 #include "vergence/vision/head.hpp"
@@ -44,7 +44,8 @@ struct RunSummary {
 // One simulated run of a scenario as `vergence run --scenario NAME --seed 1 --quiet` does it.
 RunSummary run_scenario(const std::string& name) {
   const std::string config = VERGENCE_SOURCE_DIR "/config";
-  app::CheckedScenario checked = app::load_checked_scenario(app::resolve_scenario(name, config));
+  vergence::scenario::CheckedScenario checked =
+      vergence::scenario::load_checked_scenario(vergence::scenario::resolve_scenario(name, config));
   app::PipelineInputs in;
   in.scenario = checked.scenario;
   in.plan = checked.plan;

@@ -21,7 +21,8 @@ add_executable(vergence_head_vm ${PROJECT_SOURCE_DIR}/host/app/src/main.cpp
                                 ${PROJECT_SOURCE_DIR}/host/app/src/cmd_head.cpp
                                 ${PROJECT_SOURCE_DIR}/host/app/src/link_options.cpp)
 target_include_directories(vergence_head_vm PRIVATE ${PROJECT_SOURCE_DIR}/host/app/include)
-target_link_libraries(vergence_head_vm PRIVATE vergence::link vergence::gpio vergence::app_console CLI11::CLI11
+target_link_libraries(vergence_head_vm PRIVATE vergence::link vergence::gpio vergence::common
+                                               vergence::app_console CLI11::CLI11
                                                nlohmann_json::nlohmann_json)
 vergence_warnings(vergence_head_vm)
 
@@ -33,7 +34,7 @@ set(_vm_programs vm_can_test vm_usb_test vm_ffs_echo vergence_head_vm fake_head 
                  vm_make_image)
 if(TARGET vergence_gpio)
   vergence_vm_program(vm_gpio_test vm_gpio_test.cpp)
-  target_link_libraries(vm_gpio_test PRIVATE vergence::app_safety vergence_emulator_bridges
+  target_link_libraries(vm_gpio_test PRIVATE vergence::robot_safety vergence_emulator_bridges
                                              GTest::gtest GTest::gtest_main)
   list(APPEND _vm_programs vm_gpio_test)
 endif()

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "emulated_node.hpp"
-#include "vergence/app/estop_guard.hpp"
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
+#include "vergence/robot/estop_guard.hpp"
 #include "vergence/transport/channel.hpp"
 
 namespace vergence::gpio {
@@ -114,8 +114,8 @@ TEST(VmGpio, EstopGuardQuickStopsAMovingHead) {
   ASSERT_TRUE(wait_for([&] { return node.pan_rad_s() > 0.25; }, 3s)) << node.pan_rad_s();
 
   std::atomic<int> reports{0};
-  vergence::app::EstopGuard guard(line(0, true), client,
-                                  [&](const EstopEvent&) { reports.fetch_add(1); });
+  vergence::robot::EstopGuard guard(line(0, true), client,
+                                    [&](const EstopEvent&) { reports.fetch_add(1); });
   EXPECT_TRUE(guard.motion_allowed());
   pull(0, false);  // pressed
   ASSERT_TRUE(wait_for([&] { return guard.stops_sent() == 1; }, 2s));

@@ -26,7 +26,7 @@
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
 #include "vergence/app/link_options.hpp"
-#include "vergence/app/nearest_names.hpp"
+#include "vergence/common/nearest_names.hpp"
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/link/decode.hpp"
@@ -128,7 +128,7 @@ CLI::Validator param_id_or_name() {
         std::vector<std::string> names;
         for (std::size_t k = 0; k < headlink::kParamCount; ++k)
           names.emplace_back(headlink::param_at(k).name().view());
-        return "unknown parameter '" + text + "' (" + vergence::app::nearest_names(text, names) +
+        return "unknown parameter '" + text + "' (" + vergence::common::nearest_names(text, names) +
                "; `vergence head params dump` lists every one)";
       },
       "NAME|ID"};

@@ -32,13 +32,13 @@
 #include "vergence/app/cli_checks.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
-#include "vergence/app/estop_guard.hpp"
 #include "vergence/app/link_options.hpp"
-#include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
-#include "vergence/app/run/scenario.hpp"
 #include "vergence/nav/navigator.hpp"
 #include "vergence/report/report.hpp"
+#include "vergence/robot/client_robot.hpp"
+#include "vergence/robot/estop_guard.hpp"
+#include "vergence/scenario/scenario.hpp"
 #include "vergence/vision/error.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/video_source.hpp"
@@ -314,7 +314,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
 }
 
 // The simulated robot: the scenario's plant, head rig and world.
-vergence::report::RunRecord run_simulated(const RunArgs& a, const vergence::app::Scenario& sc,
+vergence::report::RunRecord run_simulated(const RunArgs& a, const vergence::scenario::Scenario& sc,
                                           vergence::app::PipelineInputs& in) {
   namespace app = vergence::app;
   namespace sim = vergence::sim;
@@ -355,14 +355,14 @@ void run_cooperative(const RunArgs&, const std::filesystem::path& file) {
   no_simulator("the cooperative-grid scenario " + file.string());
 }
 
-vergence::report::RunRecord run_simulated(const RunArgs&, const vergence::app::Scenario& sc,
+vergence::report::RunRecord run_simulated(const RunArgs&, const vergence::scenario::Scenario& sc,
                                           vergence::app::PipelineInputs&) {
   no_simulator("scenario " + sc.name + " in simulation (no --can, --usb or --serial given)");
 }
 #endif
 
 // A robot: the head controller behind the link options, the cameras from VideoCapture.
-vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::app::Scenario& sc,
+vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::scenario::Scenario& sc,
                                          vergence::app::PipelineInputs& in) {
   namespace app = vergence::app;
   // The prior knowledge: the landmarks of the scenario's world file (nothing is rendered).
@@ -379,16 +379,16 @@ vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::app::
                                 {in.head.right.width_px, in.head.right.height_px});
     // The e-stop input (--gpio): an edge quick-stops every axis at once, and the run ends.
     // The camera trigger (--gpio): a pulse before each frame.
-    std::unique_ptr<app::EstopGuard> estop;
+    std::unique_ptr<vergence::robot::EstopGuard> estop;
     std::unique_ptr<vergence::gpio::CameraTrigger> trigger;
-    app::ClientRobotOptions ro;
+    vergence::robot::ClientRobotOptions ro;
     ro.pause_on_link_loss = a.on_link_loss == "pause";
     ro.stop_requested = in.stop_requested;
     if (!a.gpio_file.empty()) {
       try {
         const auto gpio = vergence::gpio::load_gpio_config(a.gpio_file);
         if (gpio.estop) {
-          estop = std::make_unique<app::EstopGuard>(*gpio.estop, *session->client);
+          estop = std::make_unique<vergence::robot::EstopGuard>(*gpio.estop, *session->client);
           ro.motion_allowed = [&estop] { return estop->motion_allowed(); };
         }
         if (gpio.camera_trigger) {
@@ -400,12 +400,12 @@ vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::app::
         throw CommandError{e.what(), 2};
       }
     }
-    app::ClientRobot robot{*session->client, cameras, ro};
+    vergence::robot::ClientRobot robot{*session->client, cameras, ro};
     if (sc.set_head_limits)
       robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
     std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
     vergence::report::RunRecord record = app::run_pipeline(robot, in);
-    const app::ClientRobotStats st = robot.stats();
+    const vergence::robot::ClientRobotStats st = robot.stats();
     std::fprintf(stderr,
                  "run: %llu saccades (%llu refused), %llu frames (%llu with latched head angles), "
                  "%llu telemetry messages lost\n",
@@ -426,7 +426,7 @@ vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::app::
     return record;
   } catch (const vergence::vision::VisionError& e) {
     throw CommandError{e.what()};
-  } catch (const app::RobotError& e) {
+  } catch (const vergence::robot::RobotError& e) {
     throw vergence::app::device_error(e.what());  // the head refused, faulted or did not answer
   } catch (const vergence::link::ClientError& e) {
     throw vergence::app::device_error(e.what());
@@ -436,10 +436,11 @@ vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::app::
 void run(const RunArgs& a) {
   namespace app = vergence::app;
   {
-    const std::filesystem::path file = app::resolve_scenario(a.scenario, a.config_dir);
+    const std::filesystem::path file =
+        vergence::scenario::resolve_scenario(a.scenario, a.config_dir);
     std::string kind;
     try {
-      kind = app::scenario_kind(file);
+      kind = vergence::scenario::scenario_kind(file);
     } catch (const std::exception& e) {
       throw CommandError{e.what(), 2};
     }
@@ -467,14 +468,14 @@ void run(const RunArgs& a) {
                              "' is not a kind of scenario (active-slam or cooperative-grid)",
                          2};
   }
-  app::Scenario sc;
+  vergence::scenario::Scenario sc;
   vergence::nav::Plan plan;
   vergence::vision::HeadModel head;
   try {
     // Every file and label the scenario names is checked here, before anything starts.
-    app::CheckedScenario checked =
-        app::load_checked_scenario(app::resolve_scenario(a.scenario, a.config_dir),
-                                   /*head_geometry_overridden=*/!a.head_geometry.empty());
+    vergence::scenario::CheckedScenario checked = vergence::scenario::load_checked_scenario(
+        vergence::scenario::resolve_scenario(a.scenario, a.config_dir),
+        /*head_geometry_overridden=*/!a.head_geometry.empty());
     sc = std::move(checked.scenario);
     plan = std::move(checked.plan);
 #if VERGENCE_WITH_SIM

@@ -10,12 +10,12 @@
 
 #include "headlink/messages.hpp"
 #include "headlink/units.hpp"
-#include "vergence/app/run/head_params.hpp"
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/emulator/emulator.hpp"
 #include "vergence/emulator/stream_bridge.hpp"
 #include "vergence/fw/params.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/robot/head_params.hpp"
 #include "vergence/transport/channel.hpp"
 #include "vergence/transport/inprocess.hpp"
 #include "vergence/world/renderer.hpp"
@@ -23,8 +23,8 @@
 
 namespace vergence::sim {
 
-using app::head_param_id;
-using app::HeadLimits;
+using robot::head_param_id;
+using robot::HeadLimits;
 
 namespace {
 

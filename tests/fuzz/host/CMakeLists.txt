@@ -20,10 +20,8 @@ vergence_add_fuzzer(fuzz_topics_cdr SOURCES fuzz_topics_cdr.cpp LIBS vergence::t
 vergence_add_fuzzer(fuzz_nav_plan SOURCES fuzz_nav_plan.cpp LIBS vergence::nav)
 # active (issue 17): the prior-knowledge file, the `landmarks:` of a world file.
 vergence_add_fuzzer(fuzz_active_landmarks SOURCES fuzz_active_landmarks.cpp LIBS vergence::active)
-# app (issue #9): the scenario files of `vergence run`.
-if(TARGET vergence_app_run)
-  vergence_add_fuzzer(fuzz_app_scenario SOURCES fuzz_app_scenario.cpp LIBS vergence::app_run)
-endif()
+# scenario (issue #9): the scenario files of `vergence run`.
+vergence_add_fuzzer(fuzz_scenario SOURCES fuzz_scenario.cpp LIBS vergence::scenario)
 # sim: the cooperative-grid scenario files (issue #10, two-vehicles-campus).
 if(TARGET vergence_sim)
   vergence_add_fuzzer(fuzz_app_campus_scenario SOURCES fuzz_app_campus_scenario.cpp

@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     (void)vergence::sim::parse_campus_scenario(text, "/fuzz/scenarios/input.yaml");
-  } catch (const vergence::app::ScenarioError&) {
+  } catch (const vergence::sim::ScenarioError&) {
   }
   return 0;
 }

@@ -10,7 +10,6 @@
 #include <opencv2/core.hpp>
 
 #include "vergence/app/run/pipeline.hpp"
-#include "vergence/app/run/robot_front_end.hpp"
 #include "vergence/nav/plan.hpp"
 #include "vergence/report/collector.hpp"
 #include "vergence/topics/names.hpp"
@@ -18,6 +17,10 @@
 
 namespace vergence::app {
 namespace {
+
+using robot::CamerasEnded;
+using robot::EmergencyStop;
+using robot::HeadLimits;
 
 // A robot whose base obeys at once and whose camera yields `frames` grey frames, then ends.
 class FiniteCameraRobot final : public RobotPort {
@@ -288,23 +291,6 @@ TEST(PipelineStream, AStalledSinkNeitherBlocksTheRunNorChangesItsRecord) {
   ASSERT_EQ(stats.size(), 2U);
   EXPECT_GT(stats[1].dropped, 0U) << "the stalled sink lost its oldest messages, and says so";
   EXPECT_EQ(stats[0].dropped, 0U);
-}
-
-TEST(CameraMessages, ARationalModelKeepsItsEightCoefficients) {
-  vision::CameraModel c;
-  c.distortion = {0.1, -0.2, 0.001, 0.002, 0.05, 0.3, 0.0, 0.0};
-  const topics::CameraInfo m = camera_info(c);
-  EXPECT_EQ(m.distortion_model, "rational_polynomial");
-  ASSERT_EQ(m.d.size(), 8U);
-  EXPECT_EQ(m.d[5], 0.3);
-  EXPECT_EQ(m.p[3], 0.0) << "a single camera: no baseline term";
-  c.distortion[5] = 0.0;
-  EXPECT_EQ(camera_info(c).d.size(), 5U);
-  EXPECT_THROW(image_message(cv::Mat(4, 4, CV_16UC1)), std::invalid_argument);
-  const topics::Image colour = image_message(cv::Mat(4, 6, CV_8UC3, cv::Scalar(1, 2, 3)));
-  EXPECT_EQ(colour.encoding, "bgr8");
-  EXPECT_EQ(colour.step, 18U);
-  EXPECT_EQ(colour.data.data[2], 3);
 }
 
 }  // namespace

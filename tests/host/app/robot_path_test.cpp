@@ -28,15 +28,15 @@
 #include "hil_process.hpp"
 #include "shell.hpp"
 #include "vergence/active/landmark_file.hpp"
-#include "vergence/app/run/client_robot.hpp"
 #include "vergence/app/run/pipeline.hpp"
-#include "vergence/app/run/scenario.hpp"
 #include "vergence/emulator/core_firmware.hpp"
 #include "vergence/fw/params.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/nav/plan.hpp"
 #include "vergence/plant/config.hpp"
 #include "vergence/report/report.hpp"
+#include "vergence/robot/client_robot.hpp"
+#include "vergence/scenario/scenario.hpp"
 #include "vergence/transport/serial.hpp"
 #include "vergence/vision/video_source.hpp"
 
@@ -142,7 +142,7 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
       << "min_visible_features: 1\n";
 
   app::PipelineInputs in;
-  in.scenario = app::load_scenario(dir / "scenario.yaml");
+  in.scenario = scenario::load_scenario(dir / "scenario.yaml");
   in.plan = nav::load_plan(in.scenario.plan);
   in.head = vision::load_head_model(in.scenario.head_geometry.string());
   in.landmarks = active::load_landmarks(in.scenario.world);
@@ -165,11 +165,11 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
   LoopingFiles cameras{(dir / "left_%04d.png").string(), (dir / "right_%04d.png").string()};
 
   vergence::report::RunRecord record;
-  app::HeadLimits limits;
+  robot::HeadLimits limits;
   common::GroundPose odometry;
-  app::ClientRobotStats stats;
+  robot::ClientRobotStats stats;
   {
-    app::ClientRobot robot{client, cameras};
+    robot::ClientRobot robot{client, cameras};
     EXPECT_LT(robot.now_s(), 0.1);
     limits = robot.head_limits();
     record = app::run_pipeline(robot, in);  // returns: the run ends by itself

@@ -10,9 +10,9 @@
 
 #include "cli_support.hpp"
 
-#include "vergence/app/run/scenario.hpp"
+#include "vergence/scenario/scenario.hpp"
 
-namespace vergence::app {
+namespace vergence::scenario {
 namespace {
 
 const std::string kMinimal =
@@ -233,13 +233,14 @@ TEST_F(CrossReferences, NonRegularAndHugeScenarioFilesAreRefusedWithoutReading) 
 TEST_F(CrossReferences, VergenceRunRefusesATypoBeforeItStartsWithExit2) {
   plan("  - {keep: right, of: bench1}\n");
   const std::filesystem::path s = scenario("obstacles: [bench_1]\n");
-  const testing::CliResult r = testing::run_cli(
+  const app::testing::CliResult r = app::testing::run_cli(
       VERGENCE_EXE, "run --quiet --scenario " + s.string() + " --out " + (dir_ / "out").string(),
       dir_);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("rules[0].of: 'bench1' names no landmark"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir_ / "out"));
-  const testing::CliResult zero = testing::run_cli(VERGENCE_EXE, "run --scenario /dev/zero", dir_);
+  const app::testing::CliResult zero =
+      app::testing::run_cli(VERGENCE_EXE, "run --scenario /dev/zero", dir_);
   EXPECT_EQ(zero.exit_code, 2) << zero.err;
   EXPECT_NE(zero.err.find("/dev/zero: the scenario file is a character device"), std::string::npos)
       << zero.err;
@@ -253,4 +254,4 @@ TEST(Scenario, NamesResolveUnderTheConfigDirectory) {
 }
 
 }  // namespace
-}  // namespace vergence::app
+}  // namespace vergence::scenario

@@ -9,14 +9,19 @@
 
 #include "vergence/active/active_mapper.hpp"
 #include "vergence/app/console.hpp"
-#include "vergence/app/run/robot_front_end.hpp"
 #include "vergence/report/collector.hpp"
+#include "vergence/robot/robot_front_end.hpp"
 #include "vergence/topics/convert.hpp"
 #include "vergence/topics/names.hpp"
 
 namespace vergence::app {
 namespace {
 
+using robot::CamerasEnded;
+using robot::EmergencyStop;
+using robot::HeadFaulted;
+using robot::LinkLost;
+using robot::RobotFrontEnd;
 using slam::FeatureId;
 using slam::PoseVector;
 
@@ -82,6 +87,8 @@ class Pipeline {
         mapper_(front_, mapper_options(in)),
         navigator_(in.plan, vehicle_limits()) {
     front_.publish_to(&bus_);
+    front_.notes_to(
+        [](const std::string& note) { Console::err().message("run: %s", note.c_str()); });
     mapper_.on_standing_step = [this](const active::StepOutcome& o) { publish_step(o); };
     wall_start_ = std::chrono::steady_clock::now();
   }
@@ -243,8 +250,8 @@ class Pipeline {
       const auto it = std::find_if(in_.landmarks.begin(), in_.landmarks.end(),
                                    [&](const active::Landmark& l) { return l.label == label; });
       if (it == in_.landmarks.end())
-        throw PipelineError{"scenario " + sc_.name + ": no landmark labelled '" + label +
-                            "' in the world file"};
+        throw scenario::ScenarioError{"scenario " + sc_.name + ": no landmark labelled '" + label +
+                                      "' in the world file"};
       obstacles_.push_back({it->label, it->position.x(), it->position.z()});
     }
   }

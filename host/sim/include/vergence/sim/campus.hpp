@@ -31,7 +31,8 @@
 //       trajectory: [{t_s, x_m, z_m, heading_rad}, ...]   # true path in W, piecewise linear
 #pragma once
 
-#include "vergence/app/run/scenario.hpp"
+#include "vergence/common/nearest_names.hpp"
+#include "vergence/scenario/scenario.hpp"
 #include "vergence/world/scene.hpp"
 
 #include <cstdint>
@@ -43,7 +44,18 @@
 namespace vergence::sim {
 
 // A campus scenario file's errors are those of every scenario file of `vergence run`.
-using app::ScenarioError;
+using scenario::ScenarioError;
+
+// campus_scenario.cpp, campus_vehicle.cpp and their test still spell app:: the names that were
+// host/app's when they were written: they are the scenario library's and host/common's now.
+// Drop these when those files next change (and say scenario:: or common:: there).
+namespace app {
+using common::nearest_names;
+using scenario::read_scenario_file;
+using scenario::resolve_scenario;
+using scenario::scenario_kind;
+using scenario::ScenarioError;
+}  // namespace app
 
 struct CampusVehicle {
   std::string name;

@@ -14,7 +14,7 @@
 #include <optional>
 #include <string>
 
-#include "vergence/app/run/robot_port.hpp"
+#include "vergence/robot/robot_port.hpp"
 #include "vergence/world/scene.hpp"
 
 namespace vergence::sim {
@@ -34,7 +34,7 @@ struct SimRobotOptions {
   double slip_scale = 1.0;  // multiplies the robot file's wheel slip noise (scenario slip_scale)
 };
 
-class SimRobot final : public app::RobotPort {
+class SimRobot final : public robot::RobotPort {
  public:
   // Loads the files, boots the emulated head controller, handshakes, enables and homes it.
   // Throws SimError (or the loaders' errors) naming what failed.
@@ -43,7 +43,7 @@ class SimRobot final : public app::RobotPort {
 
   double now_s() const override;
   void wait_until(double t_s) override;
-  app::HeadLimits head_limits() override;
+  robot::HeadLimits head_limits() override;
   double saccade(const common::HeadAngles& target) override;
   common::HeadAngles head_angles() const override;
   void drive(double steering_rad, double speed_mps) override;

@@ -18,10 +18,10 @@
 #include <random>
 #include <string>
 
-#include "vergence/app/run/robot_port.hpp"
-#include "vergence/app/run/scenario.hpp"
 #include "vergence/nav/navigator.hpp"
 #include "vergence/report/record.hpp"
+#include "vergence/robot/robot_port.hpp"
+#include "vergence/scenario/scenario.hpp"
 #include "vergence/topics/bus.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/measurement.hpp"
@@ -37,6 +37,9 @@ struct Progress {
   int lap = 0;
 };
 
+using robot::RobotPort;
+using scenario::Scenario;
+
 struct PipelineInputs {
   Scenario scenario;
   nav::Plan plan;
@@ -50,11 +53,8 @@ struct PipelineInputs {
   std::function<bool()> stop_requested;
 };
 
-class PipelineError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
+// A scenario obstacle the landmarks do not have is a scenario::ScenarioError (load_checked_scenario
+// refuses it before a run; a caller that skips that check meets it here).
 // Runs the scenario to the end of its plan (or max_sim_time_s, or until stop_requested, or the
 // robot's LinkLost, said in /run/summary's head_link_lost) and publishes onto `bus` what it sees
 // and estimates (docs/topics.md): /run/info first, /slam/step every step with /slam/pose,

@@ -1,6 +1,7 @@
-#include "vergence/app/run/scenario.hpp"
+#include "vergence/scenario/scenario.hpp"
 
 #include "vergence/active/landmark_file.hpp"
+#include "vergence/common/nearest_names.hpp"
 #include "vergence/common/read_file.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -13,8 +14,10 @@
 #include <system_error>
 #include <vector>
 
-namespace vergence::app {
+namespace vergence::scenario {
 namespace {
+
+using common::nearest_names;
 
 class Reader {
  public:
@@ -342,4 +345,4 @@ std::filesystem::path resolve_scenario(const std::string& name_or_path,
   return config_dir / "scenarios" / (name_or_path + ".yaml");
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::scenario

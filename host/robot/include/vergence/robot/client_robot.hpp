@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "vergence/app/run/robot_port.hpp"
 #include "vergence/link/client.hpp"
+#include "vergence/robot/robot_port.hpp"
 #include "vergence/vision/sources.hpp"
 
-namespace vergence::app {
+namespace vergence::robot {
 
 class RobotError : public std::runtime_error {
  public:
@@ -134,4 +134,4 @@ class ClientRobot final : public RobotPort {
   double link_paused_s_ = 0.0;
 };
 
-}  // namespace vergence::app
+}  // namespace vergence::robot

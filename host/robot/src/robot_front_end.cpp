@@ -1,14 +1,14 @@
-#include "vergence/app/run/robot_front_end.hpp"
+#include "vergence/robot/robot_front_end.hpp"
 
 #include <array>
+#include <cstdio>
 #include <stdexcept>
 
-#include "vergence/app/console.hpp"
 #include "vergence/fw/trajectory.hpp"
 #include "vergence/topics/names.hpp"
 #include "vergence/vision/patch.hpp"
 
-namespace vergence::app {
+namespace vergence::robot {
 
 topics::CameraInfo camera_info(const vision::CameraModel& c) {
   topics::CameraInfo m;
@@ -111,7 +111,13 @@ std::optional<double> RobotFrontEnd::saccade(const common::HeadAngles& target) {
   } catch (const HeadFaulted&) {
     throw;  // ends the run
   } catch (const std::exception& e) {
-    Console::err().message("run: saccade refused at t = %.2f s: %s", robot_.now_s(), e.what());
+    char when[32];
+    std::snprintf(when, sizeof when, "%.2f", robot_.now_s());
+    const std::string note = std::string{"saccade refused at t = "} + when + " s: " + e.what();
+    if (notes_)
+      notes_(note);
+    else
+      std::fprintf(stderr, "run: %s\n", note.c_str());
     return std::nullopt;  // outside the soft limits: not fixated now
   }
 }
@@ -172,4 +178,4 @@ bool RobotFrontEnd::learn_appearance(slam::FeatureId id, const slam::PoseVector&
   return true;
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::robot

@@ -4,18 +4,21 @@
 // with host/vision's front end. The features' appearance (patches) lives here, by id.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <optional>
+#include <string>
+#include <utility>
 
 #include <opencv2/core.hpp>
 
 #include "vergence/active/front_end.hpp"
-#include "vergence/app/run/robot_port.hpp"
+#include "vergence/robot/robot_port.hpp"
 #include "vergence/topics/bus.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/measurement.hpp"
 
-namespace vergence::app {
+namespace vergence::robot {
 
 class RobotFrontEnd : public active::FrontEnd {
  public:
@@ -26,6 +29,9 @@ class RobotFrontEnd : public active::FrontEnd {
   // both images (their own copies) with their camera_info, and the head's joint states at the
   // exposure.
   void publish_to(topics::Bus* bus) { bus_ = bus; }
+  // Where the notes of the front end go ("saccade refused at t = 1.20 s: ..."): the run's
+  // console. Unset: a line "run: NOTE" on stderr.
+  void notes_to(std::function<void(const std::string&)> notes) { notes_ = std::move(notes); }
 
   double now_s() const override { return robot_.now_s(); }
   void wait_until(double t_s) override { robot_.wait_until(t_s); }
@@ -35,7 +41,8 @@ class RobotFrontEnd : public active::FrontEnd {
   common::HeadAngles fixation_of(const slam::Vec3& point_in_robot) const override;
   double saccade_duration(const common::HeadAngles& from,
                           const common::HeadAngles& to) const override;
-  // Refusals are printed and answered nullopt; EmergencyStop, LinkLost and HeadFaulted pass.
+  // Refusals are noted (notes_to) and answered nullopt; EmergencyStop, LinkLost and HeadFaulted
+  // pass.
   std::optional<double> saccade(const common::HeadAngles& target) override;
   void capture() override;
   std::optional<slam::Vec3> measure(slam::FeatureId id, const slam::Vec3& h,
@@ -56,6 +63,7 @@ class RobotFrontEnd : public active::FrontEnd {
   cv::Mat acquired_;  // the last acquisition's patch, until adopted
   std::map<slam::FeatureId, cv::Mat> patches_;
   topics::Bus* bus_ = nullptr;
+  std::function<void(const std::string&)> notes_;
 };
 
 // A camera's calibration as sensor_msgs/CameraInfo: K, identity R, P = [K | 0], "plumb_bob"
@@ -66,4 +74,4 @@ topics::CameraInfo camera_info(const vision::CameraModel& camera);
 // pixels that the sinks share. Throws std::invalid_argument for another type.
 topics::Image image_message(const cv::Mat& image);
 
-}  // namespace vergence::app
+}  // namespace vergence::robot

@@ -8,11 +8,11 @@
 #include <memory>
 
 #include "emulated_node.hpp"
-#include "vergence/app/run/client_robot.hpp"
 #include "vergence/plant/config.hpp"
+#include "vergence/robot/client_robot.hpp"
 #include "vergence/transport/channel.hpp"
 
-namespace vergence::app {
+namespace vergence::robot {
 namespace {
 
 class NoCameras final : public vision::CameraSource {
@@ -64,4 +64,4 @@ TEST_F(ClientRobotOnEmulator, TheCameraTriggerFiresBeforeEachFrame) {
 }
 
 }  // namespace
-}  // namespace vergence::app
+}  // namespace vergence::robot

@@ -15,7 +15,7 @@
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
 
-namespace vergence::app {
+namespace vergence::robot {
 
 class EstopGuard {
  public:
@@ -42,4 +42,4 @@ class EstopGuard {
   gpio::EstopMonitor monitor_;  // last: its thread calls back into the members above
 };
 
-}  // namespace vergence::app
+}  // namespace vergence::robot

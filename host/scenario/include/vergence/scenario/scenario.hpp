@@ -9,8 +9,8 @@
 //   plan: ../plans/corridor-round-trip.yaml     # host/nav plan
 //   max_sim_time_s: 300                         # the run stops here in any case
 //   frame_rate_hz: 10                           # camera frames (measurement interval 1/rate)
-//   fixation: switching                         # switching (§V-B) | track (never switch while
-//   moving) min_visible_features: 2                     # map upkeep (§V-C): acquire below this
+//   fixation: switching                         # switching (§V-B) | track | scripted
+//   min_visible_features: 2                     # map upkeep (§V-C): acquire below this
 //   delete_min_attempts: 10                     # ... delete after > 50 % failures of >= this many
 //   head_limits: {max_velocity_rad_s: 8, max_accel_rad_s2: 150}   # optional: written to the node
 //   known_landmarks: [target_a]                 # labels in the world file: zero covariance
@@ -24,7 +24,6 @@
 #pragma once
 
 #include "vergence/active/active_mapper.hpp"
-#include "vergence/app/nearest_names.hpp"
 #include "vergence/nav/plan.hpp"
 
 #include <cstdint>
@@ -35,8 +34,10 @@
 #include <string>
 #include <vector>
 
-namespace vergence::app {
+namespace vergence::scenario {
 
+// The one error of the scenario library: a scenario file that cannot be read or is wrong, a
+// reference in it that names nothing, and a run asked for a landmark its world does not have.
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -127,4 +128,4 @@ std::string read_scenario_file(const std::filesystem::path& file);
 std::filesystem::path resolve_scenario(const std::string& name_or_path,
                                        const std::filesystem::path& config_dir);
 
-}  // namespace vergence::app
+}  // namespace vergence::scenario

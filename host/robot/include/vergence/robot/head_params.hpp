@@ -7,10 +7,10 @@
 #include <optional>
 #include <string_view>
 
-namespace vergence::app {
+namespace vergence::robot {
 
 // The id of the parameter `name` of the axis `axis` ("pan", "elevation", "vergence_left",
 // "vergence_right", "steering", "drive"), or nullopt if the catalogue has no such parameter.
 std::optional<std::uint16_t> head_param_id(std::string_view axis, std::string_view name);
 
-}  // namespace vergence::app
+}  // namespace vergence::robot

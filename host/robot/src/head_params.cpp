@@ -1,10 +1,10 @@
-#include "vergence/app/run/head_params.hpp"
+#include "vergence/robot/head_params.hpp"
 
 #include <string>
 
 #include "headlink/params.hpp"
 
-namespace vergence::app {
+namespace vergence::robot {
 
 std::optional<std::uint16_t> head_param_id(std::string_view axis, std::string_view name) {
   const std::string full = std::string{axis} + "." + std::string{name};
@@ -13,4 +13,4 @@ std::optional<std::uint16_t> head_param_id(std::string_view axis, std::string_vi
   return p->id;
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::robot

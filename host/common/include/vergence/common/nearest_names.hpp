@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace vergence::app {
+namespace vergence::common {
 
 namespace detail {
 
@@ -54,4 +54,4 @@ inline std::string nearest_names(const std::string& wrong, std::vector<std::stri
   return out;
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::common

@@ -17,7 +17,7 @@
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/sources.hpp"
 
-namespace vergence::app {
+namespace vergence::robot {
 
 // Planner limits of one head axis as the head controller reports them (its parameters).
 struct AxisLimits {
@@ -117,4 +117,4 @@ class RobotPort {
   virtual std::string describe() const = 0;
 };
 
-}  // namespace vergence::app
+}  // namespace vergence::robot

@@ -1,10 +1,10 @@
-#include "vergence/app/estop_guard.hpp"
+#include "vergence/robot/estop_guard.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <thread>
 
-namespace vergence::app {
+namespace vergence::robot {
 
 EstopGuard::EstopGuard(const gpio::LineConfig& line, link::Client& client, Report report)
     : client_(client),
@@ -44,4 +44,4 @@ void EstopGuard::stop_all() {
   last_error_ = error;
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::robot

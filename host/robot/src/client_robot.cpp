@@ -1,4 +1,4 @@
-#include "vergence/app/run/client_robot.hpp"
+#include "vergence/robot/client_robot.hpp"
 
 #include <array>
 #include <bit>
@@ -15,9 +15,10 @@
 #include "headlink/faults.hpp"
 #include "headlink/messages.hpp"
 #include "headlink/units.hpp"
-#include "vergence/app/run/head_params.hpp"
+#include "vergence/link/motion.hpp"
+#include "vergence/robot/head_params.hpp"
 
-namespace vergence::app {
+namespace vergence::robot {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -36,12 +37,7 @@ common::HeadAngles head_of(const std::array<std::int32_t, headlink::kAxisCount>&
   return {from_micro(p[0]), from_micro(p[1]), from_micro(p[2]), from_micro(p[3])};
 }
 
-template <class E>
-std::string name_of(E e) {
-  const auto i = static_cast<std::size_t>(e);
-  const auto& names = headlink::EnumTraits<E>::kNames;
-  return i < names.size() ? std::string{names[i]} : std::to_string(i);
-}
+using link::enum_name;
 
 bool unhomed(std::uint8_t status) {
   return (headlink::status_faults(status) & headlink::axis_fault::kNotHomed) != 0;
@@ -52,8 +48,8 @@ std::string describe_axes(const headlink::AxisStates& s, std::size_t count) {
   std::string out;
   for (std::size_t i = 0; i < count; ++i) {
     if (!out.empty()) out += ", ";
-    out += name_of(static_cast<headlink::AxisId>(i)) + " " +
-           name_of(headlink::status_mode(s.status[i]));
+    out += enum_name(static_cast<headlink::AxisId>(i)) + " " +
+           enum_name(headlink::status_mode(s.status[i]));
     if (const auto f = headlink::status_faults(s.status[i]); f != 0) {
       char bits[16];
       std::snprintf(bits, sizeof bits, "0x%02x", static_cast<unsigned>(f));
@@ -147,9 +143,9 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
       [t](const headlink::FaultReport& m, const link::TelemetryMeta&) {
         if (!m.active) return;
         const std::string what =
-            (m.axis < headlink::kAxisCount ? name_of(static_cast<headlink::AxisId>(m.axis)) + " "
+            (m.axis < headlink::kAxisCount ? enum_name(static_cast<headlink::AxisId>(m.axis)) + " "
                                            : std::string{"node "}) +
-            name_of(m.code) + " (detail " + std::to_string(m.detail) + ")";
+            enum_name(m.code) + " (detail " + std::to_string(m.detail) + ")";
         std::lock_guard lock{t->mutex};
         if (t->faults.size() < 400) t->faults += (t->faults.empty() ? "" : ", ") + what;
       }));
@@ -170,7 +166,7 @@ ClientRobot::ClientRobot(link::Client& client, vision::CameraSource& cameras,
       for (const auto axis : {headlink::AxisId::steering, headlink::AxisId::drive})
         if (headlink::status_mode(tm.axes->status[static_cast<std::size_t>(axis)]) ==
             headlink::AxisMode::absent)
-          throw RobotError{"the head controller has no " + name_of(axis) +
+          throw RobotError{"the head controller has no " + enum_name(axis) +
                            " axis: `vergence run` needs the base as well as the head"};
     }
 
@@ -469,7 +465,7 @@ void ClientRobot::check_head_faults() {
     if (!telemetry_->axes) return;
     for (std::size_t i = 0; i < headlink::kHeadAxisCount; ++i) {
       if (headlink::status_mode(telemetry_->axes->status[i]) != headlink::AxisMode::fault) continue;
-      faulted += (faulted.empty() ? "" : ", ") + name_of(static_cast<headlink::AxisId>(i));
+      faulted += (faulted.empty() ? "" : ", ") + enum_name(static_cast<headlink::AxisId>(i));
     }
     faults = telemetry_->faults;
   }
@@ -594,4 +590,4 @@ ClientRobotStats ClientRobot::stats() const {
   return s;
 }
 
-}  // namespace vergence::app
+}  // namespace vergence::robot
