@@ -1,230 +1,256 @@
+// Scenario files of `vergence run` (scenario.hpp): read with the common YAML reader (every
+// problem as "FILE:LINE: what was expected, got what (key.path)"), then checked against the files
+// and the landmarks they name.
 #include "vergence/scenario/scenario.hpp"
 
 #include "vergence/active/landmark_file.hpp"
 #include "vergence/common/nearest_names.hpp"
 #include "vergence/common/read_file.hpp"
+#include "vergence/common/yaml_reader.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <cmath>
+#include <initializer_list>
 #include <map>
-#include <set>
-#include <sstream>
+#include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 namespace vergence::scenario {
 namespace {
 
 using common::nearest_names;
+using common::yaml::Range;
+using common::yaml::Reader;
 
-class Reader {
+// A scenario file is a few lines (read_scenario_file refuses more as well); lists of lists
+// (script) are its deepest nesting.
+constexpr std::size_t kMaxBytes = 1U << 20U;
+constexpr int kMaxDepth = 8;
+
+void throw_scenario_error(const common::yaml::Problem& p) {
+  throw ScenarioError{p.message()};
+}
+
+// The scenario's own view of a YAML map: its keys read with the checks of common::yaml, and the
+// line of every cross-reference kept for check_references.
+class ScenarioReader {
  public:
-  Reader(const YAML::Node& root, std::string source) : root_(root), source_(std::move(source)) {}
+  ScenarioReader(const Reader& r, const YAML::Node& root, Scenario& s)
+      : r_(r), root_(root), s_(s) {}
 
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw ScenarioError{source_ + ": " + key + ": " + what};
-  }
-  std::string text(const char* key, bool required) const {
+  YAML::Node node(const char* key) const { return root_[key]; }
+
+  std::string required_text(const char* key, const char* what) const {
     const YAML::Node n = root_[key];
-    if (!n) {
-      if (required) fail(key, "missing");
-      return {};
-    }
-    if (!n.IsScalar()) fail(key, "must be a string");
-    return n.as<std::string>();
+    if (!n.IsDefined()) r_.fail(root_, key, std::string{"missing; expected "} + what);
+    return r_.text(n, key);
   }
-  double number(const char* key, double fallback, double min, double max) const {
+  // Free text (may be empty); "" when absent.
+  std::string optional_text(const char* key) const {
     const YAML::Node n = root_[key];
-    if (!n) return fallback;
-    return number_of(n, key, min, max);
+    if (!n.IsDefined()) return {};
+    if (!n.IsScalar()) r_.fail(n, key, "expected a string, got " + Reader::shown(n));
+    return n.Scalar();
   }
-  double number_of(const YAML::Node& n, const std::string& key, double min, double max) const {
-    double v = 0.0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(key, "must be a number");
-    if (!std::isfinite(v) || v < min || v > max) {
-      std::ostringstream s;
-      s << "must be a number in [" << min << ", " << max << "]";
-      fail(key, s.str());
-    }
-    return v;
-  }
-  std::vector<std::string> labels(const char* key, std::map<std::string, int>& lines) const {
-    std::vector<std::string> out;
-    const YAML::Node n = root_[key];
-    if (!n) return out;
-    if (!n.IsSequence()) fail(key, "must be a list of landmark labels");
-    for (const auto& e : n) {
-      if (!e.IsScalar()) fail(key, "must be a list of landmark labels");
-      lines[std::string(key) + "[" + std::to_string(out.size()) + "]"] = line_of(e);
-      out.push_back(e.as<std::string>());
-    }
-    return out;
-  }
-  static int line_of(const YAML::Node& n) {
-    const YAML::Mark mark = n.Mark();
-    return mark.is_null() ? 0 : mark.line + 1;
-  }
+  // A file the scenario names, relative to the scenario file.
   std::filesystem::path path(const char* key, const std::filesystem::path& dir) const {
-    const std::filesystem::path p = text(key, true);
+    const std::filesystem::path p = required_text(key, "a path to a file");
+    s_.lines[key] = Reader::line_of(root_[key]);
     return p.is_absolute() ? p : (dir / p).lexically_normal();
   }
-  const YAML::Node& root() const { return root_; }
+  double number(const char* key, double fallback, const Range& range) const {
+    const YAML::Node n = root_[key];
+    return n.IsDefined() ? r_.number(n, key, range) : fallback;
+  }
+  int integer(const char* key, int fallback, int min, int max) const {
+    const YAML::Node n = root_[key];
+    return n.IsDefined() ? static_cast<int>(r_.integer(n, key, min, max)) : fallback;
+  }
+  // A landmark label at `key`, its line kept.
+  std::string label(const YAML::Node& n, const std::string& key) const {
+    std::string text = r_.text(n, key);
+    s_.lines[key] = Reader::line_of(n);
+    return text;
+  }
+  std::vector<std::string> labels(const char* key) const {
+    std::vector<std::string> out;
+    const YAML::Node n = root_[key];
+    if (!n.IsDefined()) return out;
+    if (!n.IsSequence())
+      r_.fail(n, key, "expected a list of landmark labels, got " + Reader::shown(n));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      out.push_back(label(n[i], Reader::index(key, i)));
+    return out;
+  }
 
  private:
-  YAML::Node root_;
-  std::string source_;
+  const Reader& r_;
+  const YAML::Node& root_;
+  Scenario& s_;
 };
+
+void read_script(const Reader& r, const ScenarioReader& in, Scenario& s) {
+  const YAML::Node legs = in.node("script");
+  if (!legs.IsDefined()) return;
+  if (!legs.IsSequence())
+    r.fail(legs, "script",
+           "expected a list (one per plan leg) of label lists, got " + Reader::shown(legs));
+  for (std::size_t i = 0; i < legs.size(); ++i) {
+    const YAML::Node leg = legs[i];
+    const std::string key = Reader::index("script", i);
+    if (!leg.IsSequence())
+      r.fail(leg, key,
+             "expected a list of landmark labels (one plan leg), got " + Reader::shown(leg));
+    std::vector<std::string> labels;
+    for (std::size_t j = 0; j < leg.size(); ++j)
+      labels.push_back(in.label(leg[j], Reader::index(key, j)));
+    s.script.push_back(std::move(labels));
+  }
+}
+
+void read_head_limits(const Reader& r, const ScenarioReader& in, Scenario& s) {
+  const YAML::Node h = in.node("head_limits");
+  if (!h.IsDefined()) return;
+  r.expect_map(h, "head_limits", "a map {max_velocity_rad_s, max_accel_rad_s2}");
+  r.expect_keys(h, "head_limits", {"max_velocity_rad_s", "max_accel_rad_s2"});
+  for (const char* key : {"max_velocity_rad_s", "max_accel_rad_s2"}) {
+    if (!h[key].IsDefined())
+      r.fail(h, Reader::join("head_limits", key),
+             "missing; head_limits needs max_velocity_rad_s and max_accel_rad_s2");
+  }
+  s.set_head_limits = true;
+  s.head_max_velocity_rad_s = r.number(h["max_velocity_rad_s"], "head_limits.max_velocity_rad_s",
+                                       Range::between(0.05, 50.0));
+  s.head_max_accel_rad_s2 =
+      r.number(h["max_accel_rad_s2"], "head_limits.max_accel_rad_s2", Range::between(0.1, 2000.0));
+}
+
+void read_prior_landmarks(const Reader& r, const ScenarioReader& in, Scenario& s) {
+  const YAML::Node p = in.node("prior_landmarks");
+  if (!p.IsDefined()) return;
+  if (!p.IsSequence())
+    r.fail(p, "prior_landmarks", "expected a list of {label, sigma_m}, got " + Reader::shown(p));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const YAML::Node e = p[i];
+    const std::string key = Reader::index("prior_landmarks", i);
+    r.expect_map(e, key, "a map {label, sigma_m}");
+    r.expect_keys(e, key, {"label", "sigma_m"});
+    if (!e["label"].IsDefined()) r.fail(e, key + ".label", "missing; expected a landmark label");
+    PriorLandmark pl;
+    pl.label = in.label(e["label"], key + ".label");
+    if (const YAML::Node sigma = e["sigma_m"]; sigma.IsDefined())
+      pl.sigma_m = r.number(sigma, key + ".sigma_m", Range::between(0.0, 10.0));
+    s.prior_landmarks.push_back(pl);
+  }
+}
+
+void read_odometry_noise(const Reader& r, const ScenarioReader& in, Scenario& s) {
+  const YAML::Node o = in.node("odometry_noise");
+  if (!o.IsDefined()) return;
+  r.expect_map(o, "odometry_noise",
+               "a map {translation_fraction, rotation_fraction, rotation_per_m_rad}");
+  r.expect_keys(o, "odometry_noise",
+                {"translation_fraction", "rotation_fraction", "rotation_per_m_rad"});
+  const auto fraction = [&](const char* key, std::optional<double>& out) {
+    if (const YAML::Node n = o[key]; n.IsDefined())
+      out = r.number(n, Reader::join("odometry_noise", key), Range::between(0.0, 1.0));
+  };
+  fraction("translation_fraction", s.odometry_translation_fraction);
+  fraction("rotation_fraction", s.odometry_rotation_fraction);
+  fraction("rotation_per_m_rad", s.odometry_rotation_per_m_rad);
+}
+
+void read_snapshot_times(const Reader& r, const ScenarioReader& in, Scenario& s) {
+  const YAML::Node t = in.node("snapshot_times_s");
+  if (!t.IsDefined()) return;
+  if (!t.IsSequence())
+    r.fail(t, "snapshot_times_s", "expected a list of times (s), got " + Reader::shown(t));
+  for (std::size_t i = 0; i < t.size(); ++i)
+    s.snapshot_times_s.push_back(
+        r.number(t[i], Reader::index("snapshot_times_s", i), Range::between(0.0, 86400.0)));
+}
+
+Scenario read_scenario(const Reader& r, const YAML::Node& root, const std::filesystem::path& file) {
+  if (!root.IsMap())
+    r.fail(root, "",
+           "expected a scenario (a map of name, world, robot, ...), got " + Reader::shown(root));
+  r.expect_keys(root, "",
+                {"name",
+                 "description",
+                 "world",
+                 "robot",
+                 "head_geometry",
+                 "plan",
+                 "max_sim_time_s",
+                 "frame_rate_hz",
+                 "fixation",
+                 "min_visible_features",
+                 "delete_min_attempts",
+                 "head_limits",
+                 "known_landmarks",
+                 "prior_landmarks",
+                 "obstacles",
+                 "stationary_measurements",
+                 "snapshot_times_s",
+                 "script",
+                 "refixate",
+                 "initial_features",
+                 "final_selection",
+                 "slip_scale",
+                 "odometry_noise"});
+  Scenario s;
+  const ScenarioReader in{r, root, s};
+  const std::filesystem::path dir = file.parent_path();
+  s.file = file;
+  s.name = in.required_text("name", "the scenario's name");
+  s.description = in.optional_text("description");
+  s.world = in.path("world", dir);
+  s.robot = in.path("robot", dir);
+  s.head_geometry = in.path("head_geometry", dir);
+  s.plan = in.path("plan", dir);
+  s.max_sim_time_s = in.number("max_sim_time_s", s.max_sim_time_s, Range::between(1.0, 86400.0));
+  s.frame_rate_hz = in.number("frame_rate_hz", s.frame_rate_hz, Range::between(1.0, 100.0));
+  if (const YAML::Node f = in.node("fixation"); f.IsDefined()) {
+    s.fixation = r.choice<FixationPolicy>(f, "fixation",
+                                          {{"switching", FixationPolicy::switching},
+                                           {"track", FixationPolicy::track},
+                                           {"scripted", FixationPolicy::scripted}});
+  }
+  read_script(r, in, s);
+  if (const YAML::Node n = in.node("refixate"); n.IsDefined()) s.refixate = in.label(n, "refixate");
+  if (s.fixation == FixationPolicy::scripted && s.script.empty())
+    r.fail(in.node("fixation"), "script",
+           "missing; fixation: scripted needs a script (a list, one per plan leg, of label "
+           "lists)");
+  s.min_visible_features = in.integer("min_visible_features", s.min_visible_features, 1, 20);
+  s.delete_min_attempts = in.integer("delete_min_attempts", s.delete_min_attempts, 1, 1000);
+  s.initial_features = in.integer("initial_features", 0, 0, 20);
+  if (const YAML::Node f = in.node("final_selection"); f.IsDefined())
+    s.final_selection = r.boolean(f, "final_selection");
+  s.stationary_measurements =
+      in.integer("stationary_measurements", s.stationary_measurements, 0, 100);
+  read_head_limits(r, in, s);
+  s.known_landmarks = in.labels("known_landmarks");
+  s.obstacles = in.labels("obstacles");
+  read_prior_landmarks(r, in, s);
+  s.slip_scale = in.number("slip_scale", s.slip_scale, Range::between(0.0, 100.0));
+  read_odometry_noise(r, in, s);
+  read_snapshot_times(r, in, s);
+  return s;
+}
 
 }  // namespace
 
 Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file) {
-  const std::string source = file.string();
-  if (yaml_text.size() > (1U << 20))
-    throw ScenarioError{source + ": larger than 1 MiB; a scenario file is a few lines"};
-  YAML::Node root;
+  const Reader reader{file.string(), throw_scenario_error};
+  const YAML::Node root = reader.load(yaml_text, kMaxBytes, kMaxDepth, "a scenario (a map)");
   try {
-    root = YAML::Load(yaml_text);
+    return read_scenario(reader, root, file);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError{source + ": not valid YAML: " + e.what()};
-  }
-  if (!root.IsMap()) throw ScenarioError{source + ": a scenario is a YAML map"};
-  static const std::set<std::string> kKeys{"name",
-                                           "description",
-                                           "world",
-                                           "robot",
-                                           "head_geometry",
-                                           "plan",
-                                           "max_sim_time_s",
-                                           "frame_rate_hz",
-                                           "fixation",
-                                           "min_visible_features",
-                                           "delete_min_attempts",
-                                           "head_limits",
-                                           "known_landmarks",
-                                           "prior_landmarks",
-                                           "obstacles",
-                                           "stationary_measurements",
-                                           "snapshot_times_s",
-                                           "script",
-                                           "refixate",
-                                           "initial_features",
-                                           "final_selection",
-                                           "slip_scale",
-                                           "odometry_noise"};
-  try {
-    for (const auto& kv : root) {
-      const std::string key = kv.first.as<std::string>();
-      if (!kKeys.contains(key)) throw ScenarioError{source + ": unknown key '" + key + "'"};
-    }
-    const Reader r{root, source};
-    const std::filesystem::path dir = file.parent_path();
-    Scenario s;
-    s.file = file;
-    s.name = r.text("name", true);
-    s.description = r.text("description", false);
-    s.world = r.path("world", dir);
-    s.robot = r.path("robot", dir);
-    s.head_geometry = r.path("head_geometry", dir);
-    s.plan = r.path("plan", dir);
-    for (const char* key : {"world", "robot", "head_geometry", "plan", "refixate"}) {
-      if (const YAML::Node n = root[key]) s.lines[key] = Reader::line_of(n);
-    }
-    s.max_sim_time_s = r.number("max_sim_time_s", s.max_sim_time_s, 1.0, 86400.0);
-    s.frame_rate_hz = r.number("frame_rate_hz", s.frame_rate_hz, 1.0, 100.0);
-    const std::string fixation = r.text("fixation", false);
-    if (fixation.empty() || fixation == "switching") {
-      s.fixation = FixationPolicy::switching;
-    } else if (fixation == "track") {
-      s.fixation = FixationPolicy::track;
-    } else if (fixation == "scripted") {
-      s.fixation = FixationPolicy::scripted;
-    } else {
-      r.fail("fixation", "must be 'switching', 'track' or 'scripted', not '" + fixation + "'");
-    }
-    if (const YAML::Node legs = root["script"]) {
-      if (!legs.IsSequence()) r.fail("script", "must be a list (one per plan leg) of label lists");
-      for (const auto& leg : legs) {
-        if (!leg.IsSequence()) r.fail("script", "must be a list (one per plan leg) of label lists");
-        std::vector<std::string> labels;
-        for (const auto& l : leg) {
-          if (!l.IsScalar()) r.fail("script", "labels must be strings");
-          s.lines["script[" + std::to_string(s.script.size()) + "][" +
-                  std::to_string(labels.size()) + "]"] = Reader::line_of(l);
-          labels.push_back(l.as<std::string>());
-        }
-        s.script.push_back(std::move(labels));
-      }
-    }
-    s.refixate = r.text("refixate", false);
-    if (s.fixation == FixationPolicy::scripted && s.script.empty())
-      r.fail("script", "fixation: scripted needs a script");
-    s.min_visible_features =
-        static_cast<int>(r.number("min_visible_features", s.min_visible_features, 1, 20));
-    s.delete_min_attempts =
-        static_cast<int>(r.number("delete_min_attempts", s.delete_min_attempts, 1, 1000));
-    s.initial_features = static_cast<int>(r.number("initial_features", 0, 0, 20));
-    if (const YAML::Node f = root["final_selection"]) {
-      bool v = false;
-      if (!f.IsScalar() || !YAML::convert<bool>::decode(f, v))
-        r.fail("final_selection", "must be true or false");
-      s.final_selection = v;
-    }
-    s.stationary_measurements =
-        static_cast<int>(r.number("stationary_measurements", s.stationary_measurements, 0, 100));
-    if (const YAML::Node h = root["head_limits"]) {
-      if (!h.IsMap()) r.fail("head_limits", "must be a map");
-      if (!h["max_velocity_rad_s"] || !h["max_accel_rad_s2"])
-        r.fail("head_limits", "needs max_velocity_rad_s and max_accel_rad_s2");
-      s.set_head_limits = true;
-      s.head_max_velocity_rad_s =
-          r.number_of(h["max_velocity_rad_s"], "head_limits.max_velocity_rad_s", 0.05, 50.0);
-      s.head_max_accel_rad_s2 =
-          r.number_of(h["max_accel_rad_s2"], "head_limits.max_accel_rad_s2", 0.1, 2000.0);
-    }
-    s.known_landmarks = r.labels("known_landmarks", s.lines);
-    s.obstacles = r.labels("obstacles", s.lines);
-    if (const YAML::Node p = root["prior_landmarks"]) {
-      if (!p.IsSequence()) r.fail("prior_landmarks", "must be a list of {label, sigma_m}");
-      for (const auto& e : p) {
-        if (!e.IsMap() || !e["label"] || !e["label"].IsScalar())
-          r.fail("prior_landmarks", "each entry needs a label");
-        PriorLandmark pl;
-        s.lines["prior_landmarks[" + std::to_string(s.prior_landmarks.size()) + "].label"] =
-            Reader::line_of(e["label"]);
-        pl.label = e["label"].as<std::string>();
-        if (e["sigma_m"]) pl.sigma_m = r.number_of(e["sigma_m"], "prior_landmarks.sigma_m", 0, 10);
-        s.prior_landmarks.push_back(pl);
-      }
-    }
-    s.slip_scale = r.number("slip_scale", s.slip_scale, 0.0, 100.0);
-    if (const YAML::Node o = root["odometry_noise"]) {
-      if (!o.IsMap()) r.fail("odometry_noise", "must be a map");
-      for (const auto& kv : o) {
-        const std::string k = kv.first.as<std::string>();
-        const std::string key = "odometry_noise." + k;
-        if (k == "translation_fraction") {
-          s.odometry_translation_fraction = r.number_of(kv.second, key.c_str(), 0.0, 1.0);
-        } else if (k == "rotation_fraction") {
-          s.odometry_rotation_fraction = r.number_of(kv.second, key.c_str(), 0.0, 1.0);
-        } else if (k == "rotation_per_m_rad") {
-          s.odometry_rotation_per_m_rad = r.number_of(kv.second, key.c_str(), 0.0, 1.0);
-        } else {
-          r.fail("odometry_noise", "unknown key '" + k +
-                                       "' (expected translation_fraction, rotation_fraction, "
-                                       "rotation_per_m_rad)");
-        }
-      }
-    }
-    if (const YAML::Node t = root["snapshot_times_s"]) {
-      if (!t.IsSequence()) r.fail("snapshot_times_s", "must be a list of times");
-      for (const auto& e : t)
-        s.snapshot_times_s.push_back(r.number_of(e, "snapshot_times_s", 0, 86400));
-    }
-    return s;
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError{source + ": " + e.what()};
+    reader.fail_at(e.mark.is_null() ? 0 : e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
 }
 
@@ -326,15 +352,9 @@ CheckedScenario load_checked_scenario(const std::filesystem::path& file,
 
 std::string scenario_kind(const std::filesystem::path& file) {
   const std::string text = read_scenario_file(file);
-  if (text.size() > (1U << 20))
-    throw ScenarioError{file.string() + ": larger than 1 MiB; a scenario file is a few lines"};
-  try {
-    const YAML::Node root = YAML::Load(text);
-    if (root.IsMap() && root["kind"] && root["kind"].IsScalar())
-      return root["kind"].as<std::string>();
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError{file.string() + ": not valid YAML: " + e.what()};
-  }
+  const Reader reader{file.string(), throw_scenario_error};
+  const YAML::Node root = reader.load(text, kMaxBytes, kMaxDepth, "a scenario (a map)");
+  if (root.IsMap() && root["kind"] && root["kind"].IsScalar()) return root["kind"].Scalar();
   return "active-slam";
 }
 

@@ -34,19 +34,47 @@ TEST(Scenario, PathsAreRelativeToTheFile) {
   EXPECT_FALSE(s.set_head_limits);
 }
 
+// Every problem is "FILE:LINE: what was expected, got what (key.path)", the common YAML reader's
+// form: the key is named, the expectation said and the bad value shown.
 TEST(Scenario, ErrorsNameTheKey) {
-  EXPECT_NE(error_of("name: t\n").find("world: missing"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "fixation: sometimes\n").find("fixation"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "frame_rate_hz: .nan\n").find("frame_rate_hz"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "frame_rate_hz: 0\n").find("frame_rate_hz"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "colour: red\n").find("unknown key 'colour'"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "head_limits: {max_velocity_rad_s: 1}\n").find("head_limits"),
-            std::string::npos);
-  EXPECT_NE(error_of("[1, 2").find("not valid YAML"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "fixation: scripted\n").find("needs a script"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "script: [a, b]\n").find("script"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "known_landmarks: {a: 1}\n").find("known_landmarks"),
-            std::string::npos);
+  const auto has = [](const std::string& text, const std::string& part) {
+    return text.find(part) != std::string::npos;
+  };
+  EXPECT_TRUE(has(error_of("name: t\n"), "/x/s.yaml:1: missing; expected a path to a file (world)"))
+      << error_of("name: t\n");
+  const std::string fixation = error_of(kMinimal + "fixation: sometimes\n");
+  EXPECT_TRUE(has(fixation,
+                  "/x/s.yaml:6: expected switching, track or scripted, got 'sometimes' (fixation)"))
+      << fixation;
+  const std::string nan = error_of(kMinimal + "frame_rate_hz: .nan\n");
+  EXPECT_TRUE(has(nan, ":6: expected a number in [1, 100], got '.nan' (frame_rate_hz)")) << nan;
+  const std::string zero = error_of(kMinimal + "frame_rate_hz: 0\n");
+  EXPECT_TRUE(has(zero, ":6: expected a number in [1, 100], got '0' (frame_rate_hz)")) << zero;
+  const std::string colour = error_of(kMinimal + "colour: red\n");
+  EXPECT_TRUE(has(colour, ":6: unknown key; expected one of: name, description, world")) << colour;
+  EXPECT_TRUE(has(colour, "(colour)")) << colour;
+  const std::string limits = error_of(kMinimal + "head_limits: {max_velocity_rad_s: 1}\n");
+  EXPECT_TRUE(has(limits,
+                  "needs max_velocity_rad_s and max_accel_rad_s2"
+                  " (head_limits.max_accel_rad_s2)"))
+      << limits;
+  EXPECT_EQ(error_of("[1, 2").rfind("/x/s.yaml", 0), 0U) << error_of("[1, 2");
+  EXPECT_TRUE(has(error_of("[1, 2"), "not valid YAML")) << error_of("[1, 2");
+  const std::string scripted = error_of(kMinimal + "fixation: scripted\n");
+  EXPECT_TRUE(has(scripted, ":6: missing; fixation: scripted needs a script")) << scripted;
+  EXPECT_TRUE(has(scripted, "(script)")) << scripted;
+  const std::string script = error_of(kMinimal + "script: [a, b]\n");
+  EXPECT_TRUE(has(script, "expected a list of landmark labels (one plan leg), got 'a' (script[0])"))
+      << script;
+  const std::string known = error_of(kMinimal + "known_landmarks: {a: 1}\n");
+  EXPECT_TRUE(has(known, ":6: expected a list of landmark labels, got a map (known_landmarks)"))
+      << known;
+  const std::string count = error_of(kMinimal + "min_visible_features: 2.5\n");
+  EXPECT_TRUE(has(count, "expected an integer in [1, 20], got '2.5' (min_visible_features)"))
+      << count;
+  const std::string prior = error_of(kMinimal + "prior_landmarks: [{label: a, sigma_m: -1}]\n");
+  EXPECT_TRUE(has(prior, "expected a number in [0, 10], got '-1' (prior_landmarks[0].sigma_m)"))
+      << prior;
 }
 
 TEST(Scenario, SlipScaleAndOdometryNoise) {
@@ -63,13 +91,20 @@ TEST(Scenario, SlipScaleAndOdometryNoise) {
   EXPECT_EQ(*s.odometry_translation_fraction, 0.3);
   EXPECT_FALSE(s.odometry_rotation_fraction);
   EXPECT_EQ(*s.odometry_rotation_per_m_rad, 0.2);
-  EXPECT_NE(error_of(kMinimal + "slip_scale: -1\n").find("slip_scale"), std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "odometry_noise: {spin: 1}\n").find("unknown key 'spin'"),
+  EXPECT_NE(error_of(kMinimal + "slip_scale: -1\n")
+                .find("expected a number in [0, 100], got '-1' (slip_scale)"),
+            std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "odometry_noise: {spin: 1}\n")
+                .find("unknown key; expected one of: translation_fraction, rotation_fraction, "
+                      "rotation_per_m_rad (odometry_noise.spin)"),
             std::string::npos);
   EXPECT_NE(error_of(kMinimal + "odometry_noise: {translation_fraction: 3}\n")
-                .find("odometry_noise.translation_fraction"),
+                .find("expected a number in [0, 1], got '3' (odometry_noise.translation_fraction)"),
             std::string::npos);
-  EXPECT_NE(error_of(kMinimal + "odometry_noise: 0.1\n").find("must be a map"), std::string::npos);
+  EXPECT_NE(error_of(kMinimal + "odometry_noise: 0.1\n")
+                .find("expected a map {translation_fraction, rotation_fraction, "
+                      "rotation_per_m_rad}, got '0.1' (odometry_noise)"),
+            std::string::npos);
 }
 
 TEST(Scenario, EveryShippedScenarioLoads) {

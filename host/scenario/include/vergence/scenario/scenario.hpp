@@ -36,8 +36,10 @@
 
 namespace vergence::scenario {
 
-// The one error of the scenario library: a scenario file that cannot be read or is wrong, a
-// reference in it that names nothing, and a run asked for a landmark its world does not have.
+// The one error of the scenario library: a scenario file that cannot be read or is wrong
+// ("FILE:LINE: what was expected, got what (key.path)"), a reference in it that names nothing
+// ("FILE:LINE: KEY: 'bad' names no landmark ... (nearest: a, b)"), and a run asked for a
+// landmark its world does not have.
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -99,7 +101,8 @@ struct CheckedScenario {
   std::vector<active::Landmark> landmarks;
 };
 
-// Throws ScenarioError naming the file, the key and what is wrong.
+// Throws ScenarioError "FILE:LINE: what was expected, got what (key.path)" (the common YAML
+// reader's form): unknown keys, values of the wrong type or out of range, missing files.
 Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file);
 Scenario load_scenario(const std::filesystem::path& file);
 // load_scenario, then every cross-reference checked at load time, before anything starts: the
