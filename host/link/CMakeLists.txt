@@ -7,6 +7,7 @@ add_library(vergence_link
   src/clock_sync.cpp
   src/client.cpp
   src/decode.cpp
+  src/discover.cpp
   src/motion.cpp
   src/params.cpp
   src/updater.cpp)

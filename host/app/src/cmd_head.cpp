@@ -30,6 +30,7 @@
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
 #include "vergence/link/decode.hpp"
+#include "vergence/link/discover.hpp"
 #include "vergence/link/motion.hpp"
 #include "vergence/link/params.hpp"
 #include "vergence/link/updater.hpp"
@@ -48,6 +49,7 @@ using link::axis_name;
 using link::axis_report;
 using link::clear_faults;
 using link::driving;
+using link::enum_name;
 using link::first;
 using link::for_axes;
 using link::homed;
@@ -75,15 +77,8 @@ void run(F&& f) {
   }
 }
 
-std::optional<headlink::AxisId> axis_of(const std::string& name) {
-  const auto& names = headlink::EnumTraits<headlink::AxisId>::kNames;
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<headlink::AxisId>(i);
-  return std::nullopt;
-}
-
 headlink::AxisId axis_or_throw(const std::string& name) {
-  if (auto a = axis_of(name)) return *a;
+  if (auto a = link::axis_of(name)) return *a;
   throw vergence::app::usage_error(
       "unknown axis '" + name +
       "' (expected pan, elevation, vergence_left, vergence_right, steering, drive)");
@@ -101,13 +96,6 @@ std::int32_t micro(double value) {
   if (const auto wire = headlink::units::to_micro_checked(value)) return *wire;
   throw vergence::app::usage_error("value " + std::to_string(value) +
                                    " is out of range (at most ±2100 rad or m)");
-}
-
-template <class E>
-std::string name_of(E e) {
-  const auto i = static_cast<std::size_t>(e);
-  const auto& names = headlink::EnumTraits<E>::kNames;
-  return i < names.size() ? std::string{names[i]} : std::to_string(i);
 }
 
 // A parameter on the command line: its catalogue name ("pan.max_velocity_rad_s") or its id
@@ -134,22 +122,8 @@ CLI::Validator param_id_or_name() {
       "NAME|ID"};
 }
 
-// "264 float32 2.5 (pan.max_velocity_rad_s, rad/s)": id, type and value, then what the
-// catalogue says the parameter is (nothing for an id it does not know).
 void print_param(int id, const headlink::ParamValue& v) {
-  std::string what;
-  if (const auto p = headlink::find_param(static_cast<std::uint16_t>(id))) {
-    what = " (" + std::string{p->name().view()};
-    if (!p->spec->unit.empty()) what += ", " + std::string{p->spec->unit};
-    what += ")";
-  }
-  std::printf("%d %s %s%s\n", id, name_of(v.type).c_str(),
-              link::format_param({v.type, v.raw}).c_str(), what.c_str());
-}
-
-std::string fault_list(std::uint32_t bits) {
-  const auto names = headlink::active_fault_names(bits);
-  return names.view().empty() ? "none" : std::string{names.view()};
+  std::printf("%s\n", link::describe_param(static_cast<std::uint16_t>(id), v).c_str());
 }
 
 // Waits for the motion's arrival (link::wait_for_arrival), prints where each axis ended, then
@@ -175,13 +149,6 @@ constexpr const char* kMotionFooter =
     "lost (the message names the fault and where each axis stopped); 2: bad usage. Keep one "
     "session (vergence::link::Client, `vergence run`) for continuous control.";
 
-void print_hello(const headlink::Hello& h, const std::string& where) {
-  std::printf("head controller node %u on %s\n", h.node_id, where.c_str());
-  std::printf("  firmware %u.%u.%u, board %u, headlink %u.%u (schema %08x), boot #%u\n",
-              h.firmware_major, h.firmware_minor, h.firmware_patch, h.board_id, h.protocol_major,
-              h.protocol_minor, h.schema_hash, h.boot_counter);
-}
-
 volatile std::sig_atomic_t g_interrupted = 0;
 
 void setup_head(CLI::App& top) {
@@ -200,23 +167,10 @@ void setup_head(CLI::App& top) {
       run([&] {
         auto names = ifaces->empty() ? transport::list_can_interfaces() : *ifaces;
         for (const auto& iface : names) {
-          auto can = transport::SocketCanTransport::open(iface);
-          auto channel = transport::make_can_channel(*can);
-          headlink::Hello hello;
-          hello.schema_hash = headlink::kSchemaHash;
-          hello.node_id = headlink::kHostNodeId;
-          channel->send_message(hello, headlink::kNodeBroadcast, 100ms);
-          const transport::Deadline deadline{300ms};
-          transport::ReceivedMessage m;
-          while (!deadline.expired() &&
-                 channel->receive(m, deadline.remaining()) == transport::IoStatus::ok) {
-            headlink::Hello h{};
-            if (m.message_id == static_cast<std::uint8_t>(headlink::MessageId::hello) &&
-                headlink::decode(m.payload, h) == headlink::Error::ok)
-              std::printf("can:%s node %u firmware %u.%u.%u headlink %u.%u\n", iface.c_str(),
-                          h.node_id, h.firmware_major, h.firmware_minor, h.firmware_patch,
-                          h.protocol_major, h.protocol_minor);
-          }
+          for (const headlink::Hello& h : link::probe_can_nodes(iface))
+            std::printf("can:%s node %u firmware %u.%u.%u headlink %u.%u\n", iface.c_str(),
+                        h.node_id, h.firmware_major, h.firmware_minor, h.firmware_patch,
+                        h.protocol_major, h.protocol_minor);
         }
         for (const auto& d : transport::list_usb_devices(transport::parse_usb_selector(*usb)))
           std::printf("usb:%04x:%04x:%s bus %u address %u \"%s\"\n", d.vendor_id, d.product_id,
@@ -233,12 +187,15 @@ void setup_head(CLI::App& top) {
     c->callback([o] {
       run([&] {
         auto s = open_session(*o);
-        print_hello(s->client->node_hello(), s->connection.transport->name());
+        std::printf(
+            "%s",
+            link::describe_node(s->client->node_hello(), s->connection.transport->name()).c_str());
         const auto wait = std::chrono::duration_cast<transport::Duration>(
             std::chrono::duration<double>{o->timeout_s});
         if (auto st = first<headlink::NodeStatus>(*s->client, wait)) {
-          std::printf("  mode %s, health %s, faults: %s\n", name_of(st->mode).c_str(),
-                      name_of(st->health).c_str(), fault_list(st->active_faults).c_str());
+          std::printf("  mode %s, health %s, faults: %s\n", enum_name(st->mode).c_str(),
+                      enum_name(st->health).c_str(),
+                      link::active_faults_text(st->active_faults).c_str());
           std::printf("  supply %.2f V, temperature %.1f °C, up %u s\n", st->supply_mv / 1000.0,
                       st->temperature_cdeg / 100.0, st->uptime_s);
         } else {
@@ -249,8 +206,8 @@ void setup_head(CLI::App& top) {
             const auto mode = headlink::status_mode(a->status[i]);
             if (mode == headlink::AxisMode::absent) continue;
             std::printf("  %-15s %-10s %12.6f %10.3f\n",
-                        name_of(static_cast<headlink::AxisId>(i)).c_str(), name_of(mode).c_str(),
-                        headlink::units::from_micro(a->position[i]),
+                        enum_name(static_cast<headlink::AxisId>(i)).c_str(),
+                        enum_name(mode).c_str(), headlink::units::from_micro(a->position[i]),
                         headlink::units::from_milli(a->velocity[i]));
           }
         }
@@ -365,14 +322,14 @@ void setup_head(CLI::App& top) {
                 silent_s, o->node, where.c_str(),
                 std::chrono::duration<double>(give_up_after).count());
           std::printf("node %u  mode %s  health %s  faults: %s\n", o->node,
-                      name_of(status.mode).c_str(), name_of(status.health).c_str(),
-                      fault_list(status.active_faults).c_str());
+                      enum_name(status.mode).c_str(), enum_name(status.health).c_str(),
+                      link::active_faults_text(status.active_faults).c_str());
           std::printf("%-15s %-10s %14s %12s %6s\n", "axis", "mode", "position", "velocity",
                       "effort");
           for (std::size_t i = 0; i < headlink::kAxisCount; ++i)
             std::printf("%-15s %-10s %14.6f %12.3f %5d%%\n",
-                        name_of(static_cast<headlink::AxisId>(i)).c_str(),
-                        name_of(headlink::status_mode(latest.status[i])).c_str(),
+                        enum_name(static_cast<headlink::AxisId>(i)).c_str(),
+                        enum_name(headlink::status_mode(latest.status[i])).c_str(),
                         headlink::units::from_micro(latest.position[i]),
                         headlink::units::from_milli(latest.velocity[i]), latest.effort_pct[i]);
           std::printf(
@@ -561,26 +518,9 @@ void setup_head(CLI::App& top) {
         request_motion(w, mask, [&] { s->client->home_axes(mask); });
         std::printf("homing started\n");
         std::fflush(stdout);
-        // Done when no axis searches any more and each is homed; an axis still idle and not
-        // homed a while after the request never started.
-        const auto started = transport::SteadyClock::now();
-        const auto finished = [&](const headlink::AxisStates& now) {
-          bool done = true, stopped = false;
-          for_axes(mask, [&](std::size_t i) {
-            const auto m = mode_of(now, i);
-            if (m == headlink::AxisMode::homing) {
-              done = false;
-            } else if (m == headlink::AxisMode::fault || m == headlink::AxisMode::quick_stop) {
-              stopped = true;
-            } else if (!homed(now, i)) {
-              done = false;
-              stopped = stopped || transport::SteadyClock::now() - started > link::kSettleTime;
-            }
-          });
-          return done || stopped;
-        };
         // The first AxisStates after the request may predate it: judge from the second on.
-        auto waited = w.wait(after + 1, started + 60s, finished);
+        const auto started = transport::SteadyClock::now();
+        auto waited = link::wait_for_homing(w, mask, after + 1, started, started + 60s);
         headlink::AxisStates& st = waited.first;
         bool& got = waited.second;
         bool ok = got;
@@ -601,7 +541,7 @@ void setup_head(CLI::App& top) {
         }
         for_axes(mask, [&](std::size_t i) {
           std::printf("%s homed, at %.6f (%s)\n", axis_name(i).c_str(), position_of(st, i),
-                      name_of(mode_of(st, i)).c_str());
+                      enum_name(mode_of(st, i)).c_str());
         });
       });
     });
@@ -624,17 +564,8 @@ void setup_head(CLI::App& top) {
         MotionWatch w{*s->client};
         const auto after = w.count();
         s->client->quick_stop(mask);
-        const auto at_rest = [&](const headlink::AxisStates& now) {
-          bool rest = true;
-          for_axes(mask, [&](std::size_t i) {
-            const auto m = mode_of(now, i);
-            rest = rest && m != headlink::AxisMode::moving && m != headlink::AxisMode::velocity &&
-                   m != headlink::AxisMode::quick_stop;
-          });
-          return rest;
-        };
         // A quick stop holds once at rest: judge from the second AxisStates on.
-        auto waited = w.wait(after + 1, transport::SteadyClock::now() + 10s, at_rest);
+        auto waited = link::wait_for_rest(w, mask, after + 1, transport::SteadyClock::now() + 10s);
         headlink::AxisStates& st = waited.first;
         bool& got = waited.second;
         // An axis in fault is at rest too (its bridge is off): stopping was done, and the
@@ -781,7 +712,7 @@ void setup_head(CLI::App& top) {
         const auto wait = std::chrono::duration_cast<transport::Duration>(
             std::chrono::duration<double>{o->timeout_s});
         if (auto st = first<headlink::NodeStatus>(*s->client, wait))
-          std::printf("active faults: %s\n", fault_list(st->active_faults).c_str());
+          std::printf("active faults: %s\n", link::active_faults_text(st->active_faults).c_str());
         else
           throw vergence::app::device_error(
               "no NodeStatus from the head controller within the timeout");
@@ -958,17 +889,10 @@ void setup_head(CLI::App& top) {
         in = &f;
       }
       const auto sink = [&](const link::DecodedMessage& m) {
-        if (*json) {
-          auto j = link::message_json(m.message_id, m.payload);
-          j["source"] = m.source;
-          j["destination"] = m.destination;
-          if (!*stream) j["time_s"] = m.time_s;
-          std::cout << j.dump() << "\n";
-        } else {
-          if (!*stream) std::printf("(%.6f) ", m.time_s);
-          std::printf("%u->%u %s\n", m.source, m.destination,
-                      link::describe_message(m.message_id, m.payload).c_str());
-        }
+        if (*json)
+          std::cout << link::decoded_json(m, !*stream).dump() << "\n";
+        else
+          std::printf("%s\n", link::describe_decoded(m, !*stream).c_str());
       };
       const auto summary =
           *stream ? link::decode_stream_capture(*in, sink) : link::decode_candump_log(*in, sink);

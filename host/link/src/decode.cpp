@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "headlink/can.hpp"
+#include "headlink/faults.hpp"
 #include "headlink/messages.hpp"
 #include "headlink/stream.hpp"
 
@@ -252,6 +253,37 @@ DecodeSummary decode_stream_capture(std::istream& in, const MessageSink& sink) {
   });
   summary.errors = deframer.counters();
   return summary;
+}
+
+std::string describe_decoded(const DecodedMessage& m, bool with_time) {
+  char head[400];
+  if (with_time)
+    std::snprintf(head, sizeof head, "(%.6f) %u->%u ", m.time_s, m.source, m.destination);
+  else
+    std::snprintf(head, sizeof head, "%u->%u ", m.source, m.destination);
+  return head + describe_message(m.message_id, m.payload);
+}
+
+nlohmann::json decoded_json(const DecodedMessage& m, bool with_time) {
+  auto j = message_json(m.message_id, m.payload);
+  j["source"] = m.source;
+  j["destination"] = m.destination;
+  if (with_time) j["time_s"] = m.time_s;
+  return j;
+}
+
+std::string describe_node(const headlink::Hello& h, const std::string& where) {
+  char identity[160];
+  std::snprintf(identity, sizeof identity,
+                "  firmware %u.%u.%u, board %u, headlink %u.%u (schema %08x), boot #%u\n",
+                h.firmware_major, h.firmware_minor, h.firmware_patch, h.board_id, h.protocol_major,
+                h.protocol_minor, h.schema_hash, h.boot_counter);
+  return "head controller node " + std::to_string(h.node_id) + " on " + where + "\n" + identity;
+}
+
+std::string active_faults_text(std::uint32_t active_faults) {
+  const auto names = headlink::active_fault_names(active_faults);
+  return names.view().empty() ? "none" : std::string{names.view()};
 }
 
 }  // namespace vergence::link

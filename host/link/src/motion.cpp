@@ -46,6 +46,50 @@ double position_of(const headlink::AxisStates& s, std::size_t i) {
 }
 
 // "pan at 0.500012 (holding, faults: following_error)" — one axis as a sentence part.
+std::optional<headlink::AxisId> axis_of(std::string_view name) {
+  const auto& names = headlink::EnumTraits<headlink::AxisId>::kNames;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<headlink::AxisId>(i);
+  return std::nullopt;
+}
+
+std::pair<headlink::AxisStates, bool> wait_for_homing(MotionWatch& w, std::uint8_t mask,
+                                                      std::uint64_t after,
+                                                      transport::SteadyClock::time_point started,
+                                                      transport::SteadyClock::time_point deadline) {
+  const auto finished = [&](const headlink::AxisStates& now) {
+    bool done = true, stopped = false;
+    for_axes(mask, [&](std::size_t i) {
+      const auto m = mode_of(now, i);
+      if (m == headlink::AxisMode::homing) {
+        done = false;
+      } else if (m == headlink::AxisMode::fault || m == headlink::AxisMode::quick_stop) {
+        stopped = true;
+      } else if (!homed(now, i)) {
+        done = false;
+        stopped = stopped || transport::SteadyClock::now() - started > kSettleTime;
+      }
+    });
+    return done || stopped;
+  };
+  return w.wait(after, deadline, finished);
+}
+
+std::pair<headlink::AxisStates, bool> wait_for_rest(MotionWatch& w, std::uint8_t mask,
+                                                    std::uint64_t after,
+                                                    transport::SteadyClock::time_point deadline) {
+  const auto at_rest = [&](const headlink::AxisStates& now) {
+    bool rest = true;
+    for_axes(mask, [&](std::size_t i) {
+      const auto m = mode_of(now, i);
+      rest = rest && m != headlink::AxisMode::moving && m != headlink::AxisMode::velocity &&
+             m != headlink::AxisMode::quick_stop;
+    });
+    return rest;
+  };
+  return w.wait(after, deadline, at_rest);
+}
+
 std::string axis_report(const MotionWatch& w, const headlink::AxisStates& s, std::size_t i) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%s at %.6f", axis_name(i).c_str(), position_of(s, i));

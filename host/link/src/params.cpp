@@ -29,6 +29,20 @@ std::string param_name(std::uint16_t id) {
   return p ? std::string{p->name().view()} : std::string{};
 }
 
+std::string describe_param(std::uint16_t id, const headlink::ParamValue& value) {
+  std::string what;
+  if (const auto p = headlink::find_param(id)) {
+    what = " (" + std::string{p->name().view()};
+    if (!p->spec->unit.empty()) what += ", " + std::string{p->spec->unit};
+    what += ")";
+  }
+  // An unknown type by its number (a newer node's), as `vergence head` has always shown it.
+  const auto t = static_cast<std::size_t>(value.type);
+  const auto& types = headlink::EnumTraits<headlink::ParamType>::kNames;
+  const std::string type = t < types.size() ? std::string{types[t]} : std::to_string(t);
+  return std::to_string(id) + " " + type + " " + format_param({value.type, value.raw}) + what;
+}
+
 std::string param_label(std::uint16_t id) {
   const std::string name = param_name(id);
   return std::to_string(id) + (name.empty() ? "" : " (" + name + ")");

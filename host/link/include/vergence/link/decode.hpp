@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "headlink/error.hpp"
+#include "headlink/messages.hpp"
 #include "vergence/transport/transport.hpp"
 
 namespace vergence::link {
@@ -49,6 +50,19 @@ struct DecodeSummary {
   headlink::ErrorCounters errors;  // framing errors by kind
   std::string first_bad_line;      // "line 3: ..." for the first bad line
 };
+
+// "(12.000100) 10->1 AxisStates ..." — one message of a capture, as `vergence head decode`
+// prints it (without the time for a byte stream, which has none); and as a JSON object with
+// its source, destination and (candump) time_s.
+std::string describe_decoded(const DecodedMessage& m, bool with_time);
+nlohmann::json decoded_json(const DecodedMessage& m, bool with_time);
+
+// "head controller node 10 on pty:/dev/pts/3\n  firmware 1.2.3, board 1, headlink 2.1 (schema
+// 1234abcd), boot #7\n": a node's Hello, where it was found.
+std::string describe_node(const headlink::Hello& hello, const std::string& where);
+
+// The names of the active faults of a NodeStatus ("watchdog_expired, overcurrent"), "none".
+std::string active_faults_text(std::uint32_t active_faults);
 
 using MessageSink = std::function<void(const DecodedMessage&)>;
 

@@ -19,6 +19,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -178,6 +179,9 @@ void for_axes(std::uint8_t mask, F&& f) {
     if ((mask & (1U << i)) != 0) f(i);
 }
 
+// The axis named "pan", "elevation", "vergence_left", "vergence_right", "steering" or "drive".
+std::optional<headlink::AxisId> axis_of(std::string_view name);
+
 // "pan at 0.500012 (holding, faults: following_error)" — one axis as a sentence part.
 std::string axis_report(const MotionWatch& w, const headlink::AxisStates& s, std::size_t i);
 
@@ -211,6 +215,22 @@ void prepare_motion(Client& client, MotionWatch& w, std::uint8_t mask, transport
 headlink::AxisStates wait_for_arrival(MotionWatch& w, std::uint8_t mask,
                                       const std::array<std::int32_t, headlink::kAxisCount>& target,
                                       std::uint64_t after, transport::Duration timeout);
+
+// Waits until the homing requested of the axes of `mask` (at `started`, after the first `after`
+// AxisStates) has finished: no axis searches any more and each is homed, or one stopped (a
+// fault, a quick stop), or one is still idle and not homed kSettleTime after the request (it
+// never started). Returns the states then, and false when `deadline` passed first.
+std::pair<headlink::AxisStates, bool> wait_for_homing(MotionWatch& w, std::uint8_t mask,
+                                                      std::uint64_t after,
+                                                      transport::SteadyClock::time_point started,
+                                                      transport::SteadyClock::time_point deadline);
+
+// Waits until no axis of `mask` moves, runs in velocity mode or brakes in a quick stop (an axis
+// in fault is at rest too: its bridge is off), judged on AxisStates after the first `after`.
+// Returns the states then, and false when `deadline` passed first.
+std::pair<headlink::AxisStates, bool> wait_for_rest(MotionWatch& w, std::uint8_t mask,
+                                                    std::uint64_t after,
+                                                    transport::SteadyClock::time_point deadline);
 
 // Keeps the axes of `mask` held `hold_s` seconds more (with the session's heartbeat); throws
 // ClientError (Kind::motion) when one stops holding.

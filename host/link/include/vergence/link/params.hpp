@@ -42,6 +42,10 @@ ParamSet params_from_yaml(const std::string& text, const std::string& source);
 // above_max"), empty when all took.
 std::vector<std::string> write_params(Client& client, const ParamSet& params);
 
+// "264 float32 2.5 (pan.max_velocity_rad_s, rad/s)": id, type and value, then what the
+// catalogue says the parameter is (nothing for an id it does not know).
+std::string describe_param(std::uint16_t id, const headlink::ParamValue& value);
+
 // "1.5" / "-20" / "true" for a typed raw value, and back (throws std::invalid_argument).
 std::string format_param(const ParamEntry& entry);
 std::uint32_t parse_param_value(headlink::ParamType type, const std::string& text);
