@@ -70,7 +70,10 @@ endif()
 # The layout's directions, enforced (cmake/VergenceDirections.cmake): hil/ and protocol/ (its
 # transports included) never depend on host/; protocol/ never depends on hil/; nothing under host/
 # links hil/ but host/sim (the simulated robot and vehicles) and the `vergence` executable that
-# links it — so the robot path (vergence::app_run and everything below it) builds without hil.
+# links it — so the robot path (vergence::app_run, vergence::robot, vergence::scenario and
+# everything below them) builds without hil; and no host library links host/app (the CLI and the
+# wiring sit on top: the robot port is host/robot's, the scenario files host/scenario's).
 vergence_forbid_links(FROM hil protocol TO host)
 vergence_forbid_links(FROM protocol TO hil)
 vergence_forbid_links(FROM host TO hil EXCEPT host/sim vergence)
+vergence_forbid_links(FROM host TO host/app EXCEPT host/app)
