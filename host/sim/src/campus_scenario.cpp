@@ -15,7 +15,7 @@
 
 namespace vergence::sim {
 
-using app::nearest_names;
+using common::nearest_names;
 
 namespace {
 
@@ -283,7 +283,7 @@ CampusScenario parse_campus_scenario(const std::string& yaml_text,
 }
 
 CampusScenario load_campus_scenario(const std::filesystem::path& file) {
-  return parse_campus_scenario(app::read_scenario_file(file), file);
+  return parse_campus_scenario(scenario::read_scenario_file(file), file);
 }
 
 world::Scene check_campus_references(const CampusScenario& sc) {

@@ -207,7 +207,7 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
                         const CampusVehicleOptions& opt) {
   const CampusVehicle* self = sc.find_vehicle(name);
   if (self == nullptr)
-    throw app::ScenarioError{sc.file.string() + ": no vehicle named '" + name + "'"};
+    throw ScenarioError{sc.file.string() + ": no vehicle named '" + name + "'"};
   const std::size_t self_index = self == &sc.vehicles[0] ? 0 : 1;
   const CampusVehicle& other = sc.vehicles[1 - self_index];
 

@@ -14,8 +14,8 @@
 namespace vergence::sim {
 namespace {
 
-using app::resolve_scenario;
-using app::scenario_kind;
+using scenario::resolve_scenario;
+using scenario::scenario_kind;
 
 const std::filesystem::path kConfig{VERGENCE_CONFIG_DIR};
 

@@ -31,7 +31,8 @@
 //       trajectory: [{t_s, x_m, z_m, heading_rad}, ...]   # true path in W, piecewise linear
 #pragma once
 
-#include "vergence/app/run/scenario.hpp"
+#include "vergence/common/nearest_names.hpp"
+#include "vergence/scenario/scenario.hpp"
 #include "vergence/topics/bus.hpp"
 #include "vergence/world/scene.hpp"
 
@@ -44,7 +45,7 @@
 namespace vergence::sim {
 
 // A campus scenario file's errors are those of every scenario file of `vergence run`.
-using app::ScenarioError;
+using scenario::ScenarioError;
 
 struct CampusVehicle {
   std::string name;
