@@ -2,13 +2,9 @@
 // exchange, the dynamic GA merge and the fusion of moving objects.
 #include "vergence/coop/vehicle.hpp"
 
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -17,18 +13,11 @@
 #include "vergence/coop/vehicle_topics.hpp"
 #include "vergence/grid/genetic_merger.hpp"
 #include "vergence/grid/gps_ekf.hpp"
-#include "vergence/grid/map_io.hpp"
 #include "vergence/grid/map_merge.hpp"
 #include "vergence/topics/names.hpp"
 
 namespace vergence::coop {
 namespace {
-
-using nlohmann::json;
-
-json pose_json(const grid::Pose2& p) {
-  return json::array({p.x, p.y, p.theta});
-}
 
 // The local map frame's pose in the global frame, T = G ∘ L⁻¹, and its covariance to first
 // order in G (the local pose is taken as exact: the map frame is what the other vehicle needs).
@@ -171,10 +160,8 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
   merge_options.unknown_value = opt.merge_unknown_value;
   PeerState peer;
   std::optional<grid::Pose2> estimate;
-  std::optional<grid::Pose2> first_prior;
-  json merges = json::array();
-  json trajectory = json::array();
   double first_merge_s = -1.0;
+  double last_merge_error_m = 0.0, last_merge_error_rad = 0.0;  // for the progress line
   bool reference_is_other = false;
 
   topics::Bus* const bus = opt.bus;
@@ -220,9 +207,14 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
     }
     const grid::Pose2 global = ekf.pose();
     const grid::Pose2 truth_local = start_truth.between(now_truth);
-    trajectory.push_back({t, pose_json(now_truth), pose_json(pose), pose_json(global)});
     const topics::Time stamp = topics::Time::from_seconds(t);
     if (bus != nullptr) {
+      if (bus->wanted(names.step))
+        bus->publish(names.step, topics::VehicleStep{{stamp, names.local_map_frame},
+                                                     t,
+                                                     pose2d(now_truth),
+                                                     pose2d(pose),
+                                                     pose2d(global)});
       if (bus->wanted(names.scan)) bus->publish(names.scan, scan_message(*scan, names.laser_frame));
       if (bus->wanted(names.local_pose))
         bus->publish(names.local_pose, planar_pose_message(pose, Eigen::Matrix3d::Zero(), stamp,
@@ -278,7 +270,6 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
         const grid::Pose2 searched_prior = reference_is_other ? prior.inverse() : prior;
         if (!ga.initialised()) {
           ga.initialise(searched_prior);
-          first_prior = prior;
           first_merge_s = t;
         } else {
           // Dynamic scheme: the population carries over; the local map frames are the start
@@ -290,26 +281,25 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
         const grid::GeneticResult r =
             ga.run(objective, first_merge_s == t ? 0 : opt.generations_per_period);
         estimate = reference_is_other ? r.b_in_a.inverse() : r.b_in_a;
-        const double ex = estimate->x - truth_other_in_self.x;
-        const double ey = estimate->y - truth_other_in_self.y;
-        const double px = prior.x - truth_other_in_self.x;
-        const double py = prior.y - truth_other_in_self.y;
-        merges.push_back({{"t_s", t},
-                          {"prior_translation_error_m", std::hypot(px, py)},
-                          {"prior_rotation_error_rad",
-                           std::abs(grid::wrap_angle(prior.theta - truth_other_in_self.theta))},
-                          {"estimate", pose_json(*estimate)},
-                          {"prior", pose_json(prior)},
-                          {"score", r.score},
-                          {"score_at_truth",
-                           objective.evaluate(reference_is_other ? truth_other_in_self.inverse()
-                                                                 : truth_other_in_self)},
-                          {"reference_is_other", reference_is_other},
-                          {"points", objective.point_count()},
-                          {"translation_error_m", std::hypot(ex, ey)},
-                          {"rotation_error_rad",
-                           std::abs(grid::wrap_angle(estimate->theta - truth_other_in_self.theta))},
-                          {"evaluations", r.evaluations}});
+        last_merge_error_m =
+            std::hypot(estimate->x - truth_other_in_self.x, estimate->y - truth_other_in_self.y);
+        last_merge_error_rad =
+            std::abs(grid::wrap_angle(estimate->theta - truth_other_in_self.theta));
+        if (bus != nullptr && bus->wanted(names.merge)) {
+          topics::MergeStep m;
+          m.header = {stamp, names.local_map_frame};
+          m.t_s = t;
+          m.prior = pose2d(prior);
+          m.estimate = pose2d(*estimate);
+          m.truth = pose2d(truth_other_in_self);
+          m.score = r.score;
+          m.score_at_truth = objective.evaluate(reference_is_other ? truth_other_in_self.inverse()
+                                                                   : truth_other_in_self);
+          m.reference_is_other = reference_is_other;
+          m.points = static_cast<std::uint64_t>(objective.point_count());
+          m.evaluations = static_cast<std::uint64_t>(r.evaluations);
+          bus->publish(names.merge, std::move(m));
+        }
         const auto moved = grid::transform_objects(other_objects, *estimate, 2U);
         fused = grid::fuse_moving_objects(ego_objects, moved);
       }
@@ -322,13 +312,13 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
         next_progress = t + 2.0;
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-        if (!merges.empty()) {
+        if (estimate) {
           std::fprintf(stderr,
                        "run[%s]: t = %5.1f s sim  %5.1f s wall  merge error %6.2f m %5.2f deg  "
                        "%zu objects (%zu fused)\n",
-                       name.c_str(), t, wall, merges.back()["translation_error_m"].get<double>(),
-                       merges.back()["rotation_error_rad"].get<double>() * 180.0 / std::numbers::pi,
-                       ego_objects.size(), fused.size());
+                       name.c_str(), t, wall, last_merge_error_m,
+                       last_merge_error_rad * 180.0 / std::numbers::pi, ego_objects.size(),
+                       fused.size());
         } else {
           std::fprintf(stderr, "run[%s]: t = %5.1f s sim  %5.1f s wall  not merging yet\n",
                        name.c_str(), t, wall);
@@ -339,49 +329,41 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
     ++k;
   }
 
-  // Outputs (also of a run stopped early: what was known until then): the local map (before
-  // merging), the merged map, overlays, the numbers.
-  std::filesystem::create_directories(opt.out_dir);
-  const std::string stem = "vehicle-" + name;
-  grid::save_map(mapper.map(), opt.out_dir / (stem + "-local.yaml"));
-  json out;
-  out["name"] = name;
-  out["other"] = opt.other_name;
-  out["sim_time_s"] = stopped ? last_t : opt.duration_s;
-  out["interrupted"] = stopped;
-  out["wall_time_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  out["scans"] = k;
-  out["resolution_m"] = mo.resolution_m;
-  out["truth_other_in_self"] = pose_json(truth_other_in_self);
-  out["start_truth"] = pose_json(start_truth);
-  out["other_start_truth"] = pose_json(other_start_truth);
-  out["first_merge_s"] = first_merge_s;
-  out["merges"] = merges;
-  out["trajectory"] = trajectory;
-  truth.write_scores(out);
-  out["dds_dropped"] = {{"maps", node.drops().maps},
-                        {"poses", node.drops().poses},
-                        {"objects", node.drops().objects}};
-  if (peer.map && estimate && first_prior) {
-    grid::save_map(grid::merge_grids(mapper.map(), *peer.map, *estimate),
-                   opt.out_dir / (stem + "-merged.yaml"));
-    grid::save_map(*peer.map, opt.out_dir / (stem + "-received.yaml"));
-    cv::imwrite((opt.out_dir / (stem + "-overlay-before.png")).string(),
-                grid::overlay_image(mapper.map(), *peer.map, *first_prior));
-    cv::imwrite((opt.out_dir / (stem + "-overlay-after.png")).string(),
-                grid::overlay_image(mapper.map(), *peer.map, *estimate));
-    out["maps"] = {{"local", stem + "-local.yaml"},
-                   {"received", stem + "-received.yaml"},
-                   {"merged", stem + "-merged.yaml"},
-                   {"overlay_before", stem + "-overlay-before.png"},
-                   {"overlay_after", stem + "-overlay-after.png"}};
-  } else {
-    out["maps"] = {{"local", stem + "-local.yaml"}};
+  // The end (also of a run stopped early: what was known until then), published for the sinks
+  // (vehicle_outputs.hpp writes the files from it): the local map as it is now, after a merge the
+  // map received and the merged one, then the summary.
+  if (bus != nullptr) {
+    const topics::Time stamp = topics::Time::from_seconds(stopped ? last_t : opt.duration_s);
+    if (bus->wanted(names.local_map))
+      bus->publish(names.local_map, occupancy_message(mapper.map(), stamp, names.local_map_frame));
+    if (peer.map && estimate) {
+      if (bus->wanted(names.received_map))
+        bus->publish(names.received_map,
+                     occupancy_message(*peer.map, stamp, opt.other_name + "/local_map"));
+      if (bus->wanted(names.merged_map))
+        bus->publish(names.merged_map,
+                     occupancy_message(grid::merge_grids(mapper.map(), *peer.map, *estimate), stamp,
+                                       names.local_map_frame));
+    }
+    topics::VehicleSummary sum;
+    sum.header = {stamp, names.local_map_frame};
+    sum.name = name;
+    sum.other = opt.other_name;
+    sum.sim_time_s = stopped ? last_t : opt.duration_s;
+    sum.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    sum.interrupted = stopped;
+    sum.scans = static_cast<std::uint64_t>(k);
+    sum.resolution_m = mo.resolution_m;
+    sum.truth_other_in_self = pose2d(truth_other_in_self);
+    sum.start_truth = pose2d(start_truth);
+    sum.other_start_truth = pose2d(other_start_truth);
+    sum.first_merge_s = first_merge_s;
+    sum.dds_dropped_maps = node.drops().maps;
+    sum.dds_dropped_poses = node.drops().poses;
+    sum.dds_dropped_objects = node.drops().objects;
+    bus->publish(names.summary, std::move(sum));
   }
-  std::ofstream f{opt.out_dir / (stem + ".json")};
-  f << out.dump(1) << "\n";
-  if (!f) throw std::runtime_error((opt.out_dir / (stem + ".json")).string() + ": cannot write");
   return !stopped;
 }
 

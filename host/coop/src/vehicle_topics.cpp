@@ -11,14 +11,22 @@ namespace vergence::coop {
 namespace {
 
 topics::Pose planar(const grid::Pose2& p) {
-  return {{p.x, p.y, 0.0}, topics::yaw_quaternion(p.theta)};
+  return topics::planar_pose(p.x, p.y, p.theta);
 }
 
 topics::Transform transform(const grid::Pose2& p) {
-  return {{p.x, p.y, 0.0}, topics::yaw_quaternion(p.theta)};
+  return topics::planar_transform(p.x, p.y, p.theta);
 }
 
 }  // namespace
+
+topics::Pose2D pose2d(const grid::Pose2& p) {
+  return {p.x, p.y, p.theta};
+}
+
+grid::Pose2 from_pose2d(const topics::Pose2D& p) {
+  return {p.x, p.y, p.theta};
+}
 
 VehicleNames::VehicleNames(const std::string& name)
     : scan{"/" + name + "/scan"},
@@ -26,6 +34,11 @@ VehicleNames::VehicleNames(const std::string& name)
       global_pose{"/" + name + "/global_pose"},
       local_map{"/" + name + "/local_map"},
       moving_objects{"/" + name + "/moving_objects"},
+      step{"/" + name + "/step"},
+      merge{"/" + name + "/merge"},
+      received_map{"/" + name + "/received_map"},
+      merged_map{"/" + name + "/merged_map"},
+      summary{"/" + name + "/summary"},
       local_map_frame{name + "/local_map"},
       base_frame{name + "/base_link"},
       laser_frame{name + "/laser"} {}
@@ -68,11 +81,11 @@ topics::PoseWithCovarianceStamped planar_pose_message(const grid::Pose2& pose,
   topics::PoseWithCovarianceStamped m;
   m.header = {stamp, frame};
   m.pose.pose = planar(pose);
-  constexpr std::size_t kTo[3] = {0, 1, 5};  // x, y, θ → X, Y, yaw
+  topics::Covariance3 xy_theta{};
   for (std::size_t i = 0; i < 3; ++i)
     for (std::size_t j = 0; j < 3; ++j)
-      m.pose.covariance[kTo[i] * 6 + kTo[j]] =
-          c(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+      xy_theta[i * 3 + j] = c(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+  m.pose.covariance = topics::planar_covariance(xy_theta);
   return m;
 }
 

@@ -255,17 +255,30 @@ OccupancyGrid load_map(const std::filesystem::path& yaml_path) {
 
 void save_map(const OccupancyGrid& grid, const std::filesystem::path& yaml_path,
               const SaveOptions& options) {
+  save_cells(cells_from_grid(grid), grid.width(), grid.height(), grid.resolution_m(), grid.origin(),
+             yaml_path, options);
+}
+
+void save_cells(const std::vector<std::int8_t>& cells, int width, int height, double resolution_m,
+                const Pose2& origin, const std::filesystem::path& yaml_path,
+                const SaveOptions& options) {
+  if (width <= 0 || height <= 0 ||
+      cells.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
+    throw MapFileError(yaml_path.string() + ": " + std::to_string(cells.size()) +
+                       " cells for a map of " + std::to_string(width) + " x " +
+                       std::to_string(height));
+  }
   std::filesystem::path pgm_path = yaml_path;
   pgm_path.replace_extension(".pgm");
-  const auto cells = cells_from_grid(grid);
   std::ofstream pgm(pgm_path, std::ios::binary);
   if (!pgm) throw MapFileError(pgm_path.string() + ": cannot open for writing");
-  pgm << "P5\n# CREATOR: vergence map_io " << grid.resolution_m() << " m/pix\n"
-      << grid.width() << ' ' << grid.height() << "\n255\n";
-  std::vector<char> row(static_cast<std::size_t>(grid.width()));
-  for (int iy = grid.height() - 1; iy >= 0; --iy) {
-    for (int ix = 0; ix < grid.width(); ++ix) {
-      const int v = cells[grid.index(ix, iy)];
+  pgm << "P5\n# CREATOR: vergence map_io " << resolution_m << " m/pix\n"
+      << width << ' ' << height << "\n255\n";
+  std::vector<char> row(static_cast<std::size_t>(width));
+  for (int iy = height - 1; iy >= 0; --iy) {
+    for (int ix = 0; ix < width; ++ix) {
+      const int v = cells[static_cast<std::size_t>(iy) * static_cast<std::size_t>(width) +
+                          static_cast<std::size_t>(ix)];
       int pixel = 205;
       if (v >= 0 && options.mode == MapMode::scale) {
         pixel = 255 - static_cast<int>(std::lround(2.55 * v));
@@ -281,12 +294,11 @@ void save_map(const OccupancyGrid& grid, const std::filesystem::path& yaml_path,
   if (!pgm) throw MapFileError(pgm_path.string() + ": write failed");
   std::ofstream yaml(yaml_path);
   if (!yaml) throw MapFileError(yaml_path.string() + ": cannot open for writing");
-  const Pose2& o = grid.origin();
   char buf[256];
-  std::snprintf(buf, sizeof buf, "origin: [%.6f, %.6f, %.6f]\n", o.x, o.y, o.theta);
+  std::snprintf(buf, sizeof buf, "origin: [%.6f, %.6f, %.6f]\n", origin.x, origin.y, origin.theta);
   yaml << "image: " << pgm_path.filename().string() << "\n"
        << (options.mode == MapMode::scale ? "mode: scale\n" : "")
-       << "resolution: " << std::to_string(grid.resolution_m()) << "\n"
+       << "resolution: " << std::to_string(resolution_m) << "\n"
        << buf << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
   if (!yaml) throw MapFileError(yaml_path.string() + ": write failed");
 }

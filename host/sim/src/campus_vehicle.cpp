@@ -5,6 +5,7 @@
 // start heading; and the ground truth the run is scored against — the other vehicle's start, the
 // pedestrians' paths, the precision and recall of the moving objects.
 #include "vergence/coop/vehicle.hpp"
+#include "vergence/coop/vehicle_outputs.hpp"
 #include "vergence/sim/campus.hpp"
 #include "vergence/sim/sim_sensors.hpp"
 
@@ -174,7 +175,8 @@ class SimTruth final : public coop::VehicleTruth {
     view.score(own, fused, truth_in_map, overtaking_vehicle_, counts_, detections_);
   }
 
-  void write_scores(json& out) const override {
+  // Adds what score_objects found to the vehicle's results (vehicle-<name>.json).
+  void write_scores(json& out) const {
     out["detections"] = detections_;
     out["mover_paths"] = mover_paths_;
     out["counts"] = {{"single_hits", counts_.single_hits},
@@ -206,8 +208,7 @@ class SimTruth final : public coop::VehicleTruth {
 bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
                         const CampusVehicleOptions& opt) {
   const CampusVehicle* self = sc.find_vehicle(name);
-  if (self == nullptr)
-    throw ScenarioError{sc.file.string() + ": no vehicle named '" + name + "'"};
+  if (self == nullptr) throw ScenarioError{sc.file.string() + ": no vehicle named '" + name + "'"};
   const std::size_t self_index = self == &sc.vehicles[0] ? 0 : 1;
   const CampusVehicle& other = sc.vehicles[1 - self_index];
 
@@ -269,14 +270,20 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   mo.matcher.prior_sigma_theta_rad = sc.slam_prior_sigma_theta_rad;
   vo.detection.static_margin_cells = sc.detection_static_margin_cells;
   vo.gps_sigma_m = self->gps_noise_sigma_m;
-  vo.out_dir = opt.out_dir;
   vo.dds_domain = opt.dds_domain;
   vo.topic_prefix = opt.topic_prefix;
   vo.peer_timeout_s = opt.peer_timeout_s;
   vo.progress = opt.progress;
   vo.stop_requested = opt.stop_requested;
-  vo.bus = opt.bus;
-  return coop::run_vehicle(vo, scans, gps, odometry, ground_truth);
+  // The vehicle's files are a sink of what it publishes, beside any the caller attached.
+  topics::Bus own_bus;
+  topics::Bus& bus = opt.bus != nullptr ? *opt.bus : own_bus;
+  const auto outputs = std::make_shared<coop::VehicleOutputs>(name);
+  bus.attach_inline(outputs);
+  vo.bus = &bus;
+  const bool completed = coop::run_vehicle(vo, scans, gps, odometry, ground_truth);
+  outputs->write(opt.out_dir, [&ground_truth](json& out) { ground_truth.write_scores(out); });
+  return completed;
 }
 
 }  // namespace vergence::sim

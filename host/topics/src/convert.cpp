@@ -27,10 +27,7 @@ common::GroundPose inverse(const common::GroundPose& a) {
 }
 
 Transform ros_transform(const common::GroundPose& p) {
-  Transform t;
-  t.translation = {p.z_m, p.x_m, 0.0};
-  t.rotation = yaw_quaternion(p.phi_rad);
-  return t;
+  return planar_transform(p.z_m, p.x_m, p.phi_rad);
 }
 
 }  // namespace
@@ -55,18 +52,36 @@ Quaternion yaw_quaternion(double yaw_rad) {
   return {0.0, 0.0, std::sin(yaw_rad / 2.0), std::cos(yaw_rad / 2.0)};
 }
 
-Pose ros_pose(const GroundPose& p) {
-  return {{p.z_m, p.x_m, 0.0}, yaw_quaternion(p.phi_rad)};
+Pose planar_pose(double x, double y, double yaw_rad) {
+  return {{x, y, 0.0}, yaw_quaternion(yaw_rad)};
 }
 
-Covariance6 ros_pose_covariance(const Covariance3& c) {
-  // (x, z, φ) → indices in (X, Y, Z, roll, pitch, yaw): z → X (0), x → Y (1), φ → yaw (5).
-  constexpr std::size_t kTo[3] = {1, 0, 5};
+Transform planar_transform(double x, double y, double yaw_rad) {
+  return {{x, y, 0.0}, yaw_quaternion(yaw_rad)};
+}
+
+Covariance6 planar_covariance(const Covariance3& c) {
+  // (x, y, yaw) → indices in (X, Y, Z, roll, pitch, yaw): 0, 1, 5.
+  constexpr std::size_t kTo[3] = {0, 1, 5};
   Covariance6 out{};
   for (std::size_t i = 0; i < 3; ++i)
     for (std::size_t j = 0; j < 3; ++j)
       out[kTo[i] * 6 + kTo[j]] = c[i * 3 + j];
   return out;
+}
+
+Pose ros_pose(const GroundPose& p) {
+  return planar_pose(p.z_m, p.x_m, p.phi_rad);
+}
+
+Covariance6 ros_pose_covariance(const Covariance3& c) {
+  // (x, z, φ) in W is (Y, X, yaw) in ROS: swap the first two rows and columns.
+  constexpr std::size_t kFrom[3] = {1, 0, 2};
+  Covariance3 ros{};
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t j = 0; j < 3; ++j)
+      ros[i * 3 + j] = c[kFrom[i] * 3 + kFrom[j]];
+  return planar_covariance(ros);
 }
 
 Covariance3 ros_point_covariance(const Covariance3& w) {

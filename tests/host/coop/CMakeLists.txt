@@ -2,3 +2,5 @@
 vergence_add_gtest(coop_messages_test SOURCES messages_test.cpp LIBS vergence::coop)
 vergence_add_gtest(coop_coop_node_test SOURCES coop_node_test.cpp LIBS vergence::coop TIMEOUT 60)
 vergence_add_gtest(coop_vehicle_topics_test SOURCES vehicle_topics_test.cpp LIBS vergence::coop Eigen3::Eigen)
+vergence_add_gtest(coop_vehicle_outputs_test SOURCES vehicle_outputs_test.cpp LIBS vergence::coop
+                   nlohmann_json::nlohmann_json)

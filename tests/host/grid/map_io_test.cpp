@@ -95,6 +95,34 @@ TEST(MapIo, SavesAsMapSaverDoes) {
   EXPECT_EQ(static_cast<unsigned char>(px[5]), 205);
 }
 
+TEST(MapIo, CellsAreSavedAsTheGridTheyCameFromAndAWrongCountIsRefused) {
+  OccupancyGrid g(3, 2, 0.1, {1.0, -2.0, 0.0});
+  g.set_probability(0, 0, 0.0);
+  g.set_probability(1, 0, 1.0);
+  g.set_probability(0, 1, 0.5);
+  const fs::path dir = temp_dir("cells");
+  save_map(g, dir / "grid.yaml");
+  save_cells(cells_from_grid(g), 3, 2, 0.1, g.origin(), dir / "cells.yaml");
+  const auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(bytes(dir / "grid.pgm"), bytes(dir / "cells.pgm"));
+  std::string yaml = bytes(dir / "cells.yaml");
+  EXPECT_EQ(bytes(dir / "grid.yaml").substr(bytes(dir / "grid.yaml").find('\n')),
+            yaml.substr(yaml.find('\n')))
+      << "the same but the image's name";
+  try {
+    save_cells(std::vector<std::int8_t>(5, 0), 3, 2, 0.1, {}, dir / "short.yaml");
+    FAIL() << "expected an error";
+  } catch (const MapFileError& e) {
+    EXPECT_NE(std::string{e.what()}.find("short.yaml: 5 cells for a map of 3 x 2"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "short.pgm"));
+}
+
 TEST(MapIo, LoadsLikeMapServerIncludingNegateAndScale) {
   const fs::path dir = temp_dir("server");
   // 4 x 1 image: 0 (black), 254 (white), 205 (unknown grey), 128 (mid grey).

@@ -27,13 +27,17 @@ class Topics : public topics::Sink {
     ++count;
     if (m.stamp.seconds() < last) backwards = true;
     last = m.stamp.seconds();
-    if (const auto* g = m.get<topics::OccupancyGrid>()) map_frame = g->header.frame_id;
+    if (const auto* g = m.get<topics::OccupancyGrid>(); g && m.topic.ends_with("/local_map"))
+      map_frame = g->header.frame_id;
+    if (const auto* v = m.get<topics::VehicleSummary>()) scans = v->scans;
+    last_topic = m.topic;
     if (const auto* s = m.get<topics::LaserScan>()) scan_frame = s->header.frame_id;
   }
   std::mutex mutex;
   std::map<std::string, std::pair<int, double>> seen;
   bool backwards = false;
-  std::string map_frame, scan_frame;
+  std::string map_frame, scan_frame, last_topic;
+  std::uint64_t scans = 0;
 };
 
 TEST(CampusStream, BothVehiclesPublishWhatTheySeeAndEstimate) {
@@ -73,6 +77,8 @@ TEST(CampusStream, BothVehiclesPublishWhatTheySeeAndEstimate) {
   }
   for (auto& t : vehicles)
     t.join();
+  for (const char* f : {"vehicle-a.json", "vehicle-a-local.yaml", "vehicle-b.json"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f << ": the files are a sink of the stream";
   std::filesystem::remove_all(out);
   for (const auto& [v, e] : errors)
     ADD_FAILURE() << "vehicle " << v << ": " << e;
@@ -91,6 +97,11 @@ TEST(CampusStream, BothVehiclesPublishWhatTheySeeAndEstimate) {
     EXPECT_GE(s.seen.at(n.local_map).first, 1) << "in the map periods";
     EXPECT_EQ(s.map_frame, n.local_map_frame);
     EXPECT_EQ(s.scan_frame, n.laser_frame);
+    EXPECT_EQ(s.seen.at(n.step).first, s.seen.at(n.scan).first) << "a step per scan";
+    ASSERT_TRUE(s.seen.contains(n.summary));
+    EXPECT_EQ(s.seen.at(n.summary).first, 1);
+    EXPECT_EQ(s.last_topic, n.summary) << "the summary ends a vehicle's stream";
+    EXPECT_EQ(s.scans, static_cast<std::uint64_t>(s.seen.at(n.scan).first));
   }
 }
 

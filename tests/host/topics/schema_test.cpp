@@ -72,6 +72,8 @@ TEST(Schema, SensorMessagesHaveTheirRos2Fields) {
             "string function\nuint32 line\n");
   EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::OccupancyGrid>()),
             "std_msgs/Header header\nnav_msgs/MapMetaData info\nint8[] data\n");
+  EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::Pose2D>()),
+            "float64 x\nfloat64 y\nfloat64 theta\n");
   EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::TFMessage>()),
             "geometry_msgs/TransformStamped[] transforms\n");
 }
@@ -102,8 +104,9 @@ TEST(Schema, EveryPublishedTypeHasOne) {
       std::tuple<topics::PoseWithCovarianceStamped, topics::TFMessage, topics::Odometry,
                  topics::OccupancyGrid, topics::Image, topics::CameraInfo, topics::JointState,
                  topics::LaserScan, topics::NavSatFix, topics::MarkerArray, topics::Log,
-                 topics::ActiveStep, topics::FeatureMap, topics::RunInfo, topics::RunSummary>{});
-  EXPECT_EQ(std::variant_size_v<topics::Payload>, 15U) << "a new payload type: list it above";
+                 topics::ActiveStep, topics::FeatureMap, topics::RunInfo, topics::RunSummary,
+                 topics::VehicleStep, topics::MergeStep, topics::VehicleSummary>{});
+  EXPECT_EQ(std::variant_size_v<topics::Payload>, 18U) << "a new payload type: list it above";
   EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::ActiveStep>()),
             "std_msgs/Header header\nvergence_msgs/GroundPose estimate\n"
             "float64[9] pose_covariance\nvergence_msgs/GroundPose truth\nbool has_fixation\n"

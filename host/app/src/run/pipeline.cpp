@@ -126,11 +126,11 @@ class Pipeline {
           drive(cmd);
           mapper_.scripted_fixation(cmd.waypoint_index, cmd.target.x_m, cmd.target.z_m);
         } else if (mapper_.visible_count() < static_cast<std::size_t>(sc_.min_visible_features)) {
-          robot_.stop();
+          stop_base();
           mapper_.acquire_features();
           t = robot_.now_s();
         } else if (cmd.step_pause) {
-          robot_.stop();
+          stop_base();
           mapper_.stationary_measurements();
           navigator_.resume();
           t = robot_.now_s();
@@ -167,7 +167,7 @@ class Pipeline {
     }
     if (!summary_.head_link_lost) {
       try {
-        robot_.stop();
+        stop_base();
         robot_.wait_until(robot_.now_s() + 0.5);
       } catch (const LinkLost& e) {
         link_lost(e);
@@ -263,6 +263,13 @@ class Pipeline {
     steer_rad_ = cmd.steer_rad;
   }
 
+  // The base stops: /odom's twist says so from the next step on. (The filter's motion model
+  // takes the odometry, not this command, so its estimates do not depend on it.)
+  void stop_base() {
+    robot_.stop();
+    speed_mps_ = 0.0;
+  }
+
   nav::DriveCommand navigate() {
     const PoseVector p = mapper_.pose();
     return navigator_.update({p[0], p[1], p[2]}, obstacles_);
@@ -273,7 +280,7 @@ class Pipeline {
   void refixate_at_end() {
     const auto id = mapper_.refixation_target();
     if (!id) return;
-    robot_.stop();
+    stop_base();
     const auto error = [this] {
       const auto t = robot_.true_pose();
       const PoseVector e = mapper_.pose();
@@ -292,7 +299,7 @@ class Pipeline {
   // §V-A at the end of a run: standing still after long tracking of one feature, the choice
   // by V_S (see ActiveMapper::final_selection).
   void final_selection() {
-    robot_.stop();
+    stop_base();
     const auto s = mapper_.final_selection();
     if (!s) return;
     extra("final_selection_is_tracked", s->chose_the_tracked ? 1.0 : 0.0);

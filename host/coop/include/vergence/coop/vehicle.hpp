@@ -15,7 +15,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -41,17 +40,19 @@ struct VehicleOptions {
   grid::MovingObjectOptions detection;
   double gps_sigma_m = 7.0;  // the EKF's GPS SD, and its start SD in X and Y
 
-  std::filesystem::path out_dir;  // vehicle-<name>.json, its maps and overlays go here
   std::uint32_t dds_domain = 0;
   std::string topic_prefix;
   double peer_timeout_s = 60.0;  // wall time to wait for the other vehicle
   bool progress = true;          // a line on stderr every few seconds of run time
   // Asked between scans (and while waiting for the other vehicle): true ends the run there,
-  // and the outputs hold what was known ("interrupted": true in vehicle-<name>.json).
+  // and what it published holds what was known (its summary says "interrupted").
   std::function<bool()> stop_requested;
-  // Where the vehicle publishes what it sees and estimates (vehicle_topics.hpp; none: nowhere):
-  // every scan its laser scan and scan-matched pose, every exchange period its GPS-EKF pose,
-  // its moving objects (and the fused ones), /tf, and in a map period its local grid.
+  // Where the vehicle publishes what it sees and estimates (vehicle_topics.hpp, docs/topics.md;
+  // none: nowhere): every scan its laser scan, its step (truth, local and global poses) and
+  // scan-matched pose; every exchange period its GPS-EKF pose, its moving objects (and the fused
+  // ones), /tf, its merge when it merged, and in a map period its local grid; at the end its
+  // local, received and merged grids and its summary. Its files are a sink of this
+  // (vehicle_outputs.hpp).
   topics::Bus* bus = nullptr;
 };
 
@@ -78,14 +79,11 @@ class VehicleTruth {
   virtual void score_objects(double t_s, const std::vector<grid::MovingObject>& own,
                              const std::vector<grid::MovingObject>& fused,
                              const grid::Pose2& truth_in_map) = 0;
-  // Adds what score_objects found to the vehicle's results (vehicle-<name>.json).
-  virtual void write_scores(nlohmann::json& out) const = 0;
 };
 
-// Runs the vehicle until its scan source ends (or stop_requested) and writes its outputs into
-// out_dir: vehicle-<name>.json and the maps (-local, and after a merge -received, -merged and
-// the overlays). Returns false when stop_requested ended it early. Throws coop::DdsError, or
-// std::runtime_error when the other vehicle does not appear or stops answering.
+// Runs the vehicle until its scan source ends (or stop_requested), publishing onto options.bus;
+// its summary is the last message. Returns false when stop_requested ended it early. Throws
+// coop::DdsError, or std::runtime_error when the other vehicle does not appear or stops answering.
 bool run_vehicle(const VehicleOptions& options, vision::ScanSource& scans, vision::GpsSource& gps,
                  OdometrySource& odometry, VehicleTruth& truth);
 

@@ -21,8 +21,13 @@ namespace vergence::coop {
 struct VehicleNames {
   explicit VehicleNames(const std::string& name);
   std::string scan, local_pose, global_pose, local_map, moving_objects;  // topics
+  std::string step, merge, received_map, merged_map, summary;            // topics
   std::string local_map_frame, base_frame, laser_frame;                  // frames
 };
+
+// The grid library's planar pose as geometry_msgs/Pose2D, and back (the same three numbers).
+topics::Pose2D pose2d(const grid::Pose2& p);
+grid::Pose2 from_pose2d(const topics::Pose2D& p);
 
 // The grid as nav_msgs/OccupancyGrid: cells 0..100 (occupied percent), −1 unknown, row-major
 // from the origin cell; the origin's pose with its yaw.

@@ -80,5 +80,10 @@ struct SaveOptions {
 // Writes <yaml_path> and <yaml_path stem>.pgm beside it, as map_saver does.
 void save_map(const OccupancyGrid& grid, const std::filesystem::path& yaml_path,
               const SaveOptions& options = {});
+// The same from cell values (-1..100, nav_msgs/OccupancyGrid order), as map_saver writes a
+// received map: save_map(grid) is save_cells(cells_from_grid(grid), ...).
+void save_cells(const std::vector<std::int8_t>& cells, int width, int height, double resolution_m,
+                const Pose2& origin, const std::filesystem::path& yaml_path,
+                const SaveOptions& options = {});
 
 }  // namespace vergence::grid

@@ -32,9 +32,10 @@
 namespace vergence::topics {
 
 // Every message type that is published on its own topic.
-using Payload = std::variant<PoseWithCovarianceStamped, TFMessage, Odometry, OccupancyGrid, Image,
-                             CameraInfo, JointState, LaserScan, NavSatFix, MarkerArray, Log,
-                             ActiveStep, FeatureMap, RunInfo, RunSummary>;
+using Payload =
+    std::variant<PoseWithCovarianceStamped, TFMessage, Odometry, OccupancyGrid, Image, CameraInfo,
+                 JointState, LaserScan, NavSatFix, MarkerArray, Log, ActiveStep, FeatureMap,
+                 RunInfo, RunSummary, VehicleStep, MergeStep, VehicleSummary>;
 
 struct Message {
   std::string topic;

@@ -15,6 +15,13 @@ namespace vergence::topics {
 GroundPose to_message(const common::GroundPose& p);
 common::GroundPose from_message(const GroundPose& p);
 
+// A planar pose in a ROS frame (x, y, yaw about Z) as a 3D pose, and as a transform, on Z = 0.
+Pose planar_pose(double x, double y, double yaw_rad);
+Transform planar_transform(double x, double y, double yaw_rad);
+// A row-major 3×3 covariance over (x, y, yaw) already in a ROS frame, as the 6×6 over
+// (X, Y, Z, roll, pitch, yaw); the unobserved Z, roll and pitch rows and columns are 0.
+Covariance6 planar_covariance(const Covariance3& x_y_yaw);
+
 // A point of W in the ROS frame of the same origin.
 Point ros_point(double x_w, double y_w, double z_w);
 Point ros_point(const Point& w);

@@ -57,6 +57,11 @@ VERGENCE_TOPICS_FIELDS(Quaternion) {
   f("z", m.z);
   f("w", m.w);
 }
+VERGENCE_TOPICS_FIELDS(Pose2D) {
+  f("x", m.x);
+  f("y", m.y);
+  f("theta", m.theta);
+}
 VERGENCE_TOPICS_FIELDS(Pose) {
   f("position", m.position);
   f("orientation", m.orientation);
@@ -291,6 +296,43 @@ VERGENCE_TOPICS_FIELDS(RunSummary) {
   f("head_faulted_message", m.head_faulted_message);
   f("metric_names", m.metric_names);
   f("metric_values", m.metric_values);
+}
+
+VERGENCE_TOPICS_FIELDS(VehicleStep) {
+  f("header", m.header);
+  f("t_s", m.t_s);
+  f("truth", m.truth);
+  f("local", m.local);
+  f("global", m.global);
+}
+VERGENCE_TOPICS_FIELDS(MergeStep) {
+  f("header", m.header);
+  f("t_s", m.t_s);
+  f("prior", m.prior);
+  f("estimate", m.estimate);
+  f("truth", m.truth);
+  f("score", m.score);
+  f("score_at_truth", m.score_at_truth);
+  f("reference_is_other", m.reference_is_other);
+  f("points", m.points);
+  f("evaluations", m.evaluations);
+}
+VERGENCE_TOPICS_FIELDS(VehicleSummary) {
+  f("header", m.header);
+  f("name", m.name);
+  f("other", m.other);
+  f("sim_time_s", m.sim_time_s);
+  f("wall_time_s", m.wall_time_s);
+  f("interrupted", m.interrupted);
+  f("scans", m.scans);
+  f("resolution_m", m.resolution_m);
+  f("truth_other_in_self", m.truth_other_in_self);
+  f("start_truth", m.start_truth);
+  f("other_start_truth", m.other_start_truth);
+  f("first_merge_s", m.first_merge_s);
+  f("dds_dropped_maps", m.dds_dropped_maps);
+  f("dds_dropped_poses", m.dds_dropped_poses);
+  f("dds_dropped_objects", m.dds_dropped_objects);
 }
 
 #undef VERGENCE_TOPICS_FIELDS

@@ -68,6 +68,12 @@ struct Quaternion {
   double x = 0.0, y = 0.0, z = 0.0, w = 1.0;
 };
 
+// A pose in a plane (x, y, θ about +Z): the grid vehicles' own numbers, exactly.
+struct Pose2D {
+  static constexpr std::string_view kRosType = "geometry_msgs/msg/Pose2D";
+  double x = 0.0, y = 0.0, theta = 0.0;
+};
+
 struct Pose {
   static constexpr std::string_view kRosType = "geometry_msgs/msg/Pose";
   Point position;

@@ -95,6 +95,57 @@ struct NamedPoint2 {
   double z_m = 0.0;
 };
 
+// --- the cooperative grid vehicles (Li & Nashashibi), under the vehicle's name -----------------
+// Poses are the grid library's (X forward, Y left, θ counter-clockwise), as geometry_msgs/Pose2D.
+
+// One laser scan of a vehicle, topic /<name>/step: where it is by its local SLAM and by the GPS
+// EKF, and where it truly is.
+struct VehicleStep {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/VehicleStep";
+  Header header;     // the scan's time; frame "<name>/local_map"
+  double t_s = 0.0;  // the same time in seconds, as the vehicle counts it (no rounding to ns)
+  Pose2D truth;      // in the global frame (the simulation's ground truth)
+  Pose2D local;      // the scan-matched pose in the local map frame
+  Pose2D global;     // the GPS EKF's pose in the global frame
+};
+
+// One merging period in which the other vehicle was in range, topic /<name>/merge: the prior
+// from the two GPS estimates and the dynamic GA's estimate of the other's local map frame in
+// this vehicle's, beside the true one.
+struct MergeStep {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/MergeStep";
+  Header header;  // frame "<name>/local_map"
+  double t_s = 0.0;
+  Pose2D prior;
+  Pose2D estimate;
+  Pose2D truth;                     // the other's true local map frame in this one's
+  double score = 0.0;               // the objective at the estimate
+  double score_at_truth = 0.0;      // ... and at the truth
+  bool reference_is_other = false;  // the other's map was the objective's reference
+  std::uint64_t points = 0;         // occupied points the objective scores
+  std::uint64_t evaluations = 0;    // objective evaluations in this period
+};
+
+// How a vehicle's run ended, topic /<name>/summary, once at its end (after its last maps).
+struct VehicleSummary {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/VehicleSummary";
+  Header header;
+  std::string name;
+  std::string other;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  bool interrupted = false;
+  std::uint64_t scans = 0;
+  double resolution_m = 0.0;   // of its grids (the OccupancyGrid messages carry it as float32)
+  Pose2D truth_other_in_self;  // the other's start in this vehicle's start frame (truth)
+  Pose2D start_truth;
+  Pose2D other_start_truth;
+  double first_merge_s = -1.0;  // −1: never merged
+  std::uint64_t dds_dropped_maps = 0;
+  std::uint64_t dds_dropped_poses = 0;
+  std::uint64_t dds_dropped_objects = 0;
+};
+
 // What a run is, topic /run/info, once at its start (transient local for late joiners).
 struct RunInfo {
   static constexpr std::string_view kRosType = "vergence_msgs/msg/RunInfo";
