@@ -44,6 +44,7 @@ ActiveMapper::ActiveMapper(FrontEnd& front, ActiveMapperOptions options)
       options_(std::move(options)),
       model_(options_.head),
       odometry_model_(options_.odometry),
+      bicycle_(options_.bicycle),
       filter_(PoseVector::Zero(), Mat3::Zero()),
       rng_(options_.seed) {
   last_odometry_ = front_.odometry();

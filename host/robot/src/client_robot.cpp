@@ -428,6 +428,15 @@ HeadLimits ClientRobot::head_limits() {
   return h;
 }
 
+double ClientRobot::wheelbase_m() {
+  const auto id = node_param_id("wheelbase_m");
+  if (!id) throw RobotError{"the firmware has no parameter wheelbase_m"};
+  const headlink::ParamValue v = client_.param_get(*id);
+  if (v.type != headlink::ParamType::float32)
+    throw RobotError{"parameter wheelbase_m is not a float32"};
+  return static_cast<double>(std::bit_cast<float>(v.raw));
+}
+
 void ClientRobot::set_head_limits(double max_velocity_rad_s, double max_accel_rad_s2) {
   for (const char* axis : kHeadAxisNames) {
     const auto v = head_param_id(axis, "max_velocity_rad_s");

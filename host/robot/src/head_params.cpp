@@ -13,4 +13,10 @@ std::optional<std::uint16_t> head_param_id(std::string_view axis, std::string_vi
   return p->id;
 }
 
+std::optional<std::uint16_t> node_param_id(std::string_view name) {
+  const auto p = headlink::find_param(name);
+  if (!p || p->axis) return std::nullopt;
+  return p->id;
+}
+
 }  // namespace vergence::robot

@@ -306,6 +306,12 @@ HeadLimits SimRobot::head_limits() {
   return h;
 }
 
+double SimRobot::wheelbase_m() {
+  // The robot file's vehicle, from which the emulated controller's odometry is configured. Not
+  // asked over the link: a request would move the lockstep clock, and the run with it.
+  return impl_->robot.vehicle.wheelbase_m;
+}
+
 void SimRobot::set_head_limits(double max_velocity_rad_s, double max_accel_rad_s2) {
   for (const char* axis : {"pan", "elevation", "vergence_left", "vergence_right"}) {
     const auto v = head_param_id(axis, "max_velocity_rad_s");

@@ -40,6 +40,7 @@ class FiniteCameraRobot final : public RobotPort {
     return 0.05;
   }
   common::HeadAngles head_angles() const override { return q_; }
+  double wheelbase_m() override { return 0.5; }
   void drive(double, double speed_mps) override { speed_ = speed_mps; }
   void stop() override { speed_ = 0.0; }
   common::GroundPose odometry() const override { return odo_; }
@@ -95,6 +96,7 @@ class EstopRobot final : public RobotPort {
     return inner_.saccade(q);
   }
   common::HeadAngles head_angles() const override { return inner_.head_angles(); }
+  double wheelbase_m() override { return inner_.wheelbase_m(); }
   void drive(double s, double v) override {
     check();
     inner_.drive(s, v);

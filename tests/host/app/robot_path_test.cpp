@@ -161,6 +161,9 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
     const auto info = fw::ParamTable::find(fw::ParamTable::id_at(k));
     if (info && !info->axis && std::string{info->name} == "heartbeat_timeout_s")
       client.param_set(info->id, headlink::ParamType::float32, std::bit_cast<std::uint32_t>(1.0f));
+    // A base of another size: the host takes the wheelbase from the controller, not a constant.
+    if (info && !info->axis && std::string{info->name} == "wheelbase_m")
+      client.param_set(info->id, headlink::ParamType::float32, std::bit_cast<std::uint32_t>(0.62f));
   }
   LoopingFiles cameras{(dir / "left_%04d.png").string(), (dir / "right_%04d.png").string()};
 
@@ -172,6 +175,7 @@ TEST(RobotPath, PipelineDrivesVergenceHilOverAPty) {
     robot::ClientRobot robot{client, cameras};
     EXPECT_LT(robot.now_s(), 0.1);
     limits = robot.head_limits();
+    EXPECT_EQ(robot.wheelbase_m(), static_cast<double>(0.62f)) << "the node's parameter";
     record = app::run_pipeline(robot, in);  // returns: the run ends by itself
     std::this_thread::sleep_for(100ms);     // the last Odometry after the stop
     odometry = robot.odometry();

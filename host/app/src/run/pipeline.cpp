@@ -44,7 +44,7 @@ topics::Point point(const Eigen::Vector3d& v) {
 }
 
 // The active-vision policy's options from the scenario, the head model and the landmarks.
-active::ActiveMapperOptions mapper_options(const PipelineInputs& in) {
+active::ActiveMapperOptions mapper_options(const PipelineInputs& in, double wheelbase_m) {
   const Scenario& sc = in.scenario;
   active::ActiveMapperOptions o;
   o.name = sc.name;
@@ -69,6 +69,7 @@ active::ActiveMapperOptions mapper_options(const PipelineInputs& in) {
     o.odometry.rotation_noise_per_m_rad = *sc.odometry_rotation_per_m_rad;
   o.head.interocular_m = in.head.geometry.interocular_m;
   o.head.head_height_m = in.head.geometry.head_height_m;
+  o.bicycle.wheelbase_m = wheelbase_m;
   o.seed = in.seed;
   return o;
 }
@@ -83,9 +84,10 @@ class Pipeline {
         bus_(bus),
         sc_(in.scenario),
         period_s_(1.0 / sc_.frame_rate_hz),
+        wheelbase_m_(robot.wheelbase_m()),
         front_(robot, in.head),
-        mapper_(front_, mapper_options(in)),
-        navigator_(in.plan, vehicle_limits()) {
+        mapper_(front_, mapper_options(in, wheelbase_m_)),
+        navigator_(in.plan, vehicle_limits(wheelbase_m_)) {
     front_.publish_to(&bus_);
     front_.notes_to(
         [](const std::string& note) { Console::err().message("run: %s", note.c_str()); });
@@ -190,11 +192,12 @@ class Pipeline {
   }
 
  private:
-  // The base of config/robot/default.yaml: 0.5 m wheelbase, steering switches at +-0.62 rad
-  // (the soft limits sit inside them), a drive that reverses for three-point turns.
-  static nav::VehicleLimits vehicle_limits() {
+  // What the navigator may ask of the base: the robot's own wheelbase; steering inside the
+  // switches of config/robot/default.yaml at +-0.62 rad (the soft limits sit inside them), a
+  // drive that reverses for three-point turns.
+  static nav::VehicleLimits vehicle_limits(double wheelbase_m) {
     nav::VehicleLimits v;
-    v.wheelbase_m = 0.5;
+    v.wheelbase_m = wheelbase_m;
     v.max_steer_rad = 0.55;
     v.max_speed_mps = 0.5;
     v.can_reverse = true;
@@ -331,7 +334,7 @@ class Pipeline {
     if (want_odom || want_tf) {
       const common::GroundPose odometry = robot_.odometry();
       if (want_odom) {
-        const double yaw_rate = speed_mps_ * std::tan(steer_rad_) / vehicle_limits().wheelbase_m;
+        const double yaw_rate = speed_mps_ * std::tan(steer_rad_) / wheelbase_m_;
         bus_.publish(topic::kOdom, topics::odometry_message(stamp, odometry, speed_mps_, yaw_rate));
       }
       if (want_tf)
@@ -400,6 +403,7 @@ class Pipeline {
   topics::Bus& bus_;
   const Scenario& sc_;
   double period_s_;
+  double wheelbase_m_;  // the robot's
   RobotFrontEnd front_;
   active::ActiveMapper mapper_;
   nav::Navigator navigator_;

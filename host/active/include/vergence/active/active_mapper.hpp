@@ -73,7 +73,8 @@ struct ActiveMapperOptions {
   std::function<bool()> stop_requested;
   slam::OdometryOptions odometry;
   slam::HeadOptions head;
-  std::uint64_t seed = 1;  // the prior landmarks' means are drawn from it
+  slam::BicycleOptions bicycle;  // the base, for the lookahead of fixation switching (§V-B)
+  std::uint64_t seed = 1;        // the prior landmarks' means are drawn from it
 };
 
 // What one step measured: the feature searched for (if any) and whether it was found.

@@ -87,6 +87,7 @@ class ClientRobot final : public RobotPort {
   double saccade(const common::HeadAngles& target) override;
   common::HeadAngles head_angles() const override;
   // Throw RobotError when the node refuses (the message names the faults it reported).
+  double wheelbase_m() override;  // the node's parameter, read each time it is asked
   void drive(double steering_rad, double speed_mps) override;
   void stop() override;
   common::GroundPose odometry() const override;

@@ -12,5 +12,7 @@ namespace vergence::robot {
 // The id of the parameter `name` of the axis `axis` ("pan", "elevation", "vergence_left",
 // "vergence_right", "steering", "drive"), or nullopt if the catalogue has no such parameter.
 std::optional<std::uint16_t> head_param_id(std::string_view axis, std::string_view name);
+// The id of the node parameter `name` ("wheelbase_m"), or nullopt.
+std::optional<std::uint16_t> node_param_id(std::string_view name);
 
 }  // namespace vergence::robot

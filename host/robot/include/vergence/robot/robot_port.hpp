@@ -88,6 +88,9 @@ class RobotPort {
   // The head's angles from the latest telemetry.
   virtual common::HeadAngles head_angles() const = 0;
 
+  // The base's wheelbase L (rear drive axle to the steered axle), as the head controller's
+  // odometry has it (its parameter wheelbase_m): the navigator and the filter's lookahead use it.
+  virtual double wheelbase_m() = 0;
   // Base: steering angle (rad, positive left) and drive speed (m/s).
   virtual void drive(double steering_rad, double speed_mps) = 0;
   virtual void stop() = 0;

@@ -46,6 +46,7 @@ class SimRobot final : public robot::RobotPort {
   robot::HeadLimits head_limits() override;
   double saccade(const common::HeadAngles& target) override;
   common::HeadAngles head_angles() const override;
+  double wheelbase_m() override;  // the robot file's (the emulated controller's odometry's)
   void drive(double steering_rad, double speed_mps) override;
   void stop() override;
   common::GroundPose odometry() const override;
