@@ -391,18 +391,7 @@ StereoModel parse_stereo_model_unchecked(const std::string& text, const std::str
 }  // namespace
 
 StereoModel parse_stereo_model(const std::string& text, const std::string& source) {
-  // OpenCV's FileStorage reports malformed content by throwing cv::Exception from reads as well
-  // as from open(): every one of them becomes a VisionError naming the file.
-  try {
-    return parse_stereo_model_unchecked(text, source);
-  } catch (const cv::Exception& e) {
-    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.err + ")");
-  } catch (const VisionError&) {
-    throw;
-  } catch (const std::exception& e) {
-    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
-    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.what() + ")");
-  }
+  return parse_filestorage(source, [&] { return parse_stereo_model_unchecked(text, source); });
 }
 
 StereoModel load_stereo_model(const std::string& path) {

@@ -321,18 +321,7 @@ HeadModel parse_head_model_unchecked(const std::string& text, const std::string&
 }  // namespace
 
 HeadModel parse_head_model(const std::string& text, const std::string& source) {
-  // OpenCV's FileStorage reports malformed content by throwing cv::Exception from reads as well
-  // as from open(): every one of them becomes a VisionError naming the file.
-  try {
-    return parse_head_model_unchecked(text, source);
-  } catch (const cv::Exception& e) {
-    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.err + ")");
-  } catch (const VisionError&) {
-    throw;
-  } catch (const std::exception& e) {
-    // OpenCV's parser lets std::length_error and std::bad_alloc out of hostile sizes.
-    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.what() + ")");
-  }
+  return parse_filestorage(source, [&] { return parse_head_model_unchecked(text, source); });
 }
 
 HeadModel load_head_model(const std::string& path) {

@@ -1,10 +1,13 @@
 // Internal to host/vision: reading an opencv-matrix node of a FileStorage file safely.
 #pragma once
 
+#include <exception>
 #include <initializer_list>
 #include <opencv2/core.hpp>
 #include <string>
 #include <utility>
+
+#include "vergence/vision/error.hpp"
 
 namespace vergence::vision {
 
@@ -15,6 +18,23 @@ namespace vergence::vision {
 // corrupt inputs (found by fuzz_vision_calibration) and lets std::length_error out on others.
 // Throws VisionError naming the source, the line and what is wrong.
 cv::FileStorage open_filestorage_text(const std::string& text, const std::string& source);
+
+// Runs parse() (a reader of FileStorage content) so that whatever OpenCV's parser throws becomes
+// a VisionError naming the file: it reports malformed content by throwing cv::Exception from
+// reads as well as from open(), and lets std::length_error and std::bad_alloc out of hostile
+// sizes.
+template <class Parse>
+auto parse_filestorage(const std::string& source, Parse&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const cv::Exception& e) {
+    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.err + ")");
+  } catch (const VisionError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw VisionError(source + ": malformed OpenCV FileStorage content (" + e.what() + ")");
+  }
+}
 
 // Reads fs[key] as a single-channel matrix of one of `shapes` (rows, cols), converted to
 // CV_64F with finite entries. The node's declared rows, cols, dt and data length are checked
