@@ -44,34 +44,20 @@ RobotFrontEnd::RobotFrontEnd(RobotPort& robot, const vision::HeadModel& head)
 void RobotFrontEnd::capture() {
   last_ = robot_.capture();
   if (bus_ == nullptr) return;
+  // The frame's pixels and joints are the robot's (PortRecorder publishes them); the
+  // calibration they are read with is what this front end knows.
   namespace topic = topics::topic;
   namespace frame = topics::frame;
   const topics::Time stamp = topics::Time::from_seconds(robot_.now_s());
-  if (bus_->wanted(topic::kJointStates)) {
-    topics::JointState j;
-    j.header.stamp = stamp;
-    j.name = {"head_pan", "head_elevation", "head_vergence_left", "head_vergence_right"};
-    j.position = {last_.joints.pan_rad, last_.joints.elevation_rad, last_.joints.vergence_left_rad,
-                  last_.joints.vergence_right_rad};
-    bus_->publish(topic::kJointStates, std::move(j));
-  }
-  const auto camera = [&](std::string_view image_topic, std::string_view info_topic,
-                          std::string_view optical, const cv::Mat& image,
-                          const vision::CameraModel& model) {
-    if (bus_->wanted(image_topic) && !image.empty()) {
-      topics::Image m = image_message(image);
-      m.header = {stamp, std::string{optical}};
-      bus_->publish(image_topic, std::move(m));
-    }
-    if (bus_->wanted(info_topic)) {
-      topics::CameraInfo m = camera_info(model);
-      m.header = {stamp, std::string{optical}};
-      bus_->publish(info_topic, std::move(m));
-    }
+  const auto info = [&](std::string_view info_topic, std::string_view optical, const cv::Mat& image,
+                        const vision::CameraModel& model) {
+    if (image.empty() || !bus_->wanted(info_topic)) return;
+    topics::CameraInfo m = camera_info(model);
+    m.header = {stamp, std::string{optical}};
+    bus_->publish(info_topic, std::move(m));
   };
-  camera(topic::kLeftImage, topic::kLeftInfo, frame::kLeftCameraOptical, last_.left, head_.left);
-  camera(topic::kRightImage, topic::kRightInfo, frame::kRightCameraOptical, last_.right,
-         head_.right);
+  info(topic::kLeftInfo, frame::kLeftCameraOptical, last_.left, head_.left);
+  info(topic::kRightInfo, frame::kRightCameraOptical, last_.right, head_.right);
 }
 
 common::GroundPose RobotFrontEnd::odometry() const {

@@ -39,7 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       [&](auto... tags) { (one(tags), ...); },
       std::tuple<t::PoseWithCovarianceStamped, t::TFMessage, t::Odometry, t::OccupancyGrid,
                  t::Image, t::CameraInfo, t::JointState, t::LaserScan, t::NavSatFix, t::MarkerArray,
-                 t::Log, t::ActiveStep, t::FeatureMap, t::RunInfo, t::RunSummary, t::VehicleStep,
-                 t::MergeStep, t::VehicleSummary>{});
+                 t::Log, t::ActiveStep, t::FeatureMap, t::RunInfo, t::RunSummary, t::PortCall,
+                 t::VehicleStep, t::MergeStep, t::VehicleSummary>{});
   return 0;
 }

@@ -3,6 +3,8 @@
 // of typed messages it publishes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <condition_variable>
 #include <map>
@@ -162,9 +164,15 @@ TEST(PipelineStream, EveryTopicCarriesItsTypeInItsFrameAndTimeOrder) {
   bus.close();
   namespace topic = topics::topic;
   ASSERT_FALSE(all->messages.empty());
-  EXPECT_EQ(all->messages.front().topic, topic::kRunInfo) << "the run is described first";
+  // The run is described first — after the questions it asked its robot to set itself up (its
+  // limits, its wheelbase), which are on /robot/port like every other.
+  const auto first =
+      std::find_if(all->messages.begin(), all->messages.end(),
+                   [](const topics::Message& m) { return m.topic != topic::kRobotPort; });
+  ASSERT_NE(first, all->messages.end());
+  EXPECT_EQ(first->topic, topic::kRunInfo) << "the run is described first";
   EXPECT_EQ(all->messages.back().topic, topic::kRunSummary) << "and summed up last";
-  const auto info = all->messages.front().get<topics::RunInfo>();
+  const auto info = first->get<topics::RunInfo>();
   ASSERT_NE(info, nullptr);
   EXPECT_EQ(info->scenario, "edge");
   ASSERT_EQ(info->waypoints.size(), 1U);

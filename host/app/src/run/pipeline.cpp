@@ -10,6 +10,7 @@
 #include "vergence/active/active_mapper.hpp"
 #include "vergence/app/console.hpp"
 #include "vergence/report/collector.hpp"
+#include "vergence/robot/port_log.hpp"
 #include "vergence/robot/robot_front_end.hpp"
 #include "vergence/topics/convert.hpp"
 #include "vergence/topics/names.hpp"
@@ -79,13 +80,14 @@ active::ActiveMapperOptions mapper_options(const PipelineInputs& in, double whee
 class Pipeline {
  public:
   Pipeline(RobotPort& robot, const PipelineInputs& in, topics::Bus& bus)
-      : robot_(robot),
+      : port_(robot, bus),
+        robot_(port_),
         in_(in),
         bus_(bus),
         sc_(in.scenario),
         period_s_(1.0 / sc_.frame_rate_hz),
-        wheelbase_m_(robot.wheelbase_m()),
-        front_(robot, in.head),
+        wheelbase_m_(robot_.wheelbase_m()),
+        front_(robot_, in.head),
         mapper_(front_, mapper_options(in, wheelbase_m_)),
         navigator_(in.plan, vehicle_limits(wheelbase_m_)) {
     front_.publish_to(&bus_);
@@ -330,17 +332,16 @@ class Pipeline {
       s.visible_volumes.push_back(volume);
     }
     if (bus_.wanted(topic::kSlamPose)) bus_.publish(topic::kSlamPose, topics::pose_message(s));
-    const bool want_odom = bus_.wanted(topic::kOdom), want_tf = bus_.wanted(topic::kTf);
-    if (want_odom || want_tf) {
-      const common::GroundPose odometry = robot_.odometry();
-      if (want_odom) {
-        const double yaw_rate = speed_mps_ * std::tan(steer_rad_) / wheelbase_m_;
-        bus_.publish(topic::kOdom, topics::odometry_message(stamp, odometry, speed_mps_, yaw_rate));
-      }
-      if (want_tf)
-        bus_.publish(topic::kTf,
-                     topics::ground_transforms(stamp, topics::from_message(s.estimate), odometry));
+    // Asked whoever listens: what the pipeline asks of its robot must not depend on the sinks
+    // (a replay answers the recorded calls in their order).
+    const common::GroundPose odometry = robot_.odometry();
+    if (bus_.wanted(topic::kOdom)) {
+      const double yaw_rate = speed_mps_ * std::tan(steer_rad_) / wheelbase_m_;
+      bus_.publish(topic::kOdom, topics::odometry_message(stamp, odometry, speed_mps_, yaw_rate));
     }
+    if (bus_.wanted(topic::kTf))
+      bus_.publish(topic::kTf,
+                   topics::ground_transforms(stamp, topics::from_message(s.estimate), odometry));
     bus_.publish(topic::kSlamStep, std::move(s));
   }
 
@@ -398,6 +399,9 @@ class Pipeline {
     in_.progress(p);
   }
 
+  // Everything the run asks of its robot goes through port_, which publishes the calls and
+  // their answers (/robot/port) and the frames: a recording of them can stand in for the robot.
+  robot::PortRecorder port_;
   RobotPort& robot_;
   const PipelineInputs& in_;
   topics::Bus& bus_;

@@ -25,9 +25,9 @@ class RobotFrontEnd : public active::FrontEnd {
   // Reads the head's limits from the robot once (its parameters).
   RobotFrontEnd(RobotPort& robot, const vision::HeadModel& head);
 
-  // Every captured frame goes onto the bus too, for the sinks that want it (topics/names.hpp):
-  // both images (their own copies) with their camera_info, and the head's joint states at the
-  // exposure.
+  // Every captured frame's camera_info goes onto the bus too, for the sinks that want it (the
+  // calibration this front end reads the images with; the images and the joints are the robot's,
+  // published by a PortRecorder between the front end and the robot).
   void publish_to(topics::Bus* bus) { bus_ = bus; }
   // Where the notes of the front end go ("saccade refused at t = 1.20 s: ..."): the run's
   // console. Unset: a line "run: NOTE" on stderr.

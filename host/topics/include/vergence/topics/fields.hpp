@@ -298,6 +298,16 @@ VERGENCE_TOPICS_FIELDS(RunSummary) {
   f("metric_values", m.metric_values);
 }
 
+VERGENCE_TOPICS_FIELDS(PortCall) {
+  f("header", m.header);
+  f("seq", m.seq);
+  f("call", m.call);
+  f("args", m.args);
+  f("result", m.result);
+  f("outcome", m.outcome);
+  f("text", m.text);
+  f("error_args", m.error_args);
+}
 VERGENCE_TOPICS_FIELDS(VehicleStep) {
   f("header", m.header);
   f("t_s", m.t_s);

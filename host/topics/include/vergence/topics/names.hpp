@@ -27,11 +27,14 @@ inline constexpr std::string_view kLeftImage = "/camera/left/image_raw";     // 
 inline constexpr std::string_view kRightImage = "/camera/right/image_raw";   // Image
 inline constexpr std::string_view kLeftInfo = "/camera/left/camera_info";    // CameraInfo
 inline constexpr std::string_view kRightInfo = "/camera/right/camera_info";  // CameraInfo
+inline constexpr std::string_view kRobotPort = "/robot/port";                // PortCall
+inline constexpr std::string_view kSurveyImage = "/robot/survey_image";      // Image
 
 // Every topic of `vergence run` (docs/topics.md has a row for each; a test checks it).
-inline constexpr std::array kAll{kRunInfo,   kRunSummary,    kLog,      kSlamStep, kSlamFeatures,
-                                 kSlamPose,  kSlamLandmarks, kTf,       kOdom,     kJointStates,
-                                 kLeftImage, kRightImage,    kLeftInfo, kRightInfo};
+inline constexpr std::array kAll{kRunInfo,      kRunSummary,  kLog,           kSlamStep,
+                                 kSlamFeatures, kSlamPose,    kSlamLandmarks, kTf,
+                                 kOdom,         kJointStates, kLeftImage,     kRightImage,
+                                 kLeftInfo,     kRightInfo,   kRobotPort,     kSurveyImage};
 }  // namespace topic
 
 namespace frame {

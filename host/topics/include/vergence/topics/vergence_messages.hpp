@@ -95,6 +95,37 @@ struct NamedPoint2 {
   double z_m = 0.0;
 };
 
+// One call the pipeline made of its robot (robot::RobotPort) and what the robot answered, topic
+// /robot/port, in call order: everything the run learnt from its robot, so that a recording can
+// stand in for the robot (robot::ReplayRobot) and a replay with the same code and options makes
+// the same calls and gets the same answers. The numbers are the port's own doubles, exactly.
+// A capture's pixels are the next /camera/left/image_raw and /camera/right/image_raw; a survey's
+// image the next /robot/survey_image.
+struct PortCall {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/PortCall";
+  // What was called (the RobotPort member of that name).
+  static constexpr std::uint8_t kNow = 0, kWaitUntil = 1, kHeadLimits = 2, kSaccade = 3,
+                                kHeadAngles = 4, kWheelbase = 5, kDrive = 6, kStop = 7,
+                                kOdometry = 8, kCapture = 9, kTruePose = 10, kTruePointAtLeft = 11,
+                                kSurveyedLeftImage = 12, kDescribe = 13;
+  // How it ended: with its result, or with one of the exceptions that end a run, or another.
+  static constexpr std::uint8_t kReturned = 0, kEmergencyStop = 1, kCamerasEnded = 2, kLinkLost = 3,
+                                kHeadFaulted = 4, kOtherError = 5;
+  Header header;  // the robot's time as the pipeline last learnt it (now_s, wait_until)
+  std::uint64_t seq = 0;
+  std::uint8_t call = 0;
+  std::vector<double> args;
+  // now_s: t. head_limits: pan v, a, elevation v, a, vergence v, a, servo rate. saccade: its
+  // duration. head_angles, capture's joints: pan, elevation, vergence left, right. odometry,
+  // true_pose: x, z, φ. capture: time_s, the four joints, joints_latched (0/1), left and right
+  // present (0/1). true_point_at_left: x, y, z. An optional's absence is an empty result.
+  std::vector<double> result;
+  std::uint8_t outcome = kReturned;
+  std::string text;  // describe()'s answer, or the exception's message
+  // LinkLost: at_s, silent_s; HeadFaulted: at_s.
+  std::vector<double> error_args;
+};
+
 // --- the cooperative grid vehicles (Li & Nashashibi), under the vehicle's name -----------------
 // Poses are the grid library's (X forward, Y left, θ counter-clockwise), as geometry_msgs/Pose2D.
 
