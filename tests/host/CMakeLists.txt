@@ -1,2 +1,2 @@
-vergence_add_subdirectories(common topics link gpio vision slam active grid nav coop report scenario
-                            robot app sim)
+vergence_add_subdirectories(common topics record link gpio vision slam active grid nav coop report
+                            scenario robot app sim)
