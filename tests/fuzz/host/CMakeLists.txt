@@ -16,6 +16,8 @@ if(TARGET vergence_gpio)
 endif()
 # topics: CDR, as a recording or a ROS 2 peer hands it over, for every published type.
 vergence_add_fuzzer(fuzz_topics_cdr SOURCES fuzz_topics_cdr.cpp LIBS vergence::topics)
+# record (issue 18): MCAP files, complete, truncated or damaged.
+vergence_add_fuzzer(fuzz_record_reader SOURCES fuzz_record_reader.cpp LIBS vergence::record)
 # nav (issue #9): plans of waypoints and obstacle rules.
 vergence_add_fuzzer(fuzz_nav_plan SOURCES fuzz_nav_plan.cpp LIBS vergence::nav)
 # active (issue 17): the prior-knowledge file, the `landmarks:` of a world file.
