@@ -2,10 +2,12 @@
 # bench) so that `ctest -L <label>` runs one kind.
 include(GoogleTest)
 
-# vergence_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [ENVIRONMENT ...])
-# One GoogleTest executable; each TEST becomes a ctest entry with the given labels (default unit).
+# vergence_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [ENVIRONMENT ...]
+#                    [PREFIX p])
+# One GoogleTest executable; each TEST becomes a ctest entry with the given labels (default unit),
+# named PREFIX followed by Suite.Test (`PREFIX record.` lets `ctest -R record` pick a library's).
 function(vergence_add_gtest name)
-  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS;ENVIRONMENT" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT;PREFIX" "SOURCES;LIBS;LABELS;ENVIRONMENT" ${ARGN})
   if(VERGENCE_FUZZ)
     return()
   endif()
@@ -24,7 +26,7 @@ function(vergence_add_gtest name)
   if(T_ENVIRONMENT)
     set(env_property ENVIRONMENT "${T_ENVIRONMENT}")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${T_PREFIX}"
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} ${env_property})
 endfunction()
 

@@ -4,7 +4,7 @@
 # the files read by readers we did not write (@mcap/core, @foxglove/rosmsg2-serialization).
 vergence_add_gtest(record_test
   SOURCES writer_reader_test.cpp truncation_test.cpp hand_built_test.cpp topic_writer_test.cpp
-  LIBS vergence::record vergence::topics)
+  LIBS vergence::record vergence::topics PREFIX record.)
 # Readers we did not write, from the lock file in tests/js (scripts/setup installs them).
 vergence_add_gtest(record_external_test SOURCES external_readers_test.cpp
-  LIBS vergence::record vergence::topics nlohmann_json::nlohmann_json TIMEOUT 300)
+  LIBS vergence::record vergence::topics nlohmann_json::nlohmann_json TIMEOUT 300 PREFIX record.)
