@@ -46,7 +46,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   vergence::record::ReaderOptions options;
-  options.max_chunk_bytes = 64u << 20;  // a chunk that claims more is refused, not allocated
+  // A chunk that claims more is refused, not allocated; many overlapping chunks held at once
+  // stay within the fuzzer's memory limit.
+  options.max_chunk_bytes = 4u << 20;
   try {
     const vergence::record::Reader r{scratch_file(), options};
     try {
