@@ -32,6 +32,39 @@ std::map<std::string, fs::path>& outputs() {
   return dirs;
 }
 
+// The run's recording (run.mcap) read by readers we did not write: @mcap/core through its index
+// with every CRC checked, every message of every channel decoded by @foxglove/rosmsg2-
+// serialization with the schema the file carries (tests/js/check_mcap.mjs). It holds what a
+// replay needs (the robot's calls and both cameras' frames) and a step for every line of the
+// estimated trajectory. Removed after (it is the largest output by far).
+void expect_recording_reads_back(const fs::path& out) {
+  const fs::path js = fs::path{VERGENCE_SOURCE_DIR} / "tests" / "js";
+  ASSERT_TRUE(fs::exists(js / "node_modules" / "@mcap" / "core"))
+      << "run scripts/setup (npm ci in tests/js)";
+  const fs::path result = out / "run.mcap.json";
+  const std::string cmd = "node '" + (js / "check_mcap.mjs").string() + "' --out '" +
+                          result.string() + "' '" + (out / "run.mcap").string() + "' > '" +
+                          out.string() + ".node.log' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << " (log: " << out.string() << ".node.log)";
+  std::ifstream in{result};
+  const nlohmann::json files = nlohmann::json::parse(in);
+  ASSERT_EQ(files.size(), 1U);
+  const nlohmann::json& channels = files[0]["channels"];
+  for (const char* topic :
+       {"/robot/port", "/camera/left/image_raw", "/camera/right/image_raw", "/joint_states",
+        "/slam/step", "/slam/pose", "/tf", "/odom", "/run/info", "/run/summary", "/slam/landmarks"})
+    EXPECT_TRUE(channels.contains(topic)) << topic;
+  std::ifstream tum{out / "trajectory_est.tum"};
+  std::size_t lines = 0;
+  for (std::string line; std::getline(tum, line);)
+    if (!line.empty() && line[0] != '#') ++lines;
+  if (channels.contains("/slam/step")) {
+    EXPECT_EQ(channels["/slam/step"]["count"].get<std::size_t>(), lines)
+        << "a recorded step for every estimated pose";
+  }
+  if (!::testing::Test::HasFailure()) fs::remove(out / "run.mcap");
+}
+
 // Runs one scenario (once per test binary) and returns its metrics.json.
 const nlohmann::json& run(const std::string& scenario) {
   static std::map<std::string, nlohmann::json> cache;
@@ -50,6 +83,7 @@ const nlohmann::json& run(const std::string& scenario) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   // Behaviour unchanged: every estimate-derived value as the reference run had it.
   vergence::test::expect_matches_reference(scenario, j);
+  expect_recording_reads_back(out);
   return cache[scenario] = j;
 }
 

@@ -24,6 +24,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,7 @@
 #include "vergence/app/link_options.hpp"
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/nav/navigator.hpp"
+#include "vergence/record/recorder.hpp"
 #include "vergence/report/report.hpp"
 #include "vergence/robot/client_robot.hpp"
 #include "vergence/robot/estop_guard.hpp"
@@ -71,6 +73,8 @@ struct RunArgs {
   std::string gpio_file;              // robot: the GPIO lines (the e-stop input)
   std::string head_geometry;          // the host's head model; default: the scenario's
   std::string on_link_loss = "stop";  // robot: "stop" (exit 3) or "pause" (wait, go on)
+  std::string record;                 // the recording; default OUT/run.mcap
+  bool no_record = false;
   // Cooperative-grid scenarios: set by the parent for its two vehicle processes.
   std::string vehicle;
   std::uint32_t dds_domain = 0;
@@ -78,6 +82,9 @@ struct RunArgs {
 };
 
 extern "C" char** environ;
+
+// The recorder's queue (messages): a few seconds of a simulated run's frames at full speed.
+constexpr std::size_t kRecorderQueue = 4096;
 
 // --out is a folder the run can write into, or one that can be created: checked before the run
 // starts, so that minutes of a run are not lost to a typo at the end. Nothing is left behind:
@@ -314,8 +321,9 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
 }
 
 // The simulated robot: the scenario's plant, head rig and world.
-vergence::report::RunRecord run_simulated(const RunArgs& a, const vergence::scenario::Scenario& sc,
-                                          vergence::app::PipelineInputs& in) {
+vergence::report::RunRecord run_simulated(
+    const RunArgs& a, const vergence::scenario::Scenario& sc, vergence::app::PipelineInputs& in,
+    const std::function<void(vergence::topics::Bus&)>& sinks) {
   namespace app = vergence::app;
   namespace sim = vergence::sim;
   sim::SimRobotOptions so;
@@ -330,7 +338,7 @@ vergence::report::RunRecord run_simulated(const RunArgs& a, const vergence::scen
     robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
   std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
   in.landmarks = sim::scene_landmarks(robot.scene());
-  vergence::report::RunRecord record = app::run_pipeline(robot, in);
+  vergence::report::RunRecord record = app::run_pipeline(robot, in, sinks);
   // The plan view of the scene for the report: every vertical surface (walls, doors, box sides)
   // as its footprint on the ground.
   for (const auto& q : robot.scene().quads) {
@@ -356,14 +364,16 @@ void run_cooperative(const RunArgs&, const std::filesystem::path& file) {
 }
 
 vergence::report::RunRecord run_simulated(const RunArgs&, const vergence::scenario::Scenario& sc,
-                                          vergence::app::PipelineInputs&) {
+                                          vergence::app::PipelineInputs&,
+                                          const std::function<void(vergence::topics::Bus&)>&) {
   no_simulator("scenario " + sc.name + " in simulation (no --can, --usb or --serial given)");
 }
 #endif
 
 // A robot: the head controller behind the link options, the cameras from VideoCapture.
 vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::scenario::Scenario& sc,
-                                         vergence::app::PipelineInputs& in) {
+                                         vergence::app::PipelineInputs& in,
+                                         const std::function<void(vergence::topics::Bus&)>& sinks) {
   namespace app = vergence::app;
   // The prior knowledge: the landmarks of the scenario's world file (nothing is rendered).
   try {
@@ -404,7 +414,7 @@ vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::scena
     if (sc.set_head_limits)
       robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
     std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
-    vergence::report::RunRecord record = app::run_pipeline(robot, in);
+    vergence::report::RunRecord record = app::run_pipeline(robot, in, sinks);
     const vergence::robot::ClientRobotStats st = robot.stats();
     std::fprintf(stderr,
                  "run: %llu saccades (%llu refused), %llu frames (%llu with latched head angles), "
@@ -522,9 +532,30 @@ void run(const RunArgs& a) {
       console.status(line);
     };
   }
+  // The recording (docs/recording.md): opened before the run, so that a file that cannot be
+  // written stops it here; fed from a queue, so that a slow disk never slows the robot.
+  std::shared_ptr<vergence::record::Recorder> recorder;
+  if (!a.no_record) {
+    const std::filesystem::path file = a.record.empty() ? std::filesystem::path{out} / "run.mcap"
+                                                        : std::filesystem::path{a.record};
+    try {
+      std::filesystem::create_directories(std::filesystem::path{out});
+      if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+      recorder = std::make_shared<vergence::record::Recorder>(file);
+    } catch (const std::exception& e) {
+      throw vergence::app::usage_error(std::string{"--record: "} + e.what());
+    }
+  }
+  const auto sinks = [&recorder](vergence::topics::Bus& bus) {
+    if (recorder) bus.attach_queued(recorder, kRecorderQueue);
+  };
   vergence::report::RunRecord record =
-      on_robot ? run_on_robot(a, sc, in) : run_simulated(a, sc, in);
+      on_robot ? run_on_robot(a, sc, in, sinks) : run_simulated(a, sc, in, sinks);
   console.end_status();
+  if (recorder && recorder->complete())
+    std::fprintf(stderr, "run: recorded %llu messages in %s\n",
+                 static_cast<unsigned long long>(recorder->messages()),
+                 recorder->path().string().c_str());
   const int stop_signal = g_stop_signal;
   if (stop_signal != 0) record.interrupted_by = signal_name(stop_signal);
   for (const auto& [name, value] : record.extra_metrics)
@@ -602,6 +633,9 @@ const vergence::app::CommandRegistration reg{
                     "max_sim_time_s")
           ->check(vergence::app::positive_number());
       c->add_flag("--quiet", args->quiet, "no progress line");
+      c->add_option("--record", args->record,
+                    "the recording of the run (MCAP, docs/recording.md; default OUT/run.mcap)");
+      c->add_flag("--no-record", args->no_record, "no recording")->excludes("--record");
       vergence::app::add_link_options(c, args->link);
       for (auto* o : c->get_options()) {
         const std::string name = o->get_name();

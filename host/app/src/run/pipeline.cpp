@@ -425,11 +425,29 @@ void run_pipeline(RobotPort& robot, const PipelineInputs& inputs, topics::Bus& b
 }
 
 report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs) {
+  return run_pipeline(robot, inputs, [](topics::Bus&) {});
+}
+
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach) {
   topics::Bus bus;
   auto collector = std::make_shared<report::RunCollector>();
   bus.attach_inline(collector);
-  run_pipeline(robot, inputs, bus);
+  attach(bus);
+  try {
+    run_pipeline(robot, inputs, bus);
+  } catch (...) {
+    bus.close();  // the queued sinks end (a recording is closed with what it has)
+    throw;
+  }
   bus.close();
+  for (const topics::SinkStats& s : bus.stats()) {
+    if (s.dropped > 0)
+      Console::err().message("run: %s dropped %llu messages: it could not keep up", s.name.c_str(),
+                             static_cast<unsigned long long>(s.dropped));
+    if (!s.error.empty())
+      Console::err().message("run: %s failed: %s", s.name.c_str(), s.error.c_str());
+  }
   return collector->take();
 }
 

@@ -65,4 +65,10 @@ void run_pipeline(RobotPort& robot, const PipelineInputs& inputs, topics::Bus& b
 // The same, with a report::RunCollector attached inline: returns the record of the run.
 report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs);
 
+// The same, `attach` adding the run's other sinks (the recorder) before it starts. After the
+// run the bus is closed (what queued sinks still hold is delivered); a sink that dropped
+// messages or failed is said on the console ("run: recorder (...) dropped 12 messages ...").
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach);
+
 }  // namespace vergence::app
