@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -193,3 +194,38 @@ TEST(System, ObstaclesArePassedOnTheRequiredSide) {
 }
 
 }  // namespace
+
+// Issue 18: `vergence replay` of a run's recording, with no robot and no emulator, is that run:
+// every estimate-derived number of metrics.json, the estimated trajectory and the map, byte for
+// byte; only the wall-clock figures differ.
+TEST(System, ReplayOfCorridorRoundTripIsTheRunBitForBit) {
+  const fs::path dir = out_dir("replay");
+  fs::remove_all(dir);
+  const std::string run_cmd = std::string{VERGENCE_EXE} +
+                              " run --quiet --seed 1 --scenario corridor-round-trip --out " +
+                              (dir / "run").string() + " > " + dir.string() + "-run.log 2>&1";
+  ASSERT_EQ(std::system(run_cmd.c_str()), 0) << run_cmd;
+  const std::string replay_cmd = std::string{VERGENCE_EXE} + " replay --quiet --no-record " +
+                                 (dir / "run" / "run.mcap").string() + " --out " +
+                                 (dir / "replay").string() + " > " + dir.string() +
+                                 "-replay.log 2>&1";
+  ASSERT_EQ(std::system(replay_cmd.c_str()), 0) << replay_cmd << " (log: " << dir << "-replay.log)";
+  const auto slurp = [](const fs::path& p) {
+    std::ifstream in{p, std::ios::binary};
+    return std::string{std::istreambuf_iterator<char>{in}, std::istreambuf_iterator<char>{}};
+  };
+  std::ifstream a_in{dir / "run" / "metrics.json"}, b_in{dir / "replay" / "metrics.json"};
+  nlohmann::json a = nlohmann::json::parse(a_in), b = nlohmann::json::parse(b_in);
+  for (auto* j : {&a, &b}) {
+    j->erase("wall_time_s");
+    j->erase("real_time_factor");
+  }
+  EXPECT_EQ(a, b) << "metrics.json of the run and of its replay";
+  EXPECT_GT(a["measurements"].get<int>(), 200);
+  for (const char* f : {"trajectory_est.tum", "trajectory_gt.tum", "map.yaml"})
+    EXPECT_EQ(slurp(dir / "run" / f), slurp(dir / "replay" / f)) << f;
+  EXPECT_NE(
+      slurp(fs::path{dir.string() + "-replay.log"}).find("every robot call answered as recorded"),
+      std::string::npos);
+  if (!HasFailure()) fs::remove_all(dir);
+}

@@ -542,6 +542,16 @@ void run(const RunArgs& a) {
       std::filesystem::create_directories(std::filesystem::path{out});
       if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
       recorder = std::make_shared<vergence::record::Recorder>(file);
+      // What `vergence replay` needs to ask the pipeline what this run asked it.
+      char max_time[32];
+      std::snprintf(max_time, sizeof max_time, "%.17g", sc.max_sim_time_s);
+      recorder->add_metadata(
+          "vergence.run",
+          {{"scenario", sc.file.string()},
+           {"seed", std::to_string(a.seed)},
+           {"max_sim_time_s", max_time},
+           {"head_geometry", a.head_geometry.empty() ? sc.head_geometry.string() : a.head_geometry},
+           {"robot", on_robot ? "robot" : "simulation"}});
     } catch (const std::exception& e) {
       throw vergence::app::usage_error(std::string{"--record: "} + e.what());
     }

@@ -112,6 +112,38 @@ TEST_F(RecordCli, InfoOnAFileThatIsNoRecordingNamesIt) {
   EXPECT_NE(missing.err.find("missing.mcap"), std::string::npos) << missing.err;
 }
 
+TEST_F(RecordCli, AReplayOfAShortRunIsItAndAChangedOneSaysWhereItLeftTheRecording) {
+  const auto run = vergence("run --quiet --scenario corridor-round-trip --duration 2 --out " +
+                            (dir_ / "out").string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string file = (dir_ / "out" / "run.mcap").string();
+  const auto same = vergence("replay --quiet " + file + " --out " + (dir_ / "same").string());
+  ASSERT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_NE(same.out.find("every robot call answered as recorded"), std::string::npos) << same.out;
+  EXPECT_EQ(testing_cli::slurp(dir_ / "out" / "trajectory_est.tum"),
+            testing_cli::slurp(dir_ / "same" / "trajectory_est.tum"));
+  EXPECT_TRUE(fs::exists(dir_ / "same" / "run.mcap")) << "a replay is recorded too";
+  // The scenario given again, at its own length: the replay runs past the recording's 2 s.
+  const auto longer =
+      vergence("replay --quiet --no-record " + file + " --scenario corridor-round-trip --out " +
+               (dir_ / "longer").string());
+  ASSERT_EQ(longer.exit_code, 0) << longer.err;
+  EXPECT_NE(longer.err.find("the replay left the recording at robot call"), std::string::npos)
+      << longer.err;
+  EXPECT_NE(longer.out.find("left the recording: answered by time from there"), std::string::npos)
+      << longer.out;
+  EXPECT_TRUE(fs::exists(dir_ / "longer" / "metrics.json"));
+}
+
+TEST_F(RecordCli, AReplayOfAFileThatHoldsNoRunIsRefusedByName) {
+  std::ofstream{dir_ / "junk.mcap"} << "junk";
+  const auto junk =
+      vergence("replay " + (dir_ / "junk.mcap").string() + " --out " + (dir_ / "o").string());
+  EXPECT_EQ(junk.exit_code, 2) << junk.err;
+  EXPECT_NE(junk.err.find("junk.mcap"), std::string::npos) << junk.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "metrics.json"));
+}
+
 }  // namespace
 
 #endif  // VERGENCE_EXE

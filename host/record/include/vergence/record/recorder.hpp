@@ -26,6 +26,9 @@ class Recorder final : public topics::Sink {
   // Writes the last chunk, the indexes and the footer. RecordError naming the file on failure.
   void close() override;
 
+  // A Metadata record (what the run was asked to do, for a replay).
+  void add_metadata(const std::string& name, const Metadata& metadata);
+
   const std::filesystem::path& path() const { return writer_.path(); }
   std::uint64_t messages() const;
   // The file was closed without an error: it has its summary and footer.

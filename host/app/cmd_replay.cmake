@@ -1,0 +1,3 @@
+# `vergence replay`: a recorded run again from its recording, no robot, no emulator (issue 18).
+target_sources(vergence PRIVATE ${CMAKE_CURRENT_LIST_DIR}/src/cmd_replay.cpp)
+target_link_libraries(vergence PRIVATE vergence::app_run vergence::record)
