@@ -532,14 +532,16 @@ void run(const RunArgs& a) {
       console.status(line);
     };
   }
-  // The recording (docs/recording.md): opened before the run, so that a file that cannot be
-  // written stops it here; fed from a queue, so that a slow disk never slows the robot.
+  // The recording (docs/recording.md), fed from a queue so that a slow disk never slows the
+  // robot. It is created when the robot is there and the run is about to start: a robot that
+  // cannot be reached leaves nothing behind, and a file that cannot be written stops the run
+  // before its first step (exit 2).
   std::shared_ptr<vergence::record::Recorder> recorder;
-  if (!a.no_record) {
+  const auto sinks = [&](vergence::topics::Bus& bus) {
+    if (a.no_record) return;
     const std::filesystem::path file = a.record.empty() ? std::filesystem::path{out} / "run.mcap"
                                                         : std::filesystem::path{a.record};
     try {
-      std::filesystem::create_directories(std::filesystem::path{out});
       if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
       recorder = std::make_shared<vergence::record::Recorder>(file);
       // What `vergence replay` needs to ask the pipeline what this run asked it.
@@ -555,9 +557,7 @@ void run(const RunArgs& a) {
     } catch (const std::exception& e) {
       throw vergence::app::usage_error(std::string{"--record: "} + e.what());
     }
-  }
-  const auto sinks = [&recorder](vergence::topics::Bus& bus) {
-    if (recorder) bus.attach_queued(recorder, kRecorderQueue);
+    bus.attach_queued(recorder, kRecorderQueue);
   };
   vergence::report::RunRecord record =
       on_robot ? run_on_robot(a, sc, in, sinks) : run_simulated(a, sc, in, sinks);
