@@ -13,11 +13,18 @@
 // Measured, never asserted.
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
 #include <chrono>
 #include <ctime>
+#include <filesystem>
+#include <memory>
 #include <string>
 
 #include "vergence/app/run/pipeline.hpp"
+#include "vergence/record/reader.hpp"
+#include "vergence/record/recorder.hpp"
+#include "vergence/record/stream_reader.hpp"
+#include "vergence/robot/port_log.hpp"
 #include "vergence/scenario/scenario.hpp"
 #include "vergence/sim/sim_robot.hpp"
 #include "vergence/sim/world_files.hpp"
@@ -41,16 +48,38 @@ struct RunSummary {
   double fixation_switches = 0.0;
 };
 
-// One simulated run of a scenario as `vergence run --scenario NAME --seed 1 --quiet` does it.
-RunSummary run_scenario(const std::string& name) {
+// Where the recorded run goes (and the replay reads it from).
+std::filesystem::path recording_file() {
+  return std::filesystem::temp_directory_path() /
+         ("vergence-bench-run-" + std::to_string(::getpid()) + ".mcap");
+}
+
+vergence::scenario::CheckedScenario checked_scenario(const std::string& name) {
   const std::string config = VERGENCE_SOURCE_DIR "/config";
-  vergence::scenario::CheckedScenario checked =
-      vergence::scenario::load_checked_scenario(vergence::scenario::resolve_scenario(name, config));
+  return vergence::scenario::load_checked_scenario(
+      vergence::scenario::resolve_scenario(name, config));
+}
+
+app::PipelineInputs inputs_of(const vergence::scenario::CheckedScenario& checked) {
   app::PipelineInputs in;
   in.scenario = checked.scenario;
   in.plan = checked.plan;
   in.head = vergence::vision::load_head_model(checked.scenario.head_geometry.string());
   in.seed = 1;
+  return in;
+}
+
+RunSummary summary_of(const vergence::report::RunRecord& record) {
+  return {record.sim_time_s, static_cast<double>(record.measurements),
+          static_cast<double>(record.features_initialised),
+          static_cast<double>(record.fixation_switches)};
+}
+
+// One simulated run of a scenario as `vergence run --scenario NAME --seed 1 --quiet` does it;
+// `record` as `vergence run` records it (a queued Recorder), or with --no-record.
+RunSummary run_scenario(const std::string& name, bool record = false) {
+  const vergence::scenario::CheckedScenario checked = checked_scenario(name);
+  app::PipelineInputs in = inputs_of(checked);
   vergence::sim::SimRobotOptions so;
   so.robot_file = checked.scenario.robot;
   so.head_geometry_file = checked.scenario.head_geometry;
@@ -62,13 +91,29 @@ RunSummary run_scenario(const std::string& name) {
     robot.set_head_limits(checked.scenario.head_max_velocity_rad_s,
                           checked.scenario.head_max_accel_rad_s2);
   in.landmarks = vergence::sim::scene_landmarks(robot.scene());
-  const auto record = app::run_pipeline(robot, in);
-  return {record.sim_time_s, static_cast<double>(record.measurements),
-          static_cast<double>(record.features_initialised),
-          static_cast<double>(record.fixation_switches)};
+  std::shared_ptr<vergence::record::Recorder> recorder;
+  if (record) recorder = std::make_shared<vergence::record::Recorder>(recording_file());
+  return summary_of(app::run_pipeline(robot, in, [&recorder](vergence::topics::Bus& bus) {
+    if (recorder) bus.attach_queued(recorder, 4096);
+  }));
 }
 
-void BM_CorridorRoundTrip(benchmark::State& state) {
+// `vergence replay` of that recording: the file read into the robot's log, and the pipeline
+// run on it (the scenario's landmarks from its world file, as the replay command has them).
+RunSummary replay_recording(const std::string& name) {
+  const vergence::scenario::CheckedScenario checked = checked_scenario(name);
+  app::PipelineInputs in = inputs_of(checked);
+  in.landmarks = checked.landmarks;
+  vergence::robot::PortLog log;
+  const vergence::record::Reader reader{recording_file()};
+  (void)vergence::record::read_stream(reader, {},
+                                      [&log](const vergence::topics::Message& m) { log.add(m); });
+  vergence::robot::ReplayRobot robot{std::move(log)};
+  return summary_of(app::run_pipeline(robot, in));
+}
+
+template <class Run>
+void measure(benchmark::State& state, Run&& run) {
   double sim_s = 0.0;
   double wall_s = 0.0;
   double cpu_s = 0.0;
@@ -76,7 +121,7 @@ void BM_CorridorRoundTrip(benchmark::State& state) {
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_s();
-    last = run_scenario("corridor-round-trip");
+    last = run();
     cpu_s += process_cpu_s() - cpu_start;
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -91,7 +136,28 @@ void BM_CorridorRoundTrip(benchmark::State& state) {
   state.counters["features"] = last.features;
   state.counters["fixation_switches"] = last.fixation_switches;
 }
+
+void BM_CorridorRoundTrip(benchmark::State& state) {
+  measure(state, [] { return run_scenario("corridor-round-trip"); });
+}
 BENCHMARK(BM_CorridorRoundTrip)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+// The same run recorded (issue 18: recording may cost at most 10 % of the wall time; compare
+// real_time_factor with BM_CorridorRoundTrip's of the same run of this binary).
+void BM_CorridorRoundTripRecorded(benchmark::State& state) {
+  measure(state, [] { return run_scenario("corridor-round-trip", true); });
+  std::error_code ec;
+  state.counters["recording_mib"] =
+      static_cast<double>(std::filesystem::file_size(recording_file(), ec)) / (1024.0 * 1024.0);
+}
+BENCHMARK(BM_CorridorRoundTripRecorded)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+// Its replay from the file (issue 18: at least 5x real time), reading the file included.
+void BM_CorridorRoundTripReplay(benchmark::State& state) {
+  measure(state, [] { return replay_recording("corridor-round-trip"); });
+  std::filesystem::remove(recording_file());
+}
+BENCHMARK(BM_CorridorRoundTripReplay)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
 }  // namespace
 BENCHMARK_MAIN();
