@@ -1,17 +1,27 @@
 // `vergence record info FILE`: what a recording holds (docs/recording.md) — like `mcap info`:
 // its channels with their types, message counts and rates, its duration, its chunks'
 // compression and size, and, for a file that was cut short, what was recovered and what lost.
+// `vergence record export FILE --topic T --out PATH`: one topic in the format its tools read —
+// poses as a TUM trajectory, images as a PNG sequence, a grid as map_server PGM + YAML, joint
+// states as CSV.
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "vergence/app/command.hpp"
+#include "vergence/grid/map_io.hpp"
 #include "vergence/record/error.hpp"
 #include "vergence/record/reader.hpp"
+#include "vergence/record/stream_reader.hpp"
 
 namespace {
 
@@ -122,10 +132,135 @@ void record_info(const InfoArgs& a) {
                 c["encoding"].get<std::string>().c_str());
 }
 
+struct ExportArgs {
+  std::string file;
+  std::string topic;
+  std::string out;
+};
+
+namespace topics = vergence::topics;
+
+void write_tum_line(std::ofstream& f, const topics::Time& t, const topics::Pose& p) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%.9f %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", t.seconds(),
+                p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y,
+                p.orientation.z, p.orientation.w);
+  f << line;
+}
+
+void record_export(const ExportArgs& a) {
+  std::unique_ptr<record::Reader> reader;
+  try {
+    reader = std::make_unique<record::Reader>(a.file);
+  } catch (const record::RecordError& e) {
+    throw vergence::app::usage_error(e.what());
+  }
+  std::string type;
+  for (const auto& [id, ch] : reader->channels())
+    if (ch.topic == a.topic)
+      if (const auto s = reader->schemas().find(ch.schema_id); s != reader->schemas().end())
+        type = s->second.name;
+  if (type.empty()) throw vergence::app::usage_error(a.file + ": no topic '" + a.topic + "'");
+  const std::filesystem::path out{a.out};
+  std::ofstream text;
+  std::size_t n = 0;
+  std::optional<topics::OccupancyGrid> last_grid;
+  std::vector<std::string> joint_names;
+  const auto open_text = [&](const std::string& header) {
+    if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+    text.open(out);
+    if (!text) throw vergence::app::job_error(out.string() + ": cannot write");
+    text << header;
+  };
+  if (type == topics::PoseWithCovarianceStamped::kRosType || type == topics::Odometry::kRosType) {
+    open_text("# timestamp x y z qx qy qz qw\n");
+  } else if (type == topics::Image::kRosType) {
+    std::error_code ec;
+    std::filesystem::create_directories(out, ec);
+    if (ec) throw vergence::app::job_error(out.string() + ": cannot create: " + ec.message());
+  } else if (type != topics::JointState::kRosType && type != topics::OccupancyGrid::kRosType) {
+    throw vergence::app::usage_error(
+        a.topic + " carries " + type +
+        ": export writes poses (PoseWithCovarianceStamped, Odometry: TUM), images (Image: PNG), "
+        "grids (OccupancyGrid: PGM + YAML) and joint states (JointState: CSV)");
+  }
+  record::ReadFilter filter;
+  filter.topics = {a.topic};
+  record::StreamReadStats stats;
+  try {
+    stats = record::read_stream(*reader, filter, [&](const topics::Message& m) {
+      if (const auto* p = m.get<topics::PoseWithCovarianceStamped>()) {
+        write_tum_line(text, p->header.stamp, p->pose.pose);
+      } else if (const auto* o = m.get<topics::Odometry>()) {
+        write_tum_line(text, o->header.stamp, o->pose.pose);
+      } else if (const auto* im = m.get<topics::Image>()) {
+        const int cv_type = im->encoding == "mono8"  ? CV_8UC1
+                            : im->encoding == "bgr8" ? CV_8UC3
+                                                     : -1;
+        const std::size_t channels = cv_type == CV_8UC1 ? 1U : 3U;
+        if (cv_type < 0 || im->step < im->width * channels ||
+            im->data.size < static_cast<std::size_t>(im->step) * im->height)
+          throw vergence::app::job_error(a.file + ": " + a.topic + " image " + std::to_string(n) +
+                                         " is not mono8/bgr8 of its stated size");
+        const cv::Mat view(static_cast<int>(im->height), static_cast<int>(im->width), cv_type,
+                           const_cast<std::uint8_t*>(im->data.data), im->step);
+        char name[32];
+        std::snprintf(name, sizeof name, "%06zu.png", n);
+        if (!cv::imwrite((out / name).string(), view))
+          throw vergence::app::job_error((out / name).string() + ": cannot write");
+      } else if (const auto* g = m.get<topics::OccupancyGrid>()) {
+        last_grid = *g;
+      } else if (const auto* j = m.get<topics::JointState>()) {
+        if (n == 0) {
+          joint_names = j->name;
+          std::string header = "timestamp";
+          for (const auto& name : j->name)
+            header += "," + name;
+          open_text(header + "\n");
+        }
+        char cell[40];
+        std::snprintf(cell, sizeof cell, "%.9f", j->header.stamp.seconds());
+        text << cell;
+        for (std::size_t i = 0; i < joint_names.size(); ++i) {
+          std::snprintf(cell, sizeof cell, ",%.9g",
+                        i < j->position.size() ? j->position[i] : std::nan(""));
+          text << cell;
+        }
+        text << "\n";
+      }
+      ++n;
+    });
+  } catch (const record::RecordError& e) {
+    throw vergence::app::job_error(e.what());
+  }
+  if (last_grid) {
+    const topics::OccupancyGrid& g = *last_grid;
+    const double yaw = 2.0 * std::atan2(g.info.origin.orientation.z, g.info.origin.orientation.w);
+    try {
+      vergence::grid::save_cells(g.data, static_cast<int>(g.info.width),
+                                 static_cast<int>(g.info.height),
+                                 static_cast<double>(g.info.resolution),
+                                 {g.info.origin.position.x, g.info.origin.position.y, yaw}, out);
+    } catch (const std::exception& e) {
+      throw vergence::app::job_error(e.what());
+    }
+  }
+  if (text.is_open()) {
+    text.close();
+    if (!text) throw vergence::app::job_error(out.string() + ": write failed");
+  }
+  for (const auto& [t, count] : stats.undecodable)
+    std::fprintf(stderr, "record export: skipped %llu messages of %s that do not decode (%s)\n",
+                 static_cast<unsigned long long>(count), t.c_str(), stats.first_error[t].c_str());
+  if (n == 0) throw vergence::app::job_error(a.file + ": no message on " + a.topic);
+  std::printf("record export: %zu messages of %s (%s) to %s\n", last_grid ? std::size_t{1} : n,
+              a.topic.c_str(), type.c_str(), out.string().c_str());
+}
+
 const vergence::app::CommandRegistration reg{
     "record", [](CLI::App& top) {
-      auto* c = top.add_subcommand("record",
-                                   "Recordings (MCAP files, docs/recording.md): what one holds");
+      auto* c = top.add_subcommand(
+          "record", "Recordings (MCAP files, docs/recording.md): what one holds, one topic out");
       c->require_subcommand(1);
       auto args = std::make_shared<InfoArgs>();
       auto* info = c->add_subcommand(
@@ -135,6 +270,18 @@ const vergence::app::CommandRegistration reg{
       info->add_option("FILE", args->file, "the recording (.mcap)")->required();
       info->add_flag("--json", args->json, "print one JSON object");
       info->callback([args] { record_info(*args); });
+      auto ex = std::make_shared<ExportArgs>();
+      auto* exp = c->add_subcommand(
+          "export",
+          "One topic of a recording in its tools' format: poses as a TUM trajectory, images as "
+          "PNG files OUT/000000.png..., the last grid as map_server OUT (YAML) + PGM, joint "
+          "states as CSV");
+      exp->add_option("FILE", ex->file, "the recording (.mcap)")->required();
+      exp->add_option("--topic", ex->topic, "the topic (vergence record info lists them)")
+          ->required();
+      exp->add_option("--out", ex->out, "the file (TUM, CSV, map YAML) or folder (PNG)")
+          ->required();
+      exp->callback([ex] { record_export(*ex); });
     }};
 
 }  // namespace

@@ -4,7 +4,7 @@ file(GLOB _app_run_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.c
 list(REMOVE_ITEM _app_run_tests "${CMAKE_CURRENT_SOURCE_DIR}/head_motion_test.cpp")
 vergence_add_gtest(app_run_test
   SOURCES ${_app_run_tests}
-  LIBS vergence::app_run vergence::sim vergence::grid vergence::emulator vergence_emulator_bridges
+  LIBS vergence::app_run vergence::sim vergence::record vergence::grid vergence::emulator vergence_emulator_bridges
        nlohmann_json::nlohmann_json
        yaml-cpp
   TIMEOUT 300)

@@ -9,7 +9,14 @@
 #include <fstream>
 #include <string>
 
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
 #include "cli_support.hpp"
+#include "vergence/grid/map_io.hpp"
+#include "vergence/record/topic_writer.hpp"
+#include "vergence/record/writer.hpp"
 
 #ifdef VERGENCE_EXE
 
@@ -133,6 +140,88 @@ TEST_F(RecordCli, AReplayOfAShortRunIsItAndAChangedOneSaysWhereItLeftTheRecordin
   EXPECT_NE(longer.out.find("left the recording: answered by time from there"), std::string::npos)
       << longer.out;
   EXPECT_TRUE(fs::exists(dir_ / "longer" / "metrics.json"));
+}
+
+TEST_F(RecordCli, ExportWritesPosesImagesJointsAndGridsInTheirToolsFormats) {
+  const auto run = vergence("run --quiet --scenario corridor-round-trip --duration 2 --out " +
+                            (dir_ / "out").string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string file = (dir_ / "out" / "run.mcap").string();
+  const auto info = nlohmann::json::parse(vergence("record info --json " + file).out);
+  std::map<std::string, int> count;
+  for (const auto& c : info["channels"])
+    count[c["topic"].get<std::string>()] = c["messages"].get<int>();
+
+  ASSERT_EQ(vergence("record export " + file + " --topic /slam/pose --out " +
+                     (dir_ / "pose.tum").string())
+                .exit_code,
+            0);
+  std::ifstream tum{dir_ / "pose.tum"};
+  int lines = 0;
+  for (std::string line; std::getline(tum, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    ++lines;
+    std::istringstream in{line};
+    double v[8] = {};
+    for (double& x : v)
+      in >> x;
+    EXPECT_FALSE(in.fail()) << "eight numbers: " << line;
+    EXPECT_NEAR(v[4] * v[4] + v[5] * v[5] + v[6] * v[6] + v[7] * v[7], 1.0, 1e-6) << line;
+  }
+  EXPECT_EQ(lines, count["/slam/pose"]);
+
+  ASSERT_EQ(vergence("record export " + file + " --topic /camera/left/image_raw --out " +
+                     (dir_ / "left").string())
+                .exit_code,
+            0);
+  const cv::Mat first = cv::imread((dir_ / "left" / "000000.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(first.cols, 640);
+  EXPECT_EQ(first.rows, 480);
+  int pngs = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_ / "left"))
+    ++pngs;
+  EXPECT_EQ(pngs, count["/camera/left/image_raw"]);
+
+  ASSERT_EQ(vergence("record export " + file + " --topic /joint_states --out " +
+                     (dir_ / "joints.csv").string())
+                .exit_code,
+            0);
+  std::ifstream csv{dir_ / "joints.csv"};
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "timestamp,head_pan,head_elevation,head_vergence_left,head_vergence_right");
+
+  const auto refused =
+      vergence("record export " + file + " --topic /slam/step --out " + (dir_ / "x").string());
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("vergence_msgs/msg/ActiveStep"), std::string::npos) << refused.err;
+
+  // A grid (as the grid vehicles publish them): the last one, as map_server reads it.
+  {
+    vergence::record::Writer w{dir_ / "grid.mcap"};
+    vergence::record::TopicWriter t{w};
+    vergence::topics::OccupancyGrid g;
+    g.header.frame_id = "map";
+    g.info.resolution = 0.25F;
+    g.info.width = 3;
+    g.info.height = 2;
+    g.info.origin.position = {1.0, -2.0, 0.0};
+    g.data = {0, 100, -1, 50, 0, 100};
+    t.write("/a/local_map", g, 1);
+    g.data[0] = 100;
+    t.write("/a/local_map", g, 2);
+    w.close();
+  }
+  ASSERT_EQ(vergence("record export " + (dir_ / "grid.mcap").string() +
+                     " --topic /a/local_map --out " + (dir_ / "map.yaml").string())
+                .exit_code,
+            0);
+  const vergence::grid::OccupancyGrid m = vergence::grid::load_map(dir_ / "map.yaml");
+  EXPECT_EQ(m.width(), 3);
+  EXPECT_DOUBLE_EQ(m.resolution_m(), 0.25);
+  EXPECT_DOUBLE_EQ(m.origin().x, 1.0);
+  EXPECT_GT(m.probability(0, 0), 0.9) << "the last grid";
+  EXPECT_FALSE(m.is_known(2, 0));
 }
 
 TEST_F(RecordCli, AReplayOfAFileThatHoldsNoRunIsRefusedByName) {
