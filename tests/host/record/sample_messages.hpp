@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -198,6 +199,60 @@ inline std::vector<SampleMessage> sample_messages() {
   summary.metric_names = {"refixations", "final_selection"};
   summary.metric_values = {3, 0.75};
   out.push_back({"/run/summary", summary});
+
+  t::PortCall call;
+  call.header = sample_header("");
+  call.seq = 17;
+  call.call = t::PortCall::kCapture;
+  call.args = {0.25};
+  call.result = {1.5, 0.1, -0.2, 0.05, -0.05, 1, 1, 1};
+  call.outcome = t::PortCall::kReturned;
+  out.push_back({"/robot/port", call});
+
+  t::VehicleStep vstep;
+  vstep.header = sample_header("a/local_map");
+  vstep.t_s = 0.30000000000000004;  // not a round number of nanoseconds: kept as it is
+  vstep.truth = {10.0, -2.0, 0.5};
+  vstep.local = {1.0, 0.25, 0.0625};
+  vstep.global = {9.5, -1.75, 0.5};
+  out.push_back({"/a/step", vstep});
+
+  t::MergeStep merge;
+  merge.header = sample_header("a/local_map");
+  merge.t_s = 4.5;
+  merge.estimate = {-12.0, 3.5, 0.25};
+  merge.score = 0.75;
+  merge.reference_is_other = true;
+  merge.evaluations = 5000;
+  out.push_back({"/a/merge", merge});
+
+  t::VehicleSummary vsum;
+  vsum.header = sample_header("a/local_map");
+  vsum.name = "a";
+  vsum.other = "b";
+  vsum.scans = 221;
+  vsum.first_merge_s = 0.5;
+  out.push_back({"/a/summary", vsum});
+
+  t::VehicleInput input;
+  input.header = sample_header("a/laser");
+  input.kind = t::VehicleInput::kScan;
+  input.t_s = 0.1;
+  input.values = {-2.356194490192345, 0.008726646259971648, 30.0};
+  input.ranges = {4.5F, std::numeric_limits<float>::infinity(), 29.75F};
+  out.push_back({"/a/input", input});
+
+  t::PeerExchange exchange;
+  exchange.header = sample_header("a/local_map");
+  exchange.t_s = 0.5;
+  exchange.maps.push_back(grid);
+  exchange.poses.push_back(odom);
+  t::MovingObjects objects;
+  objects.header = sample_header("b/map");
+  objects.objects.push_back({{1.0, 2.0, 0.0}, {0.5, 1.5, 0.0}, {1.5, 2.5, 0.0}, 12});
+  exchange.objects.push_back(objects);
+  exchange.dropped_objects = 1;
+  out.push_back({"/a/peer_exchange", exchange});
   return out;
 }
 

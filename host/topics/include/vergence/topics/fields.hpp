@@ -345,6 +345,34 @@ VERGENCE_TOPICS_FIELDS(VehicleSummary) {
   f("dds_dropped_objects", m.dds_dropped_objects);
 }
 
+VERGENCE_TOPICS_FIELDS(MovingObject) {
+  f("centroid", m.centroid);
+  f("min", m.min);
+  f("max", m.max);
+  f("points", m.points);
+}
+VERGENCE_TOPICS_FIELDS(MovingObjects) {
+  f("header", m.header);
+  f("objects", m.objects);
+}
+VERGENCE_TOPICS_FIELDS(VehicleInput) {
+  f("header", m.header);
+  f("kind", m.kind);
+  f("t_s", m.t_s);
+  f("values", m.values);
+  f("ranges", m.ranges);
+}
+VERGENCE_TOPICS_FIELDS(PeerExchange) {
+  f("header", m.header);
+  f("t_s", m.t_s);
+  f("maps", m.maps);
+  f("poses", m.poses);
+  f("objects", m.objects);
+  f("dropped_maps", m.dropped_maps);
+  f("dropped_poses", m.dropped_poses);
+  f("dropped_objects", m.dropped_objects);
+}
+
 #undef VERGENCE_TOPICS_FIELDS
 
 }  // namespace vergence::topics

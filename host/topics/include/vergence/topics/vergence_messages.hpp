@@ -177,6 +177,55 @@ struct VehicleSummary {
   std::uint64_t dds_dropped_objects = 0;
 };
 
+// One moving object a vehicle detected (§IV): its points' centroid and extent in the frame of
+// the message that holds it. The same layout as the DDS type the vehicles exchange.
+struct MovingObject {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/MovingObject";
+  Point centroid;
+  Point min;
+  Point max;
+  std::uint32_t points = 0;
+};
+
+// A vehicle's moving objects, as the other vehicle publishes them over DDS
+// (rt/<robot>/moving_objects); frame: the publisher's local map.
+struct MovingObjects {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/MovingObjects";
+  Header header;
+  std::vector<MovingObject> objects;
+};
+
+// One input a vehicle read from its sensors, topic /<name>/input, in the order it read them: the
+// values exactly as the vehicle used them (the LaserScan and the other viewers' messages round
+// some to float32), so that a replay feeds the same numbers. For replay (docs/recording.md).
+struct VehicleInput {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/VehicleInput";
+  // scan: values = angle_min, angle_increment, max_range; ranges = the beams.
+  // gps_fix: values = x, z (W's ground plane, m), the receiver's SD.
+  // heading: values = the start heading (rad). increment: values = x, y, θ since the last scan.
+  static constexpr std::uint8_t kScan = 0, kGpsFix = 1, kHeading = 2, kIncrement = 3;
+  Header header;  // the input's time (heading: the start)
+  std::uint8_t kind = kScan;
+  double t_s = 0.0;  // the same time in seconds, as the vehicle counts it
+  std::vector<double> values;
+  std::vector<float> ranges;
+};
+
+// What a vehicle took from the other vehicle over DDS in one exchange period, topic
+// /<name>/peer_exchange: every valid sample in the order it was taken, exactly as it arrived, and
+// the link's counts of invalid samples dropped so far. A replay answers the exchange from it.
+struct PeerExchange {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/PeerExchange";
+  Header header;  // the period's time; frame "<name>/local_map"
+  double t_s = 0.0;
+  std::vector<OccupancyGrid> maps;
+  std::vector<Odometry> poses;
+  std::vector<MovingObjects> objects;
+  std::uint64_t dropped_maps = 0;
+  std::uint64_t dropped_poses = 0;
+  std::uint64_t dropped_objects = 0;
+};
+
 // What a run is, topic /run/info, once at its start (transient local for late joiners).
 struct RunInfo {
   static constexpr std::string_view kRosType = "vergence_msgs/msg/RunInfo";
