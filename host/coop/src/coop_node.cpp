@@ -44,13 +44,19 @@ dds_entity_t make_topic(dds_entity_t participant, const dds_topic_descriptor_t* 
                "create_topic " + name);
 }
 
-// Takes every sample of `reader`, converting each valid one with `convert` into `out`.
-template <typename Msg, typename Out>
+// Takes every sample the reader holds: each valid one copied into the stream's message type
+// (to_stream) and checked as the vehicle will convert it (from_message) goes to `out`; an invalid
+// one is counted and logged.
+template <class Msg, class Out>
 void take_all(dds_entity_t reader, std::vector<Out>& out, std::uint64_t& dropped,
               const ValidationLimits& limits, const char* what) {
   constexpr std::size_t kBatch = 16;
   std::array<void*, kBatch> samples{};
   std::array<dds_sample_info_t, kBatch> infos{};
+  const auto drop = [&](const Rejected& r) {
+    ++dropped;
+    spdlog::warn("coop: dropped an invalid {} sample: {}", what, r.reason);
+  };
   for (;;) {
     samples.fill(nullptr);
     const dds_return_t n =
@@ -59,18 +65,31 @@ void take_all(dds_entity_t reader, std::vector<Out>& out, std::uint64_t& dropped
     for (dds_return_t i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
       if (!infos[k].valid_data) continue;
-      auto result = from_message(*static_cast<const Msg*>(samples[k]), limits);
-      if (auto* v = std::get_if<Out>(&result)) {
-        out.push_back(std::move(*v));
-      } else {
-        ++dropped;
-        spdlog::warn("coop: dropped an invalid {} sample: {}", what,
-                     std::get<Rejected>(result).reason);
+      auto copied = to_stream(*static_cast<const Msg*>(samples[k]), limits);
+      if (const auto* r = std::get_if<Rejected>(&copied)) {
+        drop(*r);
+        continue;
       }
+      const auto checked = from_message(std::get<Out>(copied), limits);
+      if (const auto* r = std::get_if<Rejected>(&checked)) {
+        drop(*r);
+        continue;
+      }
+      out.push_back(std::move(std::get<Out>(copied)));
     }
     dds_return_loan(reader, samples.data(), n);
     if (static_cast<std::size_t>(n) < kBatch) break;
   }
+}
+
+// The taken messages converted (they were checked when taken).
+template <class Stamped, class Message>
+std::vector<Stamped> converted(const std::vector<Message>& messages, const ValidationLimits& lim) {
+  std::vector<Stamped> out;
+  out.reserve(messages.size());
+  for (const auto& m : messages)
+    out.push_back(std::get<Stamped>(from_message(m, lim)));
+  return out;
 }
 
 }  // namespace
@@ -153,29 +172,39 @@ void CoopNode::subscribe(const std::string& other) {
   }
 }
 
-std::vector<StampedMap> CoopNode::take_maps() {
-  std::vector<StampedMap> out;
-  for (auto r : map_readers_) {
+std::vector<topics::OccupancyGrid> CoopNode::take_map_messages() {
+  std::vector<topics::OccupancyGrid> out;
+  for (auto r : map_readers_)
     take_all<nav_msgs_msg_dds__OccupancyGrid_>(r, out, drops_.maps, options_.limits, "map");
-  }
   return out;
 }
 
-std::vector<StampedPose> CoopNode::take_poses() {
-  std::vector<StampedPose> out;
-  for (auto r : pose_readers_) {
+std::vector<topics::Odometry> CoopNode::take_pose_messages() {
+  std::vector<topics::Odometry> out;
+  for (auto r : pose_readers_)
     take_all<nav_msgs_msg_dds__Odometry_>(r, out, drops_.poses, options_.limits, "odometry");
-  }
   return out;
 }
 
-std::vector<StampedObjects> CoopNode::take_objects() {
-  std::vector<StampedObjects> out;
+std::vector<topics::MovingObjects> CoopNode::take_object_messages() {
+  std::vector<topics::MovingObjects> out;
   for (auto r : objects_readers_) {
     take_all<vergence_msgs_msg_dds__MovingObjects_>(r, out, drops_.objects, options_.limits,
                                                     "moving objects");
   }
   return out;
+}
+
+std::vector<StampedMap> CoopNode::take_maps() {
+  return converted<StampedMap>(take_map_messages(), options_.limits);
+}
+
+std::vector<StampedPose> CoopNode::take_poses() {
+  return converted<StampedPose>(take_pose_messages(), options_.limits);
+}
+
+std::vector<StampedObjects> CoopNode::take_objects() {
+  return converted<StampedObjects>(take_object_messages(), options_.limits);
 }
 
 std::uint32_t CoopNode::map_subscribers() const {

@@ -129,3 +129,81 @@ TEST(CoopMessages, ObjectsRoundTripAndBounds) {
 
 }  // namespace
 }  // namespace vergence::coop
+
+namespace vergence::coop {
+namespace {
+
+// A recorded exchange is converted by the same code as the DDS sample it was copied from: the
+// same map, pose and objects to the last bit, and the same refusals.
+TEST(CoopMessages, AStreamCopyOfASampleConvertsToTheSameValues) {
+  OccupancyGridMessage map;
+  to_message(sample_map(), 3.7, "car1/map", map);
+  const topics::OccupancyGrid map_copy = value<topics::OccupancyGrid>(to_stream(map.msg));
+  EXPECT_EQ(map_copy.data.size(), 600U);
+  EXPECT_EQ(map_copy.header.stamp.sec, map.msg.header.stamp.sec);
+  EXPECT_EQ(map_copy.header.stamp.nanosec, map.msg.header.stamp.nanosec);
+  const StampedMap& a = value<StampedMap>(from_message(map.msg));
+  const StampedMap& b = value<StampedMap>(from_message(map_copy));
+  EXPECT_EQ(a.stamp_s, b.stamp_s);
+  EXPECT_EQ(a.map.origin().theta, b.map.origin().theta);
+  EXPECT_EQ(a.map.log_odds_data(), b.map.log_odds_data());
+
+  OdometryMessage pose;
+  Eigen::Matrix3d cov;
+  cov << 4.0, 0.1, 0.01, 0.1, 3.0, 0.02, 0.01, 0.02, 0.05;
+  to_message(grid::Pose2{12.5, -3.25, 2.9}, cov, 8.1, "map", "car1/map", pose);
+  const topics::Odometry pose_copy = value<topics::Odometry>(to_stream(pose.msg));
+  EXPECT_EQ(pose_copy.child_frame_id, "car1/map");
+  const StampedPose& p = value<StampedPose>(from_message(pose.msg));
+  const StampedPose& q = value<StampedPose>(from_message(pose_copy));
+  EXPECT_EQ(p.pose.x, q.pose.x);
+  EXPECT_EQ(p.pose.theta, q.pose.theta);
+  EXPECT_EQ(p.covariance, q.covariance);
+
+  grid::MovingObject o;
+  o.centroid = {1.0, 2.0};
+  o.min = {0.5, 1.5};
+  o.max = {1.5, 2.5};
+  o.points = 7;
+  MovingObjectsMessage objects;
+  to_message({o}, 8.1, "car1/map", objects);
+  const topics::MovingObjects objects_copy = value<topics::MovingObjects>(to_stream(objects.msg));
+  ASSERT_EQ(objects_copy.objects.size(), 1U);
+  EXPECT_EQ(objects_copy.objects[0].points, 7U);
+  const StampedObjects& s = value<StampedObjects>(from_message(objects_copy));
+  ASSERT_EQ(s.objects.size(), 1U);
+  EXPECT_EQ(s.objects[0].max, o.max);
+
+  // A recording's damaged copy is refused with the reason a DDS sample would get.
+  topics::OccupancyGrid bad = map_copy;
+  bad.data.pop_back();
+  EXPECT_NE(reason(from_message(bad)).find("data has 599 cells"), std::string::npos);
+  bad = map_copy;
+  bad.data[7] = 101;
+  EXPECT_NE(reason(from_message(bad)).find("cell 7 = 101"), std::string::npos);
+  topics::Odometry bad_pose = pose_copy;
+  bad_pose.pose.covariance[0] = -1.0;
+  EXPECT_NE(reason(from_message(bad_pose)).find("negative variance"), std::string::npos);
+  topics::MovingObjects bad_objects = objects_copy;
+  bad_objects.objects[0].min.x = 9.0;
+  EXPECT_NE(reason(from_message(bad_objects)).find("min > max"), std::string::npos);
+}
+
+TEST(CoopMessages, ASampleThatCannotBeCopiedIsRefused) {
+  OccupancyGridMessage map;
+  to_message(sample_map(), 1.0, "car1/map", map);
+  auto bad = map.msg;
+  bad.data._buffer = nullptr;
+  EXPECT_NE(reason(to_stream(bad)).find("data has 600 cells"), std::string::npos);
+  bad = map.msg;
+  bad.info.width = 100000;
+  EXPECT_NE(reason(to_stream(bad)).find("outside 1..4000"), std::string::npos);
+  MovingObjectsMessage objects;
+  to_message({}, 1.0, "car1/map", objects);
+  auto bad_objects = objects.msg;
+  bad_objects.objects._length = 3;
+  EXPECT_NE(reason(to_stream(bad_objects)).find("no data for 3 objects"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vergence::coop

@@ -60,6 +60,11 @@ class CoopNode {
   std::vector<StampedMap> take_maps();
   std::vector<StampedPose> take_poses();
   std::vector<StampedObjects> take_objects();
+  // The same, as the messages arrived (copied into the stream's types, already checked): what a
+  // recording keeps so that a replay converts them again with the same code.
+  std::vector<topics::OccupancyGrid> take_map_messages();
+  std::vector<topics::Odometry> take_pose_messages();
+  std::vector<topics::MovingObjects> take_object_messages();
   const DropCounts& drops() const { return drops_; }
 
   // Number of matched remote readers of this node's map writer (for tests waiting on discovery).

@@ -5,6 +5,8 @@
 
 #include "vergence/grid/moving_objects.hpp"
 #include "vergence/grid/occupancy_grid.hpp"
+#include "vergence/topics/ros_messages.hpp"
+#include "vergence/topics/vergence_messages.hpp"
 
 #include <vergence_coop.h>
 
@@ -51,12 +53,30 @@ struct StampedMap {
   grid::OccupancyGrid map;
 };
 
-// Validate and convert. The result holds the value or the reason for rejecting it.
+// Validate and convert. The result holds the value or the reason for rejecting it. A message of
+// the typed stream (a recorded exchange) and a DDS sample are checked and converted by the same
+// code: a DDS sample is first copied into the stream's type (to_stream), field for field.
+std::variant<StampedMap, Rejected> from_message(const topics::OccupancyGrid& msg,
+                                                const ValidationLimits& limits = {});
+std::variant<StampedPose, Rejected> from_message(const topics::Odometry& msg,
+                                                 const ValidationLimits& limits = {});
+std::variant<StampedObjects, Rejected> from_message(const topics::MovingObjects& msg,
+                                                    const ValidationLimits& limits = {});
 std::variant<StampedMap, Rejected> from_message(const nav_msgs_msg_dds__OccupancyGrid_& msg,
                                                 const ValidationLimits& limits = {});
 std::variant<StampedPose, Rejected> from_message(const nav_msgs_msg_dds__Odometry_& msg,
                                                  const ValidationLimits& limits = {});
 std::variant<StampedObjects, Rejected> from_message(
+    const vergence_msgs_msg_dds__MovingObjects_& msg, const ValidationLimits& limits = {});
+
+// A DDS sample as the same message of the typed stream, every field copied as it is; refused
+// (with the reason) only where it cannot be copied: a missing string or buffer, a frame id or a
+// sequence longer than the limits allow.
+std::variant<topics::OccupancyGrid, Rejected> to_stream(const nav_msgs_msg_dds__OccupancyGrid_& msg,
+                                                        const ValidationLimits& limits = {});
+std::variant<topics::Odometry, Rejected> to_stream(const nav_msgs_msg_dds__Odometry_& msg,
+                                                   const ValidationLimits& limits = {});
+std::variant<topics::MovingObjects, Rejected> to_stream(
     const vergence_msgs_msg_dds__MovingObjects_& msg, const ValidationLimits& limits = {});
 
 // Outgoing messages own their buffers: these hold the storage the C structs point into.
