@@ -5,11 +5,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
 
 #include "vergence/coop/coop_node.hpp"
+#include "vergence/coop/peer_link.hpp"
+#include "vergence/coop/vehicle_log.hpp"
 #include "vergence/coop/vehicle_topics.hpp"
 #include "vergence/grid/genetic_merger.hpp"
 #include "vergence/grid/gps_ekf.hpp"
@@ -47,50 +50,42 @@ struct PeerState {
   std::optional<grid::Pose2> global;         // the vehicle itself
 };
 
-// Waits for the other vehicle's messages of time t: its map-frame pose (reliable) and, in a map
-// period, its map (reliable); its objects are best effort, so they get a short grace once the
-// rest is there. Returns its objects of time t (empty if they were lost). std::nullopt: `stop`
-// asked the run to end while it waited.
-std::optional<std::vector<grid::MovingObject>> receive_from_peer(
-    CoopNode& node, const std::string& other_robot, double t, bool map_expected, double timeout_s,
-    PeerState& peer, const std::function<bool()>& stop) {
+// The other's messages of one exchange applied as the vehicle keeps them: the last map, the last
+// pose of each frame, and the objects of time t (none when they were lost).
+std::vector<grid::MovingObject> apply_samples(const PeerSamples& samples, const std::string& other,
+                                              double t, PeerState& peer) {
   std::vector<grid::MovingObject> objects;
-  bool got_pose = false;
-  bool got_map = !map_expected;
-  bool got_objects = false;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  std::optional<std::chrono::steady_clock::time_point> grace;
-  while (!(got_pose && got_map && got_objects)) {
-    for (auto& m : node.take_maps()) {
-      if (std::abs(m.stamp_s - t) < 1e-6) got_map = true;
-      peer.map = std::move(m.map);
+  for (const auto& m : samples.maps)
+    if (auto v = from_message(m); auto* map = std::get_if<StampedMap>(&v))
+      peer.map = std::move(map->map);
+  for (const auto& m : samples.poses) {
+    auto v = from_message(m);
+    const auto* p = std::get_if<StampedPose>(&v);
+    if (p == nullptr) continue;
+    if (p->child_frame_id == other + "/map") {
+      peer.map_in_global = p->pose;
+    } else {
+      peer.global = p->pose;
     }
-    for (const auto& p : node.take_poses()) {
-      if (p.child_frame_id == other_robot + "/map") {
-        peer.map_in_global = p.pose;
-        if (std::abs(p.stamp_s - t) < 1e-6) got_pose = true;
-      } else {
-        peer.global = p.pose;
-      }
-    }
-    for (auto& o : node.take_objects()) {
-      if (std::abs(o.stamp_s - t) < 1e-6) {
-        objects = std::move(o.objects);
-        got_objects = true;
-      }
-    }
-    if (got_pose && got_map && !got_objects) {
-      if (!grace) grace = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
-      if (std::chrono::steady_clock::now() > *grace) break;
-    }
-    if (stop && stop()) return std::nullopt;
-    if (std::chrono::steady_clock::now() > deadline)
-      throw std::runtime_error("no data from the other vehicle (" + other_robot +
-                               ") for t = " + std::to_string(t) + " s within " +
-                               std::to_string(static_cast<int>(timeout_s)) + " s");
-    if (!(got_pose && got_map && got_objects)) node.wait_for_data(0.05);
+  }
+  for (const auto& m : samples.objects) {
+    auto v = from_message(m);
+    auto* o = std::get_if<StampedObjects>(&v);
+    if (o != nullptr && std::abs(o->stamp_s - t) < 1e-6) objects = std::move(o->objects);
   }
   return objects;
+}
+
+// An input of time t read at time `read_s` (the header's stamp: a GPS fix is read ahead, at the
+// scan before its time, and the stream's stamps never go back).
+topics::VehicleInput input_message(std::uint8_t kind, double t, double read_s,
+                                   std::vector<double> values, const std::string& frame) {
+  topics::VehicleInput m;
+  m.header = {topics::Time::from_seconds(std::max(0.0, read_s)), frame};
+  m.kind = kind;
+  m.t_s = t;
+  m.values = std::move(values);
+  return m;
 }
 
 }  // namespace
@@ -111,9 +106,60 @@ Eigen::Vector2d to_grid_xy(const vision::GpsFix& fix) {
 
 bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::GpsSource& gps,
                  OdometrySource& odometry, VehicleTruth& truth) {
+  DdsPeerLinkOptions lo;
+  lo.robot = opt.topic_prefix + opt.name;
+  lo.other_robot = opt.topic_prefix + opt.other_name;
+  lo.domain_id = opt.dds_domain;
+  lo.timeout_s = opt.peer_timeout_s;
+  const std::unique_ptr<PeerLink> link = make_dds_peer_link(lo);
+  return run_vehicle(opt, scans, gps, odometry, truth, *link);
+}
+
+bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::GpsSource& gps,
+                 OdometrySource& odometry, VehicleTruth& truth, PeerLink& link) {
   const auto stop_requested = [&opt] { return opt.stop_requested && opt.stop_requested(); };
   const std::string& name = opt.name;
   const auto wall_start = std::chrono::steady_clock::now();
+  topics::Bus* const bus = opt.bus;
+  const VehicleNames names{name};
+
+  // Every input as it is read, onto the stream (/<name>/input) for a recording to replay.
+  const bool record_inputs = bus != nullptr && bus->wanted(names.input);
+  double read_s = 0.0;  // the time of the last scan read
+  const auto next_fix = [&]() -> std::optional<vision::GpsFix> {
+    std::optional<vision::GpsFix> f = gps.next();
+    if (f && record_inputs)
+      bus->publish(names.input, input_message(topics::VehicleInput::kGpsFix, f->time_s, read_s,
+                                              {f->x_m, f->z_m, f->sigma_m}, names.base_frame));
+    return f;
+  };
+  const auto next_scan = [&]() -> std::optional<vision::LaserScan> {
+    std::optional<vision::LaserScan> s = scans.next();
+    if (!s) return s;
+    read_s = std::max(read_s, s->time_s);
+    if (record_inputs) {
+      topics::VehicleInput m = input_message(
+          topics::VehicleInput::kScan, s->time_s, read_s,
+          {s->angle_min_rad, s->angle_increment_rad, s->max_range_m}, names.laser_frame);
+      m.ranges = s->ranges_m;
+      bus->publish(names.input, std::move(m));
+    }
+    return s;
+  };
+  const auto odometry_to = [&](double t) {
+    const grid::Pose2 inc = odometry.increment_to(t);
+    if (record_inputs)
+      bus->publish(names.input, input_message(topics::VehicleInput::kIncrement, t, read_s,
+                                              {inc.x, inc.y, inc.theta}, names.base_frame));
+    return inc;
+  };
+  const auto initial_heading = [&]() {
+    const double h = odometry.initial_heading_rad();
+    if (record_inputs)
+      bus->publish(names.input, input_message(topics::VehicleInput::kHeading, 0.0, read_s, {h},
+                                              names.base_frame));
+    return h;
+  };
 
   const grid::LocalMapperOptions& mo = opt.mapper;
   grid::LocalMapper mapper{mo};
@@ -122,34 +168,22 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
   const grid::Pose2 start_truth = truth.pose_at(0.0);
   const grid::Pose2 other_start_truth = truth.other_start();
   const grid::Pose2 truth_other_in_self = start_truth.between(other_start_truth);
-  const std::optional<vision::GpsFix> first_fix = gps.next();
+  const std::optional<vision::GpsFix> first_fix = next_fix();
   if (!first_fix) throw std::runtime_error("vehicle " + name + ": no GPS fix to start from");
   const Eigen::Vector2d first_xy = to_grid_xy(*first_fix);
   grid::GpsEkfOptions eo;
   eo.gps_sigma_m = opt.gps_sigma_m;
   eo.speed_sigma_mps = 0.05;
-  const Eigen::Vector3d x0{first_xy.x(), first_xy.y(), odometry.initial_heading_rad()};
+  const Eigen::Vector3d x0{first_xy.x(), first_xy.y(), initial_heading()};
   const Eigen::Vector3d sd0{opt.gps_sigma_m, opt.gps_sigma_m, 0.2};
   grid::GpsEkf ekf{x0, sd0.cwiseAbs2().asDiagonal(), eo};
-  std::optional<vision::GpsFix> next_fix = gps.next();
+  std::optional<vision::GpsFix> pending_fix = next_fix();
 
-  CoopNodeOptions co;
-  co.robot = opt.topic_prefix + name;
-  co.domain_id = opt.dds_domain;
-  CoopNode node{co};
-  const std::string other_robot = opt.topic_prefix + opt.other_name;
-  node.subscribe(other_robot);
-  {
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(opt.peer_timeout_s);
-    while (!node.peers_matched()) {
-      if (stop_requested()) break;  // the outputs below say that nothing was simulated
-      if (std::chrono::steady_clock::now() > deadline)
-        throw std::runtime_error("vehicle " + name + ": the other vehicle (" + opt.other_name +
-                                 ") did not appear on DDS within " +
-                                 std::to_string(static_cast<int>(opt.peer_timeout_s)) + " s");
-      node.wait_for_data(0.02);
-    }
+  const std::string& other_robot = link.other_robot();
+  try {
+    link.connect(stop_requested);  // stopped: the outputs below say that nothing was simulated
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("vehicle " + name + ": " + e.what());
   }
 
   grid::GeneticMerger ga{grid::GeneticMergerOptions{}};
@@ -164,8 +198,6 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
   double last_merge_error_m = 0.0, last_merge_error_rad = 0.0;  // for the progress line
   bool reference_is_other = false;
 
-  topics::Bus* const bus = opt.bus;
-  const VehicleNames names{name};
   grid::Pose2 pose{};  // corrected odometry: the vehicle in its local map frame
   std::vector<grid::MovingObject> ego_objects;
   const long steps_per_exchange =
@@ -180,11 +212,11 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
       stopped = true;
       break;
     }
-    const std::optional<vision::LaserScan> scan = scans.next();
+    const std::optional<vision::LaserScan> scan = next_scan();
     if (!scan) break;
     const double t = scan->time_s;
     const grid::Pose2 now_truth = truth.pose_at(t);
-    const grid::Pose2 inc = odometry.increment_to(t);
+    const grid::Pose2 inc = odometry_to(t);
 
     const grid::LaserScan g = to_grid_scan(*scan);
     const grid::Pose2 predicted = pose.compose(inc);
@@ -201,9 +233,9 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
     }
     ego_objects = det.objects;
     if (k > 0) ekf.predict_increment(corrected, opt.scan_period_s);
-    while (next_fix && next_fix->time_s <= t + 1e-9) {
-      ekf.update_gps(to_grid_xy(*next_fix));
-      next_fix = gps.next();
+    while (pending_fix && pending_fix->time_s <= t + 1e-9) {
+      ekf.update_gps(to_grid_xy(*pending_fix));
+      pending_fix = next_fix();
     }
     const grid::Pose2 global = ekf.pose();
     const grid::Pose2 truth_local = start_truth.between(now_truth);
@@ -228,10 +260,10 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
       const grid::Pose2 map_in_global =
           map_frame_in_global(global, pose, ekf.covariance(), cov_map);
       const bool map_period = (period - 1) % opt.map_every == 0;
-      if (map_period) node.publish_map(mapper.map(), t);
-      node.publish_objects(ego_objects, t);
-      node.publish_pose(global, ekf.covariance(), t);
-      node.publish_pose(map_in_global, cov_map, t, co.robot + "/map");
+      if (map_period) link.publish_map(mapper.map(), t);
+      link.publish_objects(ego_objects, t);
+      link.publish_pose(global, ekf.covariance(), t, {});
+      link.publish_pose(map_in_global, cov_map, t, link.robot() + "/map");
       if (bus != nullptr) {
         if (map_period && bus->wanted(names.local_map))
           bus->publish(names.local_map,
@@ -242,14 +274,34 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
         if (bus->wanted(topics::topic::kTf))
           bus->publish(topics::topic::kTf, vehicle_transforms(names, map_in_global, pose, stamp));
       }
-      const std::optional<std::vector<grid::MovingObject>> received = receive_from_peer(
-          node, other_robot, t, map_period, opt.peer_timeout_s, peer, opt.stop_requested);
+      std::optional<PeerSamples> received;
+      try {
+        received = link.receive(t, map_period, stop_requested);
+      } catch (const VehicleLogError& e) {
+        throw VehicleLogError{"vehicle " + name + ": " + e.what()};
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error("vehicle " + name + ": " + e.what());
+      }
       if (!received) {
         stopped = true;
         last_t = t;
         break;
       }
-      const std::vector<grid::MovingObject>& other_objects = *received;
+      if (bus != nullptr && bus->wanted(names.peer_exchange)) {
+        topics::PeerExchange x;
+        x.header = {stamp, names.local_map_frame};
+        x.t_s = t;
+        x.maps = received->maps;
+        x.poses = received->poses;
+        x.objects = received->objects;
+        const DropCounts d = link.drops();
+        x.dropped_maps = d.maps;
+        x.dropped_poses = d.poses;
+        x.dropped_objects = d.objects;
+        bus->publish(names.peer_exchange, std::move(x));
+      }
+      const std::vector<grid::MovingObject> other_objects =
+          apply_samples(*received, other_robot, t, peer);
 
       // Merge when the other is in range (by the GPS estimates) and its map is there.
       std::vector<grid::MovingObject> fused = ego_objects;
@@ -359,9 +411,10 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
     sum.start_truth = pose2d(start_truth);
     sum.other_start_truth = pose2d(other_start_truth);
     sum.first_merge_s = first_merge_s;
-    sum.dds_dropped_maps = node.drops().maps;
-    sum.dds_dropped_poses = node.drops().poses;
-    sum.dds_dropped_objects = node.drops().objects;
+    const DropCounts drops = link.drops();
+    sum.dds_dropped_maps = drops.maps;
+    sum.dds_dropped_poses = drops.poses;
+    sum.dds_dropped_objects = drops.objects;
     bus->publish(names.summary, std::move(sum));
   }
   return !stopped;

@@ -39,6 +39,8 @@ VehicleNames::VehicleNames(const std::string& name)
       received_map{"/" + name + "/received_map"},
       merged_map{"/" + name + "/merged_map"},
       summary{"/" + name + "/summary"},
+      input{"/" + name + "/input"},
+      peer_exchange{"/" + name + "/peer_exchange"},
       local_map_frame{name + "/local_map"},
       base_frame{name + "/base_link"},
       laser_frame{name + "/laser"} {}

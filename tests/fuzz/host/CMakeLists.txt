@@ -4,6 +4,8 @@ vergence_add_fuzzer(fuzz_grid_map_file SOURCES fuzz_grid_map_file.cpp LIBS verge
 if(TARGET vergence_coop)
   vergence_add_fuzzer(fuzz_grid_dds_messages SOURCES fuzz_grid_dds_messages.cpp
     LIBS vergence::coop)
+  # record (issue 18): a grid vehicle's recorded inputs and exchanges, as its replay takes them.
+  vergence_add_fuzzer(fuzz_vehicle_log SOURCES fuzz_vehicle_log.cpp LIBS vergence::coop)
 endif()
 # vision (issue #8): the stereo calibration and head geometry files (OpenCV FileStorage).
 vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp

@@ -4,3 +4,4 @@ vergence_add_gtest(coop_coop_node_test SOURCES coop_node_test.cpp LIBS vergence:
 vergence_add_gtest(coop_vehicle_topics_test SOURCES vehicle_topics_test.cpp LIBS vergence::coop Eigen3::Eigen)
 vergence_add_gtest(coop_vehicle_outputs_test SOURCES vehicle_outputs_test.cpp LIBS vergence::coop
                    nlohmann_json::nlohmann_json)
+vergence_add_gtest(coop_vehicle_log_test SOURCES vehicle_log_test.cpp LIBS vergence::coop Eigen3::Eigen)

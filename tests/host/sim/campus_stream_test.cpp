@@ -102,6 +102,14 @@ TEST(CampusStream, BothVehiclesPublishWhatTheySeeAndEstimate) {
     EXPECT_EQ(s.seen.at(n.summary).first, 1);
     EXPECT_EQ(s.last_topic, n.summary) << "the summary ends a vehicle's stream";
     EXPECT_EQ(s.scans, static_cast<std::uint64_t>(s.seen.at(n.scan).first));
+    // What a replay needs: every input read (each scan, its odometry increment, the start
+    // heading, the GPS fixes: one every 0.2 s and the one read ahead) and every exchange.
+    ASSERT_TRUE(s.seen.contains(n.input));
+    const int scans = s.seen.at(n.scan).first;
+    EXPECT_GE(s.seen.at(n.input).first, 2 * scans + 1 + scans / 2);
+    ASSERT_TRUE(s.seen.contains(n.peer_exchange));
+    EXPECT_EQ(s.seen.at(n.peer_exchange).first, s.seen.at(n.global_pose).first)
+        << "one exchange per period";
   }
 }
 

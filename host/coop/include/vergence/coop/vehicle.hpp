@@ -26,6 +26,8 @@
 
 namespace vergence::coop {
 
+class PeerLink;
+
 struct VehicleOptions {
   std::string name;                   // this vehicle; its DDS robot name is topic_prefix + name
   std::string other_name;             // the vehicle it exchanges with
@@ -86,6 +88,11 @@ class VehicleTruth {
 // coop::DdsError, or std::runtime_error when the other vehicle does not appear or stops answering.
 bool run_vehicle(const VehicleOptions& options, vision::ScanSource& scans, vision::GpsSource& gps,
                  OdometrySource& odometry, VehicleTruth& truth);
+// The same with the link to the other vehicle given (a replay's: vehicle_log.hpp); the options'
+// DDS fields are not used. Every input read and every exchange taken is published
+// (/<name>/input, /<name>/peer_exchange) for a recording to be replayed from.
+bool run_vehicle(const VehicleOptions& options, vision::ScanSource& scans, vision::GpsSource& gps,
+                 OdometrySource& odometry, VehicleTruth& truth, PeerLink& link);
 
 // A scan from a ScanSource as the grid library's LaserScan (same beams; no return at or beyond
 // max_range_m).

@@ -22,7 +22,8 @@ struct VehicleNames {
   explicit VehicleNames(const std::string& name);
   std::string scan, local_pose, global_pose, local_map, moving_objects;  // topics
   std::string step, merge, received_map, merged_map, summary;            // topics
-  std::string local_map_frame, base_frame, laser_frame;                  // frames
+  std::string input, peer_exchange;  // topics a replay reads (VehicleInput, PeerExchange)
+  std::string local_map_frame, base_frame, laser_frame;  // frames
 };
 
 // The grid library's planar pose as geometry_msgs/Pose2D, and back (the same three numbers).
