@@ -5,6 +5,7 @@
 // start heading; and the ground truth the run is scored against — the other vehicle's start, the
 // pedestrians' paths, the precision and recall of the moving objects.
 #include "vergence/coop/vehicle.hpp"
+#include "vergence/coop/vehicle_log.hpp"
 #include "vergence/coop/vehicle_outputs.hpp"
 #include "vergence/sim/campus.hpp"
 #include "vergence/sim/sim_sensors.hpp"
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 namespace vergence::sim {
 namespace {
@@ -203,10 +205,10 @@ class SimTruth final : public coop::VehicleTruth {
   json mover_paths_ = json::object();  // name -> [[t, x, y], ...] in the true local map frame
 };
 
-}  // namespace
-
-bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
-                        const CampusVehicleOptions& opt) {
+// The vehicle of `name` through the scenario: from the simulated sensors and DDS, or (replay
+// given) from its recording; the ground truth is the scenario's either way.
+bool drive_vehicle(const CampusScenario& sc, const std::string& name,
+                   const CampusVehicleOptions& opt, const CampusVehicleReplay* replay) {
   const CampusVehicle* self = sc.find_vehicle(name);
   if (self == nullptr) throw ScenarioError{sc.file.string() + ": no vehicle named '" + name + "'"};
   const std::size_t self_index = self == &sc.vehicles[0] ? 0 : 1;
@@ -281,9 +283,30 @@ bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
   const auto outputs = std::make_shared<coop::VehicleOutputs>(name);
   bus.attach_inline(outputs);
   vo.bus = &bus;
-  const bool completed = coop::run_vehicle(vo, scans, gps, odometry, ground_truth);
+  bool completed = false;
+  if (replay == nullptr) {
+    completed = coop::run_vehicle(vo, scans, gps, odometry, ground_truth);
+  } else {
+    coop::LoggedInputs logged{replay->log};
+    coop::ReplayPeerLink link{replay->log, replay->robot, replay->other_robot, replay->note};
+    completed =
+        coop::run_vehicle(vo, logged.scans(), logged.gps(), logged.odometry(), ground_truth, link);
+  }
   outputs->write(opt.out_dir, [&ground_truth](json& out) { ground_truth.write_scores(out); });
   return completed;
+}
+
+}  // namespace
+
+bool run_campus_vehicle(const CampusScenario& sc, const std::string& name,
+                        const CampusVehicleOptions& opt) {
+  return drive_vehicle(sc, name, opt, nullptr);
+}
+
+bool replay_campus_vehicle(const CampusScenario& sc, const std::string& name,
+                           const CampusVehicleOptions& opt, const CampusVehicleReplay& replay) {
+  if (!replay.log) throw std::invalid_argument("replay_campus_vehicle: no recording");
+  return drive_vehicle(sc, name, opt, &replay);
 }
 
 }  // namespace vergence::sim

@@ -39,8 +39,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
+
+namespace vergence::coop {
+class VehicleLog;
+}  // namespace vergence::coop
 
 namespace vergence::sim {
 
@@ -138,6 +143,24 @@ struct CampusVehicleOptions {
 // std::runtime_error when the other vehicle stops answering.
 bool run_campus_vehicle(const CampusScenario& scenario, const std::string& vehicle,
                         const CampusVehicleOptions& options);
+
+// A vehicle's recorded run (its vehicle-<name>.mcap, coop/vehicle_log.hpp) to replay.
+struct CampusVehicleReplay {
+  std::shared_ptr<const coop::VehicleLog> log;
+  // The recorded run's DDS robot names of this vehicle and the other (the frames of the recorded
+  // exchanges carry them).
+  std::string robot;
+  std::string other_robot;
+  std::function<void(const std::string&)> note;  // what the replay left out, in words
+};
+
+// The vehicle's run again from its recording: its inputs and the other vehicle's messages as
+// recorded, no DDS, the ground truth from the scenario; the same outputs as run_campus_vehicle
+// (options.dds_*, peer_timeout_s are not used). Same scenario, seed and code: the same results,
+// bit for bit. Throws as run_campus_vehicle, and coop::VehicleLogError where the recording does
+// not hold what the replay asks for.
+bool replay_campus_vehicle(const CampusScenario& scenario, const std::string& vehicle,
+                           const CampusVehicleOptions& options, const CampusVehicleReplay& replay);
 
 // The run's outputs from the two vehicles' results in `out_dir`: metrics.json and report.html.
 // `interrupted_by` names the signal that stopped the run early ("SIGINT", "SIGTERM"; empty: it
