@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "reference.hpp"
 
@@ -114,6 +115,90 @@ TEST(SystemCampus, WritesMapsBeforeAndAfterMergingAReportAndProgress) {
     const auto& d = r.metrics["vehicles"][v]["dds_dropped"];
     EXPECT_EQ(d["maps"].get<int>() + d["poses"].get<int>() + d["objects"].get<int>(), 0) << v;
   }
+}
+
+// Each vehicle's recording (vehicle-<name>.mcap) replayed alone, with no DDS and no other
+// process, gives that vehicle's run again bit for bit: its results file (but for the wall time)
+// and every map and overlay. Both replayed together give the run's metrics again. The
+// recordings read with readers we did not write (tests/js/check_mcap.mjs: @mcap/core's indexed
+// reader with its CRCs, every message decoded with the schema text the file carries).
+TEST(SystemCampus, EachVehiclesReplayIsItsRunBitForBit) {
+  const CampusRun& r = campus();
+  const std::vector<std::string> files = {"local.pgm",          "local.yaml",       "merged.pgm",
+                                          "merged.yaml",        "received.pgm",     "received.yaml",
+                                          "overlay-before.png", "overlay-after.png"};
+  const auto without_wall = [](const fs::path& p) {
+    std::ifstream in{p};
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_object()) j.erase("wall_time_s");
+    return j;
+  };
+  for (const std::string v : {"a", "b"}) {
+    SCOPED_TRACE("vehicle " + v);
+    const fs::path mcap = r.out / ("vehicle-" + v + ".mcap");
+    ASSERT_TRUE(fs::exists(mcap)) << "each vehicle records its own run";
+    const fs::path dir = r.out.string() + "-replay-" + v;
+    fs::remove_all(dir);
+    const std::string cmd = std::string{VERGENCE_EXE} + " replay --quiet " + mcap.string() +
+                            " --out " + dir.string() + " > " + dir.string() + ".log 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << " (log: " << dir << ".log)";
+    const nlohmann::json run = without_wall(r.out / ("vehicle-" + v + ".json"));
+    ASSERT_TRUE(run.is_object());
+    EXPECT_EQ(run, without_wall(dir / ("vehicle-" + v + ".json")))
+        << "vehicle-" << v << ".json of the run and of its replay";
+    for (const auto& f : files) {
+      const std::string name = "vehicle-" + v + "-" + f;
+      EXPECT_EQ(slurp(r.out / name), slurp(dir / name)) << name;
+    }
+    EXPECT_FALSE(fs::exists(dir / "metrics.json")) << "one vehicle: no run metrics";
+    EXPECT_NE(slurp(dir.string() + ".log").find("give both recordings"), std::string::npos);
+    // The replay's own recording, and the run's, read by the external readers.
+    const fs::path js = fs::path{VERGENCE_SOURCE_DIR} / "tests" / "js";
+    const fs::path result = dir / "check.json";
+    const std::string check = "node '" + (js / "check_mcap.mjs").string() + "' --out '" +
+                              result.string() + "' '" + mcap.string() + "' '" +
+                              (dir / ("vehicle-" + v + ".mcap")).string() + "' > '" + dir.string() +
+                              ".node.log' 2>&1";
+    ASSERT_EQ(std::system(check.c_str()), 0) << check << " (log: " << dir << ".node.log)";
+    std::ifstream in{result};
+    const nlohmann::json checked = nlohmann::json::parse(in);
+    ASSERT_EQ(checked.size(), 2U);
+    for (const auto& file : checked) {
+      const auto& ch = file["channels"];
+      for (const std::string& topic : {"/" + v + "/input", "/" + v + "/peer_exchange",
+                                       "/" + v + "/scan", "/" + v + "/step", "/" + v + "/summary"})
+        EXPECT_TRUE(ch.contains(topic)) << topic;
+      if (ch.contains("/" + v + "/peer_exchange")) {
+        EXPECT_EQ(ch["/" + v + "/peer_exchange"]["count"].get<int>(), 44)
+            << "an exchange every 0.5 s of the 22 s";
+      }
+    }
+    for (const auto& [topic, c] : checked[0]["channels"].items()) {
+      ASSERT_TRUE(checked[1]["channels"].contains(topic)) << topic << ": the replay records it too";
+      EXPECT_EQ(c["schema"], checked[1]["channels"][topic]["schema"]) << topic;
+      EXPECT_EQ(c["count"], checked[1]["channels"][topic]["count"]) << topic;
+    }
+    if (!HasFailure()) fs::remove_all(dir);
+  }
+  // Both: the run's metrics.json again.
+  const fs::path both = r.out.string() + "-replay-both";
+  fs::remove_all(both);
+  const std::string cmd = std::string{VERGENCE_EXE} + " replay --quiet --no-record " +
+                          (r.out / "vehicle-a.mcap").string() + " " +
+                          (r.out / "vehicle-b.mcap").string() + " --out " + both.string() + " > " +
+                          both.string() + ".log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  nlohmann::json a = r.metrics;
+  std::ifstream in{both / "metrics.json"};
+  nlohmann::json b = nlohmann::json::parse(in);
+  for (auto* j : {&a, &b}) {
+    j->erase("wall_time_s");
+    for (const char* v : {"a", "b"})
+      (*j)["vehicles"][v].erase("wall_time_s");
+  }
+  EXPECT_EQ(a, b) << "metrics.json of the run and of the replay of both vehicles";
+  EXPECT_TRUE(fs::exists(both / "report.html"));
+  if (!HasFailure()) fs::remove_all(both);
 }
 
 TEST(SystemCampus, ABadScenarioFileIsAClearErrorBeforeAnyProcessStarts) {

@@ -12,7 +12,9 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "replay_vehicles.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
 #include "vergence/app/run/pipeline.hpp"
@@ -34,6 +36,7 @@ namespace record = vergence::record;
 namespace topic = vergence::topics::topic;
 
 struct ReplayArgs {
+  std::vector<std::string> files;
   std::string file;
   std::string out;
   std::string scenario;  // default: the recording's
@@ -50,7 +53,32 @@ std::string metadata_value(const record::Reader& r, const std::string& key) {
   return {};
 }
 
-void run_replay(const ReplayArgs& a) {
+void run_replay(ReplayArgs a) {
+  // A cooperative-grid run's vehicles (replay_vehicles.hpp), or the active-vision robot.
+  bool vehicles = false;
+  try {
+    vehicles = app::is_vehicle_recording(record::Reader{a.files.front()});
+  } catch (const std::exception& e) {
+    throw app::usage_error(e.what());
+  }
+  if (vehicles) {
+    app::VehicleReplayArgs v;
+    v.files = a.files;
+    v.out = a.out;
+    v.scenario = a.scenario;
+    v.config_dir = a.config_dir;
+    v.record = a.record;
+    v.no_record = a.no_record;
+    v.quiet = a.quiet;
+    app::replay_vehicles(v);
+    return;
+  }
+  if (a.files.size() != 1)
+    throw app::usage_error("give one recording of the active-vision robot (" +
+                           std::to_string(a.files.size()) +
+                           " given); several are replayed together only for the vehicles of a "
+                           "cooperative-grid run");
+  a.file = a.files.front();
   auto& console = app::Console::err();
   // The recording: what the robot answered, and what the run was.
   std::unique_ptr<record::Reader> reader;
@@ -167,7 +195,10 @@ const vergence::app::CommandRegistration reg{
           "replay",
           "Run the recorded run again from its recording (MCAP, docs/recording.md), with no "
           "robot and no emulator: the same outputs as `run`; identical with the same options");
-      c->add_option("FILE", args->file, "the recording (.mcap) of a `vergence run`")->required();
+      c->add_option("FILE", args->files,
+                    "the recording (.mcap) of a `vergence run`; for a cooperative-grid run, a "
+                    "vehicle's (OUT/vehicle-<name>.mcap), or both")
+          ->required();
       c->add_option("--out", args->out, "output directory")->required();
       c->add_option("--scenario", args->scenario,
                     "a scenario (name under config/scenarios or a file) instead of the "

@@ -41,6 +41,7 @@
 #include "vergence/robot/client_robot.hpp"
 #include "vergence/robot/estop_guard.hpp"
 #include "vergence/scenario/scenario.hpp"
+#include "vergence/topics/bus.hpp"
 #include "vergence/vision/error.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/video_source.hpp"
@@ -178,6 +179,10 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
     throw CommandError{e.what(), 2};
   }
   const std::string out = a.out.empty() ? "run-" + sc.name : a.out;
+  if (!a.record.empty())
+    throw vergence::app::usage_error(
+        "--record " + a.record + ": a cooperative-grid run writes one recording per vehicle, " +
+        "OUT/vehicle-<name>.mcap; give --out, or --no-record for none");
   check_output_dir(out);
   if (!a.vehicle.empty()) {
     sim::CampusVehicleOptions vo;
@@ -188,12 +193,47 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
     vo.progress = !a.quiet;
     catch_stop_signals(/*second_one_kills=*/false);
     vo.stop_requested = [] { return g_stop_signal != 0; };
+    // The vehicle's own recording (docs/recording.md), OUT/vehicle-<name>.mcap: what it read and
+    // what the other sent it, so that `vergence replay` runs it again alone.
+    vergence::topics::Bus bus;
+    std::shared_ptr<vergence::record::Recorder> recorder;
+    if (!a.no_record) {
+      const std::filesystem::path recording =
+          std::filesystem::path{out} / ("vehicle-" + a.vehicle + ".mcap");
+      try {
+        std::filesystem::create_directories(out);
+        recorder = std::make_shared<vergence::record::Recorder>(recording);
+        const sim::CampusVehicle* other = nullptr;
+        for (const auto& v : sc.vehicles)
+          if (v.name != a.vehicle) other = &v;
+        recorder->add_metadata(
+            "vergence.run",
+            {{"kind", "cooperative-grid"},
+             {"scenario", std::filesystem::absolute(file).string()},
+             {"seed", std::to_string(a.seed)},
+             {"vehicle", a.vehicle},
+             {"other", other != nullptr ? other->name : ""},
+             {"robot", a.dds_prefix + a.vehicle},
+             {"other_robot", a.dds_prefix + (other != nullptr ? other->name : "")}});
+      } catch (const std::exception& e) {
+        throw vergence::app::usage_error("run[" + a.vehicle + "]: " + e.what());
+      }
+      bus.attach_queued(recorder, kRecorderQueue);
+    }
+    vo.bus = &bus;
     bool completed = false;
     try {
       completed = sim::run_campus_vehicle(sc, a.vehicle, vo);
     } catch (const std::exception& e) {
+      bus.close();
       throw CommandError{"run[" + a.vehicle + "]: " + e.what()};
     }
+    bus.close();
+    for (const auto& st : bus.stats())
+      if (st.dropped > 0 || !st.error.empty())
+        std::fprintf(stderr, "run[%s]: sink %s: %llu messages dropped%s%s\n", a.vehicle.c_str(),
+                     st.name.c_str(), static_cast<unsigned long long>(st.dropped),
+                     st.error.empty() ? "" : ", ", st.error.c_str());
     if (!completed)
       throw CommandError{"run[" + a.vehicle + "]: interrupted by " + signal_name(g_stop_signal),
                          vergence::app::code(vergence::app::Exit::interrupted)};
@@ -235,6 +275,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
                                   "--dds-prefix",
                                   prefix};
     if (a.quiet) args.push_back("--quiet");
+    if (a.no_record) args.push_back("--no-record");
     std::vector<char*> argv;
     for (auto& s : args)
       argv.push_back(s.data());

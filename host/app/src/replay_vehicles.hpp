@@ -1,0 +1,31 @@
+// `vergence replay` of a cooperative-grid run: each vehicle's recording (vehicle-<name>.mcap) run
+// again alone, from what it read and what the other vehicle sent it (coop/vehicle_log.hpp).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "vergence/record/reader.hpp"
+
+namespace vergence::app {
+
+struct VehicleReplayArgs {
+  std::vector<std::string> files;  // one recording per vehicle (one or both of the scenario's)
+  std::string out;
+  std::string scenario;  // default: the recordings'
+  std::string config_dir;
+  std::string
+      record;  // the replay's own recording (one vehicle only); default OUT/vehicle-<name>.mcap
+  bool no_record = false;
+  bool quiet = false;
+};
+
+// Whether the recording is a grid vehicle's (its "vergence.run" metadata says cooperative-grid).
+bool is_vehicle_recording(const record::Reader& reader);
+
+// Replays each file's vehicle into `out` (vehicle-<name>.json and its maps, and a new recording);
+// with both vehicles of the scenario, also the run's metrics.json and report.html. Throws
+// CommandError (usage: exit 2; the replay itself failing: exit 1).
+void replay_vehicles(const VehicleReplayArgs& args);
+
+}  // namespace vergence::app
