@@ -1,5 +1,7 @@
 #include "vergence/robot/robot_front_end.hpp"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <stdexcept>
@@ -108,6 +110,74 @@ std::optional<double> RobotFrontEnd::saccade(const common::HeadAngles& target) {
   }
 }
 
+std::vector<topics::TransformStamped> head_transforms(const vision::HeadGeometry& head,
+                                                      const common::HeadAngles& q,
+                                                      const topics::Time& stamp) {
+  // REP-103 axes (x forward, y left, z up) in the robot frame's (x left, y up, z forward).
+  Eigen::Matrix3d axes;
+  axes << 0, 1, 0, 0, 0, 1, 1, 0, 0;
+  const auto rep = [&axes](const Eigen::Isometry3d& pose) {
+    Eigen::Isometry3d out = pose;
+    out.linear() = pose.linear() * axes;
+    return out;
+  };
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.linear() = axes;
+  const vision::HeadLinkPoses l = vision::head_link_poses(head, q);
+  const Eigen::Isometry3d pan = rep(l.pan);
+  const Eigen::Isometry3d elevation = rep(l.elevation);
+  const Eigen::Isometry3d left = rep(l.left_vergence);
+  const Eigen::Isometry3d right = rep(l.right_vergence);
+  const auto tf = [&stamp](std::string_view parent, std::string_view child,
+                           const Eigen::Isometry3d& parent_pose,
+                           const Eigen::Isometry3d& child_pose) {
+    const Eigen::Isometry3d t = parent_pose.inverse() * child_pose;
+    const Eigen::Quaterniond r{t.linear()};
+    topics::TransformStamped m;
+    m.header = {stamp, std::string{parent}};
+    m.child_frame_id = std::string{child};
+    m.transform.translation = {t.translation().x(), t.translation().y(), t.translation().z()};
+    m.transform.rotation = {r.x(), r.y(), r.z(), r.w()};
+    return m;
+  };
+  namespace frame = topics::frame;
+  return {tf(frame::kBaseLink, frame::kHeadPan, base, pan),
+          tf(frame::kHeadPan, frame::kHeadElevation, pan, elevation),
+          tf(frame::kHeadElevation, frame::kLeftVergence, elevation, left),
+          tf(frame::kHeadElevation, frame::kRightVergence, elevation, right),
+          tf(frame::kLeftVergence, frame::kLeftCameraOptical, left, l.left_camera),
+          tf(frame::kRightVergence, frame::kRightCameraOptical, right, l.right_camera)};
+}
+
+topics::FeatureSearch RobotFrontEnd::search_message(slam::FeatureId id,
+                                                    const vision::StereoEllipses& ellipses,
+                                                    const vision::FeatureMeasurement& m) const {
+  const auto ellipse = [](const vision::ImageEllipse& e) {
+    return topics::ImageEllipse{e.centre_px.x(), e.centre_px.y(), e.covariance_px2(0, 0),
+                                e.covariance_px2(0, 1), e.covariance_px2(1, 1)};
+  };
+  topics::FeatureSearch s;
+  s.header = {topics::Time::from_seconds(std::max(0.0, last_.time_s)),
+              std::string{topics::frame::kLeftCameraOptical}};
+  s.feature_id = static_cast<std::uint32_t>(id);
+  s.n_sigma = frontend_.patch.n_sigma;
+  s.left = ellipse(ellipses.left);
+  s.right = ellipse(ellipses.right);
+  s.found = m.ok();
+  s.failure = m.ok() ? "" : vision::to_string(m.failure);
+  s.left_matched = m.left.ok();
+  s.right_matched = m.right.ok();
+  if (s.left_matched) {
+    s.left_match_u_px = m.left.position_px.x();
+    s.left_match_v_px = m.left.position_px.y();
+  }
+  if (s.right_matched) {
+    s.right_match_u_px = m.right.position_px.x();
+    s.right_match_v_px = m.right.position_px.y();
+  }
+  return s;
+}
+
 std::optional<slam::Vec3> RobotFrontEnd::measure(slam::FeatureId id, const slam::Vec3& h,
                                                  const slam::Mat3& S) {
   const vision::IdealAngles predicted{h[0], h[1], h[2]};
@@ -115,6 +185,8 @@ std::optional<slam::Vec3> RobotFrontEnd::measure(slam::FeatureId id, const slam:
   if (!ellipses) return std::nullopt;
   const vision::FeatureMeasurement m =
       vision::measure_feature(head_, last_, patches_.at(id), *ellipses, frontend_);
+  if (bus_ != nullptr && bus_->wanted(topics::topic::kSlamSearch))
+    bus_->publish(topics::topic::kSlamSearch, search_message(id, *ellipses, m));
   if (!m.ok()) return std::nullopt;
   return m.measurement.angles.vector();
 }

@@ -76,6 +76,23 @@ CameraPoses camera_poses(const HeadGeometry& g, const common::HeadAngles& q) {
   return out;
 }
 
+// The same products as camera_poses, in the same order, kept link by link.
+HeadLinkPoses head_link_poses(const HeadGeometry& g, const common::HeadAngles& q) {
+  HeadLinkPoses out;
+  out.pan = translation(head_centre(g) + g.pan_axis_offset_m) * rot_y(q.pan_rad);
+  out.elevation = out.pan * translation(g.elevation_offset_m) * rot_x(-q.elevation_rad);
+  const Eigen::Vector3d half{g.interocular_m / 2.0, 0.0, 0.0};
+  Eigen::Vector3d oc_right = g.optical_centre_offset_m;
+  oc_right.x() = -oc_right.x();
+  out.left_vergence =
+      out.elevation * translation(g.vergence_offset_m + half) * rot_y(-q.vergence_left_rad);
+  out.right_vergence =
+      out.elevation * translation(g.vergence_offset_m - half) * rot_y(q.vergence_right_rad);
+  out.left_camera = out.left_vergence * translation(g.optical_centre_offset_m) * eye_from_camera();
+  out.right_camera = out.right_vergence * translation(oc_right) * eye_from_camera();
+  return out;
+}
+
 IdealAngles ideal_angles(const Eigen::Vector3d& h, double interocular_m) {
   IdealAngles a;
   a.pan_rad = std::atan2(h.x(), h.z());

@@ -40,6 +40,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                         t::Image, t::CameraInfo, t::JointState, t::LaserScan, t::NavSatFix,
                         t::MarkerArray, t::Log, t::ActiveStep, t::FeatureMap, t::RunInfo,
                         t::RunSummary, t::PortCall, t::VehicleStep, t::MergeStep, t::VehicleSummary,
-                        t::VehicleInput, t::PeerExchange>{});
+                        t::VehicleInput, t::PeerExchange, t::FeatureSearch>{});
   return 0;
 }

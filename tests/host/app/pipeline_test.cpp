@@ -182,6 +182,8 @@ TEST(PipelineStream, EveryTopicCarriesItsTypeInItsFrameAndTimeOrder) {
   ASSERT_GE(steps.size(), 3U);  // a grey world: most frames go into looking for features
   EXPECT_EQ(all->on(topic::kSlamPose).size(), steps.size()) << "one pose per step";
   EXPECT_EQ(all->on(topic::kTf).size(), steps.size());
+  EXPECT_EQ(all->on(topic::kTf).back()->get<topics::TFMessage>()->transforms.size(), 8U)
+      << "map → odom → base_link and the head's six links";
   EXPECT_EQ(all->on(topic::kOdom).size(), steps.size());
   for (const auto* m : all->on(topic::kSlamPose))
     EXPECT_EQ(m->get<topics::PoseWithCovarianceStamped>()->header.frame_id, topics::frame::kMap);

@@ -2,8 +2,12 @@
 // image as sensor_msgs/Image.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <map>
 #include <opencv2/core.hpp>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "vergence/robot/robot_front_end.hpp"
 
@@ -25,6 +29,61 @@ TEST(CameraMessages, ARationalModelKeepsItsEightCoefficients) {
   EXPECT_EQ(colour.encoding, "bgr8");
   EXPECT_EQ(colour.step, 18U);
   EXPECT_EQ(colour.data.data[2], 3);
+}
+
+}  // namespace
+}  // namespace vergence::robot
+
+namespace vergence::robot {
+namespace {
+
+Eigen::Isometry3d pose_of(const topics::Transform& t) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = Eigen::Vector3d{t.translation.x, t.translation.y, t.translation.z};
+  p.linear() =
+      Eigen::Quaterniond{t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z}.toRotationMatrix();
+  return p;
+}
+
+// The head's links on /tf compose to the cameras of the host's head model: base_link (REP-103,
+// x forward, y left, z up) down to each optical frame (z along the view, x right, y down).
+TEST(HeadTransforms, TheChainComposesToTheModelsCameraPoses) {
+  vision::HeadGeometry g;
+  g.pan_axis_offset_m = {0.0, 0.01, 0.02};
+  g.elevation_offset_m = {0.0, 0.05, 0.0};
+  g.vergence_offset_m = {0.0, 0.02, 0.03};
+  g.optical_centre_offset_m = {0.005, 0.0, 0.04};
+  const common::HeadAngles q{0.3, -0.1, 0.05, 0.07};
+  const auto tf = head_transforms(g, q, topics::Time{5, 0});
+  ASSERT_EQ(tf.size(), 6U);
+  std::map<std::string, Eigen::Isometry3d> in_base{{"base_link", Eigen::Isometry3d::Identity()}};
+  for (const auto& t : tf) {
+    ASSERT_TRUE(in_base.contains(t.header.frame_id)) << "parents come first";
+    in_base[t.child_frame_id] = in_base[t.header.frame_id] * pose_of(t.transform);
+    EXPECT_EQ(t.header.stamp.sec, 5);
+  }
+  Eigen::Matrix3d base_in_robot;  // base_link's axes in the robot frame (x left, y up, z forward)
+  base_in_robot << 0, 1, 0, 0, 0, 1, 1, 0, 0;
+  const vision::CameraPoses cams = vision::camera_poses(g, q);
+  for (const auto& [name, cam] : {std::pair{"left_camera_optical_frame", cams.left},
+                                  std::pair{"right_camera_optical_frame", cams.right}}) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(in_base.contains(name));
+    const Eigen::Isometry3d& b = in_base.at(name);
+    const Eigen::Vector3d origin = base_in_robot.transpose() * cam.translation();
+    EXPECT_LT((b.translation() - origin).norm(), 1e-12);
+    EXPECT_LT((b.linear() - base_in_robot.transpose() * cam.linear()).norm(), 1e-12);
+  }
+  // Looking straight ahead the optical z axis is base_link's x, and the left camera is left.
+  const auto ahead = head_transforms(g, {0, 0, 0, 0}, topics::Time{});
+  std::map<std::string, Eigen::Isometry3d> p{{"base_link", Eigen::Isometry3d::Identity()}};
+  for (const auto& t : ahead)
+    p[t.child_frame_id] = p[t.header.frame_id] * pose_of(t.transform);
+  const Eigen::Isometry3d& left = p.at("left_camera_optical_frame");
+  EXPECT_NEAR(left.linear().col(2).x(), 1.0, 1e-12);
+  EXPECT_NEAR(left.linear().col(1).z(), -1.0, 1e-12) << "image y down";
+  EXPECT_GT(left.translation().y(), p.at("right_camera_optical_frame").translation().y());
+  EXPECT_NEAR(left.translation().z(), g.head_height_m + 0.01 + 0.05 + 0.02, 1e-12);
 }
 
 }  // namespace

@@ -106,8 +106,8 @@ TEST(Schema, EveryPublishedTypeHasOne) {
                  topics::LaserScan, topics::NavSatFix, topics::MarkerArray, topics::Log,
                  topics::ActiveStep, topics::FeatureMap, topics::RunInfo, topics::RunSummary,
                  topics::PortCall, topics::VehicleStep, topics::MergeStep, topics::VehicleSummary,
-                 topics::VehicleInput, topics::PeerExchange>{});
-  EXPECT_EQ(std::variant_size_v<topics::Payload>, 21U) << "a new payload type: list it above";
+                 topics::VehicleInput, topics::PeerExchange, topics::FeatureSearch>{});
+  EXPECT_EQ(std::variant_size_v<topics::Payload>, 22U) << "a new payload type: list it above";
   EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::ActiveStep>()),
             "std_msgs/Header header\nvergence_msgs/GroundPose estimate\n"
             "float64[9] pose_covariance\nvergence_msgs/GroundPose truth\nbool has_fixation\n"

@@ -339,9 +339,15 @@ class Pipeline {
       const double yaw_rate = speed_mps_ * std::tan(steer_rad_) / wheelbase_m_;
       bus_.publish(topic::kOdom, topics::odometry_message(stamp, odometry, speed_mps_, yaw_rate));
     }
-    if (bus_.wanted(topic::kTf))
-      bus_.publish(topic::kTf,
-                   topics::ground_transforms(stamp, topics::from_message(s.estimate), odometry));
+    if (bus_.wanted(topic::kTf)) {
+      topics::TFMessage tf =
+          topics::ground_transforms(stamp, topics::from_message(s.estimate), odometry);
+      // The head's links at the last frame's joint angles (no robot call: a replay asks what
+      // the run asked).
+      for (auto& t : robot::head_transforms(in_.head.geometry, front_.last_joints(), stamp))
+        tf.transforms.push_back(std::move(t));
+      bus_.publish(topic::kTf, std::move(tf));
+    }
     bus_.publish(topic::kSlamStep, std::move(s));
   }
 

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -54,7 +55,14 @@ class RobotFrontEnd : public active::FrontEnd {
                         const slam::Vec3& point_in_robot, bool known) override;
   void forget(slam::FeatureId id) override { patches_.erase(id); }
 
+  // The joint angles of the last captured frame (for the head's links in /tf).
+  const common::HeadAngles& last_joints() const { return last_.joints; }
+
  private:
+  // One search of `measure` as /slam/search reports it.
+  topics::FeatureSearch search_message(slam::FeatureId id, const vision::StereoEllipses& ellipses,
+                                       const vision::FeatureMeasurement& m) const;
+
   RobotPort& robot_;
   const vision::HeadModel& head_;
   HeadLimits limits_;
@@ -65,6 +73,13 @@ class RobotFrontEnd : public active::FrontEnd {
   topics::Bus* bus_ = nullptr;
   std::function<void(const std::string&)> notes_;
 };
+
+// The head's links at joint angles q as /tf transforms, REP-103/105: base_link → head_pan_link
+// → head_elevation_link → left_vergence_link, right_vergence_link → each camera's optical frame
+// (names.hpp), from the host's head model (vision::head_link_poses).
+std::vector<topics::TransformStamped> head_transforms(const vision::HeadGeometry& head,
+                                                      const common::HeadAngles& q,
+                                                      const topics::Time& stamp);
 
 // A camera's calibration as sensor_msgs/CameraInfo: K, identity R, P = [K | 0], "plumb_bob"
 // (k1 k2 p1 p2 k3) or "rational_polynomial" when k4..k6 are used.

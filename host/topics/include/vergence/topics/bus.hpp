@@ -35,7 +35,7 @@ namespace vergence::topics {
 using Payload = std::variant<PoseWithCovarianceStamped, TFMessage, Odometry, OccupancyGrid, Image,
                              CameraInfo, JointState, LaserScan, NavSatFix, MarkerArray, Log,
                              ActiveStep, FeatureMap, RunInfo, RunSummary, PortCall, VehicleStep,
-                             MergeStep, VehicleSummary, VehicleInput, PeerExchange>;
+                             MergeStep, VehicleSummary, VehicleInput, PeerExchange, FeatureSearch>;
 
 struct Message {
   std::string topic;

@@ -373,6 +373,29 @@ VERGENCE_TOPICS_FIELDS(PeerExchange) {
   f("dropped_objects", m.dropped_objects);
 }
 
+VERGENCE_TOPICS_FIELDS(ImageEllipse) {
+  f("u_px", m.u_px);
+  f("v_px", m.v_px);
+  f("cov_uu_px2", m.cov_uu_px2);
+  f("cov_uv_px2", m.cov_uv_px2);
+  f("cov_vv_px2", m.cov_vv_px2);
+}
+VERGENCE_TOPICS_FIELDS(FeatureSearch) {
+  f("header", m.header);
+  f("feature_id", m.feature_id);
+  f("n_sigma", m.n_sigma);
+  f("left", m.left);
+  f("right", m.right);
+  f("found", m.found);
+  f("failure", m.failure);
+  f("left_match_u_px", m.left_match_u_px);
+  f("left_match_v_px", m.left_match_v_px);
+  f("right_match_u_px", m.right_match_u_px);
+  f("right_match_v_px", m.right_match_v_px);
+  f("left_matched", m.left_matched);
+  f("right_matched", m.right_matched);
+}
+
 #undef VERGENCE_TOPICS_FIELDS
 
 }  // namespace vergence::topics

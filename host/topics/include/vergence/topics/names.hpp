@@ -19,6 +19,7 @@ inline constexpr std::string_view kSlamStep = "/slam/step";            // Active
 inline constexpr std::string_view kSlamFeatures = "/slam/features";    // FeatureMap
 inline constexpr std::string_view kSlamPose = "/slam/pose";            // PoseWithCovarianceStamped
 inline constexpr std::string_view kSlamLandmarks = "/slam/landmarks";  // MarkerArray
+inline constexpr std::string_view kSlamSearch = "/slam/search";        // FeatureSearch
 // The robot.
 inline constexpr std::string_view kTf = "/tf";                               // TFMessage
 inline constexpr std::string_view kOdom = "/odom";                           // Odometry
@@ -31,10 +32,10 @@ inline constexpr std::string_view kRobotPort = "/robot/port";                // 
 inline constexpr std::string_view kSurveyImage = "/robot/survey_image";      // Image
 
 // Every topic of `vergence run` (docs/topics.md has a row for each; a test checks it).
-inline constexpr std::array kAll{kRunInfo,      kRunSummary,  kLog,           kSlamStep,
-                                 kSlamFeatures, kSlamPose,    kSlamLandmarks, kTf,
-                                 kOdom,         kJointStates, kLeftImage,     kRightImage,
-                                 kLeftInfo,     kRightInfo,   kRobotPort,     kSurveyImage};
+inline constexpr std::array kAll{
+    kRunInfo,       kRunSummary, kLog,       kSlamStep,  kSlamFeatures, kSlamPose,
+    kSlamLandmarks, kSlamSearch, kTf,        kOdom,      kJointStates,  kLeftImage,
+    kRightImage,    kLeftInfo,   kRightInfo, kRobotPort, kSurveyImage};
 }  // namespace topic
 
 namespace frame {
@@ -44,6 +45,12 @@ inline constexpr std::string_view kOdom = "odom";
 inline constexpr std::string_view kBaseLink = "base_link";
 inline constexpr std::string_view kLeftCameraOptical = "left_camera_optical_frame";
 inline constexpr std::string_view kRightCameraOptical = "right_camera_optical_frame";
+// The head's links (REP-103 axes: x forward, y left, z up), base_link → pan → elevation → each
+// vergence link → that camera's optical frame (z forward, x right, y down).
+inline constexpr std::string_view kHeadPan = "head_pan_link";
+inline constexpr std::string_view kHeadElevation = "head_elevation_link";
+inline constexpr std::string_view kLeftVergence = "left_vergence_link";
+inline constexpr std::string_view kRightVergence = "right_vergence_link";
 }  // namespace frame
 
 }  // namespace vergence::topics

@@ -126,6 +126,34 @@ struct PortCall {
   std::vector<double> error_args;
 };
 
+// An ellipse in an image: its centre and its covariance (pixels, pixels²; u right, v down).
+struct ImageEllipse {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/ImageEllipse";
+  double u_px = 0.0;
+  double v_px = 0.0;
+  double cov_uu_px2 = 0.0;
+  double cov_uv_px2 = 0.0;
+  double cov_vv_px2 = 0.0;
+};
+
+// One search for the fixated feature in a stereo frame, topic /slam/search (§III-B): the
+// innovation covariance S projected into both images as the ellipses searched (n_sigma of
+// each covariance), and where the patch was found, if it was.
+struct FeatureSearch {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/FeatureSearch";
+  Header header;  // the frame's exposure; frame left_camera_optical_frame
+  std::uint32_t feature_id = 0;
+  double n_sigma = 3.0;
+  ImageEllipse left;
+  ImageEllipse right;
+  bool found = false;
+  std::string failure;  // why not found ("left not found", ...); empty when found
+  double left_match_u_px = 0.0, left_match_v_px = 0.0;    // when the left match exists
+  double right_match_u_px = 0.0, right_match_v_px = 0.0;  // when the right match exists
+  bool left_matched = false;
+  bool right_matched = false;
+};
+
 // --- the cooperative grid vehicles (Li & Nashashibi), under the vehicle's name -----------------
 // Poses are the grid library's (X forward, Y left, θ counter-clockwise), as geometry_msgs/Pose2D.
 

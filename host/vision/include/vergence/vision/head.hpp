@@ -58,6 +58,19 @@ struct CameraPoses {
 // Forward kinematics: joint angles -> both cameras' poses in the robot frame.
 CameraPoses camera_poses(const HeadGeometry& g, const common::HeadAngles& q);
 
+// Every link of the head at joint angles q as its pose in the robot frame: after the pan
+// rotation, after the elevation rotation, after each eye's vergence rotation, and the two
+// cameras (exactly camera_poses'). For /tf.
+struct HeadLinkPoses {
+  Eigen::Isometry3d pan;
+  Eigen::Isometry3d elevation;
+  Eigen::Isometry3d left_vergence;
+  Eigen::Isometry3d right_vergence;
+  Eigen::Isometry3d left_camera;
+  Eigen::Isometry3d right_camera;
+};
+HeadLinkPoses head_link_poses(const HeadGeometry& g, const common::HeadAngles& q);
+
 // The head centre (0, H, 0) in the robot frame: origin of the idealised head's h vector.
 Eigen::Vector3d head_centre(const HeadGeometry& g);
 
