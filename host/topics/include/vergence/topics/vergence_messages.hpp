@@ -107,7 +107,7 @@ struct PortCall {
   static constexpr std::uint8_t kNow = 0, kWaitUntil = 1, kHeadLimits = 2, kSaccade = 3,
                                 kHeadAngles = 4, kWheelbase = 5, kDrive = 6, kStop = 7,
                                 kOdometry = 8, kCapture = 9, kTruePose = 10, kTruePointAtLeft = 11,
-                                kSurveyedLeftImage = 12, kDescribe = 13;
+                                kSurveyedLeftImage = 12;
   // How it ended: with its result, or with one of the exceptions that end a run, or another.
   static constexpr std::uint8_t kReturned = 0, kEmergencyStop = 1, kCamerasEnded = 2, kLinkLost = 3,
                                 kHeadFaulted = 4, kOtherError = 5;
@@ -121,7 +121,7 @@ struct PortCall {
   // present (0/1). true_point_at_left: x, y, z. An optional's absence is an empty result.
   std::vector<double> result;
   std::uint8_t outcome = kReturned;
-  std::string text;  // describe()'s answer, or the exception's message
+  std::string text;  // the exception's message (describe() is not a run's input: not recorded)
   // LinkLost: at_s, silent_s; HeadFaulted: at_s.
   std::vector<double> error_args;
 };
