@@ -22,6 +22,7 @@
 #include "vergence/record/error.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/stream_reader.hpp"
+#include "vergence/topics/convert.hpp"
 
 namespace {
 
@@ -235,7 +236,7 @@ void record_export(const ExportArgs& a) {
   }
   if (last_grid) {
     const topics::OccupancyGrid& g = *last_grid;
-    const double yaw = 2.0 * std::atan2(g.info.origin.orientation.z, g.info.origin.orientation.w);
+    const double yaw = vergence::topics::yaw_of(g.info.origin.orientation);
     try {
       vergence::grid::save_cells(g.data, static_cast<int>(g.info.width),
                                  static_cast<int>(g.info.height),

@@ -11,6 +11,7 @@
 #include "vergence/grid/map_io.hpp"
 #include "vergence/grid/map_merge.hpp"
 #include "vergence/grid/pose2.hpp"
+#include "vergence/topics/convert.hpp"
 
 namespace vergence::coop {
 namespace {
@@ -21,12 +22,8 @@ json pose_json(const topics::Pose2D& p) {
   return json::array({p.x, p.y, p.theta});
 }
 
-double yaw_of(const topics::Quaternion& q) {
-  return 2.0 * std::atan2(q.z, q.w);  // a rotation about Z only, as occupancy_message makes it
-}
-
 grid::Pose2 origin_of(const topics::OccupancyGrid& m) {
-  return {m.info.origin.position.x, m.info.origin.position.y, yaw_of(m.info.origin.orientation)};
+  return {m.info.origin.position.x, m.info.origin.position.y, topics::yaw_of(m.info.origin.orientation)};
 }
 
 // The message's grid at the run's own resolution (the message carries it as float32).

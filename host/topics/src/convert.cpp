@@ -52,6 +52,10 @@ Quaternion yaw_quaternion(double yaw_rad) {
   return {0.0, 0.0, std::sin(yaw_rad / 2.0), std::cos(yaw_rad / 2.0)};
 }
 
+double yaw_of(const Quaternion& q) {
+  return 2.0 * std::atan2(q.z, q.w);
+}
+
 Pose planar_pose(double x, double y, double yaw_rad) {
   return {{x, y, 0.0}, yaw_quaternion(yaw_rad)};
 }

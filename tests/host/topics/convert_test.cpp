@@ -40,6 +40,11 @@ TEST(Convert, HeadingTowardsTheLeftIsAPositiveYaw) {
   EXPECT_NEAR(q.norm(), 1.0, 1e-12);
 }
 
+TEST(Convert, TheYawOfAYawQuaternionIsItsYaw) {
+  for (const double yaw : {0.0, 0.3, -1.2, 3.0, -3.0})
+    EXPECT_NEAR(topics::yaw_of(topics::yaw_quaternion(yaw)), yaw, 1e-12) << yaw;
+}
+
 TEST(Convert, PoseCovarianceLandsOnXYAndYaw) {
   // Over (x, z, φ): var x 1, var z 2, var φ 3, cov(x, φ) 0.5.
   const topics::Covariance3 c{1.0, 0.0, 0.5, 0.0, 2.0, 0.0, 0.5, 0.0, 3.0};

@@ -27,6 +27,9 @@ Point ros_point(double x_w, double y_w, double z_w);
 Point ros_point(const Point& w);
 // The rotation about the vertical by `yaw_rad`.
 Quaternion yaw_quaternion(double yaw_rad);
+// The yaw of a rotation about the vertical only (what yaw_quaternion makes): 2·atan2(z, w), in
+// (−2π, 2π]; not the yaw of a general rotation.
+double yaw_of(const Quaternion& q);
 // The ground pose as a 3D pose on the ground plane (Z = 0).
 Pose ros_pose(const GroundPose& p);
 // The covariance over (x, z, φ) as the 6×6 over (X, Y, Z, roll, pitch, yaw); the unobserved
