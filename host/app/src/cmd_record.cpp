@@ -18,11 +18,10 @@
 #include <vector>
 
 #include "vergence/app/command.hpp"
-#include "vergence/grid/map_io.hpp"
+#include "vergence/coop/vehicle_topics.hpp"
 #include "vergence/record/error.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/stream_reader.hpp"
-#include "vergence/topics/convert.hpp"
 
 namespace {
 
@@ -235,13 +234,8 @@ void record_export(const ExportArgs& a) {
     throw vergence::app::job_error(e.what());
   }
   if (last_grid) {
-    const topics::OccupancyGrid& g = *last_grid;
-    const double yaw = vergence::topics::yaw_of(g.info.origin.orientation);
     try {
-      vergence::grid::save_cells(g.data, static_cast<int>(g.info.width),
-                                 static_cast<int>(g.info.height),
-                                 static_cast<double>(g.info.resolution),
-                                 {g.info.origin.position.x, g.info.origin.position.y, yaw}, out);
+      vergence::coop::save_map_files(*last_grid, out);
     } catch (const std::exception& e) {
       throw vergence::app::job_error(e.what());
     }

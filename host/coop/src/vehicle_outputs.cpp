@@ -11,7 +11,6 @@
 #include "vergence/grid/map_io.hpp"
 #include "vergence/grid/map_merge.hpp"
 #include "vergence/grid/pose2.hpp"
-#include "vergence/topics/convert.hpp"
 
 namespace vergence::coop {
 namespace {
@@ -20,21 +19,6 @@ using nlohmann::json;
 
 json pose_json(const topics::Pose2D& p) {
   return json::array({p.x, p.y, p.theta});
-}
-
-grid::Pose2 origin_of(const topics::OccupancyGrid& m) {
-  return {m.info.origin.position.x, m.info.origin.position.y, topics::yaw_of(m.info.origin.orientation)};
-}
-
-// The message's grid at the run's own resolution (the message carries it as float32).
-grid::OccupancyGrid grid_of(const topics::OccupancyGrid& m, double resolution_m) {
-  return grid::grid_from_cells(m.data, static_cast<int>(m.info.width),
-                               static_cast<int>(m.info.height), resolution_m, origin_of(m));
-}
-
-void save(const topics::OccupancyGrid& m, double resolution_m, const std::filesystem::path& path) {
-  grid::save_cells(m.data, static_cast<int>(m.info.width), static_cast<int>(m.info.height),
-                   resolution_m, origin_of(m), path);
 }
 
 void write_image(const std::filesystem::path& path, const cv::Mat& image) {
@@ -109,7 +93,7 @@ void VehicleOutputs::write(const std::filesystem::path& out_dir,
   std::filesystem::create_directories(out_dir, ec);
   if (ec) throw std::runtime_error(out_dir.string() + ": cannot create: " + ec.message());
 
-  if (local_map_) save(*local_map_, s.resolution_m, out_dir / (stem + "-local.yaml"));
+  if (local_map_) save_map_files(*local_map_, out_dir / (stem + "-local.yaml"), s.resolution_m);
   json out;
   out["name"] = s.name;
   out["other"] = s.other;
@@ -135,8 +119,8 @@ void VehicleOutputs::write(const std::filesystem::path& out_dir,
                         {"poses", s.dds_dropped_poses},
                         {"objects", s.dds_dropped_objects}};
   if (local_map_ && received_map_ && merged_map_ && !merges_.empty()) {
-    save(*merged_map_, s.resolution_m, out_dir / (stem + "-merged.yaml"));
-    save(*received_map_, s.resolution_m, out_dir / (stem + "-received.yaml"));
+    save_map_files(*merged_map_, out_dir / (stem + "-merged.yaml"), s.resolution_m);
+    save_map_files(*received_map_, out_dir / (stem + "-received.yaml"), s.resolution_m);
     const grid::OccupancyGrid local = grid_of(*local_map_, s.resolution_m);
     const grid::OccupancyGrid received = grid_of(*received_map_, s.resolution_m);
     const topics::Pose2D& before = merges_.front().prior;

@@ -56,6 +56,26 @@ topics::OccupancyGrid occupancy_message(const grid::OccupancyGrid& map, const to
   return m;
 }
 
+grid::Pose2 grid_origin(const topics::OccupancyGrid& m) {
+  return {m.info.origin.position.x, m.info.origin.position.y,
+          topics::yaw_of(m.info.origin.orientation)};
+}
+
+grid::OccupancyGrid grid_of(const topics::OccupancyGrid& m, double resolution_m) {
+  return grid::grid_from_cells(m.data, static_cast<int>(m.info.width),
+                               static_cast<int>(m.info.height), resolution_m, grid_origin(m));
+}
+
+void save_map_files(const topics::OccupancyGrid& m, const std::filesystem::path& yaml_path,
+                    double resolution_m) {
+  grid::save_cells(m.data, static_cast<int>(m.info.width), static_cast<int>(m.info.height),
+                   resolution_m, grid_origin(m), yaml_path);
+}
+
+void save_map_files(const topics::OccupancyGrid& m, const std::filesystem::path& yaml_path) {
+  save_map_files(m, yaml_path, static_cast<double>(m.info.resolution));
+}
+
 topics::LaserScan scan_message(const vision::LaserScan& scan, const std::string& frame) {
   topics::LaserScan m;
   m.header = {topics::Time::from_seconds(scan.time_s), frame};

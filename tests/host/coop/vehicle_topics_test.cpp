@@ -5,9 +5,11 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 
+#include "vergence/grid/map_io.hpp"
 #include "vergence/topics/names.hpp"
 
 namespace vergence::coop {
@@ -37,6 +39,28 @@ TEST(VehicleTopics, TheGridIsAnOccupancyGridWithUnknownCells) {
   EXPECT_GT(m.data[1], 90);
   EXPECT_LT(m.data[2], 10);
   EXPECT_GE(m.data[2], 0);
+}
+
+TEST(VehicleTopics, TheMessageBackIsTheGridAndItsMapServerFiles) {
+  grid::OccupancyGrid map{4, 3, 0.5, {-1.0, -0.75, 0.4}};
+  map.set_log_odds(1, 0, 4.0F);
+  map.set_log_odds(2, 1, -4.0F);
+  const topics::OccupancyGrid m = occupancy_message(map, {5, 0}, "a/local_map");
+  const grid::Pose2 origin = grid_origin(m);
+  EXPECT_EQ(origin.x, -1.0);
+  EXPECT_EQ(origin.y, -0.75);
+  EXPECT_NEAR(origin.theta, 0.4, 1e-12);
+  EXPECT_EQ(grid::cells_from_grid(grid_of(m, 0.5)), m.data);
+  const std::filesystem::path yaml =
+      std::filesystem::path{::testing::TempDir()} / "vehicle_topics_map.yaml";
+  save_map_files(m, yaml);
+  const grid::OccupancyGrid back = grid::load_map(yaml);
+  EXPECT_EQ(back.width(), 4);
+  EXPECT_EQ(back.height(), 3);
+  EXPECT_DOUBLE_EQ(back.resolution_m(), 0.5);
+  EXPECT_NEAR(back.origin().theta, 0.4, 1e-6);
+  EXPECT_GT(back.probability(1, 0), 0.5) << "occupied stays occupied";
+  EXPECT_LT(back.probability(2, 1), 0.5) << "free stays free";
 }
 
 TEST(VehicleTopics, AScanWithoutAReturnIsInfinity) {

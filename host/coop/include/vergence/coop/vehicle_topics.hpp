@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,15 @@ grid::Pose2 from_pose2d(const topics::Pose2D& p);
 // from the origin cell; the origin's pose with its yaw.
 topics::OccupancyGrid occupancy_message(const grid::OccupancyGrid& map, const topics::Time& stamp,
                                         const std::string& frame);
+// And back: the origin cell's pose (its yaw about Z), the grid at `resolution_m` (the message
+// carries it as float32: a caller that knows the exact one gives it).
+grid::Pose2 grid_origin(const topics::OccupancyGrid& m);
+grid::OccupancyGrid grid_of(const topics::OccupancyGrid& m, double resolution_m);
+// The message's grid as map_server files, `yaml_path` and its PGM beside it (grid::save_cells),
+// at `resolution_m` or, without it, the message's own.
+void save_map_files(const topics::OccupancyGrid& m, const std::filesystem::path& yaml_path,
+                    double resolution_m);
+void save_map_files(const topics::OccupancyGrid& m, const std::filesystem::path& yaml_path);
 
 // A scan as sensor_msgs/LaserScan; a beam with no return is +inf (REP-117).
 topics::LaserScan scan_message(const vision::LaserScan& scan, const std::string& frame);
