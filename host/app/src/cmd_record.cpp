@@ -22,6 +22,7 @@
 #include "vergence/record/error.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/stream_reader.hpp"
+#include "vergence/robot/robot_front_end.hpp"
 
 namespace {
 
@@ -194,19 +195,16 @@ void record_export(const ExportArgs& a) {
       } else if (const auto* o = m.get<topics::Odometry>()) {
         write_tum_line(text, o->header.stamp, o->pose.pose);
       } else if (const auto* im = m.get<topics::Image>()) {
-        const int cv_type = im->encoding == "mono8"  ? CV_8UC1
-                            : im->encoding == "bgr8" ? CV_8UC3
-                                                     : -1;
-        const std::size_t channels = cv_type == CV_8UC1 ? 1U : 3U;
-        if (cv_type < 0 || im->step < im->width * channels ||
-            im->data.size < static_cast<std::size_t>(im->step) * im->height)
+        cv::Mat image;
+        try {
+          image = vergence::robot::image_mat(*im);
+        } catch (const std::invalid_argument& e) {
           throw vergence::app::job_error(a.file + ": " + a.topic + " image " + std::to_string(n) +
-                                         " is not mono8/bgr8 of its stated size");
-        const cv::Mat view(static_cast<int>(im->height), static_cast<int>(im->width), cv_type,
-                           const_cast<std::uint8_t*>(im->data.data), im->step);
+                                         ": " + e.what());
+        }
         char name[32];
         std::snprintf(name, sizeof name, "%06zu.png", n);
-        if (!cv::imwrite((out / name).string(), view))
+        if (!cv::imwrite((out / name).string(), image))
           throw vergence::app::job_error((out / name).string() + ": cannot write");
       } else if (const auto* g = m.get<topics::OccupancyGrid>()) {
         last_grid = *g;

@@ -71,19 +71,6 @@ common::HeadAngles angles_of(const std::vector<double>& r, std::size_t at) {
   return {r[at], r[at + 1], r[at + 2], r[at + 3]};
 }
 
-cv::Mat mat_of(const topics::Image& m) {
-  const int type = m.encoding == "mono8" ? CV_8UC1 : m.encoding == "bgr8" ? CV_8UC3 : -1;
-  const std::size_t channels = type == CV_8UC1 ? 1U : 3U;
-  if (type < 0 || m.width == 0 || m.height == 0 || m.step < m.width * channels ||
-      m.data.size < static_cast<std::size_t>(m.step) * m.height || m.data.data == nullptr)
-    throw std::runtime_error("a recorded image that is not mono8/bgr8 of its stated size (" +
-                             m.encoding + ", " + std::to_string(m.width) + "x" +
-                             std::to_string(m.height) + ")");
-  const cv::Mat view(static_cast<int>(m.height), static_cast<int>(m.width), type,
-                     const_cast<std::uint8_t*>(m.data.data), m.step);
-  return view.clone();
-}
-
 }  // namespace
 
 // --- PortRecorder -------------------------------------------------------------------------
@@ -283,9 +270,9 @@ void PortLog::add(const topics::Message& m) {
   if (m.topic == topic::kRobotPort) {
     if (const auto* c = m.get<PortCall>()) calls.push_back(*c);
   } else if (const auto* image = m.get<topics::Image>()) {
-    if (m.topic == topic::kLeftImage) left.push_back(mat_of(*image));
-    if (m.topic == topic::kRightImage) right.push_back(mat_of(*image));
-    if (m.topic == topic::kSurveyImage) surveys.push_back(mat_of(*image));
+    if (m.topic == topic::kLeftImage) left.push_back(image_mat(*image));
+    if (m.topic == topic::kRightImage) right.push_back(image_mat(*image));
+    if (m.topic == topic::kSurveyImage) surveys.push_back(image_mat(*image));
   }
 }
 

@@ -38,6 +38,20 @@ topics::Image image_message(const cv::Mat& image) {
   return m;
 }
 
+cv::Mat image_mat(const topics::Image& m) {
+  const int type = m.encoding == "mono8" ? CV_8UC1 : m.encoding == "bgr8" ? CV_8UC3 : -1;
+  const std::size_t channels = type == CV_8UC1 ? 1U : 3U;
+  if (type < 0 || m.width == 0 || m.height == 0 || m.step < m.width * channels ||
+      m.data.size < static_cast<std::size_t>(m.step) * m.height || m.data.data == nullptr)
+    throw std::invalid_argument("an image that is not mono8/bgr8 of its stated size (" +
+                                m.encoding + ", " + std::to_string(m.width) + "x" +
+                                std::to_string(m.height) + ", " + std::to_string(m.data.size) +
+                                " bytes)");
+  const cv::Mat view(static_cast<int>(m.height), static_cast<int>(m.width), type,
+                     const_cast<std::uint8_t*>(m.data.data), m.step);
+  return view.clone();
+}
+
 RobotFrontEnd::RobotFrontEnd(RobotPort& robot, const vision::HeadModel& head)
     : robot_(robot), head_(head), limits_(robot.head_limits()) {}
 

@@ -27,5 +27,23 @@ TEST(CameraMessages, ARationalModelKeepsItsEightCoefficients) {
   EXPECT_EQ(colour.data.data[2], 3);
 }
 
+TEST(RobotFrontEnd, AnImageMessageIsTheMatBack) {
+  cv::Mat grey(3, 5, CV_8UC1);
+  for (int i = 0; i < grey.rows * grey.cols; ++i)
+    grey.data[i] = static_cast<std::uint8_t>(i);
+  for (const cv::Mat& m : {grey, cv::Mat(4, 6, CV_8UC3, cv::Scalar(1, 2, 3))}) {
+    const cv::Mat back = image_mat(image_message(m));
+    ASSERT_EQ(back.type(), m.type());
+    ASSERT_EQ(back.size(), m.size());
+    EXPECT_EQ(cv::norm(back, m, cv::NORM_INF), 0.0);
+  }
+  topics::Image short_data = image_message(grey);
+  short_data.height = 4;  // more rows than the bytes hold
+  EXPECT_THROW((void)image_mat(short_data), std::invalid_argument);
+  topics::Image other = image_message(grey);
+  other.encoding = "rgb16";
+  EXPECT_THROW((void)image_mat(other), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vergence::robot

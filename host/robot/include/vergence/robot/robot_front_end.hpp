@@ -73,5 +73,9 @@ topics::CameraInfo camera_info(const vision::CameraModel& camera);
 // An 8-bit image (1 or 3 channels, BGR) as sensor_msgs/Image ("mono8", "bgr8"): a copy of its
 // pixels that the sinks share. Throws std::invalid_argument for another type.
 topics::Image image_message(const cv::Mat& image);
+// And back: a sensor_msgs/Image of "mono8" or "bgr8" as a cv::Mat of its own pixels (a copy: a
+// recorded message's bytes are not the Mat's to keep). Throws std::invalid_argument naming the
+// encoding and size for another encoding, or for data shorter than step × height.
+cv::Mat image_mat(const topics::Image& m);
 
 }  // namespace vergence::robot
