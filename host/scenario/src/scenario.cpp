@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <initializer_list>
 #include <map>
 #include <string_view>
@@ -33,6 +34,43 @@ constexpr int kMaxDepth = 8;
 void throw_scenario_error(const common::yaml::Problem& p) {
   throw ScenarioError{p.message()};
 }
+
+// A problem of parse_scenario, kept whole until it is known whether a --set caused it.
+struct ScenarioProblem {
+  common::yaml::Problem problem;
+};
+
+void throw_problem(const common::yaml::Problem& p) {
+  throw ScenarioProblem{p};
+}
+
+// The keys of a scenario file, and of its two maps of numbers (what --set takes, too).
+constexpr std::array<std::string_view, 23> kScenarioKeys{"name",
+                                                         "description",
+                                                         "world",
+                                                         "robot",
+                                                         "head_geometry",
+                                                         "plan",
+                                                         "max_sim_time_s",
+                                                         "frame_rate_hz",
+                                                         "fixation",
+                                                         "min_visible_features",
+                                                         "delete_min_attempts",
+                                                         "head_limits",
+                                                         "known_landmarks",
+                                                         "prior_landmarks",
+                                                         "obstacles",
+                                                         "stationary_measurements",
+                                                         "snapshot_times_s",
+                                                         "script",
+                                                         "refixate",
+                                                         "initial_features",
+                                                         "final_selection",
+                                                         "slip_scale",
+                                                         "odometry_noise"};
+constexpr std::array<std::string_view, 2> kHeadLimitsKeys{"max_velocity_rad_s", "max_accel_rad_s2"};
+constexpr std::array<std::string_view, 3> kOdometryNoiseKeys{
+    "translation_fraction", "rotation_fraction", "rotation_per_m_rad"};
 
 // The scenario's own view of a YAML map: its keys read with the checks of common::yaml, and the
 // line of every cross-reference kept for check_references.
@@ -115,7 +153,7 @@ void read_head_limits(const Reader& r, const ScenarioReader& in, Scenario& s) {
   const YAML::Node h = in.node("head_limits");
   if (!h.IsDefined()) return;
   r.expect_map(h, "head_limits", "a map {max_velocity_rad_s, max_accel_rad_s2}");
-  r.expect_keys(h, "head_limits", {"max_velocity_rad_s", "max_accel_rad_s2"});
+  r.expect_keys_in(h, "head_limits", kHeadLimitsKeys);
   for (const char* key : {"max_velocity_rad_s", "max_accel_rad_s2"}) {
     if (!h[key].IsDefined())
       r.fail(h, Reader::join("head_limits", key),
@@ -152,8 +190,7 @@ void read_odometry_noise(const Reader& r, const ScenarioReader& in, Scenario& s)
   if (!o.IsDefined()) return;
   r.expect_map(o, "odometry_noise",
                "a map {translation_fraction, rotation_fraction, rotation_per_m_rad}");
-  r.expect_keys(o, "odometry_noise",
-                {"translation_fraction", "rotation_fraction", "rotation_per_m_rad"});
+  r.expect_keys_in(o, "odometry_noise", kOdometryNoiseKeys);
   const auto fraction = [&](const char* key, std::optional<double>& out) {
     if (const YAML::Node n = o[key]; n.IsDefined())
       out = r.number(n, Reader::join("odometry_noise", key), Range::between(0.0, 1.0));
@@ -177,30 +214,7 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const std::files
   if (!root.IsMap())
     r.fail(root, "",
            "expected a scenario (a map of name, world, robot, ...), got " + Reader::shown(root));
-  r.expect_keys(root, "",
-                {"name",
-                 "description",
-                 "world",
-                 "robot",
-                 "head_geometry",
-                 "plan",
-                 "max_sim_time_s",
-                 "frame_rate_hz",
-                 "fixation",
-                 "min_visible_features",
-                 "delete_min_attempts",
-                 "head_limits",
-                 "known_landmarks",
-                 "prior_landmarks",
-                 "obstacles",
-                 "stationary_measurements",
-                 "snapshot_times_s",
-                 "script",
-                 "refixate",
-                 "initial_features",
-                 "final_selection",
-                 "slip_scale",
-                 "odometry_noise"});
+  r.expect_keys_in(root, "", kScenarioKeys);
   Scenario s;
   const ScenarioReader in{r, root, s};
   const std::filesystem::path dir = file.parent_path();
@@ -244,13 +258,108 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const std::files
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file) {
-  const Reader reader{file.string(), throw_scenario_error};
-  const YAML::Node root = reader.load(yaml_text, kMaxBytes, kMaxDepth, "a scenario (a map)");
+namespace {
+
+std::string first_part(const std::string& key) {
+  return key.substr(0, key.find_first_of(".["));
+}
+
+// The problem as the user caused it: by a --set of that key (or of the map it is in), said with
+// the setting; otherwise as in the file.
+std::string said(const common::yaml::Problem& p, const std::vector<Setting>& settings) {
+  for (auto s = settings.rbegin(); s != settings.rend(); ++s) {
+    if (p.key.empty() || first_part(p.key) != first_part(s->key)) continue;
+    return "--set " + s->text() + ": " + p.what + (p.key == s->key ? "" : " (" + p.key + ")");
+  }
+  return p.message();
+}
+
+// Puts each setting's value in place of the file's (a nested key into its map, made if missing).
+void apply_settings(YAML::Node& root, const std::vector<Setting>& settings,
+                    const std::filesystem::path& file) {
+  const std::vector<std::string> known = setting_keys();
+  for (const Setting& s : settings) {
+    const std::string where = "--set " + s.text() + ": ";
+    if (std::find(known.begin(), known.end(), s.key) == known.end()) {
+      // A nested key of a known map is named among that map's keys.
+      std::vector<std::string> near;
+      const std::string prefix = first_part(s.key) + ".";
+      for (const std::string& k : known)
+        if (k.starts_with(prefix)) near.push_back(k);
+      throw ScenarioError{where + "unknown key " + s.key + " (" +
+                          nearest_names(s.key, near.empty() ? known : near) + ")"};
+    }
+    if (s.value.empty()) throw ScenarioError{where + "no value; give one (" + s.key + "=VALUE)"};
+    const Reader value_reader{"--set " + s.text(), throw_scenario_error};
+    const YAML::Node value = value_reader.load(s.value, 4096, kMaxDepth, "a value");
+    const std::size_t dot = s.key.find('.');
+    if (dot == std::string::npos) {
+      root[s.key] = value;
+      continue;
+    }
+    const std::string map = s.key.substr(0, dot);
+    if (!root[map].IsDefined() || root[map].IsNull()) root[map] = YAML::Node{YAML::NodeType::Map};
+    YAML::Node parent = root[map];
+    if (!parent.IsMap())
+      throw ScenarioError{where + file.string() + " has " + map + ": " + Reader::shown(parent) +
+                          ", not a map to set " + s.key.substr(dot + 1) + " in"};
+    parent[s.key.substr(dot + 1)] = value;
+  }
+}
+
+}  // namespace
+
+Setting parse_setting(const std::string& key_equals_value) {
+  const std::size_t eq = key_equals_value.find('=');
+  const std::string where = "--set " + key_equals_value + ": ";
+  if (eq == std::string::npos)
+    throw ScenarioError{where + "expected KEY=VALUE (e.g. min_visible_features=3)"};
+  if (eq == 0) throw ScenarioError{where + "no key before '='"};
+  if (key_equals_value.find_first_of("\r\n") != std::string::npos)
+    throw ScenarioError{where + "a line break; give the value on one line"};
+  return {key_equals_value.substr(0, eq), key_equals_value.substr(eq + 1)};
+}
+
+std::string settings_text(const std::vector<Setting>& settings) {
+  std::string out;
+  for (const Setting& s : settings)
+    out += (out.empty() ? "" : "\n") + s.text();
+  return out;
+}
+
+std::vector<Setting> parse_settings_text(const std::string& text) {
+  std::vector<Setting> out;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    if (end > at) out.push_back(parse_setting(text.substr(at, end - at)));
+    at = end + 1;
+  }
+  return out;
+}
+
+std::vector<std::string> setting_keys() {
+  std::vector<std::string> keys{kScenarioKeys.begin(), kScenarioKeys.end()};
+  for (const std::string_view k : kHeadLimitsKeys)
+    keys.push_back("head_limits." + std::string{k});
+  for (const std::string_view k : kOdometryNoiseKeys)
+    keys.push_back("odometry_noise." + std::string{k});
+  return keys;
+}
+
+Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file,
+                        const std::vector<Setting>& settings) {
+  const Reader reader{file.string(), throw_problem};
   try {
-    return read_scenario(reader, root, file);
-  } catch (const YAML::Exception& e) {
-    reader.fail_at(e.mark.is_null() ? 0 : e.mark.line + 1, "", "not valid YAML: " + e.msg);
+    YAML::Node root = reader.load(yaml_text, kMaxBytes, kMaxDepth, "a scenario (a map)");
+    if (root.IsMap()) apply_settings(root, settings, file);
+    try {
+      return read_scenario(reader, root, file);
+    } catch (const YAML::Exception& e) {
+      reader.fail_at(e.mark.is_null() ? 0 : e.mark.line + 1, "", "not valid YAML: " + e.msg);
+    }
+  } catch (const ScenarioProblem& e) {
+    throw ScenarioError{said(e.problem, settings)};
   }
 }
 
@@ -261,8 +370,8 @@ std::string read_scenario_file(const std::filesystem::path& file) {
   return text.text;
 }
 
-Scenario load_scenario(const std::filesystem::path& file) {
-  return parse_scenario(read_scenario_file(file), file);
+Scenario load_scenario(const std::filesystem::path& file, const std::vector<Setting>& settings) {
+  return parse_scenario(read_scenario_file(file), file, settings);
 }
 
 namespace {
@@ -336,9 +445,10 @@ void check_references(const Scenario& sc, const nav::Plan& plan,
 }
 
 CheckedScenario load_checked_scenario(const std::filesystem::path& file,
-                                      bool head_geometry_overridden) {
+                                      bool head_geometry_overridden,
+                                      const std::vector<Setting>& settings) {
   CheckedScenario out;
-  out.scenario = load_scenario(file);
+  out.scenario = load_scenario(file, settings);
   const Scenario& sc = out.scenario;
   check_named_file(sc, "world", sc.world);
   check_named_file(sc, "robot", sc.robot);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "cli_support.hpp"
 
@@ -75,6 +76,67 @@ TEST(Scenario, ErrorsNameTheKey) {
   const std::string prior = error_of(kMinimal + "prior_landmarks: [{label: a, sigma_m: -1}]\n");
   EXPECT_TRUE(has(prior, "expected a number in [0, 10], got '-1' (prior_landmarks[0].sigma_m)"))
       << prior;
+}
+
+// --set key=value: the file's value replaced before the file is read, with the file's checks.
+TEST(Scenario, SettingsReplaceTheFilesValuesAndAreCheckedAsTheFileIs) {
+  const std::vector<Setting> set{parse_setting("min_visible_features=3"),
+                                 parse_setting("fixation=track"),
+                                 parse_setting("snapshot_times_s=[10, 20]"),
+                                 parse_setting("head_limits.max_velocity_rad_s=2"),
+                                 parse_setting("head_limits.max_accel_rad_s2=40"),
+                                 parse_setting("odometry_noise.rotation_fraction=0.2")};
+  const Scenario s = parse_scenario(kMinimal + "min_visible_features: 2\n", "/x/s.yaml", set);
+  EXPECT_EQ(s.min_visible_features, 3);
+  EXPECT_EQ(s.fixation, FixationPolicy::track);
+  EXPECT_EQ(s.snapshot_times_s, (std::vector<double>{10, 20}));
+  EXPECT_TRUE(s.set_head_limits);
+  EXPECT_EQ(s.head_max_velocity_rad_s, 2.0);
+  EXPECT_EQ(s.head_max_accel_rad_s2, 40.0);
+  ASSERT_TRUE(s.odometry_rotation_fraction.has_value());
+  EXPECT_EQ(*s.odometry_rotation_fraction, 0.2);
+  EXPECT_EQ(set[3].text(), "head_limits.max_velocity_rad_s=2");
+
+  const auto error = [](const std::string& setting) {
+    try {
+      parse_scenario(kMinimal, "/x/s.yaml", {parse_setting(setting)});
+    } catch (const ScenarioError& e) {
+      return std::string{e.what()};
+    }
+    return std::string{};
+  };
+  EXPECT_EQ(error("min_visble_features=3"),
+            "--set min_visble_features=3: unknown key min_visble_features (nearest: "
+            "min_visible_features, initial_features)");
+  EXPECT_EQ(error("min_visible_features=many"),
+            "--set min_visible_features=many: expected an integer in [1, 20], got 'many'");
+  EXPECT_EQ(error("fixation=sometimes"),
+            "--set fixation=sometimes: expected switching, track or scripted, got 'sometimes'");
+  EXPECT_EQ(error("snapshot_times_s=[1, x]"),
+            "--set snapshot_times_s=[1, x]: expected a number in [0, 86400], got 'x' "
+            "(snapshot_times_s[1])");
+  EXPECT_NE(error("head_limits.max_velocity_rad_s=2")
+                .find("--set head_limits.max_velocity_rad_s=2: missing; head_limits needs"),
+            std::string::npos)
+      << error("head_limits.max_velocity_rad_s=2");
+  EXPECT_NE(error("head_limits.speed=2")
+                .find("unknown key head_limits.speed (valid: head_limits.max_accel_rad_s2, "
+                      "head_limits.max_velocity_rad_s)"),
+            std::string::npos)
+      << error("head_limits.speed=2");
+  EXPECT_EQ(error("slip_scale="), "--set slip_scale=: no value; give one (slip_scale=VALUE)");
+  for (const char* bad : {"min_visible_features", "=3"}) {
+    try {
+      (void)parse_setting(bad);
+      ADD_FAILURE() << bad << " was taken";
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string{e.what()}.find(std::string{"--set "} + bad + ": "), std::string::npos)
+          << e.what();
+    }
+  }
+  // A problem of the file itself is still the file's.
+  const std::string file = error_of(kMinimal + "frame_rate_hz: 0\n");
+  EXPECT_NE(file.find("/x/s.yaml:6:"), std::string::npos) << file;
 }
 
 TEST(Scenario, SlipScaleAndOdometryNoise) {

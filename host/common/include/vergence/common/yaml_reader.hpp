@@ -139,6 +139,11 @@ class Reader {
   // Every key of `map` is one of `allowed`; an unknown one is named with the list.
   void expect_keys(const YAML::Node& map, const std::string& path,
                    std::initializer_list<std::string_view> allowed) const {
+    expect_keys_in(map, path, allowed);
+  }
+  // The same with the names in a container of string_views (a list kept for other uses too).
+  template <class Names>
+  void expect_keys_in(const YAML::Node& map, const std::string& path, const Names& allowed) const {
     for (const auto& entry : map) {
       if (!entry.first.IsScalar())
         fail(entry.first, path, "expected plain keys, got " + shown(entry.first));

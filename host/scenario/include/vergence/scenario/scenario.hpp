@@ -101,10 +101,32 @@ struct CheckedScenario {
   std::vector<active::Landmark> landmarks;
 };
 
+// One `--set key=value` of `vergence run` and `vergence replay`: a key of the scenario file,
+// dotted for a nested one (head_limits.max_velocity_rad_s), and its value as YAML text (3,
+// true, track, [25, 50]), put in place of the file's before the file is read.
+struct Setting {
+  std::string key;
+  std::string value;
+  std::string text() const { return key + "=" + value; }
+};
+// "key=value" → Setting. ScenarioError "--set TEXT: ..." without '=', with an empty key or a
+// line break.
+Setting parse_setting(const std::string& key_equals_value);
+// The keys --set takes: every key of a scenario file, with head_limits.* and odometry_noise.*.
+std::vector<std::string> setting_keys();
+// Settings as a recording's metadata keeps them ("set": one key=value a line), and back.
+std::string settings_text(const std::vector<Setting>& settings);
+std::vector<Setting> parse_settings_text(const std::string& text);
+
 // Throws ScenarioError "FILE:LINE: what was expected, got what (key.path)" (the common YAML
 // reader's form): unknown keys, values of the wrong type or out of range, missing files.
-Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file);
-Scenario load_scenario(const std::filesystem::path& file);
+// `settings` replace (or add) their keys before the file is read, and are checked as the file
+// is: an unknown key is "--set KEY=VALUE: unknown key KEY (nearest: ...)", a bad value
+// "--set KEY=VALUE: expected ..., got ...", naming what the key takes.
+Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file,
+                        const std::vector<Setting>& settings = {});
+Scenario load_scenario(const std::filesystem::path& file,
+                       const std::vector<Setting>& settings = {});
 // load_scenario, then every cross-reference checked at load time, before anything starts: the
 // files it names (world, robot, head_geometry, plan) exist, the plan and the world's landmarks
 // (active::load_landmarks: the prior-knowledge part of the world file, read without hil; the
@@ -114,9 +136,11 @@ Scenario load_scenario(const std::filesystem::path& file);
 // the navigator never sees it and the rule is silently off). Throws ScenarioError "FILE:LINE: KEY:
 // 'bad' ... (nearest: a, b)" naming the file that holds the bad reference; NavError and ActiveError
 // of the plan and the landmarks pass through. `head_geometry_overridden` (vergence run
-// --head-geometry): the scenario's own head file is not used, so it need not exist.
+// --head-geometry): the scenario's own head file is not used, so it need not exist. `settings`
+// as for parse_scenario.
 CheckedScenario load_checked_scenario(const std::filesystem::path& file,
-                                      bool head_geometry_overridden = false);
+                                      bool head_geometry_overridden = false,
+                                      const std::vector<Setting>& settings = {});
 // The label checks of load_checked_scenario on parts already loaded.
 void check_references(const Scenario& sc, const nav::Plan& plan,
                       const std::vector<active::Landmark>& landmarks);
