@@ -3,7 +3,8 @@
 # and topic, or linearly, recovering a truncated file to its last complete chunk), and the
 # TopicWriter that records the typed stream of host/topics with ROS 2's conventions.
 add_library(vergence_record src/format.cpp src/records.cpp src/compression.cpp src/file_io.cpp
-                           src/writer.cpp src/reader.cpp src/recorder.cpp src/stream_reader.cpp)
+                           src/writer.cpp src/reader.cpp src/recorder.cpp src/stream_reader.cpp
+                           src/replay_options.cpp)
 add_library(vergence::record ALIAS vergence_record)
 target_include_directories(vergence_record PUBLIC include)
 target_link_libraries(vergence_record PUBLIC vergence::topics

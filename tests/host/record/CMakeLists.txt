@@ -5,6 +5,9 @@
 vergence_add_gtest(record_test
   SOURCES writer_reader_test.cpp truncation_test.cpp hand_built_test.cpp topic_writer_test.cpp
   LIBS vergence::record vergence::topics PREFIX record.)
+# A replay's window (--from/--to), the gate of its sinks and --realtime's pacing, on a fake clock.
+vergence_add_gtest(record_replay_options_test SOURCES replay_options_test.cpp
+  LIBS vergence::record vergence::topics PREFIX record.)
 # Readers we did not write, from the lock file in tests/js (scripts/setup installs them).
 vergence_add_gtest(record_external_test SOURCES external_readers_test.cpp
   LIBS vergence::record vergence::topics nlohmann_json::nlohmann_json TIMEOUT 300 PREFIX record.)
