@@ -75,6 +75,7 @@ struct RunArgs {
   std::string on_link_loss = "stop";  // robot: "stop" (exit 3) or "pause" (wait, go on)
   std::string record;                 // the recording; default OUT/run.mcap
   bool no_record = false;
+  std::vector<std::string> set;  // --set key=value: the scenario's options changed
   // Cooperative-grid scenarios: set by the parent for its two vehicle processes.
   std::string vehicle;
   std::uint32_t dds_domain = 0;
@@ -465,6 +466,11 @@ void run(const RunArgs& a) {
             "--realtime does not apply to a cooperative-grid scenario (the "
             "two vehicle processes advance in lockstep of simulated time)",
             2};
+      if (!a.set.empty())
+        throw CommandError{
+            "--set does not apply to a cooperative-grid scenario yet (its options are its "
+            "file's)",
+            2};
       if (a.duration_s > 0.0)
         throw CommandError{
             "--duration does not apply to a cooperative-grid scenario (its "
@@ -481,11 +487,14 @@ void run(const RunArgs& a) {
   vergence::scenario::Scenario sc;
   vergence::nav::Plan plan;
   vergence::vision::HeadModel head;
+  std::vector<vergence::scenario::Setting> settings;
   try {
+    for (const std::string& text : a.set)
+      settings.push_back(vergence::scenario::parse_setting(text));
     // Every file and label the scenario names is checked here, before anything starts.
     vergence::scenario::CheckedScenario checked = vergence::scenario::load_checked_scenario(
         vergence::scenario::resolve_scenario(a.scenario, a.config_dir),
-        /*head_geometry_overridden=*/!a.head_geometry.empty());
+        /*head_geometry_overridden=*/!a.head_geometry.empty(), settings);
     sc = std::move(checked.scenario);
     plan = std::move(checked.plan);
 #if VERGENCE_WITH_SIM
@@ -547,13 +556,15 @@ void run(const RunArgs& a) {
       // What `vergence replay` needs to ask the pipeline what this run asked it.
       char max_time[32];
       std::snprintf(max_time, sizeof max_time, "%.17g", sc.max_sim_time_s);
-      recorder->add_metadata(
-          "vergence.run",
-          {{"scenario", sc.file.string()},
-           {"seed", std::to_string(a.seed)},
-           {"max_sim_time_s", max_time},
-           {"head_geometry", a.head_geometry.empty() ? sc.head_geometry.string() : a.head_geometry},
-           {"robot", on_robot ? "robot" : "simulation"}});
+      vergence::record::Metadata meta{
+          {"scenario", sc.file.string()},
+          {"seed", std::to_string(a.seed)},
+          {"max_sim_time_s", max_time},
+          {"head_geometry", a.head_geometry.empty() ? sc.head_geometry.string() : a.head_geometry},
+          {"robot", on_robot ? "robot" : "simulation"}};
+      // The options changed on the command line (a replay applies them).
+      if (!settings.empty()) meta["set"] = vergence::scenario::settings_text(settings);
+      recorder->add_metadata("vergence.run", meta);
     } catch (const std::exception& e) {
       throw vergence::app::usage_error(std::string{"--record: "} + e.what());
     }
@@ -646,6 +657,11 @@ const vergence::app::CommandRegistration reg{
       c->add_option("--record", args->record,
                     "the recording of the run (MCAP, docs/recording.md; default OUT/run.mcap)");
       c->add_flag("--no-record", args->no_record, "no recording")->excludes("--record");
+      c->add_option("--set", args->set,
+                    "KEY=VALUE: one of the scenario file's options changed (repeatable; a dotted "
+                    "key for a nested one, e.g. head_limits.max_velocity_rad_s=2), checked as the "
+                    "file is; recorded in the run's recording")
+          ->allow_extra_args(false);
       vergence::app::add_link_options(c, args->link);
       for (auto* o : c->get_options()) {
         const std::string name = o->get_name();
