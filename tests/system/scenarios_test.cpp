@@ -4,13 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <yaml-cpp/yaml.h>
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "reference.hpp"
 
@@ -216,6 +220,8 @@ TEST(System, ReplayOfCorridorRoundTripIsTheRunBitForBit) {
   };
   std::ifstream a_in{dir / "run" / "metrics.json"}, b_in{dir / "replay" / "metrics.json"};
   nlohmann::json a = nlohmann::json::parse(a_in), b = nlohmann::json::parse(b_in);
+  EXPECT_TRUE(b["replay"]["exact"].get<bool>());
+  b.erase("replay");  // what the replay was asked: the run has none
   for (auto* j : {&a, &b}) {
     j->erase("wall_time_s");
     j->erase("real_time_factor");
@@ -227,5 +233,41 @@ TEST(System, ReplayOfCorridorRoundTripIsTheRunBitForBit) {
   EXPECT_NE(
       slurp(fs::path{dir.string() + "-replay.log"}).find("every robot call answered as recorded"),
       std::string::npos);
+  // Half-way: --to ends the replay there with the first part of the whole, --from seeks there
+  // and holds the rest of it.
+  const auto lines = [&](const fs::path& p) {
+    std::vector<std::string> out;
+    std::istringstream in{slurp(p)};
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty() && line[0] != '#') out.push_back(line);
+    return out;
+  };
+  const auto time_of = [](const std::string& line) { return std::stod(line); };
+  const std::vector<std::string> whole = lines(dir / "replay" / "trajectory_est.tum");
+  ASSERT_GT(whole.size(), 1000U);
+  const double half_s = 0.5 * a["sim_time_s"].get<double>();
+  char half[32];
+  std::snprintf(half, sizeof half, "%.1f", half_s);
+  for (const std::string option : {"--to", "--from"}) {
+    const fs::path out = dir / ("replay" + option);
+    const std::string cmd = std::string{VERGENCE_EXE} + " replay --quiet --no-record " +
+                            (dir / "run" / "run.mcap").string() + " " + option + " " + half +
+                            " --out " + out.string() + " > " + out.string() + ".log 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const std::vector<std::string> part = lines(out / "trajectory_est.tum");
+    ASSERT_GT(part.size(), 300U) << option;
+    const double s = std::stod(half);
+    if (option == "--to") {
+      ASSERT_LT(part.size(), whole.size());
+      EXPECT_TRUE(std::equal(part.begin(), part.end(), whole.begin()))
+          << "--to: the first part of the whole replay";
+      EXPECT_LT(time_of(part.back()), s + 0.1 + 1e-6) << "poses up to S (its step) only";
+    } else {
+      std::vector<std::string> rest;
+      for (const auto& l : whole)
+        if (time_of(l) >= s - 1e-9) rest.push_back(l);
+      EXPECT_EQ(part, rest) << "--from: the whole replay's estimate from S on";
+    }
+  }
   if (!HasFailure()) fs::remove_all(dir);
 }

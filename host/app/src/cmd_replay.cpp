@@ -5,13 +5,23 @@
 // (metrics.json, the TUM files, map.yaml, report.html, and a new recording). A changed scenario
 // (--scenario) is how a change is tried on old data: the replay says where it left the
 // recording and goes on from the recorded frames.
+// --to ends the replay there, as a run that ended there; --from is a seek (the run replayed
+// from its start as fast as it goes, the sinks fed from S on: the head's images depend on what it
+// decided before, so the filter cannot start fresh at S); --realtime paces it to the recorded
+// time; --set key=value changes one of the scenario's options (scenario.hpp, Setting). The
+// parsing and checking of those is apart from the vision pipeline (a grid vehicle's replay takes
+// the same options).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
@@ -19,6 +29,7 @@
 #include "vergence/record/error.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/recorder.hpp"
+#include "vergence/record/replay_options.hpp"
 #include "vergence/record/stream_reader.hpp"
 #include "vergence/report/report.hpp"
 #include "vergence/robot/port_log.hpp"
@@ -41,8 +52,66 @@ struct ReplayArgs {
   std::string record;
   bool no_record = false;
   bool quiet = false;
+  // What every kind of replay takes (add_replay_options):
+  double from_s = 0.0, to_s = 0.0;  // given when counted on the command line
+  bool realtime = false;
+  std::vector<std::string> set;
 };
 
+// --- the options of every kind of replay ----------------------------------------------------
+
+// --from, --to, --realtime, --set, parsed and checked as far as can be without the recording.
+struct ReplayOptions {
+  record::ReplayWindow window;
+  bool realtime = false;
+  std::vector<vergence::scenario::Setting> settings;
+};
+
+void add_replay_options(CLI::App* c, ReplayArgs& a) {
+  c->add_option("--from", a.from_s,
+                "seconds of the recorded run: a seek. The run is replayed from its start as fast "
+                "as it goes and only from S on reach the outputs, the new recording and "
+                "--realtime's pacing (an active head's images depend on its own earlier "
+                "decisions: the filter cannot start fresh at S); the estimate from S on is the "
+                "full replay's");
+  c->add_option("--to", a.to_s,
+                "seconds of the recorded run: the replay ends there (the first step at or after "
+                "S), with the outputs of a run that ended there");
+  c->add_flag("--realtime", a.realtime,
+              "pace the replay to the recorded time (from --from on), on the steady clock");
+  c->add_option("--set", a.set,
+                "KEY=VALUE: one of the scenario's options changed (repeatable; a dotted key for "
+                "a nested one, e.g. head_limits.max_velocity_rad_s=2): how a change is tried on "
+                "the recorded data; checked as the scenario file is")
+      ->allow_extra_args(false);
+}
+
+ReplayOptions replay_options(const ReplayArgs& a, const CLI::App& c) {
+  ReplayOptions o;
+  if (c.count("--from") > 0) o.window.from_s = a.from_s;
+  if (c.count("--to") > 0) o.window.to_s = a.to_s;
+  o.realtime = a.realtime;
+  try {
+    // Negative times and an empty window, before the recording is read.
+    record::check_window(o.window, std::numeric_limits<double>::infinity());
+    for (const std::string& text : a.set)
+      o.settings.push_back(vergence::scenario::parse_setting(text));
+  } catch (const std::exception& e) {
+    throw app::usage_error(e.what());
+  }
+  return o;
+}
+
+// The window against the recording, whose last moment is end_s.
+void check_in_recording(const ReplayOptions& o, const std::string& file, double end_s) {
+  try {
+    record::check_window(o.window, end_s);
+  } catch (const std::invalid_argument& e) {
+    throw app::usage_error(file + ": " + e.what());
+  }
+}
+
+// A value of the recording's "vergence.run" metadata (what the run was asked); "" if none.
 std::string metadata_value(const record::Reader& r, const std::string& key) {
   for (const auto& m : r.metadata())
     if (m.name == "vergence.run")
@@ -50,7 +119,21 @@ std::string metadata_value(const record::Reader& r, const std::string& key) {
   return {};
 }
 
-void run_replay(const ReplayArgs& a) {
+bool sets(const std::vector<vergence::scenario::Setting>& settings, const std::string& key) {
+  for (const auto& s : settings)
+    if (s.key == key) return true;
+  return false;
+}
+
+std::string seconds_text(double t_s) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.17g", t_s);
+  return s;
+}
+
+// --- the vision robot's replay --------------------------------------------------------------
+
+void run_replay(const ReplayArgs& a, const ReplayOptions& opt) {
   auto& console = app::Console::err();
   // The recording: what the robot answered, and what the run was.
   std::unique_ptr<record::Reader> reader;
@@ -81,6 +164,8 @@ void run_replay(const ReplayArgs& a) {
     throw app::usage_error(a.file +
                            ": no robot calls (/robot/port) to replay: not a recording of `vergence "
                            "run`, or one made before recordings held them");
+  // The recording's time base is the run's: its last robot call is its end.
+  check_in_recording(opt, a.file, log.calls.back().header.stamp.seconds());
   std::string scenario_file = a.scenario;
   if (scenario_file.empty()) scenario_file = metadata_value(*reader, "scenario");
   if (scenario_file.empty()) scenario_file = recorded_scenario;
@@ -90,10 +175,15 @@ void run_replay(const ReplayArgs& a) {
   const std::string max_time_text = metadata_value(*reader, "max_sim_time_s");
   const std::string head_file = metadata_value(*reader, "head_geometry");
 
+  // The options the run had (its own --set, with its scenario), then the ones given here.
+  std::vector<vergence::scenario::Setting> settings;
   app::PipelineInputs in;
   try {
+    if (a.scenario.empty())
+      settings = vergence::scenario::parse_settings_text(metadata_value(*reader, "set"));
+    settings.insert(settings.end(), opt.settings.begin(), opt.settings.end());
     const auto checked = vergence::scenario::load_checked_scenario(
-        vergence::scenario::resolve_scenario(scenario_file, a.config_dir));
+        vergence::scenario::resolve_scenario(scenario_file, a.config_dir), false, settings);
     in.scenario = checked.scenario;
     in.plan = checked.plan;
     in.landmarks = checked.landmarks;
@@ -101,60 +191,131 @@ void run_replay(const ReplayArgs& a) {
                                                     ? checked.scenario.head_geometry.string()
                                                     : head_file);
     if (!seed_text.empty()) in.seed = std::stoull(seed_text);
-    if (!max_time_text.empty() && a.scenario.empty())
+    if (!max_time_text.empty() && a.scenario.empty() && !sets(opt.settings, "max_sim_time_s"))
       in.scenario.max_sim_time_s = std::stod(max_time_text);
   } catch (const std::exception& e) {
     throw app::usage_error(e.what());
   }
+  // --to: a run that ended there (its time limit).
+  if (opt.window.to_s) in.scenario.max_sim_time_s = *opt.window.to_s;
   const std::string out = a.out;
   std::shared_ptr<record::Recorder> recorder;
   try {
     std::filesystem::create_directories(out);
-    if (!a.no_record)
+    if (!a.no_record) {
       recorder = std::make_shared<record::Recorder>(a.record.empty()
                                                         ? std::filesystem::path{out} / "run.mcap"
                                                         : std::filesystem::path{a.record});
+      // As `run` writes it, so that the replay can be replayed; and what this replay was.
+      record::Metadata meta{{"scenario", in.scenario.file.string()},
+                            {"seed", std::to_string(in.seed)},
+                            {"max_sim_time_s", seconds_text(in.scenario.max_sim_time_s)},
+                            {"head_geometry", head_file.empty() || !a.scenario.empty()
+                                                  ? in.scenario.head_geometry.string()
+                                                  : head_file},
+                            {"robot", "replay"},
+                            {"replay_of", a.file}};
+      if (!settings.empty()) meta["set"] = vergence::scenario::settings_text(settings);
+      if (opt.window.from_s) meta["from_s"] = seconds_text(*opt.window.from_s);
+      if (opt.window.to_s) meta["to_s"] = seconds_text(*opt.window.to_s);
+      recorder->add_metadata("vergence.run", meta);
+    }
   } catch (const std::exception& e) {
     throw app::usage_error(std::string{"--out/--record: "} + e.what());
   }
   std::fprintf(stderr, "replay: %s: %zu robot calls, %zu stereo frames, scenario %s (seed %llu)\n",
                a.file.c_str(), log.calls.size(), log.left.size(), in.scenario.name.c_str(),
                static_cast<unsigned long long>(in.seed));
-  vergence::robot::ReplayRobot robot{std::move(log), [&console](const std::string& note) {
-                                       console.message("replay: %s", note.c_str());
-                                     }};
+  for (const auto& s : opt.settings)
+    std::fprintf(stderr, "replay: --set %s\n", s.text().c_str());
+  // Leaving the recording at --to is how a run that ends there ends (its last stop and wait
+  // are not in the recording): said as such, and the replay is still exact up to --to.
+  const vergence::robot::ReplayRobot* self = nullptr;
+  bool left_before_to = false;
+  const std::optional<double> to_s = opt.window.to_s;
+  vergence::robot::ReplayRobot robot{
+      std::move(log), [&console, &self, &left_before_to, to_s](const std::string& note) {
+        if (to_s && self != nullptr && self->time_s() >= *to_s) {
+          console.message(
+              "replay: the run ends at --to %g s; what it asks at its end is "
+              "answered by time (%s)",
+              *to_s, note.c_str());
+          return;
+        }
+        left_before_to = true;
+        console.message("replay: %s", note.c_str());
+      }};
+  self = &robot;
+  std::optional<record::Pacer> pacer;
+  if (opt.realtime) {
+    pacer.emplace(opt.window.from_s.value_or(0.0));
+    robot.on_wait([&pacer](double t_s) { pacer->at(t_s); });
+  }
   if (!a.quiet) {
-    in.progress = [&console](const app::Progress& p) {
+    const double from_s = opt.window.from_s.value_or(0.0);
+    in.progress = [&console, from_s](const app::Progress& p) {
       char line[120];
-      std::snprintf(line, sizeof line, "replay: t = %6.1f s  %5.1fx real time  %2zu features",
+      std::snprintf(line, sizeof line, "replay: t = %6.1f s  %5.1fx real time  %2zu features%s",
                     p.sim_time_s, p.wall_time_s > 0 ? p.sim_time_s / p.wall_time_s : 0.0,
-                    p.features);
+                    p.features, p.sim_time_s < from_s ? "  (seeking --from)" : "");
       console.status(line);
+    };
+  }
+  // --from: every sink (the outputs and the recording) sees the run from S on, and its
+  // description and end.
+  app::SinkGate gate;
+  if (opt.window.from_s) {
+    gate = [from_s = *opt.window.from_s](std::shared_ptr<vergence::topics::Sink> sink)
+        -> std::shared_ptr<vergence::topics::Sink> {
+      return std::make_shared<record::FromTimeGate>(
+          std::move(sink), from_s,
+          std::vector<std::string>{std::string{topic::kRunInfo}, std::string{topic::kRunSummary}});
     };
   }
   vergence::report::RunRecord run;
   try {
-    run = app::run_pipeline(robot, in, [&recorder](vergence::topics::Bus& bus) {
-      if (recorder) bus.attach_queued(recorder, 4096);
-    });
+    run = app::run_pipeline(
+        robot, in,
+        [&recorder, &gate](vergence::topics::Bus& bus) {
+          if (recorder) bus.attach_queued(gate ? gate(recorder) : recorder, 4096);
+        },
+        gate);
   } catch (const std::exception& e) {
     console.end_status();
     throw app::job_error(a.file + ": the replay failed: " + e.what());
   }
   console.end_status();
+  const bool exact = robot.exact() || (to_s && !left_before_to);
+  vergence::report::ReplayInfo info;
+  info.recording = a.file;
+  info.from_s = opt.window.from_s;
+  info.to_s = opt.window.to_s;
+  info.realtime = opt.realtime;
+  for (const auto& s : opt.settings)
+    info.settings.push_back(s.text());
+  info.exact = exact;
+  run.replay = info;
   try {
     vergence::report::write_run_outputs(run, out);
   } catch (const std::exception& e) {
     throw app::job_error(e.what());
   }
   const vergence::report::Metrics m = vergence::report::compute_metrics(run);
+  std::string window;
+  if (opt.window.from_s || opt.window.to_s) {
+    char w[96];
+    std::snprintf(w, sizeof w, ", outputs from %.1f s to %.1f s", opt.window.from_s.value_or(0.0),
+                  m.sim_time_s);
+    window = w;
+  }
   std::printf(
-      "replay: %s: %.1f s replayed in %.1f s (%s); %llu features, %llu measurements, "
+      "replay: %s: %.1f s replayed in %.1f s (%s%s); %llu features, %llu measurements, "
       "%llu fixation switches\n",
       in.scenario.name.c_str(), m.sim_time_s, m.wall_time_s,
-      robot.exact() ? "every robot call answered as recorded"
-                    : "left the recording: answered by time from there",
-      static_cast<unsigned long long>(m.features_initialised),
+      exact ? (to_s ? "every robot call up to --to answered as recorded"
+                    : "every robot call answered as recorded")
+            : "left the recording: answered by time from there",
+      window.c_str(), static_cast<unsigned long long>(m.features_initialised),
       static_cast<unsigned long long>(m.measurements),
       static_cast<unsigned long long>(m.fixation_switches));
   std::printf("replay: outputs in %s (report: %s/report.html)\n", out.c_str(), out.c_str());
@@ -177,7 +338,8 @@ const vergence::app::CommandRegistration reg{
       c->add_flag("--no-record", args->no_record, "no recording of the replay")
           ->excludes("--record");
       c->add_flag("--quiet", args->quiet, "no progress line");
-      c->callback([args] { run_replay(*args); });
+      add_replay_options(c, *args);
+      c->callback([args, c] { run_replay(*args, replay_options(*args, *c)); });
     }};
 
 }  // namespace

@@ -93,6 +93,17 @@ void write_metrics_json(const Metrics& m, const RunRecord& run, const fs::path& 
     }
   }
   j["extra"] = std::move(extra);
+  if (run.replay) {
+    const ReplayInfo& r = *run.replay;
+    nlohmann::ordered_json replay;
+    replay["recording"] = r.recording;
+    replay["from_s"] = r.from_s ? json_number(*r.from_s) : nlohmann::ordered_json{};
+    replay["to_s"] = r.to_s ? json_number(*r.to_s) : nlohmann::ordered_json{};
+    replay["realtime"] = r.realtime;
+    replay["set"] = r.settings;
+    replay["exact"] = r.exact;
+    j["replay"] = std::move(replay);
+  }
   // The strings come from our own configuration but need not be UTF-8; replace, never throw.
   const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
   write_file(file, [&](std::ostream& out) { out << text << '\n'; });

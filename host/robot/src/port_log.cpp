@@ -383,6 +383,7 @@ double ReplayRobot::now_s() const {
 void ReplayRobot::wait_until(double t_s) {
   (void)next(PortCall::kWaitUntil, {t_s});
   t_ = std::max(t_, t_s);
+  if (on_wait_) on_wait_(t_);
 }
 
 HeadLimits ReplayRobot::head_limits() {

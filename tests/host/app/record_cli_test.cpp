@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -15,6 +16,7 @@
 
 #include "cli_support.hpp"
 #include "vergence/grid/map_io.hpp"
+#include "vergence/record/reader.hpp"
 #include "vergence/record/topic_writer.hpp"
 #include "vergence/record/writer.hpp"
 
@@ -42,6 +44,24 @@ class RecordCli : public ::testing::Test {
   }
   fs::path dir_;
 };
+
+// A TUM file's pose lines (its comment line left out), and the time of each.
+std::vector<std::string> tum_lines(const fs::path& file) {
+  std::vector<std::string> lines;
+  std::istringstream in{testing_cli::slurp(file)};
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#') lines.push_back(line);
+  return lines;
+}
+
+double tum_time(const std::string& line) {
+  return std::stod(line.substr(0, line.find(' ')));
+}
+
+nlohmann::json metrics_of(const fs::path& dir) {
+  std::ifstream in{dir / "metrics.json"};
+  return nlohmann::json::parse(in);
+}
 
 TEST_F(RecordCli, ARunIsRecordedAndInfoListsItsChannels) {
   const auto run = vergence("run --quiet --scenario corridor-round-trip --duration 3 --out " +
@@ -222,6 +242,161 @@ TEST_F(RecordCli, ExportWritesPosesImagesJointsAndGridsInTheirToolsFormats) {
   EXPECT_DOUBLE_EQ(m.origin().x, 1.0);
   EXPECT_GT(m.probability(0, 0), 0.9) << "the last grid";
   EXPECT_FALSE(m.is_known(2, 0));
+}
+
+// --to and --from on a short run: the replay up to S is the full replay's first part and ends
+// there; a replay from S is a seek whose outputs and recording hold the full replay from S on.
+TEST_F(RecordCli, ReplayToAndFromCutTheFullReplayAtTheirTime) {
+  const auto run = vergence("run --quiet --scenario corridor-round-trip --duration 8 --out " +
+                            (dir_ / "out").string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string file = (dir_ / "out" / "run.mcap").string();
+  const auto full =
+      vergence("replay --quiet --no-record " + file + " --out " + (dir_ / "full").string());
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const std::vector<std::string> all = tum_lines(dir_ / "full" / "trajectory_est.tum");
+  ASSERT_GT(all.size(), 40U);
+
+  const double s = 4.0, period = 0.1;  // the scenario's 10 Hz
+  const auto to = vergence("replay --quiet " + file + " --to 4 --out " + (dir_ / "to").string());
+  ASSERT_EQ(to.exit_code, 0) << to.err;
+  EXPECT_NE(to.out.find("every robot call up to --to answered as recorded"), std::string::npos)
+      << to.out;
+  EXPECT_NE(to.err.find("the run ends at --to 4 s"), std::string::npos) << to.err;
+  const std::vector<std::string> first = tum_lines(dir_ / "to" / "trajectory_est.tum");
+  ASSERT_GT(first.size(), 15U);
+  ASSERT_LT(first.size(), all.size());
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    ASSERT_EQ(first[i], all[i]) << "pose " << i << " is the full replay's";
+    ASSERT_LT(tum_time(first[i]), s + period + 1e-6) << "the last step is the first at or after S";
+  }
+  EXPECT_GE(tum_time(first.back()), s - 1e-6) << "and it goes up to S";
+  const nlohmann::json to_metrics = metrics_of(dir_ / "to");
+  EXPECT_EQ(to_metrics["replay"]["to_s"].get<double>(), s);
+  EXPECT_TRUE(to_metrics["replay"]["from_s"].is_null());
+  EXPECT_TRUE(to_metrics["replay"]["exact"].get<bool>());
+  EXPECT_LT(to_metrics["sim_time_s"].get<double>(), s + 1.0);
+  EXPECT_TRUE(fs::exists(dir_ / "to" / "run.mcap"));
+
+  const auto from =
+      vergence("replay --quiet " + file + " --from 4 --out " + (dir_ / "from").string());
+  ASSERT_EQ(from.exit_code, 0) << from.err;
+  const std::vector<std::string> last = tum_lines(dir_ / "from" / "trajectory_est.tum");
+  std::vector<std::string> all_from_s;
+  for (const auto& line : all)
+    if (tum_time(line) >= s - 1e-9) all_from_s.push_back(line);
+  EXPECT_EQ(last, all_from_s) << "the full replay's estimate from S on, and nothing before";
+  EXPECT_EQ(metrics_of(dir_ / "from")["replay"]["from_s"].get<double>(), s);
+  // Its recording starts at S, but for the run's description.
+  const vergence::record::Reader rec{dir_ / "from" / "run.mcap"};
+  std::size_t poses = 0, infos = 0;
+  for (const auto& m : rec.read_messages()) {
+    if (m.topic == "/run/info") ++infos;
+    if (m.topic != "/slam/pose") continue;
+    ++poses;
+    EXPECT_GE(m.log_time_ns, 4'000'000'000ULL - 1) << "a pose before --from was recorded";
+  }
+  EXPECT_EQ(poses, last.size());
+  EXPECT_EQ(infos, 1U);
+  for (const auto& meta : rec.metadata()) {
+    if (meta.name != "vergence.run") continue;
+    EXPECT_EQ(meta.metadata.at("from_s"), "4");
+    EXPECT_EQ(meta.metadata.at("replay_of"), file);
+  }
+
+  // --realtime takes the same path (paced from --from on: a window of 0.3 s here); the pacing
+  // itself is tested on a clock of the test's own (record.ReplayOptions).
+  const auto paced = vergence("replay --quiet --no-record --realtime " + file +
+                              " --from 7.5 --to 7.8 --out " + (dir_ / "paced").string());
+  ASSERT_EQ(paced.exit_code, 0) << paced.err;
+  EXPECT_TRUE(metrics_of(dir_ / "paced")["replay"]["realtime"].get<bool>());
+}
+
+TEST_F(RecordCli, ReplayWindowsOutsideTheRecordingAreUsageErrors) {
+  const auto run = vergence("run --quiet --scenario corridor-round-trip --duration 2 --out " +
+                            (dir_ / "out").string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string file = (dir_ / "out" / "run.mcap").string();
+  // Each refused with exit 2 and the message (a part of it) given.
+  const auto refused = [&](const std::string& options, const std::string& message) {
+    const auto r = vergence("replay --quiet --no-record " + file + " " + options + " --out " +
+                            (dir_ / "o").string());
+    EXPECT_EQ(r.exit_code, 2) << options;
+    EXPECT_NE(r.err.find(message), std::string::npos) << options << ": " << r.err;
+  };
+  refused("--from 1.5 --to 1", "--from 1.5 is after --to 1: the window would be empty");
+  refused("--from=-1", "--from -1: expected seconds from the start of the recorded run");
+  refused("--to 30", "run.mcap: --to 30 is after the recording's end (2.");
+  refused("--to soon", "--to");
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "metrics.json")) << "nothing was started";
+}
+
+// --set on the recorded data: an option the replay cannot change anything with stays exact, one
+// that changes what the pipeline asks leaves the recording and says where; a bad one is refused
+// before anything starts. A run's own --set is in its recording, and its replay applies it.
+TEST_F(RecordCli, ReplaySetChangesAnOptionOnTheRecordedData) {
+  const auto run = vergence(
+      "run --quiet --scenario corridor-round-trip --duration 3 --set frame_rate_hz=8 "
+      "--out " +
+      (dir_ / "out").string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string file = (dir_ / "out" / "run.mcap").string();
+  const auto same = vergence("replay --quiet " + file + " --out " + (dir_ / "same").string());
+  ASSERT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_NE(same.out.find("every robot call answered as recorded"), std::string::npos)
+      << "the run's own --set applied again: " << same.out << same.err;
+  EXPECT_EQ(testing_cli::slurp(dir_ / "out" / "trajectory_est.tum"),
+            testing_cli::slurp(dir_ / "same" / "trajectory_est.tum"));
+  {
+    const vergence::record::Reader rec{dir_ / "same" / "run.mcap"};
+    bool found = false;
+    for (const auto& meta : rec.metadata())
+      if (meta.name == "vergence.run") {
+        found = true;
+        EXPECT_EQ(meta.metadata.at("set"), "frame_rate_hz=8");
+      }
+    EXPECT_TRUE(found) << "the replay's recording says what it was run with";
+  }
+  // slip_scale is the simulated plant's: a replay has none, so nothing changes.
+  const auto unchanged = vergence("replay --quiet --no-record " + file +
+                                  " --set slip_scale=2 --out " + (dir_ / "unchanged").string());
+  ASSERT_EQ(unchanged.exit_code, 0) << unchanged.err;
+  EXPECT_NE(unchanged.out.find("every robot call answered as recorded"), std::string::npos)
+      << unchanged.out;
+  const nlohmann::json m = metrics_of(dir_ / "unchanged");
+  EXPECT_EQ(m["replay"]["set"], nlohmann::json::array({"slip_scale=2"}));
+  // The frame rate changes every wait: the replay leaves the recording at once and says so.
+  const auto changed = vergence("replay --quiet --no-record " + file +
+                                " --set frame_rate_hz=5 --out " + (dir_ / "changed").string());
+  ASSERT_EQ(changed.exit_code, 0) << changed.err;
+  EXPECT_NE(changed.err.find("the replay left the recording at robot call"), std::string::npos)
+      << changed.err;
+  EXPECT_NE(changed.out.find("left the recording: answered by time from there"), std::string::npos)
+      << changed.out;
+  EXPECT_FALSE(metrics_of(dir_ / "changed")["replay"]["exact"].get<bool>());
+
+  const auto typo = vergence("replay --quiet --no-record " + file +
+                             " --set min_visble_features=3 --out " + (dir_ / "o").string());
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_NE(typo.err.find("--set min_visble_features=3: unknown key min_visble_features "
+                          "(nearest: min_visible_features, initial_features)"),
+            std::string::npos)
+      << typo.err;
+  const auto bad = vergence("replay --quiet --no-record " + file +
+                            " --set frame_rate_hz=fast --out " + (dir_ / "o").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--set frame_rate_hz=fast: expected a number in [1, 100], got 'fast'"),
+            std::string::npos)
+      << bad.err;
+  const auto on_run = vergence(
+      "run --quiet --scenario corridor-round-trip --duration 1 --set "
+      "fixation=sometimes --out " +
+      (dir_ / "o").string());
+  EXPECT_EQ(on_run.exit_code, 2);
+  EXPECT_NE(on_run.err.find("--set fixation=sometimes: expected switching, track or scripted"),
+            std::string::npos)
+      << on_run.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "metrics.json"));
 }
 
 TEST_F(RecordCli, AReplayOfAFileThatHoldsNoRunIsRefusedByName) {

@@ -430,9 +430,15 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs) {
 
 report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
                                const std::function<void(topics::Bus&)>& attach) {
+  return run_pipeline(robot, inputs, attach, {});
+}
+
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach,
+                               const SinkGate& gate) {
   topics::Bus bus;
   auto collector = std::make_shared<report::RunCollector>();
-  bus.attach_inline(collector);
+  bus.attach_inline(gate ? gate(collector) : collector);
   attach(bus);
   try {
     run_pipeline(robot, inputs, bus);

@@ -63,6 +63,16 @@ struct Segment2 {
   double x0_m = 0.0, z0_m = 0.0, x1_m = 0.0, z1_m = 0.0;
 };
 
+// What a replay (`vergence replay`) was asked: metrics.json "replay".
+struct ReplayInfo {
+  std::string recording;              // the file replayed
+  std::optional<double> from_s;       // --from: the outputs hold the run from here on
+  std::optional<double> to_s;         // --to: the run ended here
+  bool realtime = false;              // --realtime
+  std::vector<std::string> settings;  // the --set key=value given
+  bool exact = true;  // every robot call answered as recorded (up to --to, when given)
+};
+
 struct RunRecord {
   std::string scenario;
   std::uint64_t seed = 0;
@@ -92,6 +102,8 @@ struct RunRecord {
   // Scenario-specific numbers (e.g. "obstacle_bench_1_side": +1 left, -1 right) that the system
   // tests assert on; written into metrics.json next to the standard ones.
   std::vector<std::pair<std::string, double>> extra_metrics;
+  // Set for a replay.
+  std::optional<ReplayInfo> replay;
 };
 
 }  // namespace vergence::report

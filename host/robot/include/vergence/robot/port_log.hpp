@@ -113,6 +113,10 @@ class ReplayRobot final : public RobotPort {
   // Whether every call so far was answered from the log in order (an exact replay).
   bool exact() const { return !diverged_; }
   std::size_t calls_answered() const { return next_; }
+  // The robot's time as the replay last told it (no call of the log is taken).
+  double time_s() const { return t_; }
+  // Called with the robot's time after each wait_until: where a replay's --realtime paces.
+  void on_wait(std::function<void(double)> paced) { on_wait_ = std::move(paced); }
 
  private:
   // The next call of the log if it is `kind` with these args (and not yet diverged); otherwise
@@ -126,6 +130,7 @@ class ReplayRobot final : public RobotPort {
 
   PortLog log_;
   std::function<void(const std::string&)> on_diverged_;
+  std::function<void(double)> on_wait_;
   std::vector<std::pair<std::size_t, std::size_t>> images_;   // per call: left, right image
   std::map<std::uint8_t, std::vector<std::size_t>> by_kind_;  // returned calls, in time order
   mutable std::size_t next_ = 0;

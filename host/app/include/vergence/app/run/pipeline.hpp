@@ -15,6 +15,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -70,5 +71,12 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs);
 // messages or failed is said on the console ("run: recorder (...) dropped 12 messages ...").
 report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
                                const std::function<void(topics::Bus&)>& attach);
+
+// The same with the run's own collector behind `gate` (a replay's --from hands the outputs only
+// what comes from then on: record::FromTimeGate); `attach` gates its own sinks as it likes.
+using SinkGate = std::function<std::shared_ptr<topics::Sink>(std::shared_ptr<topics::Sink>)>;
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach,
+                               const SinkGate& gate);
 
 }  // namespace vergence::app
