@@ -125,3 +125,20 @@ TEST_F(ReplayVehiclesCli, TwoRecordingsOfTheVisionRobotAreRefused) {
 
 }  // namespace
 }  // namespace vergence::app
+
+namespace vergence::app {
+namespace {
+
+TEST_F(ReplayVehiclesCli, TheVisionReplaysWindowAndSettingsAreRefusedForAVehicle) {
+  const fs::path a = vehicle_file("vehicle-a.mcap", "a", 2);
+  for (const char* option : {"--to 5", "--from 1", "--realtime", "--set duration_s=3"}) {
+    SCOPED_TRACE(option);
+    const CliResult r = replay(a.string() + " --out " + (dir / "out").string() + " " + option);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("are for the active-vision robot's replay"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out" / "vehicle-a.json"));
+}
+
+}  // namespace
+}  // namespace vergence::app
