@@ -12,7 +12,43 @@ std::uint64_t steady_us(SteadyClock::time_point t) {
       std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch()).count());
 }
 
+const char* to_string(WireFrame::Kind kind) {
+  switch (kind) {
+    case WireFrame::Kind::can_classic:
+      return "can";
+    case WireFrame::Kind::can_fd:
+      return "can_fd";
+    case WireFrame::Kind::serial:
+      return "serial";
+    case WireFrame::Kind::usb:
+      return "usb";
+  }
+  return "?";
+}
+
+void MessageChannel::set_frame_tap(FrameTap tap) {
+  std::lock_guard lock{tap_mutex_};
+  tap_ = std::move(tap);
+  tapped_.store(static_cast<bool>(tap_), std::memory_order_release);
+}
+
+void MessageChannel::tap(const WireFrame& frame) {
+  std::lock_guard lock{tap_mutex_};
+  if (tap_) tap_(frame);
+}
+
 namespace {
+
+WireFrame can_wire_frame(WireFrame::Direction direction, const CanFrame& frame) {
+  WireFrame w;
+  w.direction = direction;
+  w.kind = frame.fd ? WireFrame::Kind::can_fd : WireFrame::Kind::can_classic;
+  w.can_id = frame.id;
+  w.can_extended = frame.extended;
+  w.bytes = frame.payload();
+  w.host_time = SteadyClock::now();
+  return w;
+}
 
 class CanChannel final : public MessageChannel {
  public:
@@ -44,6 +80,8 @@ class CanChannel final : public MessageChannel {
           frame.size = f.size;
           std::copy_n(f.data.begin(), f.size, frame.data.begin());
           status = transport_.send(frame, std::max(deadline.remaining(), Duration::zero()));
+          if (status == IoStatus::ok && tapped())
+            tap(can_wire_frame(WireFrame::Direction::sent, frame));
         });
     if (error != headlink::Error::ok) return IoStatus::error;
     return status;
@@ -57,6 +95,7 @@ class CanChannel final : public MessageChannel {
       const IoStatus status =
           transport_.receive(frame, std::max(deadline.remaining(), Duration::zero()));
       if (status != IoStatus::ok) return status;
+      if (tapped()) tap(can_wire_frame(WireFrame::Direction::received, frame));
       if (!frame.extended) continue;  // headlink uses 29-bit identifiers only
       headlink::can::Frame f;
       f.id = frame.id;
@@ -93,7 +132,11 @@ class CanChannel final : public MessageChannel {
 class StreamChannel final : public MessageChannel {
  public:
   StreamChannel(StreamTransport& transport, ChannelOptions options)
-      : MessageChannel{options.local_node}, transport_{transport}, options_{options} {}
+      : MessageChannel{options.local_node},
+        transport_{transport},
+        options_{options},
+        kind_{transport.name().rfind("usb:", 0) == 0 ? WireFrame::Kind::usb
+                                                     : WireFrame::Kind::serial} {}
 
   IoStatus send(std::uint8_t message_id, std::span<const std::uint8_t> payload,
                 std::uint8_t destination, Duration timeout) override {
@@ -102,7 +145,16 @@ class StreamChannel final : public MessageChannel {
         headlink::stream::encode_frame(message_id, local_node(), destination, payload, out);
     if (!encoded.ok()) return IoStatus::error;
     std::lock_guard lock{send_mutex_};
-    return transport_.write({out.data(), encoded.value}, timeout).status;
+    const IoResult r = transport_.write({out.data(), encoded.value}, timeout);
+    if (r.bytes != 0 && tapped()) {
+      WireFrame w;
+      w.direction = WireFrame::Direction::sent;
+      w.kind = kind_;
+      w.bytes = {out.data(), r.bytes};
+      w.host_time = SteadyClock::now();
+      tap(w);
+    }
+    return r.status;
   }
 
   IoStatus receive(ReceivedMessage& message, Duration timeout) override {
@@ -129,6 +181,10 @@ class StreamChannel final : public MessageChannel {
       received_at_ = SteadyClock::now();
       pos_ = 0;
       size_ = r.bytes;
+      if (tapped())
+        tap_received({buffer_.data(), size_});
+      else
+        rx_frame_.clear();  // a frame cut by a tap that went away is not handed to the next
     }
   }
 
@@ -139,8 +195,36 @@ class StreamChannel final : public MessageChannel {
   Transport& transport() override { return transport_; }
 
  private:
+  // The bytes just read, cut into frames at their delimiters for the tap: each frame as it was
+  // read, stamped with the read that brought its first byte. A lone delimiter (a sender's idle
+  // or resynchronising zero) is no frame; a run of bytes longer than any frame without a
+  // delimiter is handed on as it is (the decoder counts it as a framing error), so that this
+  // buffer stays bounded.
+  void tap_received(std::span<const std::uint8_t> bytes) {
+    for (const std::uint8_t b : bytes) {
+      if (rx_frame_.empty()) rx_frame_at_ = received_at_;
+      rx_frame_.push_back(b);
+      const bool end = b == headlink::stream::kDelimiter;
+      if (end && rx_frame_.size() == 1) {
+        rx_frame_.clear();
+        continue;
+      }
+      if (!end && rx_frame_.size() < headlink::stream::kMaxEncodedBytes) continue;
+      WireFrame w;
+      w.direction = WireFrame::Direction::received;
+      w.kind = kind_;
+      w.bytes = rx_frame_;
+      w.host_time = rx_frame_at_;
+      tap(w);
+      rx_frame_.clear();
+    }
+  }
+
   StreamTransport& transport_;
   ChannelOptions options_;
+  WireFrame::Kind kind_;
+  std::vector<std::uint8_t> rx_frame_;  // the frame being read, while tapped
+  SteadyClock::time_point rx_frame_at_{};
   std::mutex send_mutex_;
   mutable std::mutex receive_mutex_;
   headlink::stream::Deframer deframer_;

@@ -5,9 +5,12 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <vector>
 
 #include "headlink/error.hpp"
@@ -25,6 +28,26 @@ struct ReceivedMessage {
   SteadyClock::time_point host_time{};  // when its first byte or frame arrived here
 };
 
+// One frame as it crossed the wire, handed to a channel's frame tap: a CAN frame (its identifier
+// and data) or, on a byte stream, one COBS frame with its delimiter — the bytes exactly as they
+// were sent or read, also when they do not decode.
+struct WireFrame {
+  enum class Direction : std::uint8_t { sent, received };
+  // The link it crossed: CAN classic or FD frames, or headlink stream framing over a serial
+  // line (a pty too) or USB bulk endpoints.
+  enum class Kind : std::uint8_t { can_classic, can_fd, serial, usb };
+  Direction direction = Direction::sent;
+  Kind kind = Kind::can_classic;
+  std::uint32_t can_id = 0;  // CAN only
+  bool can_extended = false;
+  std::span<const std::uint8_t> bytes;  // valid during the call only
+  SteadyClock::time_point host_time{};  // sent, or read from the transport
+};
+const char* to_string(WireFrame::Kind kind);
+
+// Called for every frame a channel sends or receives, on the thread that sent or received it.
+using FrameTap = std::function<void(const WireFrame&)>;
+
 // Framing errors seen on receive, by kind (headlink::Error), for `monitor` and diagnostics.
 using FramingCounters = headlink::ErrorCounters;
 
@@ -41,6 +64,11 @@ class MessageChannel {
   virtual Transport& transport() = 0;
   std::uint8_t local_node() const { return local_node_; }
 
+  // Every frame sent or received from now on is handed to `tap` (an empty one removes it). When
+  // set_frame_tap returns, the previous tap is no longer running and will not be called again.
+  // Without a tap a frame costs one atomic load. The tap must not call back into the channel.
+  void set_frame_tap(FrameTap tap);
+
   template <headlink::Message M>
   IoStatus send_message(const M& m, std::uint8_t destination, Duration timeout) {
     std::array<std::uint8_t, headlink::kMaxPayloadBytes> buffer{};
@@ -52,9 +80,15 @@ class MessageChannel {
 
  protected:
   explicit MessageChannel(std::uint8_t local_node) : local_node_{local_node} {}
+  bool tapped() const { return tapped_.load(std::memory_order_acquire); }
+  // Hands a frame to the tap, if one is (still) set.
+  void tap(const WireFrame& frame);
 
  private:
   std::uint8_t local_node_;
+  std::atomic<bool> tapped_{false};
+  std::mutex tap_mutex_;
+  FrameTap tap_;
 };
 
 struct ChannelOptions {
