@@ -40,6 +40,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::tuple<t::PoseWithCovarianceStamped, t::TFMessage, t::Odometry, t::OccupancyGrid,
                  t::Image, t::CameraInfo, t::JointState, t::LaserScan, t::NavSatFix, t::MarkerArray,
                  t::Log, t::ActiveStep, t::FeatureMap, t::RunInfo, t::RunSummary, t::PortCall,
-                 t::VehicleStep, t::MergeStep, t::VehicleSummary>{});
+                 t::VehicleStep, t::MergeStep, t::VehicleSummary, t::HeadlinkFrame>{});
   return 0;
 }

@@ -127,6 +127,11 @@ TEST_F(ExternalReaders, DecodeEveryChannelOfEveryCompression) {
     EXPECT_EQ(grid["info"]["width"], 3);
     EXPECT_EQ(grid["data"], json::array({-1, 0, 100, 50, -1, 7}));
     EXPECT_EQ(c["/a/scan"]["first"]["ranges"][3], 8.25);
+    const json& frame = c["/headlink/frames"]["first"];
+    EXPECT_EQ(frame["data"], json::array({0x00, 0x7f, 0x80, 0xff, 0x01}));
+    EXPECT_EQ(frame["can_id"], 0x1234567);
+    EXPECT_EQ(frame["direction"], 1);
+    EXPECT_EQ(frame["can_extended"], true);
     EXPECT_EQ(c["/a/fix"]["first"]["latitude"], 48.858844);
     EXPECT_EQ(c["/a/fix"]["first"]["status"]["status"], 0);
     const json& markers = c["/slam/landmarks"]["first"]["markers"];

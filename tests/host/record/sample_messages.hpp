@@ -198,6 +198,14 @@ inline std::vector<SampleMessage> sample_messages() {
   summary.metric_names = {"refixations", "final_selection"};
   summary.metric_values = {3, 0.75};
   out.push_back({"/run/summary", summary});
+  topics::HeadlinkFrame frame;
+  frame.header = sample_header("");
+  frame.direction = topics::HeadlinkFrame::kNodeToHost;
+  frame.transport = topics::HeadlinkFrame::kCanFd;
+  frame.can_id = 0x1234567;
+  frame.can_extended = true;
+  frame.data = {0x00, 0x7f, 0x80, 0xff, 0x01};
+  out.push_back({"/headlink/frames", frame});
   return out;
 }
 

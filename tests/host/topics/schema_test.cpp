@@ -105,12 +105,20 @@ TEST(Schema, EveryPublishedTypeHasOne) {
                         topics::JointState, topics::LaserScan, topics::NavSatFix,
                         topics::MarkerArray, topics::Log, topics::ActiveStep, topics::FeatureMap,
                         topics::RunInfo, topics::RunSummary, topics::PortCall, topics::VehicleStep,
-                        topics::MergeStep, topics::VehicleSummary>{});
-  EXPECT_EQ(std::variant_size_v<topics::Payload>, 19U) << "a new payload type: list it above";
+                        topics::MergeStep, topics::VehicleSummary, topics::HeadlinkFrame>{});
+  EXPECT_EQ(std::variant_size_v<topics::Payload>, 20U) << "a new payload type: list it above";
   EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::ActiveStep>()),
             "std_msgs/Header header\nvergence_msgs/GroundPose estimate\n"
             "float64[9] pose_covariance\nvergence_msgs/GroundPose truth\nbool has_fixation\n"
             "uint32 fixated_id\nbool measured\nuint32[] visible_ids\nfloat64[] visible_volumes\n");
+}
+
+// What `ros2 bag` and Foxglove read a headlink frame by: the bytes as uint8[] (a byte array in
+// rosmsg2-serialization, not a list of numbers), the direction and transport as their codes.
+TEST(Schema, AHeadlinkFrameIsItsStampDirectionTransportCanIdAndBytes) {
+  EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::HeadlinkFrame>()),
+            "std_msgs/Header header\nuint8 direction\nuint8 transport\nuint32 can_id\n"
+            "bool can_extended\nuint8[] data\n");
 }
 
 TEST(Fields, AMutableMessageCanBeFilledFieldByField) {

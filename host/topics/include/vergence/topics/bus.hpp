@@ -32,10 +32,10 @@
 namespace vergence::topics {
 
 // Every message type that is published on its own topic.
-using Payload =
-    std::variant<PoseWithCovarianceStamped, TFMessage, Odometry, OccupancyGrid, Image, CameraInfo,
-                 JointState, LaserScan, NavSatFix, MarkerArray, Log, ActiveStep, FeatureMap,
-                 RunInfo, RunSummary, PortCall, VehicleStep, MergeStep, VehicleSummary>;
+using Payload = std::variant<PoseWithCovarianceStamped, TFMessage, Odometry, OccupancyGrid, Image,
+                             CameraInfo, JointState, LaserScan, NavSatFix, MarkerArray, Log,
+                             ActiveStep, FeatureMap, RunInfo, RunSummary, PortCall, VehicleStep,
+                             MergeStep, VehicleSummary, HeadlinkFrame>;
 
 struct Message {
   std::string topic;

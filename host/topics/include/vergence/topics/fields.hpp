@@ -344,6 +344,14 @@ VERGENCE_TOPICS_FIELDS(VehicleSummary) {
   f("dds_dropped_poses", m.dds_dropped_poses);
   f("dds_dropped_objects", m.dds_dropped_objects);
 }
+VERGENCE_TOPICS_FIELDS(HeadlinkFrame) {
+  f("header", m.header);
+  f("direction", m.direction);
+  f("transport", m.transport);
+  f("can_id", m.can_id);
+  f("can_extended", m.can_extended);
+  f("data", m.data);
+}
 
 #undef VERGENCE_TOPICS_FIELDS
 

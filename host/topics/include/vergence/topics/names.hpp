@@ -29,12 +29,14 @@ inline constexpr std::string_view kLeftInfo = "/camera/left/camera_info";    // 
 inline constexpr std::string_view kRightInfo = "/camera/right/camera_info";  // CameraInfo
 inline constexpr std::string_view kRobotPort = "/robot/port";                // PortCall
 inline constexpr std::string_view kSurveyImage = "/robot/survey_image";      // Image
+// The link to the head controller: every headlink frame, both ways.
+inline constexpr std::string_view kHeadlinkFrames = "/headlink/frames";  // HeadlinkFrame
 
 // Every topic of `vergence run` (docs/topics.md has a row for each; a test checks it).
-inline constexpr std::array kAll{kRunInfo,      kRunSummary,  kLog,           kSlamStep,
-                                 kSlamFeatures, kSlamPose,    kSlamLandmarks, kTf,
-                                 kOdom,         kJointStates, kLeftImage,     kRightImage,
-                                 kLeftInfo,     kRightInfo,   kRobotPort,     kSurveyImage};
+inline constexpr std::array kAll{kRunInfo,     kRunSummary,    kLog,      kSlamStep,  kSlamFeatures,
+                                 kSlamPose,    kSlamLandmarks, kTf,       kOdom,      kJointStates,
+                                 kLeftImage,   kRightImage,    kLeftInfo, kRightInfo, kRobotPort,
+                                 kSurveyImage, kHeadlinkFrames};
 }  // namespace topic
 
 namespace frame {

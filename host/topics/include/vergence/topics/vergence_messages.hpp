@@ -215,4 +215,21 @@ struct RunSummary {
   std::vector<double> metric_values;
 };
 
+// One headlink frame as it crossed the link between the host and the head controller, topic
+// /headlink/frames, in both directions: a CAN frame (its 29-bit identifier and data) or one
+// stream frame (COBS-encoded, with its 0x00 delimiter: what `vergence head decode --stream`
+// reads), the bytes exactly as they went out or came in, also when they do not decode. The
+// channel's metadata names the catalogue they were written with (docs/recording.md).
+struct HeadlinkFrame {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/HeadlinkFrame";
+  static constexpr std::uint8_t kHostToNode = 0, kNodeToHost = 1;
+  static constexpr std::uint8_t kCanClassic = 0, kCanFd = 1, kSerial = 2, kUsb = 3;
+  Header header;  // stamp: when the host sent it, or read it from the transport
+  std::uint8_t direction = kHostToNode;
+  std::uint8_t transport = kCanClassic;
+  std::uint32_t can_id = 0;   // CAN only
+  bool can_extended = false;  // CAN only: a 29-bit identifier (every headlink frame has one)
+  std::vector<std::uint8_t> data;
+};
+
 }  // namespace vergence::topics
