@@ -15,6 +15,11 @@ void Recorder::receive(const topics::Message& message) {
   topics_.write(message, time_ns(message.stamp));
 }
 
+void Recorder::set_channel_metadata(std::string_view topic, Metadata metadata) {
+  const std::lock_guard lock{mutex_};
+  topics_.set_channel_metadata(topic, std::move(metadata));
+}
+
 void Recorder::add_metadata(const std::string& name, const Metadata& metadata) {
   const std::lock_guard lock{mutex_};
   writer_.add_metadata(name, metadata);

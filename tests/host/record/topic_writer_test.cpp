@@ -89,5 +89,31 @@ TEST(TopicWriter, CountsSequencesPerTopicAndKeepsOneTypePerTopic) {
   EXPECT_EQ(read[3].sequence, 0u);
 }
 
+// A channel's metadata (the headlink frames' catalogue) is given before its first message and
+// is in the file's Channel record; once the channel is written it is refused.
+TEST(TopicWriter, GivesAChannelTheMetadataSetBeforeItsFirstMessage) {
+  const auto path = test::scratch_dir() / "channel-metadata.mcap";
+  {
+    Writer w{path};
+    TopicWriter topics{w};
+    topics.set_channel_metadata("/headlink/frames", {{"schema_hash", "0x0badcafe"}});
+    topics.write("/headlink/frames", topics::HeadlinkFrame{}, 10);
+    topics.write("/rosout", topics::Log{}, 11);
+    try {
+      topics.set_channel_metadata("/rosout", {{"late", "yes"}});
+      ADD_FAILURE() << "metadata of a channel already written";
+    } catch (const RecordError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("before its first message"));
+    }
+    w.close();
+  }
+  const Reader r{path};
+  std::map<std::string, Metadata> by_topic;
+  for (const auto& [id, c] : r.channels())
+    by_topic[c.topic] = c.metadata;
+  EXPECT_EQ(by_topic.at("/headlink/frames").at("schema_hash"), "0x0badcafe");
+  EXPECT_TRUE(by_topic.at("/rosout").empty());
+}
+
 }  // namespace
 }  // namespace vergence::record

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 #include "vergence/record/topic_writer.hpp"
 #include "vergence/record/writer.hpp"
@@ -25,6 +26,10 @@ class Recorder final : public topics::Sink {
   void receive(const topics::Message& message) override;
   // Writes the last chunk, the indexes and the footer. RecordError naming the file on failure.
   void close() override;
+
+  // The metadata of a topic's channel (what the headlink frames were written with), given
+  // before the topic's first message. RecordError if its channel is already written.
+  void set_channel_metadata(std::string_view topic, Metadata metadata);
 
   // A Metadata record (what the run was asked to do, for a replay).
   void add_metadata(const std::string& name, const Metadata& metadata);

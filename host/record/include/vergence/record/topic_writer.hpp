@@ -40,9 +40,21 @@ class TopicWriter {
                           "' carries " + found->second.type + ", not " + std::string{T::kRosType}};
       return found->second.id;
     }
-    const std::uint16_t id = writer_.add_channel(schema<T>(), topic, "cdr", metadata);
+    const auto given = channel_metadata_.find(topic);
+    const std::uint16_t id = writer_.add_channel(
+        schema<T>(), topic, "cdr",
+        metadata.empty() && given != channel_metadata_.end() ? given->second : metadata);
     channels_.emplace(std::string{topic}, Entry{id, std::string{T::kRosType}, 0});
     return id;
+  }
+
+  // The metadata of a topic's channel (a map of strings the MCAP Channel record carries), for
+  // when its channel is registered by the first message. RecordError if it already was.
+  void set_channel_metadata(std::string_view topic, Metadata metadata) {
+    if (channels_.find(topic) != channels_.end())
+      throw RecordError{writer_.path().string() + ": the channel of '" + std::string{topic} +
+                        "' is already written; give its metadata before its first message"};
+    channel_metadata_[std::string{topic}] = std::move(metadata);
   }
 
   // One message, CDR-encoded; the sequence counts per topic from 0. The publish time defaults
@@ -88,6 +100,7 @@ class TopicWriter {
   Writer& writer_;
   std::map<std::string, std::uint16_t> schemas_;
   std::map<std::string, Entry, std::less<>> channels_;
+  std::map<std::string, Metadata, std::less<>> channel_metadata_;
 };
 
 }  // namespace vergence::record
