@@ -1,5 +1,7 @@
 #include "vergence/link/decode.hpp"
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -236,7 +238,8 @@ DecodeSummary decode_candump_log(std::istream& in, const MessageSink& sink) {
           r.transfer.message_id,
           r.transfer.source,
           r.transfer.destination,
-          {r.transfer.payload.begin(), r.transfer.payload.end()}});
+          {r.transfer.payload.begin(), r.transfer.payload.end()},
+          std::nullopt});
   }
   summary.errors = reassembler.counters();
   return summary;
@@ -249,18 +252,93 @@ DecodeSummary decode_stream_capture(std::istream& in, const MessageSink& sink) {
   summary.frames = bytes.size();
   deframer.push(bytes, 0, [&](const headlink::Envelope& e) {
     ++summary.messages;
-    sink({0, e.message_id, e.source, e.destination, {e.payload.begin(), e.payload.end()}});
+    sink({0,
+          e.message_id,
+          e.source,
+          e.destination,
+          {e.payload.begin(), e.payload.end()},
+          std::nullopt});
   });
   summary.errors = deframer.counters();
   return summary;
 }
 
+struct FrameDecoder::State {
+  explicit State(MessageSink s) : sink{std::move(s)} {}
+  MessageSink sink;
+  // One of each per direction (sent, received).
+  std::array<headlink::can::Reassembler<32>, 2> can{
+      headlink::can::Reassembler<32>{headlink::can::ReassemblerConfig{
+          headlink::kHostNodeId, true, headlink::kCanTransferTimeoutUs}},
+      headlink::can::Reassembler<32>{headlink::can::ReassemblerConfig{
+          headlink::kHostNodeId, true, headlink::kCanTransferTimeoutUs}}};
+  std::array<headlink::stream::Deframer, 2> stream{};
+  DecodeSummary summary;
+};
+
+FrameDecoder::FrameDecoder(MessageSink sink) : state_{std::make_unique<State>(std::move(sink))} {}
+FrameDecoder::~FrameDecoder() = default;
+
+void FrameDecoder::push(const transport::WireFrame& frame) {
+  State& s = *state_;
+  ++s.summary.frames;
+  const auto side = static_cast<std::size_t>(frame.direction);
+  const auto now_us = transport::steady_us(frame.host_time);
+  const auto deliver = [&](std::uint64_t start_us, std::uint8_t id, std::uint8_t source,
+                           std::uint8_t destination, std::span<const std::uint8_t> payload) {
+    ++s.summary.messages;
+    DecodedMessage m{static_cast<double>(start_us) * 1e-6,
+                     id,
+                     source,
+                     destination,
+                     {payload.begin(), payload.end()},
+                     frame.direction};
+    s.sink(m);
+  };
+  if (frame.kind == transport::WireFrame::Kind::serial ||
+      frame.kind == transport::WireFrame::Kind::usb) {
+    s.stream[side].push(frame.bytes, now_us, [&](const headlink::Envelope& e) {
+      deliver(e.timestamp_us, e.message_id, e.source, e.destination, e.payload);
+    });
+    return;
+  }
+  if (!frame.can_extended || frame.bytes.size() > headlink::can::kFdMtu) return;  // not headlink
+  headlink::can::Frame f;
+  f.id = frame.can_id;
+  f.size = static_cast<std::uint8_t>(frame.bytes.size());
+  f.fd = frame.kind == transport::WireFrame::Kind::can_fd;
+  std::copy(frame.bytes.begin(), frame.bytes.end(), f.data.begin());
+  const auto r = s.can[side].push(f, now_us);
+  if (!r.complete) return;
+  deliver(r.transfer.timestamp_us, r.transfer.message_id, r.transfer.source, r.transfer.destination,
+          r.transfer.payload);
+}
+
+DecodeSummary FrameDecoder::summary() const {
+  DecodeSummary out = state_->summary;
+  for (const auto* counters : {&state_->can[0].counters(), &state_->can[1].counters(),
+                               &state_->stream[0].counters(), &state_->stream[1].counters()})
+    for (std::size_t i = 0; i < out.errors.counts.size(); ++i)
+      out.errors.counts[i] += counters->counts[i];
+  return out;
+}
+
+namespace {
+
+const char* direction_text(transport::WireFrame::Direction d) {
+  return d == transport::WireFrame::Direction::sent ? "tx" : "rx";
+}
+
+}  // namespace
+
 std::string describe_decoded(const DecodedMessage& m, bool with_time) {
   char head[400];
+  const std::string dir = m.direction ? std::string{direction_text(*m.direction)} + " " : "";
   if (with_time)
-    std::snprintf(head, sizeof head, "(%.6f) %u->%u ", m.time_s, m.source, m.destination);
+    std::snprintf(head, sizeof head, "(%.6f) %s%u->%u ", m.time_s, dir.c_str(), m.source,
+                  m.destination);
   else
-    std::snprintf(head, sizeof head, "%u->%u ", m.source, m.destination);
+    std::snprintf(head, sizeof head, "%s%u->%u ", dir.c_str(), m.source, m.destination);
   return head + describe_message(m.message_id, m.payload);
 }
 
@@ -269,6 +347,7 @@ nlohmann::json decoded_json(const DecodedMessage& m, bool with_time) {
   j["source"] = m.source;
   j["destination"] = m.destination;
   if (with_time) j["time_s"] = m.time_s;
+  if (m.direction) j["direction"] = direction_text(*m.direction);
   return j;
 }
 

@@ -1,11 +1,13 @@
 // Readable headlink: messages as text and JSON, and decoding of captures — a `candump -L` log
-// of a CAN bus (frames reassembled into transfers) or a raw stream capture (COBS frames) — for
+// of a CAN bus (frames reassembled into transfers), a raw stream capture (COBS frames), or the
+// frames a recording holds (transport::WireFrame, both directions with the host's times) — for
 // `vergence head decode` and `vergence head monitor`.
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <istream>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,6 +16,7 @@
 
 #include "headlink/error.hpp"
 #include "headlink/messages.hpp"
+#include "vergence/transport/channel.hpp"
 #include "vergence/transport/transport.hpp"
 
 namespace vergence::link {
@@ -40,6 +43,8 @@ struct DecodedMessage {
   std::uint8_t source = 0;
   std::uint8_t destination = 0;
   std::vector<std::uint8_t> payload;
+  // Recorded frames only: whether the host sent it ("tx") or received it ("rx").
+  std::optional<transport::WireFrame::Direction> direction;
 };
 
 struct DecodeSummary {
@@ -52,8 +57,9 @@ struct DecodeSummary {
 };
 
 // "(12.000100) 10->1 AxisStates ..." — one message of a capture, as `vergence head decode`
-// prints it (without the time for a byte stream, which has none); and as a JSON object with
-// its source, destination and (candump) time_s.
+// prints it (without the time for a byte stream, which has none; with "rx " or "tx " before
+// the addresses for a recorded frame); and as a JSON object with its source, destination,
+// (candump, recording) time_s and (recording) direction "rx" or "tx".
 std::string describe_decoded(const DecodedMessage& m, bool with_time);
 nlohmann::json decoded_json(const DecodedMessage& m, bool with_time);
 
@@ -70,5 +76,24 @@ using MessageSink = std::function<void(const DecodedMessage&)>;
 DecodeSummary decode_candump_log(std::istream& in, const MessageSink& sink);
 // Decodes a raw capture of a headlink byte stream (USB bulk or serial).
 DecodeSummary decode_stream_capture(std::istream& in, const MessageSink& sink);
+
+// Decodes recorded frames (a recording's /headlink/frames), one at a time in the order they
+// crossed the link: CAN frames are reassembled into transfers (as a candump log is) and stream
+// frames deframed (as a stream capture is), each direction on its own; a message's time_s is
+// the host time of its first frame, its direction the frame's. summary(): frames pushed,
+// messages delivered and the framing errors of both directions.
+class FrameDecoder {
+ public:
+  explicit FrameDecoder(MessageSink sink);
+  FrameDecoder(const FrameDecoder&) = delete;
+  FrameDecoder& operator=(const FrameDecoder&) = delete;
+  ~FrameDecoder();
+  void push(const transport::WireFrame& frame);
+  DecodeSummary summary() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace vergence::link
