@@ -6,6 +6,7 @@
 add_library(vergence_robot STATIC
   src/client_robot.cpp
   src/head_params.cpp
+  src/headlink_frames.cpp
   src/port_log.cpp
   src/robot_front_end.cpp)
 add_library(vergence::robot ALIAS vergence_robot)
