@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -34,6 +35,11 @@
 #include "vergence/link/motion.hpp"
 #include "vergence/link/params.hpp"
 #include "vergence/link/updater.hpp"
+#include "vergence/record/reader.hpp"
+#include "vergence/record/recorder.hpp"
+#include "vergence/record/stream_reader.hpp"
+#include "vergence/robot/headlink_frames.hpp"
+#include "vergence/topics/names.hpp"
 #include "vergence/transport/connection.hpp"
 #include "vergence/transport/error.hpp"
 #include "vergence/transport/socketcan.hpp"
@@ -151,6 +157,139 @@ constexpr const char* kMotionFooter =
 
 volatile std::sig_atomic_t g_interrupted = 0;
 
+std::string hash_text(std::uint32_t hash) {
+  char text[16];
+  std::snprintf(text, sizeof text, "0x%08x", hash);
+  return text;
+}
+
+// `head monitor --record FILE`: the recorder, created now (a file that cannot be written is
+// refused before the link is opened), on a queue of its own; the frames channel's metadata
+// (the catalogue, the protocol version, the link) given before its first frame.
+std::shared_ptr<vergence::record::Recorder> open_monitor_recording(const std::string& file,
+                                                                   vergence::topics::Bus& bus) {
+  std::shared_ptr<vergence::record::Recorder> recorder;
+  try {
+    const std::filesystem::path path{file};
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    recorder = std::make_shared<vergence::record::Recorder>(path);
+  } catch (const std::exception& e) {
+    throw vergence::app::usage_error(std::string{"--record: "} + e.what());
+  }
+  bus.attach_queued(recorder, 4096);
+  return recorder;
+}
+
+// Ends the recording (what is queued written, the summary and footer) and says what it holds;
+// a recording that could not be completed fails the command (exit 1).
+void close_monitor_recording(vergence::record::Recorder& recorder, vergence::topics::Bus& bus) {
+  bus.close();
+  for (const auto& st : bus.stats()) {
+    if (st.dropped != 0)
+      std::fprintf(stderr,
+                   "monitor: the recording dropped %llu messages: the disk could not keep up\n",
+                   static_cast<unsigned long long>(st.dropped));
+    if (!st.error.empty())
+      throw vergence::app::job_error("monitor: recording " + recorder.path().string() +
+                                     " failed: " + st.error);
+  }
+  std::fprintf(stderr, "monitor: recorded %llu messages in %s\n",
+               static_cast<unsigned long long>(recorder.messages()),
+               recorder.path().string().c_str());
+}
+
+// An MCAP file, by its magic bytes.
+bool is_recording(const std::string& file) {
+  std::ifstream in{file, std::ios::binary};
+  std::array<char, vergence::record::kMagic.size()> head{};
+  if (!in.read(head.data(), head.size())) return false;
+  return std::equal(head.begin(), head.end(), vergence::record::kMagic.begin(),
+                    [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; });
+}
+
+// `head decode FILE.mcap`: the recording's /headlink/frames through link::FrameDecoder, printed
+// as a capture's messages are, with the host time and direction of each.
+void decode_recording(const std::string& file, bool json) {
+  namespace record = vergence::record;
+  namespace topics = vergence::topics;
+  const std::string_view topic = topics::topic::kHeadlinkFrames;
+  try {
+    const record::Reader reader{file};
+    if (reader.recovery().truncated)
+      std::fprintf(stderr, "decode: %s\n", reader.recovery().summary.c_str());
+    const record::Channel* frames = nullptr;
+    std::string others;
+    for (const auto& [id, channel] : reader.channels()) {
+      if (channel.topic == topic)
+        frames = &channel;
+      else
+        others += (others.empty() ? "" : ", ") + channel.topic;
+    }
+    if (frames == nullptr)
+      throw vergence::app::usage_error(
+          file + " has no " + std::string{topic} +
+          " channel, so no headlink frames to decode (`vergence head monitor --record` and "
+          "`vergence run` on a robot record one); its channels: " +
+          (others.empty() ? "none" : others));
+    const auto recorded_hash = frames->metadata.find("schema_hash");
+    if (recorded_hash != frames->metadata.end() &&
+        recorded_hash->second != hash_text(headlink::kSchemaHash))
+      std::fprintf(stderr,
+                   "decode: %s was recorded with headlink catalogue %s, this vergence decodes "
+                   "with %s: messages may not decode as they were meant\n",
+                   file.c_str(), recorded_hash->second.c_str(),
+                   hash_text(headlink::kSchemaHash).c_str());
+    link::FrameDecoder decoder{[json](const link::DecodedMessage& m) {
+      if (json)
+        std::cout << link::decoded_json(m, true).dump() << "\n";
+      else
+        std::printf("%s\n", link::describe_decoded(m, true).c_str());
+    }};
+    record::ReadFilter filter;
+    filter.topics = {std::string{topic}};
+    const record::StreamReadStats read =
+        record::read_stream(reader, filter, [&](const topics::Message& m) {
+          if (const auto* f = m.get<topics::HeadlinkFrame>())
+            decoder.push(vergence::robot::wire_frame_of(*f));
+        });
+    std::cout << std::flush;
+    if (read.unknown_channels.count(std::string{topic}) != 0)
+      throw vergence::app::usage_error(file + ": channel " + std::string{topic} +
+                                       " is not vergence_msgs/msg/HeadlinkFrame in " +
+                                       "cdr (its schema: " +
+                                       (reader.schemas().count(frames->schema_id) != 0
+                                            ? reader.schemas().at(frames->schema_id).name
+                                            : std::string{"none"}) +
+                                       ")");
+    const link::DecodeSummary summary = decoder.summary();
+    std::fprintf(stderr, "decode: %zu messages from %zu recorded frames, %llu framing errors",
+                 summary.messages, summary.frames,
+                 static_cast<unsigned long long>(summary.errors.errors()));
+    if (const auto bad = read.undecodable.find(std::string{topic}); bad != read.undecodable.end())
+      std::fprintf(stderr, ", %llu recorded frames that do not decode (first: %s)",
+                   static_cast<unsigned long long>(bad->second),
+                   read.first_error.at(bad->first).c_str());
+    std::fprintf(stderr, "\n");
+  } catch (const record::RecordError& e) {
+    throw vergence::app::usage_error(e.what());  // it names the file
+  }
+}
+
+// /joint_states from the head's AxisStates: the four head joints as `vergence run` names them,
+// stamped with the host's arrival time since the recording started.
+vergence::topics::JointState head_joint_state(const headlink::AxisStates& m,
+                                              std::chrono::steady_clock::duration since) {
+  vergence::topics::JointState j;
+  j.header.stamp =
+      vergence::topics::Time::from_seconds(std::chrono::duration<double>(since).count());
+  j.name = {"head_pan", "head_elevation", "head_vergence_left", "head_vergence_right"};
+  for (std::size_t i = 0; i < headlink::kHeadAxisCount; ++i) {
+    j.position.push_back(headlink::units::from_micro(m.position[i]));
+    j.velocity.push_back(headlink::units::from_milli(m.velocity[i]));
+  }
+  return j;
+}
+
 void setup_head(CLI::App& top) {
   auto* head =
       top.add_subcommand("head", "Inspect, drive, configure and update the head controller");
@@ -231,14 +370,47 @@ void setup_head(CLI::App& top) {
     auto o = std::make_shared<LinkOptions>();
     auto json = std::make_shared<bool>(false);
     auto duration = std::make_shared<double>(0);
+    auto record = std::make_shared<std::string>();
     add_link_options(c, *o);
     c->add_flag("--json", *json, "one JSON object per message on stdout");
-    c->add_option("--duration", *duration, "stop after this many seconds (0: until Ctrl-C)")
+    c->add_option("--duration", *duration,
+                  "stop after this many seconds (0: until Ctrl-C or SIGTERM)")
         ->capture_default_str()
         ->check(vergence::app::non_negative_number());
-    c->callback([o, json, duration] {
+    c->add_option("--record", *record,
+                  "also write an MCAP recording: every headlink frame both ways from the first "
+                  "Hello on (/headlink/frames, which `vergence head decode FILE` reads) and the "
+                  "head's joint states (/joint_states); complete when monitor ends (--duration, "
+                  "Ctrl-C, SIGTERM, a lost link)");
+    c->callback([o, json, duration, record] {
       run([&] {
-        auto s = open_session(*o);
+        // The recording: a queued sink, so that a slow disk never holds the link's threads.
+        // Declared before the session, so that the session's channel (and its tap) goes first.
+        const auto epoch = std::chrono::steady_clock::now();
+        vergence::topics::Bus bus;
+        std::shared_ptr<vergence::record::Recorder> recorder;
+        if (!record->empty()) recorder = open_monitor_recording(*record, bus);
+        vergence::app::TapFactory tap;
+        if (recorder) {
+          tap = [&](transport::MessageChannel& channel) {
+            recorder->set_channel_metadata(vergence::topics::topic::kHeadlinkFrames,
+                                           vergence::robot::headlink_channel_metadata(channel));
+            return vergence::robot::headlink_frame_publisher(bus, epoch);
+          };
+        }
+        auto s = open_session(*o, true, tap);
+        if (recorder) {
+          const headlink::Hello h = s->client->node_hello();
+          recorder->add_metadata("vergence.head_monitor",
+                                 {{"link", s->connection.transport->name()},
+                                  {"node", std::to_string(h.node_id)},
+                                  {"node_schema_hash", hash_text(h.schema_hash)},
+                                  {"node_protocol_version", std::to_string(h.protocol_major) + "." +
+                                                                std::to_string(h.protocol_minor)},
+                                  {"node_firmware", std::to_string(h.firmware_major) + "." +
+                                                        std::to_string(h.firmware_minor) + "." +
+                                                        std::to_string(h.firmware_patch)}});
+        }
         std::mutex out;
         headlink::AxisStates latest{};
         headlink::NodeStatus status{};
@@ -257,6 +429,9 @@ void setup_head(CLI::App& top) {
         s->client->subscribe<headlink::AxisStates>(
             [&](const headlink::AxisStates& m, const link::TelemetryMeta& meta) {
               if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
+              if (recorder)
+                bus.publish(vergence::topics::topic::kJointStates,
+                            head_joint_state(m, meta.host_time - epoch));
               std::lock_guard lock{out};
               latest = m;
               last_rx = transport::SteadyClock::now();
@@ -273,6 +448,7 @@ void setup_head(CLI::App& top) {
               if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
             });
         std::signal(SIGINT, [](int) { g_interrupted = 1; });
+        std::signal(SIGTERM, [](int) { g_interrupted = 1; });
         const auto end =
             transport::SteadyClock::now() + std::chrono::duration_cast<transport::Duration>(
                                                 std::chrono::duration<double>{*duration});
@@ -344,6 +520,10 @@ void setup_head(CLI::App& top) {
               static_cast<unsigned long long>(link_stats.error_frames),
               static_cast<unsigned long long>(link_stats.bus_off_count));
           std::fflush(stdout);
+        }
+        if (recorder) {
+          s.reset();  // no more frames: the link is closed
+          close_monitor_recording(*recorder, bus);
         }
       });
     });
@@ -871,16 +1051,26 @@ void setup_head(CLI::App& top) {
 
   // ---- decode -----------------------------------------------------------------------------
   {
-    auto* c =
-        head->add_subcommand("decode", "Turn a `candump -L` log or a stream capture into messages");
+    auto* c = head->add_subcommand(
+        "decode",
+        "Turn a `candump -L` log, a stream capture or a recording (MCAP, from `head monitor "
+        "--record` or `run` on a robot) into messages");
+    c->footer(
+        "A recording is known by its magic bytes, whatever its name; its /headlink/frames "
+        "channel is decoded, both directions, each message with its recorded host time (s) and "
+        "'rx' (from the head controller) or 'tx' (from the host).");
     auto file = std::make_shared<std::string>();
     auto stream = std::make_shared<bool>(false);
     auto json = std::make_shared<bool>(false);
-    c->add_option("file", *file, "capture file ('-' for stdin)")->required();
+    c->add_option("file", *file, "capture file or recording ('-' for stdin)")->required();
     c->add_flag("--stream", *stream,
                 "the file is a raw headlink byte stream (USB/serial), not candump");
     c->add_flag("--json", *json, "one JSON object per message");
     c->callback([=] {
+      if (*file != "-" && is_recording(*file)) {
+        decode_recording(*file, *json);
+        return;
+      }
       std::ifstream f;
       std::istream* in = &std::cin;
       if (*file != "-") {

@@ -57,7 +57,8 @@ transport::LinkSpec spec_of(const LinkOptions& o, bool promiscuous) {
   return s;
 }
 
-std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat) {
+std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat,
+                                      const TapFactory& make_tap) {
   auto s = std::make_unique<Session>();
   try {
     s->connection = transport::open_connection(spec_of(o));
@@ -73,6 +74,7 @@ std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat) {
   co.command_timeout = co.hello_timeout;
   co.heartbeat = heartbeat;
   s->client = std::make_unique<link::Client>(*s->connection.channel, co);
+  if (make_tap) s->connection.channel->set_frame_tap(make_tap(*s->connection.channel));
   try {
     s->client->connect();
   } catch (const link::ClientError& e) {

@@ -9,7 +9,8 @@ target_link_libraries(fake_head PRIVATE vergence::link)
 vergence_warnings(fake_head)
 
 if(TARGET vergence)
-  vergence_add_gtest(head_cli_test SOURCES cli_test.cpp LIBS vergence::headlink)
+  vergence_add_gtest(head_cli_test SOURCES cli_test.cpp
+    LIBS vergence::headlink vergence::record vergence::topics)
   target_compile_definitions(head_cli_test PRIVATE VERGENCE_EXE="$<TARGET_FILE:vergence>"
                                                    FAKE_HEAD_EXE="$<TARGET_FILE:fake_head>")
   add_dependencies(head_cli_test vergence fake_head)
@@ -31,6 +32,15 @@ if(TARGET vergence AND TARGET vergence-hil)
     VERGENCE_FIRMWARE_DIR="${VERGENCE_FIRMWARE_DIR}"
     VERGENCE_VERSION_TEXT="${PROJECT_VERSION}")
   add_dependencies(head_hil_test vergence vergence-hil)
+
+  # `head monitor --record` and `head decode FILE.mcap` against the firmware core; the file
+  # read by @mcap/core and rosmsg2-serialization (tests/js, installed by scripts/setup).
+  vergence_add_gtest(head_record_hil_test SOURCES head_record_hil_test.cpp
+    LIBS vergence::headlink vergence::record vergence::topics nlohmann_json::nlohmann_json
+    LABELS hil TIMEOUT 120)
+  target_compile_definitions(head_record_hil_test PRIVATE
+    VERGENCE_EXE="$<TARGET_FILE:vergence>" VERGENCE_HIL_EXE="$<TARGET_FILE:vergence-hil>")
+  add_dependencies(head_record_hil_test vergence vergence-hil)
 
   # One owner per link: commands one after another, a held link, another user.
   vergence_add_gtest(link_owner_hil_test SOURCES owner_hil_test.cpp LABELS hil TIMEOUT 120)

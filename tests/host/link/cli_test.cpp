@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -15,6 +16,9 @@
 #include "headlink/can.hpp"
 #include "headlink/stream.hpp"
 #include "shell.hpp"
+#include "vergence/record/topic_writer.hpp"
+#include "vergence/record/writer.hpp"
+#include "vergence/topics/names.hpp"
 
 #ifndef VERGENCE_EXE
 #error "VERGENCE_EXE (path of the vergence executable) must be defined"
@@ -198,6 +202,90 @@ TEST(HeadCli, DecodesAStreamCapture) {
   EXPECT_NE(out.text.find("1->10 Heartbeat seq=41"), std::string::npos) << out.text;
   EXPECT_NE(out.text.find("1->10 QuickStop axis_mask=3 tag=5"), std::string::npos) << out.text;
   EXPECT_NE(out.text.find("1 framing errors"), std::string::npos) << out.text;
+}
+
+// A recording of `n` Heartbeats the host sent over a serial line, one of them (the 4th) with a
+// flipped bit, in chunks small enough that a cut file keeps some.
+std::string write_frames_recording(const std::string& name, int n) {
+  namespace record = vergence::record;
+  namespace topics = vergence::topics;
+  const std::string file = std::string{VERGENCE_BINARY_DIR} + "/" + name;
+  record::WriterOptions options;
+  options.chunk_size = 256;
+  record::Writer w{file, options};
+  record::TopicWriter t{w};
+  t.set_channel_metadata(topics::topic::kHeadlinkFrames, {{"schema_hash", "0x00000000"}});
+  for (int i = 0; i < n; ++i) {
+    headlink::Heartbeat hb;
+    hb.seq = static_cast<std::uint32_t>(i);
+    std::array<std::uint8_t, headlink::stream::kMaxEncodedBytes> out{};
+    const auto size = headlink::stream::encode_message(hb, 1, 10, out);
+    topics::HeadlinkFrame f;
+    f.header.stamp = topics::Time::from_seconds(0.05 * i);
+    f.transport = topics::HeadlinkFrame::kSerial;
+    f.data.assign(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(size.value));
+    if (i == 3) f.data[2] ^= 0x10;
+    t.write(topics::topic::kHeadlinkFrames, f, record::time_ns(f.header.stamp));
+  }
+  t.write(topics::topic::kJointStates, topics::JointState{}, 1);
+  w.close();
+  return file;
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+    ++n;
+  return n;
+}
+
+// Known by its magic, whatever its name; every frame's message with its time and direction;
+// the corrupt frame counted as a framing error, as in a capture; and the catalogue it was
+// recorded with is not this build's, which is said.
+TEST(HeadCli, DecodesARecordingKnownByItsMagicBytes) {
+  const std::string file = write_frames_recording("head_decode_recording.log", 20);
+  const Output out = run(kVergence + " head decode " + file);
+  ASSERT_EQ(out.status, 0) << out.text;
+  EXPECT_EQ(count(out.text, " tx 1->10 Heartbeat seq="), 19U) << out.text;
+  EXPECT_NE(out.text.find("(0.100000) tx 1->10 Heartbeat seq=2"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("decode: 19 messages from 20 recorded frames, 1 framing errors"),
+            std::string::npos)
+      << out.text;
+  EXPECT_NE(out.text.find("recorded with headlink catalogue 0x00000000"), std::string::npos)
+      << out.text;
+}
+
+TEST(HeadCli, DecodeOfARecordingWithoutTheFramesChannelNamesTheFileAndTheChannel) {
+  const std::string file = std::string{VERGENCE_BINARY_DIR} + "/head_decode_no_frames.mcap";
+  {
+    vergence::record::Writer w{file};
+    vergence::record::TopicWriter t{w};
+    t.write("/joint_states", vergence::topics::JointState{}, 1);
+    w.close();
+  }
+  const Output out = run(kVergence + " head decode " + file);
+  EXPECT_EQ(out.status, 2) << out.text;
+  EXPECT_NE(out.text.find(file + " has no /headlink/frames channel"), std::string::npos)
+      << out.text;
+  EXPECT_NE(out.text.find("its channels: /joint_states"), std::string::npos) << out.text;
+}
+
+// A recording cut short (the monitor lost its power): what its complete chunks hold, and how much
+// was lost; cut inside its header: refused naming the file.
+TEST(HeadCli, DecodeOfATruncatedRecordingKeepsItsCompleteChunks) {
+  const std::string file = write_frames_recording("head_decode_cut.mcap", 60);
+  const auto size = std::filesystem::file_size(file);
+  std::filesystem::resize_file(file, size / 2);
+  const Output out = run(kVergence + " head decode " + file);
+  ASSERT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("truncated at offset"), std::string::npos) << out.text;
+  const std::size_t kept = count(out.text, " Heartbeat seq=");
+  EXPECT_GT(kept, 5U) << out.text;
+  EXPECT_LT(kept, 59U) << out.text;
+  std::filesystem::resize_file(file, 12);
+  const Output none = run(kVergence + " head decode " + file);
+  EXPECT_EQ(none.status, 2) << none.text;
+  EXPECT_NE(none.text.find(file), std::string::npos) << none.text;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -43,6 +44,10 @@ struct Session {
 // link that cannot be opened, 3 when another program owns the link (the message names it) or
 // the node did not answer, 2 for any other handshake failure
 // (a version or schema mismatch).
-std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat = true);
+// `make_tap`, if given, is asked for the channel's frame tap before the handshake (so that it
+// sees every frame from the first Hello on); the tap lives and dies with the session's channel.
+using TapFactory = std::function<transport::FrameTap(transport::MessageChannel&)>;
+std::unique_ptr<Session> open_session(const LinkOptions& o, bool heartbeat = true,
+                                      const TapFactory& make_tap = {});
 
 }  // namespace vergence::app
