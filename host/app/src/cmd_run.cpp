@@ -26,6 +26,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,7 +41,9 @@
 #include "vergence/report/report.hpp"
 #include "vergence/robot/client_robot.hpp"
 #include "vergence/robot/estop_guard.hpp"
+#include "vergence/robot/headlink_frames.hpp"
 #include "vergence/scenario/scenario.hpp"
+#include "vergence/topics/names.hpp"
 #include "vergence/vision/error.hpp"
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/video_source.hpp"
@@ -371,9 +374,11 @@ vergence::report::RunRecord run_simulated(const RunArgs&, const vergence::scenar
 #endif
 
 // A robot: the head controller behind the link options, the cameras from VideoCapture.
-vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::scenario::Scenario& sc,
-                                         vergence::app::PipelineInputs& in,
-                                         const std::function<void(vergence::topics::Bus&)>& sinks) {
+// `recorder` is the run's recording once `sinks` have been attached (none with --no-record).
+vergence::report::RunRecord run_on_robot(
+    const RunArgs& a, const vergence::scenario::Scenario& sc, vergence::app::PipelineInputs& in,
+    const std::function<void(vergence::topics::Bus&)>& sinks,
+    const std::shared_ptr<vergence::record::Recorder>& recorder) {
   namespace app = vergence::app;
   // The prior knowledge: the landmarks of the scenario's world file (nothing is rendered).
   try {
@@ -414,7 +419,22 @@ vergence::report::RunRecord run_on_robot(const RunArgs& a, const vergence::scena
     if (sc.set_head_limits)
       robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
     std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
-    vergence::report::RunRecord record = app::run_pipeline(robot, in, sinks);
+    // The link's frames (/headlink/frames) for a recording, stamped on the robot's clock, with
+    // the catalogue and the node's Hello in the channel's metadata; tapped from the start of
+    // the run to its end (before the stream closes). The handshake is before the run: its
+    // Hello is in the metadata, not in the channel.
+    std::optional<vergence::robot::HeadlinkFrameTap> frames;
+    const auto with_frames = [&](vergence::topics::Bus& bus) {
+      sinks(bus);
+      if (recorder == nullptr) return;
+      recorder->set_channel_metadata(
+          vergence::topics::topic::kHeadlinkFrames,
+          vergence::robot::headlink_channel_metadata(session->client->channel(),
+                                                     session->client->node_hello()));
+      frames.emplace(session->client->channel(), bus, robot.epoch());
+    };
+    vergence::report::RunRecord record =
+        app::run_pipeline(robot, in, with_frames, [&frames] { frames.reset(); });
     const vergence::robot::ClientRobotStats st = robot.stats();
     std::fprintf(stderr,
                  "run: %llu saccades (%llu refused), %llu frames (%llu with latched head angles), "
@@ -560,7 +580,7 @@ void run(const RunArgs& a) {
     bus.attach_queued(recorder, kRecorderQueue);
   };
   vergence::report::RunRecord record =
-      on_robot ? run_on_robot(a, sc, in, sinks) : run_simulated(a, sc, in, sinks);
+      on_robot ? run_on_robot(a, sc, in, sinks, recorder) : run_simulated(a, sc, in, sinks);
   console.end_status();
   if (recorder && recorder->complete())
     std::fprintf(stderr, "run: recorded %llu messages in %s\n",

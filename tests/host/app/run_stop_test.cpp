@@ -410,6 +410,20 @@ TEST(RunStop, RunAfterARunOnTheRobotPath) {
     // The session's end leaves the watchdog fault latched: the next run finds it.
     wait_for_the_watchdog_fault(hil.pty());
   }
+  // The run's recording holds the link's frames both ways, which `head decode` reads back.
+  const auto info = vergence::test::run(std::string{VERGENCE_EXE} + " record info --json " +
+                                        (dir / "first" / "run.mcap").string());
+  EXPECT_EQ(info.status, 0) << info.text;
+  EXPECT_NE(info.text.find("\"/headlink/frames\""), std::string::npos) << info.text;
+  const auto frames = vergence::test::run(std::string{VERGENCE_EXE} + " head decode " +
+                                          (dir / "first" / "run.mcap").string());
+  EXPECT_EQ(frames.status, 0) << frames.text.substr(0, 2000);
+  EXPECT_NE(frames.text.find(" rx 10->1 AxisStates "), std::string::npos)
+      << frames.text.substr(0, 2000);
+  EXPECT_NE(frames.text.find(" tx 1->10 Heartbeat "), std::string::npos)
+      << frames.text.substr(0, 2000);
+  EXPECT_NE(frames.text.find(" 0 framing errors"), std::string::npos)
+      << frames.text.substr(frames.text.size() > 500 ? frames.text.size() - 500 : 0);
   if (!HasFailure()) fs::remove_all(dir);
 }
 

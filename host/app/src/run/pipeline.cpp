@@ -430,6 +430,12 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs) {
 
 report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
                                const std::function<void(topics::Bus&)>& attach) {
+  return run_pipeline(robot, inputs, attach, [] {});
+}
+
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach,
+                               const std::function<void()>& detach) {
   topics::Bus bus;
   auto collector = std::make_shared<report::RunCollector>();
   bus.attach_inline(collector);
@@ -437,9 +443,11 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
   try {
     run_pipeline(robot, inputs, bus);
   } catch (...) {
+    detach();
     bus.close();  // the queued sinks end (a recording is closed with what it has)
     throw;
   }
+  detach();
   bus.close();
   for (const topics::SinkStats& s : bus.stats()) {
     if (s.dropped > 0)

@@ -99,6 +99,8 @@ class ClientRobot final : public RobotPort {
   void set_head_limits(double max_velocity_rad_s, double max_accel_rad_s2);
 
   ClientRobotStats stats() const;
+  // The steady-clock time now_s() counts from (the robot was ready).
+  std::chrono::steady_clock::time_point epoch() const { return epoch_; }
 
  private:
   struct Telemetry;

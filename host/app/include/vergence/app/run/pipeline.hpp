@@ -70,5 +70,10 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs);
 // messages or failed is said on the console ("run: recorder (...) dropped 12 messages ...").
 report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
                                const std::function<void(topics::Bus&)>& attach);
+// The same, `detach` called when the run has ended (or thrown), before the bus is closed: for
+// publishers from other threads (a link's frame tap) to stop while the bus still takes messages.
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach,
+                               const std::function<void()>& detach);
 
 }  // namespace vergence::app
