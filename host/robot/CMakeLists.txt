@@ -6,17 +6,25 @@
 add_library(vergence_robot STATIC
   src/client_robot.cpp
   src/head_params.cpp
-  src/headlink_frames.cpp
   src/port_log.cpp
   src/robot_front_end.cpp)
 add_library(vergence::robot ALIAS vergence_robot)
 target_include_directories(vergence_robot PUBLIC include)
 target_link_libraries(vergence_robot
   PUBLIC vergence::common vergence::active vergence::slam vergence::vision vergence::link
-         vergence::topics Eigen3::Eigen
+         vergence::topics vergence::headlink_frames Eigen3::Eigen
   # fw_core: the firmware's own trajectory planner prices the saccades (robot_front_end.cpp).
   PRIVATE vergence::fw_core)
 vergence_warnings(vergence_robot)
+
+# The link's headlink frames on the typed stream (headlink_frames.hpp): the link and the topics
+# only, so that `vergence head` (and its lean VM build, tests/vm) records and decodes them
+# without the vision.
+add_library(vergence_headlink_frames STATIC src/headlink_frames.cpp)
+add_library(vergence::headlink_frames ALIAS vergence_headlink_frames)
+target_include_directories(vergence_headlink_frames PUBLIC include)
+target_link_libraries(vergence_headlink_frames PUBLIC vergence::link vergence::topics)
+vergence_warnings(vergence_headlink_frames)
 
 # The robot's safety wiring (the e-stop input to the head controller's quick stop): GPIO and the
 # link only, so that the VM tests (tests/vm) run it against gpio-sim without the rest.

@@ -22,8 +22,9 @@ add_executable(vergence_head_vm ${PROJECT_SOURCE_DIR}/host/app/src/main.cpp
                                 ${PROJECT_SOURCE_DIR}/host/app/src/link_options.cpp)
 target_include_directories(vergence_head_vm PRIVATE ${PROJECT_SOURCE_DIR}/host/app/include)
 target_link_libraries(vergence_head_vm PRIVATE vergence::link vergence::gpio vergence::common
-                                               vergence::app_console CLI11::CLI11
-                                               nlohmann_json::nlohmann_json)
+                                               vergence::record vergence::headlink_frames
+                                               vergence::topics vergence::app_console
+                                               CLI11::CLI11 nlohmann_json::nlohmann_json)
 vergence_warnings(vergence_head_vm)
 
 # Writes a head-controller image (tests/support/test_image.hpp) for `vergence head flash` in the VM.
