@@ -1,7 +1,7 @@
 // The headlink frames of a link as a channel of the stream: the channel's frame tap (every frame
 // both ways, exactly as on the wire, nothing once it is removed), the frames as
 // topics::HeadlinkFrame and back, their CDR, and link::FrameDecoder giving the messages again
-// with their direction and host time — over an in-process serial line and CAN FD bus.
+// with their direction and host time — over an in-process serial line and classic CAN bus.
 #include "vergence/robot/headlink_frames.hpp"
 
 #include <gtest/gtest.h>
@@ -154,12 +154,10 @@ TEST(FrameTap, ACanChannelTapsEachFrameOfATransferWithItsIdentifier) {
 // Tap → message → CDR → message → decoder: the Heartbeat and the Hello again, with "tx"/"rx" and
 // the host times since the epoch.
 void round_trip(Link l) {
-  auto& host = l.host;
-  auto& node = l.node;
   Recorder r;
   const auto epoch = transport::SteadyClock::now();
-  host->set_frame_tap(r.tap());
-  exchange(*host, *node);
+  l.host->set_frame_tap(r.tap());
+  exchange(*l.host, *l.node);
   std::vector<link::DecodedMessage> decoded;
   link::FrameDecoder decoder{[&](const link::DecodedMessage& m) { decoded.push_back(m); }};
   std::vector<double> stamps;
