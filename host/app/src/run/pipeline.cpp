@@ -434,14 +434,16 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs) {
   return run_pipeline(robot, inputs, [](topics::Bus&) {});
 }
 
-report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
-                               const std::function<void(topics::Bus&)>& attach) {
-  return run_pipeline(robot, inputs, attach, {});
-}
+namespace {
 
-report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
-                               const std::function<void(topics::Bus&)>& attach,
-                               const SinkGate& gate) {
+// Every run_pipeline with a collector: `gate` (may be empty) in front of the collector, `detach`
+// (may be empty) called before the bus closes.
+report::RunRecord run_collected(RobotPort& robot, const PipelineInputs& inputs,
+                                const std::function<void(topics::Bus&)>& attach,
+                                const SinkGate& gate, const std::function<void()>& detach_hook) {
+  const auto detach = [&detach_hook] {
+    if (detach_hook) detach_hook();
+  };
   topics::Bus bus;
   auto collector = std::make_shared<report::RunCollector>();
   bus.attach_inline(gate ? gate(collector) : collector);
@@ -449,9 +451,11 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
   try {
     run_pipeline(robot, inputs, bus);
   } catch (...) {
+    detach();
     bus.close();  // the queued sinks end (a recording is closed with what it has)
     throw;
   }
+  detach();
   bus.close();
   for (const topics::SinkStats& s : bus.stats()) {
     if (s.dropped > 0)
@@ -461,6 +465,25 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
       Console::err().message("run: %s failed: %s", s.name.c_str(), s.error.c_str());
   }
   return collector->take();
+}
+
+}  // namespace
+
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach) {
+  return run_collected(robot, inputs, attach, {}, {});
+}
+
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach,
+                               const std::function<void()>& detach) {
+  return run_collected(robot, inputs, attach, {}, detach);
+}
+
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach,
+                               const SinkGate& gate) {
+  return run_collected(robot, inputs, attach, gate, {});
 }
 
 }  // namespace vergence::app

@@ -71,6 +71,11 @@ report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs);
 // messages or failed is said on the console ("run: recorder (...) dropped 12 messages ...").
 report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
                                const std::function<void(topics::Bus&)>& attach);
+// The same, `detach` called when the run has ended (or thrown), before the bus is closed: for
+// publishers from other threads (a link's frame tap) to stop while the bus still takes messages.
+report::RunRecord run_pipeline(RobotPort& robot, const PipelineInputs& inputs,
+                               const std::function<void(topics::Bus&)>& attach,
+                               const std::function<void()>& detach);
 
 // The same with the run's own collector behind `gate` (a replay's --from hands the outputs only
 // what comes from then on: record::FromTimeGate); `attach` gates its own sinks as it likes.
