@@ -138,12 +138,15 @@ namespace {
 TEST(CoopMessages, AStreamCopyOfASampleConvertsToTheSameValues) {
   OccupancyGridMessage map;
   to_message(sample_map(), 3.7, "car1/map", map);
-  const topics::OccupancyGrid map_copy = value<topics::OccupancyGrid>(to_stream(map.msg));
+  const auto map_copied = to_stream(map.msg);
+  const topics::OccupancyGrid& map_copy = value<topics::OccupancyGrid>(map_copied);
   EXPECT_EQ(map_copy.data.size(), 600U);
   EXPECT_EQ(map_copy.header.stamp.sec, map.msg.header.stamp.sec);
   EXPECT_EQ(map_copy.header.stamp.nanosec, map.msg.header.stamp.nanosec);
-  const StampedMap& a = value<StampedMap>(from_message(map.msg));
-  const StampedMap& b = value<StampedMap>(from_message(map_copy));
+  const auto from_sample = from_message(map.msg);
+  const auto from_copy = from_message(map_copy);
+  const StampedMap& a = value<StampedMap>(from_sample);
+  const StampedMap& b = value<StampedMap>(from_copy);
   EXPECT_EQ(a.stamp_s, b.stamp_s);
   EXPECT_EQ(a.map.origin().theta, b.map.origin().theta);
   EXPECT_EQ(a.map.log_odds_data(), b.map.log_odds_data());
@@ -152,10 +155,13 @@ TEST(CoopMessages, AStreamCopyOfASampleConvertsToTheSameValues) {
   Eigen::Matrix3d cov;
   cov << 4.0, 0.1, 0.01, 0.1, 3.0, 0.02, 0.01, 0.02, 0.05;
   to_message(grid::Pose2{12.5, -3.25, 2.9}, cov, 8.1, "map", "car1/map", pose);
-  const topics::Odometry pose_copy = value<topics::Odometry>(to_stream(pose.msg));
+  const auto pose_copied = to_stream(pose.msg);
+  const topics::Odometry& pose_copy = value<topics::Odometry>(pose_copied);
   EXPECT_EQ(pose_copy.child_frame_id, "car1/map");
-  const StampedPose& p = value<StampedPose>(from_message(pose.msg));
-  const StampedPose& q = value<StampedPose>(from_message(pose_copy));
+  const auto pose_from_sample = from_message(pose.msg);
+  const auto pose_from_copy = from_message(pose_copy);
+  const StampedPose& p = value<StampedPose>(pose_from_sample);
+  const StampedPose& q = value<StampedPose>(pose_from_copy);
   EXPECT_EQ(p.pose.x, q.pose.x);
   EXPECT_EQ(p.pose.theta, q.pose.theta);
   EXPECT_EQ(p.covariance, q.covariance);
@@ -170,7 +176,8 @@ TEST(CoopMessages, AStreamCopyOfASampleConvertsToTheSameValues) {
   const topics::MovingObjects objects_copy = value<topics::MovingObjects>(to_stream(objects.msg));
   ASSERT_EQ(objects_copy.objects.size(), 1U);
   EXPECT_EQ(objects_copy.objects[0].points, 7U);
-  const StampedObjects& s = value<StampedObjects>(from_message(objects_copy));
+  const auto objects_converted = from_message(objects_copy);
+  const StampedObjects& s = value<StampedObjects>(objects_converted);
   ASSERT_EQ(s.objects.size(), 1U);
   EXPECT_EQ(s.objects[0].max, o.max);
 
