@@ -316,6 +316,12 @@ void Client::handle(const transport::ReceivedMessage& m) {
     return;
   }
   TelemetryMeta meta{m.host_time, 0, m.source};
+  // Held while the subscribers run, taken before they are collected: unsubscribe() takes it
+  // after erasing, so that once it returns the callback is neither running nor about to run.
+  // A callback's captures may live on the stack of the code that unsubscribes (link::first),
+  // and a callback that still ran after that touched a dead frame: a lock on a mutex whose
+  // memory had been reused hung `vergence head status` after an update, once in ~15 runs.
+  std::lock_guard dispatch{dispatch_mutex_};
   std::vector<RawCallback> callbacks;
   {
     std::lock_guard lock{mutex_};
@@ -368,8 +374,13 @@ int Client::add_subscriber(std::uint8_t message_id, RawCallback callback) {
 }
 
 void Client::unsubscribe(int id) {
-  std::lock_guard lock{mutex_};
-  subscribers_.erase(id);
+  {
+    std::lock_guard lock{mutex_};
+    subscribers_.erase(id);
+  }
+  // Waits for a dispatch in progress (it may be running this very callback) to end. On the
+  // receiver thread — a callback that unsubscribes — the mutex is this thread's already.
+  std::lock_guard dispatch{dispatch_mutex_};
 }
 
 StreamStats Client::stream_stats(headlink::MessageId id) const {

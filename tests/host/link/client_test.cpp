@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <condition_variable>
 
 #include "fake_node.hpp"
@@ -110,6 +111,69 @@ TEST_P(ClientOverLinks, TelemetryGapsAreCounted) {
   EXPECT_EQ(stats.received, 6U);
   EXPECT_EQ(stats.lost, 5U);
   EXPECT_EQ(stats.gaps, 2U);
+}
+
+// A callback's captures may die right after unsubscribe() returns (link::first keeps them on its
+// stack): unsubscribe() must wait for a delivery in progress. Before it did, the receiver thread
+// went on in a dead frame, and `vergence head status` hung once in ~15 runs after an update.
+TEST_P(ClientOverLinks, UnsubscribeWaitsForTheCallbackItInterrupts) {
+  auto link = make_link(GetParam());
+  FakeNode node{*link.node, {}};
+  Client client{*link.host, fast_options()};
+  std::mutex m;
+  std::condition_variable cv;
+  bool entered = false;
+  std::atomic<bool> finished{false};
+  std::atomic<int> calls{0};
+  const int id = client.subscribe<headlink::AxisStates>(
+      [&](const headlink::AxisStates&, const TelemetryMeta&) {
+        if (calls++ > 0) return;
+        {
+          std::lock_guard lock{m};
+          entered = true;
+        }
+        cv.notify_all();
+        std::this_thread::sleep_for(100ms);  // still delivering when unsubscribe() is called
+        finished = true;
+      });
+  client.connect();
+  node.send_axis_states(1);
+  {
+    std::unique_lock lock{m};
+    ASSERT_TRUE(cv.wait_for(lock, 5s, [&] { return entered; }));
+  }
+  client.unsubscribe(id);
+  EXPECT_TRUE(finished) << "unsubscribe() returned while its callback was still running";
+  const int after = calls;
+  node.send_axis_states(2);
+  node.send_axis_states(3);
+  // A Hello round trip: both AxisStates were handled (or dropped) before its answer.
+  client.request_hello(2s);
+  EXPECT_EQ(calls, after) << "the callback ran after unsubscribe() returned";
+}
+
+TEST_P(ClientOverLinks, ACallbackMayUnsubscribeItself) {
+  auto link = make_link(GetParam());
+  FakeNode node{*link.node, {}};
+  Client client{*link.host, fast_options()};
+  std::mutex m;
+  std::condition_variable cv;
+  int calls = 0;
+  int id = 0;
+  id = client.subscribe<headlink::AxisStates>(
+      [&](const headlink::AxisStates&, const TelemetryMeta&) {
+        client.unsubscribe(id);  // on the receiver thread: must not wait for itself
+        std::lock_guard lock{m};
+        ++calls;
+        cv.notify_all();
+      });
+  client.connect();
+  node.send_axis_states(1);
+  node.send_axis_states(2);
+  client.request_hello(2s);
+  std::unique_lock lock{m};
+  ASSERT_TRUE(cv.wait_for(lock, 5s, [&] { return calls > 0; }));
+  EXPECT_EQ(calls, 1);
 }
 
 TEST_P(ClientOverLinks, ParametersGetSetAndRefusals) {

@@ -71,12 +71,14 @@ for ifc in vcan1 vcan0; do
   # The firmware core moves: a move over CAN waits for the arrival and exits 0 saying where.
   vergence_head_vm head move pan 0.2 --can "$ifc" | tee /tmp/hil_move.out
   grep -Eq "pan at 0\.(199|200|201)[0-9]* \(target 0\.200000\)" /tmp/hil_move.out
-  vergence_head_vm head flash /tmp/v3.bin --quiet --can "$ifc" | tee /tmp/flash.out
+  bounded 60 vergence_head_vm head flash /tmp/v3.bin --quiet --can "$ifc" | tee /tmp/flash.out
   grep -q "flashed 3.4.5" /tmp/flash.out
-  # Each step after the update bounded, so that a hang fails here, named (one such hang, step
-  # unknown, was seen once in eleven runs beside a loaded machine).
+  # Each step after the update bounded (scripts/vm/bounded: a hang fails here, named, with its
+  # threads' stacks). The hang once seen here, and in t_usb, was `head status` joining its
+  # receiver thread, itself stuck in a callback of link::first that unsubscribe() had let run on
+  # into a dead stack frame (fixed in Client::unsubscribe; ClientOverLinks.Unsubscribe*).
   hil_log() { echo "--- vergence-hil's output:"; cat /tmp/hil.out; }
-  if ! timeout 30 vergence_head_vm head status --can "$ifc" > /tmp/hil_status2.out 2>&1; then
+  if ! bounded 30 vergence_head_vm head status --can "$ifc" > /tmp/hil_status2.out 2>&1; then
     echo "can: head status after the update failed or hung (30 s)"; cat /tmp/hil_status2.out; hil_log; exit 1
   fi
   grep -q "firmware 3.4.5" /tmp/hil_status2.out

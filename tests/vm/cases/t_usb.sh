@@ -63,11 +63,12 @@ wait_for /sys/bus/usb/devices/1-1/serial
 vergence_head_vm head status --usb 1209:0001:VMTEST01 | tee /tmp/hil_usb_status.out
 grep -q "board 2" /tmp/hil_usb_status.out
 vm_make_image /tmp/v4.bin 4.0.1
-vergence_head_vm head flash /tmp/v4.bin --quiet --usb 1209:0001:VMTEST01 | tee /tmp/usb_flash.out
+bounded 60 vergence_head_vm head flash /tmp/v4.bin --quiet --usb 1209:0001:VMTEST01 | tee /tmp/usb_flash.out
 grep -q "flashed 4.0.1" /tmp/usb_flash.out
-# Each step bounded, so that a hang fails here, named, rather than at the VM's timeout.
+# Each step bounded (scripts/vm/bounded), so that a hang fails here, named and placed (its
+# threads' stacks), rather than at the VM's timeout.
 hil_log() { echo "--- vergence-hil's output:"; cat /tmp/hil_usb.out; }
-if ! timeout 30 vergence_head_vm head status --usb 1209:0001:VMTEST01 > /tmp/hil_usb_status4.out 2>&1; then
+if ! bounded 30 vergence_head_vm head status --usb 1209:0001:VMTEST01 > /tmp/hil_usb_status4.out 2>&1; then
   echo "usb: head status after the update failed or hung (30 s)"; cat /tmp/hil_usb_status4.out; hil_log; exit 1
 fi
 grep -q "firmware 4.0.1" /tmp/hil_usb_status4.out

@@ -164,7 +164,8 @@ class Client {
   void forget(std::uint16_t tag);
 
   // ---- telemetry ---------------------------------------------------------------------------
-  // Subscribes to one node-to-host message type; returns an id for unsubscribe().
+  // Subscribes to one node-to-host message type; returns an id for unsubscribe(). Callbacks run
+  // on the receiver thread, one at a time.
   template <headlink::Message M>
   int subscribe(std::function<void(const M&, const TelemetryMeta&)> callback) {
     return add_subscriber(
@@ -174,6 +175,9 @@ class Client {
           if (headlink::decode(m.payload, decoded) == headlink::Error::ok) cb(decoded, meta);
         });
   }
+  // Once it returns, the callback is not running and never runs again (called from a callback,
+  // it returns at once and the callbacks of the message being delivered still run), so a
+  // callback may capture what the caller destroys right after.
   void unsubscribe(int id);
   StreamStats stream_stats(headlink::MessageId id) const;
 
@@ -222,6 +226,7 @@ class Client {
   std::uint16_t next_tag_ = 1;
   std::map<std::uint16_t, std::optional<transport::ReceivedMessage>> pending_;
   std::map<int, std::pair<std::uint8_t, RawCallback>> subscribers_;
+  std::recursive_mutex dispatch_mutex_;  // held while subscribers run (see unsubscribe)
   int next_subscriber_ = 1;
   std::map<std::uint8_t, SequenceTracker> trackers_;
   ClockSync clock_sync_;
