@@ -25,6 +25,8 @@ odometry: {slip_sigma: 0.03, heading_sigma_rad_per_m: 0.003}
 slam: {prob_hit: 0.8, prob_miss: 0.45, occupied_threshold: 0.9, prior_sigma_xy_m: 0.1, prior_sigma_theta_rad: 0.02}
 detection: {radius_m: 20, match_m: 1.0, static_margin_cells: 1}
 overtaking: {vehicle: a, from_s: 4, to_s: 12, pedestrian: pedestrian_hidden}
+# The global frame's origin on WGS-84 (x east, y north): the GPS fixes' latitudes and longitudes.
+datum: {latitude_deg: 48.837, longitude_deg: 2.104, altitude_m: 120}
 vehicles:
   - name: a
     size: [1.8, 1.5, 4.5]

@@ -6,6 +6,7 @@ add_library(vergence_grid
   src/scan_matcher.cpp
   src/local_mapper.cpp
   src/gps_ekf.cpp
+  src/geodesy.cpp
   src/merge_objective.cpp
   src/genetic_merger.cpp
   src/map_merge.cpp
@@ -14,6 +15,6 @@ add_library(vergence_grid
   src/world2d.cpp)
 add_library(vergence::grid ALIAS vergence_grid)
 target_include_directories(vergence_grid PUBLIC include)
-target_link_libraries(vergence_grid PUBLIC vergence::common Eigen3::Eigen ${OpenCV_LIBS} PRIVATE yaml-cpp)
+target_link_libraries(vergence_grid PUBLIC vergence::common Eigen3::Eigen ${OpenCV_LIBS} PRIVATE yaml-cpp PkgConfig::GEOGRAPHICLIB)
 target_include_directories(vergence_grid SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 vergence_warnings(vergence_grid)

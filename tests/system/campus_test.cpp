@@ -165,9 +165,27 @@ TEST(SystemCampus, EachVehiclesReplayIsItsRunBitForBit) {
     ASSERT_EQ(checked.size(), 2U);
     for (const auto& file : checked) {
       const auto& ch = file["channels"];
-      for (const std::string& topic : {"/" + v + "/input", "/" + v + "/peer_exchange",
-                                       "/" + v + "/scan", "/" + v + "/step", "/" + v + "/summary"})
+      for (const std::string& topic :
+           {"/" + v + "/input", "/" + v + "/peer_exchange", "/" + v + "/scan", "/" + v + "/step",
+            "/" + v + "/summary", "/" + v + "/odom", "/" + v + "/gps/fix"})
         EXPECT_TRUE(ch.contains(topic)) << topic;
+      // The GPS as a stock ROS consumer reads it: a fix near the scenario's datum (its bias and
+      // noise are metres, 1e-4 degree), with its stated covariance.
+      if (ch.contains("/" + v + "/gps/fix")) {
+        const auto& fix = ch["/" + v + "/gps/fix"];
+        EXPECT_EQ(fix["schema"], "sensor_msgs/msg/NavSatFix");
+        EXPECT_NEAR(fix["first"]["latitude"].get<double>(), 48.837, 5e-4);
+        EXPECT_NEAR(fix["first"]["longitude"].get<double>(), 2.104, 5e-4);
+        EXPECT_EQ(fix["first"]["position_covariance_type"].get<int>(), 2);
+        EXPECT_EQ(fix["first"]["status"]["status"].get<int>(), 0);
+      }
+      if (file.contains("metadata")) {
+        bool datum = false;
+        for (const auto& m : file["metadata"])
+          if (m["name"] == "vergence.run")
+            datum = m["metadata"].value("datum_latitude_deg", "") == "48.837000000000003";
+        EXPECT_TRUE(datum) << "the datum of /" << v << "/gps/fix, exactly, in vergence.run";
+      }
       if (ch.contains("/" + v + "/peer_exchange")) {
         EXPECT_EQ(ch["/" + v + "/peer_exchange"]["count"].get<int>(), 44)
             << "an exchange every 0.5 s of the 22 s";

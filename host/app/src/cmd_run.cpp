@@ -49,6 +49,7 @@
 #include "vergence/vision/head.hpp"
 #include "vergence/vision/video_source.hpp"
 #if VERGENCE_WITH_SIM
+#include "replay_vehicles.hpp"
 #include "vergence/sim/campus.hpp"
 #include "vergence/sim/sim_robot.hpp"
 #include "vergence/sim/world_files.hpp"
@@ -210,15 +211,18 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
         const sim::CampusVehicle* other = nullptr;
         for (const auto& v : sc.vehicles)
           if (v.name != a.vehicle) other = &v;
-        recorder->add_metadata(
-            "vergence.run",
-            {{"kind", "cooperative-grid"},
-             {"scenario", std::filesystem::absolute(file).string()},
-             {"seed", std::to_string(a.seed)},
-             {"vehicle", a.vehicle},
-             {"other", other != nullptr ? other->name : ""},
-             {"robot", a.dds_prefix + a.vehicle},
-             {"other_robot", a.dds_prefix + (other != nullptr ? other->name : "")}});
+        vergence::record::Metadata run{
+            {"kind", "cooperative-grid"},
+            {"scenario", std::filesystem::absolute(file).string()},
+            {"seed", std::to_string(a.seed)},
+            {"vehicle", a.vehicle},
+            {"other", other != nullptr ? other->name : ""},
+            {"robot", a.dds_prefix + a.vehicle},
+            {"other_robot", a.dds_prefix + (other != nullptr ? other->name : "")}};
+        // The origin of /<name>/gps/fix's tangent plane: a reader turns the fixes back into
+        // the global frame's metres with it.
+        vergence::app::put_datum(run, sc.datum);
+        recorder->add_metadata("vergence.run", run);
       } catch (const std::exception& e) {
         throw vergence::app::usage_error("run[" + a.vehicle + "]: " + e.what());
       }

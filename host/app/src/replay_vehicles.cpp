@@ -37,6 +37,17 @@ std::string value(const record::Metadata* m, const std::string& key) {
 
 }  // namespace
 
+void put_datum(record::Metadata& metadata, const grid::GeoPoint& datum) {
+  const auto exact = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    return std::string{text};
+  };
+  metadata["datum_latitude_deg"] = exact(datum.latitude_deg);
+  metadata["datum_longitude_deg"] = exact(datum.longitude_deg);
+  metadata["datum_altitude_m"] = exact(datum.altitude_m);
+}
+
 bool is_vehicle_recording(const record::Reader& reader) {
   return value(run_metadata(reader), "kind") == "cooperative-grid";
 }
@@ -154,6 +165,7 @@ void replay_vehicles(const VehicleReplayArgs& a) {
         record::Metadata m = r.metadata;
         m["replay_of"] = std::filesystem::absolute(r.file).string();
         if (!a.scenario.empty()) m["scenario"] = scenario_name;
+        put_datum(m, sc.datum);  // this replay's fixes are on this scenario's datum
         recorder->add_metadata("vergence.run", m);
       } catch (const std::exception& e) {
         throw usage_error(std::string{"--out/--record: "} + e.what());

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/grid/geodesy.hpp"
 #include "vergence/record/reader.hpp"
 
 namespace vergence::app {
@@ -19,6 +20,10 @@ struct VehicleReplayArgs {
   bool no_record = false;
   bool quiet = false;
 };
+
+// The datum of /<name>/gps/fix into a vehicle recording's vergence.run metadata
+// (datum_latitude_deg, datum_longitude_deg, datum_altitude_m; %.17g, exact).
+void put_datum(record::Metadata& metadata, const grid::GeoPoint& datum);
 
 // Whether the recording is a grid vehicle's (its "vergence.run" metadata says cooperative-grid).
 bool is_vehicle_recording(const record::Reader& reader);

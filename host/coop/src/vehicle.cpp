@@ -126,12 +126,27 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
   // Every input as it is read, onto the stream (/<name>/input) for a recording to replay.
   const bool record_inputs = bus != nullptr && bus->wanted(names.input);
   double read_s = 0.0;  // the time of the last scan read
+  // The raw sensors as ROS sees them: each fix as NavSatFix on the datum's tangent plane, the
+  // odometry as the increments composed (/<name>/odom, and odom → base_link in /tf).
+  const grid::LocalTangentPlane plane{opt.datum};
+  grid::Pose2 odometry_pose{};
+  std::optional<double> odometry_t;  // the time of the last increment
   const auto next_fix = [&]() -> std::optional<vision::GpsFix> {
     std::optional<vision::GpsFix> f = gps.next();
     if (f && record_inputs)
       bus->publish(names.input, input_message(topics::VehicleInput::kGpsFix, f->time_s, read_s,
                                               {f->x_m, f->z_m, f->sigma_m}, names.base_frame));
     return f;
+  };
+  // A fix goes out when the vehicle uses it, at the scan of time `used_s` (the fix's time or
+  // later): stamped with its own time, on the stream (its log time) at `used_s`, so that the
+  // stream's times never go back. The one read ahead past the end is never used, nor sent.
+  const auto publish_fix = [&](const vision::GpsFix& f, double used_s) {
+    if (bus == nullptr || !bus->wanted(names.gps_fix)) return;
+    bus->publish_payload(names.gps_fix, topics::Time::from_seconds(used_s),
+                         std::make_shared<const topics::Payload>(gps_fix_message(
+                             to_grid_xy(f), f.sigma_m, plane, topics::Time::from_seconds(f.time_s),
+                             names.base_frame)));
   };
   const auto next_scan = [&]() -> std::optional<vision::LaserScan> {
     std::optional<vision::LaserScan> s = scans.next();
@@ -151,6 +166,12 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
     if (record_inputs)
       bus->publish(names.input, input_message(topics::VehicleInput::kIncrement, t, read_s,
                                               {inc.x, inc.y, inc.theta}, names.base_frame));
+    odometry_pose = odometry_pose.compose(inc);
+    if (bus != nullptr && bus->wanted(names.odom))
+      bus->publish(names.odom, vehicle_odometry_message(names, odometry_pose, inc,
+                                                        odometry_t ? t - *odometry_t : 0.0,
+                                                        topics::Time::from_seconds(t)));
+    odometry_t = t;
     return inc;
   };
   const auto initial_heading = [&]() {
@@ -170,6 +191,7 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
   const grid::Pose2 truth_other_in_self = start_truth.between(other_start_truth);
   const std::optional<vision::GpsFix> first_fix = next_fix();
   if (!first_fix) throw std::runtime_error("vehicle " + name + ": no GPS fix to start from");
+  publish_fix(*first_fix, first_fix->time_s);
   const Eigen::Vector2d first_xy = to_grid_xy(*first_fix);
   grid::GpsEkfOptions eo;
   eo.gps_sigma_m = opt.gps_sigma_m;
@@ -235,6 +257,7 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
     if (k > 0) ekf.predict_increment(corrected, opt.scan_period_s);
     while (pending_fix && pending_fix->time_s <= t + 1e-9) {
       ekf.update_gps(to_grid_xy(*pending_fix));
+      publish_fix(*pending_fix, t);
       pending_fix = next_fix();
     }
     const grid::Pose2 global = ekf.pose();
@@ -272,7 +295,8 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
           bus->publish(names.global_pose, planar_pose_message(global, ekf.covariance(), stamp,
                                                               std::string{topics::frame::kMap}));
         if (bus->wanted(topics::topic::kTf))
-          bus->publish(topics::topic::kTf, vehicle_transforms(names, map_in_global, pose, stamp));
+          bus->publish(topics::topic::kTf,
+                       vehicle_transforms(names, map_in_global, pose, odometry_pose, stamp));
       }
       std::optional<PeerSamples> received;
       try {

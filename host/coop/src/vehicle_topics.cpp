@@ -41,7 +41,10 @@ VehicleNames::VehicleNames(const std::string& name)
       summary{"/" + name + "/summary"},
       input{"/" + name + "/input"},
       peer_exchange{"/" + name + "/peer_exchange"},
+      odom{"/" + name + "/odom"},
+      gps_fix{"/" + name + "/gps/fix"},
       local_map_frame{name + "/local_map"},
+      odom_frame{name + "/odom"},
       base_frame{name + "/base_link"},
       laser_frame{name + "/laser"} {}
 
@@ -142,18 +145,58 @@ topics::MarkerArray object_markers(const std::vector<grid::MovingObject>& own,
 }
 
 topics::TFMessage vehicle_transforms(const VehicleNames& names, const grid::Pose2& map_in_global,
-                                     const grid::Pose2& pose, const topics::Time& stamp) {
+                                     const grid::Pose2& pose, const grid::Pose2& odometry,
+                                     const topics::Time& stamp) {
+  const auto link = [&stamp](const std::string& parent, const std::string& child,
+                             const grid::Pose2& p) {
+    topics::TransformStamped t;
+    t.header = {stamp, parent};
+    t.child_frame_id = child;
+    t.transform = transform(p);
+    return t;
+  };
   topics::TFMessage tf;
-  topics::TransformStamped a;
-  a.header = {stamp, std::string{topics::frame::kMap}};
-  a.child_frame_id = names.local_map_frame;
-  a.transform = transform(map_in_global);
-  topics::TransformStamped b;
-  b.header = {stamp, names.local_map_frame};
-  b.child_frame_id = names.base_frame;
-  b.transform = transform(pose);
-  tf.transforms = {std::move(a), std::move(b)};
+  tf.transforms = {link(std::string{topics::frame::kMap}, names.local_map_frame, map_in_global),
+                   link(names.local_map_frame, names.odom_frame, pose.compose(odometry.inverse())),
+                   link(names.odom_frame, names.base_frame, odometry)};
   return tf;
+}
+
+topics::Odometry vehicle_odometry_message(const VehicleNames& names, const grid::Pose2& odometry,
+                                          const grid::Pose2& increment, double dt_s,
+                                          const topics::Time& stamp) {
+  topics::Odometry m;
+  m.header = {stamp, names.odom_frame};
+  m.child_frame_id = names.base_frame;
+  m.pose.pose = planar(odometry);
+  if (dt_s > 0.0) {
+    m.twist.twist.linear.x = increment.x / dt_s;
+    m.twist.twist.linear.y = increment.y / dt_s;
+    m.twist.twist.angular.z = increment.theta / dt_s;
+  }
+  return m;
+}
+
+topics::NavSatFix gps_fix_message(const Eigen::Vector2d& east_north_m, double sigma_m,
+                                  const grid::LocalTangentPlane& plane, const topics::Time& stamp,
+                                  const std::string& frame) {
+  topics::NavSatFix m;
+  m.header = {stamp, frame};
+  m.status.status = topics::NavSatStatus::kStatusFix;
+  m.status.service = topics::NavSatStatus::kServiceGps;
+  const grid::GeoPoint p = plane.to_geodetic({east_north_m.x(), east_north_m.y(), 0.0});
+  m.latitude = p.latitude_deg;
+  m.longitude = p.longitude_deg;
+  m.altitude = p.altitude_m;
+  const double variance = sigma_m * sigma_m;
+  m.position_covariance = {variance, 0.0, 0.0, 0.0, variance, 0.0, 0.0, 0.0, variance};
+  m.position_covariance_type = topics::NavSatFix::kCovarianceDiagonalKnown;
+  return m;
+}
+
+Eigen::Vector2d fix_east_north(const topics::NavSatFix& fix, const grid::LocalTangentPlane& plane) {
+  const Eigen::Vector3d enu = plane.to_enu({fix.latitude, fix.longitude, fix.altitude});
+  return enu.head<2>();
 }
 
 }  // namespace vergence::coop

@@ -139,10 +139,26 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
   const Section top{r,
                     root,
                     "",
-                    {"kind", "name", "description", "world", "duration_s", "scan_period_s",
-                     "gps_period_s", "exchange_period_s", "map_every", "comm_range_m",
-                     "generations_per_period", "merge_unknown_value", "grid", "laser", "odometry",
-                     "slam", "detection", "overtaking", "vehicles"},
+                    {"kind",
+                     "name",
+                     "description",
+                     "world",
+                     "duration_s",
+                     "scan_period_s",
+                     "gps_period_s",
+                     "exchange_period_s",
+                     "map_every",
+                     "comm_range_m",
+                     "generations_per_period",
+                     "merge_unknown_value",
+                     "grid",
+                     "laser",
+                     "odometry",
+                     "slam",
+                     "detection",
+                     "overtaking",
+                     "vehicles",
+                     "datum"},
                     "a scenario (a YAML map)"};
   if (top.required_text("kind", "cooperative-grid") != "cooperative-grid")
     r.fail(
@@ -226,6 +242,13 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
         detection.number("radius_m", s.detection_radius_m, Range::between(1.0, 200.0));
     s.detection_match_m =
         detection.number("match_m", s.detection_match_m, Range::between(0.05, 10.0));
+  }
+  if (const YAML::Node d = root["datum"]) {
+    const Section datum{r, d, "datum", {"latitude_deg", "longitude_deg", "altitude_m"}};
+    s.datum.latitude_deg = datum.required_number("latitude_deg", Range::between(-90.0, 90.0));
+    s.datum.longitude_deg = datum.required_number("longitude_deg", Range::between(-180.0, 180.0));
+    s.datum.altitude_m =
+        datum.number("altitude_m", s.datum.altitude_m, Range::between(-11000.0, 20000.0));
   }
   const YAML::Node vs = root["vehicles"];
   if (!vs || !vs.IsSequence() || vs.size() != 2)

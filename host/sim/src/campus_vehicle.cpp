@@ -272,6 +272,7 @@ bool drive_vehicle(const CampusScenario& sc, const std::string& name,
   mo.matcher.prior_sigma_theta_rad = sc.slam_prior_sigma_theta_rad;
   vo.detection.static_margin_cells = sc.detection_static_margin_cells;
   vo.gps_sigma_m = self->gps_noise_sigma_m;
+  vo.datum = sc.datum;
   vo.dds_domain = opt.dds_domain;
   vo.topic_prefix = opt.topic_prefix;
   vo.peer_timeout_s = opt.peer_timeout_s;

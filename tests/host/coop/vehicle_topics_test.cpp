@@ -1,5 +1,6 @@
 // What a grid vehicle puts on the typed stream, message by message.
 #include "vergence/coop/vehicle_topics.hpp"
+#include "transform_isometry.hpp"
 
 #include <gtest/gtest.h>
 
@@ -114,26 +115,73 @@ TEST(VehicleTopics, ObjectsAreBoxesAndTheOnesBothSawStandOut) {
   EXPECT_NE(m.markers[2].color.g, m.markers[1].color.g);
 }
 
-TEST(VehicleTopics, TheTransformsChainTheGlobalFrameToTheVehicle) {
+using testing::isometry;
+
+TEST(VehicleTopics, TheTransformsChainTheGlobalFrameThroughOdomToTheVehicle) {
   const VehicleNames n{"b"};
   const grid::Pose2 map_in_global{10.0, -5.0, 0.3};
   const grid::Pose2 pose{2.0, 1.0, -0.2};
-  const topics::TFMessage tf = vehicle_transforms(n, map_in_global, pose, {3, 0});
-  ASSERT_EQ(tf.transforms.size(), 2U);
+  const grid::Pose2 odometry{2.3, 0.6, -0.1};  // drifted from the matched pose
+  const topics::TFMessage tf = vehicle_transforms(n, map_in_global, pose, odometry, {3, 0});
+  ASSERT_EQ(tf.transforms.size(), 3U);
   EXPECT_EQ(tf.transforms[0].header.frame_id, topics::frame::kMap);
   EXPECT_EQ(tf.transforms[0].child_frame_id, "b/local_map");
   EXPECT_EQ(tf.transforms[1].header.frame_id, "b/local_map");
-  EXPECT_EQ(tf.transforms[1].child_frame_id, "b/base_link");
-  const auto iso = [](const topics::Transform& t) {
-    Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
-    m.translate(Eigen::Vector3d{t.translation.x, t.translation.y, t.translation.z});
-    m.rotate(Eigen::Quaterniond{t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z});
-    return m;
-  };
-  const Eigen::Isometry3d base = iso(tf.transforms[0].transform) * iso(tf.transforms[1].transform);
+  EXPECT_EQ(tf.transforms[1].child_frame_id, "b/odom");
+  EXPECT_EQ(tf.transforms[2].header.frame_id, "b/odom");
+  EXPECT_EQ(tf.transforms[2].child_frame_id, "b/base_link");
+  // Each frame has one parent (a tree), and the chain ends at the scan-matched pose.
+  const Eigen::Isometry3d base = isometry(tf.transforms[0].transform) *
+                                 isometry(tf.transforms[1].transform) *
+                                 isometry(tf.transforms[2].transform);
   const grid::Pose2 want = map_in_global.compose(pose);
   EXPECT_NEAR(base.translation().x(), want.x, 1e-12);
   EXPECT_NEAR(base.translation().y(), want.y, 1e-12);
+  const Eigen::Vector3d heading = base.rotation() * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR(std::atan2(heading.y(), heading.x()), want.theta, 1e-12);
+  // odom → base_link is the odometry itself.
+  EXPECT_NEAR(tf.transforms[2].transform.translation.x, 2.3, 1e-12);
+  EXPECT_NEAR(tf.transforms[2].transform.translation.y, 0.6, 1e-12);
+}
+
+TEST(VehicleTopics, OdometryIsTheComposedPoseInOdomAndTheTwistInBaseLink) {
+  const VehicleNames n{"a"};
+  const topics::Odometry m =
+      vehicle_odometry_message(n, {4.0, 1.0, 0.5}, {0.5, 0.01, 0.02}, 0.1, {7, 500'000'000});
+  EXPECT_EQ(n.odom, "/a/odom");
+  EXPECT_EQ(m.header.frame_id, "a/odom");
+  EXPECT_EQ(m.child_frame_id, "a/base_link");
+  EXPECT_EQ(m.header.stamp.sec, 7);
+  EXPECT_EQ(m.pose.pose.position.x, 4.0);
+  EXPECT_EQ(m.pose.pose.position.y, 1.0);
+  EXPECT_NEAR(2.0 * std::atan2(m.pose.pose.orientation.z, m.pose.pose.orientation.w), 0.5, 1e-12);
+  EXPECT_NEAR(m.twist.twist.linear.x, 5.0, 1e-12);
+  EXPECT_NEAR(m.twist.twist.linear.y, 0.1, 1e-12);
+  EXPECT_NEAR(m.twist.twist.angular.z, 0.2, 1e-12);
+  // No time since the last increment (the first): no speed rather than a division by zero.
+  const topics::Odometry first = vehicle_odometry_message(n, {}, {0.5, 0.0, 0.0}, 0.0, {0, 0});
+  EXPECT_EQ(first.twist.twist.linear.x, 0.0);
+}
+
+TEST(VehicleTopics, AGpsFixIsANavSatFixOnTheDatumsPlaneAndBack) {
+  const grid::LocalTangentPlane plane{{48.837, 2.104, 120.0}};
+  const topics::NavSatFix m =
+      gps_fix_message({35.5, -12.25}, 7.0, plane, {3, 200'000'000}, "a/base_link");
+  EXPECT_EQ(m.header.frame_id, "a/base_link");
+  EXPECT_EQ(m.status.status, topics::NavSatStatus::kStatusFix);
+  EXPECT_EQ(m.status.service, topics::NavSatStatus::kServiceGps);
+  // East is +longitude, south of the datum is −latitude; a metre is ~1e-5 degree here.
+  EXPECT_GT(m.longitude, 2.104);
+  EXPECT_LT(m.latitude, 48.837);
+  EXPECT_NEAR(m.latitude, 48.837 - 12.25 / 111'200.0, 1e-6);
+  EXPECT_NEAR(m.altitude, 120.0, 1e-3);
+  EXPECT_EQ(m.position_covariance_type, topics::NavSatFix::kCovarianceDiagonalKnown);
+  EXPECT_EQ(m.position_covariance[0], 49.0);
+  EXPECT_EQ(m.position_covariance[4], 49.0);
+  EXPECT_EQ(m.position_covariance[1], 0.0);
+  const Eigen::Vector2d back = fix_east_north(m, plane);
+  EXPECT_NEAR(back.x(), 35.5, 1e-8);
+  EXPECT_NEAR(back.y(), -12.25, 1e-8);
 }
 
 }  // namespace

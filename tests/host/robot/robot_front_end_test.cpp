@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "transform_isometry.hpp"
 #include "vergence/robot/robot_front_end.hpp"
 
 namespace vergence::robot {
@@ -55,13 +56,7 @@ TEST(RobotFrontEnd, AnImageMessageIsTheMatBack) {
 namespace vergence::robot {
 namespace {
 
-Eigen::Isometry3d pose_of(const topics::Transform& t) {
-  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-  p.translation() = Eigen::Vector3d{t.translation.x, t.translation.y, t.translation.z};
-  p.linear() =
-      Eigen::Quaterniond{t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z}.toRotationMatrix();
-  return p;
-}
+using testing::isometry;
 
 // The head's links on /tf compose to the cameras of the host's head model: base_link (REP-103,
 // x forward, y left, z up) down to each optical frame (z along the view, x right, y down).
@@ -77,7 +72,7 @@ TEST(HeadTransforms, TheChainComposesToTheModelsCameraPoses) {
   std::map<std::string, Eigen::Isometry3d> in_base{{"base_link", Eigen::Isometry3d::Identity()}};
   for (const auto& t : tf) {
     ASSERT_TRUE(in_base.contains(t.header.frame_id)) << "parents come first";
-    in_base[t.child_frame_id] = in_base[t.header.frame_id] * pose_of(t.transform);
+    in_base[t.child_frame_id] = in_base[t.header.frame_id] * isometry(t.transform);
     EXPECT_EQ(t.header.stamp.sec, 5);
   }
   Eigen::Matrix3d base_in_robot;  // base_link's axes in the robot frame (x left, y up, z forward)
@@ -96,7 +91,7 @@ TEST(HeadTransforms, TheChainComposesToTheModelsCameraPoses) {
   const auto ahead = head_transforms(g, {0, 0, 0, 0}, topics::Time{});
   std::map<std::string, Eigen::Isometry3d> p{{"base_link", Eigen::Isometry3d::Identity()}};
   for (const auto& t : ahead)
-    p[t.child_frame_id] = p[t.header.frame_id] * pose_of(t.transform);
+    p[t.child_frame_id] = p[t.header.frame_id] * isometry(t.transform);
   const Eigen::Isometry3d& left = p.at("left_camera_optical_frame");
   EXPECT_NEAR(left.linear().col(2).x(), 1.0, 1e-12);
   EXPECT_NEAR(left.linear().col(1).z(), -1.0, 1e-12) << "image y down";

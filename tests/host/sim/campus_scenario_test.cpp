@@ -54,6 +54,9 @@ TEST(CampusScenario, TheShippedScenarioDegradesTheGpsAsThePaper) {
   EXPECT_DOUBLE_EQ(b->gps_noise_sigma_m, 8.0);
   EXPECT_EQ(s.overtaking_vehicle, "a");
   EXPECT_FALSE(s.overtaking_pedestrian.empty());
+  EXPECT_DOUBLE_EQ(s.datum.latitude_deg, 48.837);
+  EXPECT_DOUBLE_EQ(s.datum.longitude_deg, 2.104);
+  EXPECT_DOUBLE_EQ(s.datum.altitude_m, 120.0);
 }
 
 TEST(CampusScenario, TheDdsConfigurationKeepsTrafficOnTheMachine) {
@@ -101,6 +104,12 @@ TEST(CampusScenario, ErrorsNameTheKey) {
       {kMinimal + "slam: {prob_hit: 0.3}\n",
        "expected a number in [0.51, 0.99], got '0.3' (slam.prob_hit)"},
       {kMinimal + "map_every: 2.5\n", "expected an integer in [1, 1000], got '2.5' (map_every)"},
+      {kMinimal + "datum: {latitude_deg: 95, longitude_deg: 2}\n",
+       "expected a number in [-90, 90], got '95' (datum.latitude_deg)"},
+      {kMinimal + "datum: {latitude_deg: 48.8}\n",
+       "expected a number in [-180, 180], got nothing (datum.longitude_deg)"},
+      {kMinimal + "datum: {latitude_deg: 48.8, longitude_deg: 2, altitude_m: 120000}\n",
+       "got '120000' (datum.altitude_m)"},
       {kMinimal + "exchange_period_s: 0.05\nscan_period_s: 0.1\n",
        "expected at least scan_period_s (0.1), got '0.05' (exchange_period_s)"},
       {kMinimal + "overtaking: {vehicle: c, from_s: 1, to_s: 2, pedestrian: p}\n",

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "vergence/coop/vehicle_topics.hpp"
+#include "vergence/grid/geodesy.hpp"
 #include "vergence/sim/campus.hpp"
 #include "vergence/topics/names.hpp"
 
@@ -32,12 +33,25 @@ class Topics : public topics::Sink {
     if (const auto* v = m.get<topics::VehicleSummary>()) scans = v->scans;
     last_topic = m.topic;
     if (const auto* s = m.get<topics::LaserScan>()) scan_frame = s->header.frame_id;
+    if (const auto* in = m.get<topics::VehicleInput>()) {
+      if (in->kind == topics::VehicleInput::kGpsFix) gps_inputs.push_back(*in);
+      if (in->kind == topics::VehicleInput::kIncrement)
+        dead_reckoned = dead_reckoned.compose({in->values[0], in->values[1], in->values[2]});
+    }
+    if (const auto* f = m.get<topics::NavSatFix>()) fixes.push_back(*f);
+    if (const auto* o = m.get<topics::Odometry>(); o && m.topic.ends_with("/odom")) odom = *o;
+    if (const auto* tf = m.get<topics::TFMessage>()) transforms = *tf;
   }
   std::mutex mutex;
   std::map<std::string, std::pair<int, double>> seen;
   bool backwards = false;
   std::string map_frame, scan_frame, last_topic;
   std::uint64_t scans = 0;
+  std::vector<topics::VehicleInput> gps_inputs;
+  std::vector<topics::NavSatFix> fixes;
+  grid::Pose2 dead_reckoned{};  // the recorded increments composed
+  topics::Odometry odom;        // the last /<name>/odom
+  topics::TFMessage transforms;
 };
 
 TEST(CampusStream, BothVehiclesPublishWhatTheySeeAndEstimate) {
@@ -110,6 +124,31 @@ TEST(CampusStream, BothVehiclesPublishWhatTheySeeAndEstimate) {
     ASSERT_TRUE(s.seen.contains(n.peer_exchange));
     EXPECT_EQ(s.seen.at(n.peer_exchange).first, s.seen.at(n.global_pose).first)
         << "one exchange per period";
+    // The raw sensors as ROS types: a NavSatFix per fix used (all read but the one read ahead
+    // past the end), in order, on the scenario's datum, that turns back into the fix (the
+    // global frame's x is W's z, its y W's x); an Odometry per scan, the increments composed;
+    // /tf through <name>/odom.
+    ASSERT_GE(s.fixes.size() + 1, s.gps_inputs.size());
+    ASSERT_LE(s.fixes.size(), s.gps_inputs.size());
+    ASSERT_GE(s.fixes.size(), 10U);
+    const grid::LocalTangentPlane plane{sc.datum};
+    for (std::size_t i = 0; i < s.fixes.size(); ++i) {
+      const Eigen::Vector2d en = coop::fix_east_north(s.fixes[i], plane);
+      EXPECT_NEAR(en.x(), s.gps_inputs[i].values[1], 1e-6) << "fix " << i;
+      EXPECT_NEAR(en.y(), s.gps_inputs[i].values[0], 1e-6) << "fix " << i;
+      EXPECT_EQ(s.fixes[i].position_covariance[0],
+                s.gps_inputs[i].values[2] * s.gps_inputs[i].values[2]);
+      EXPECT_NEAR(s.fixes[i].header.stamp.seconds(), s.gps_inputs[i].t_s, 1e-9);
+    }
+    ASSERT_TRUE(s.seen.contains(n.odom));
+    EXPECT_EQ(s.seen.at(n.odom).first, scans) << "an increment per scan";
+    EXPECT_EQ(s.odom.header.frame_id, n.odom_frame);
+    EXPECT_NEAR(s.odom.pose.pose.position.x, s.dead_reckoned.x, 1e-9);
+    EXPECT_NEAR(s.odom.pose.pose.position.y, s.dead_reckoned.y, 1e-9);
+    EXPECT_GT(s.odom.twist.twist.linear.x, 1.0) << "a and b drive at 5 and 2.5 m/s";
+    ASSERT_EQ(s.transforms.transforms.size(), 3U);
+    EXPECT_EQ(s.transforms.transforms[2].child_frame_id, n.base_frame);
+    EXPECT_EQ(s.transforms.transforms[2].header.frame_id, n.odom_frame);
   }
 }
 

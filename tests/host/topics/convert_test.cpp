@@ -1,4 +1,5 @@
 #include "vergence/topics/convert.hpp"
+#include "transform_isometry.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,12 +14,7 @@ namespace {
 namespace topics = vergence::topics;
 using vergence::common::GroundPose;
 
-Eigen::Isometry3d isometry(const topics::Transform& t) {
-  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
-  m.translate(Eigen::Vector3d{t.translation.x, t.translation.y, t.translation.z});
-  m.rotate(Eigen::Quaterniond{t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z});
-  return m;
-}
+using vergence::testing::isometry;
 
 TEST(Convert, WorldPointsTakeRosAxesForwardLeftUp) {
   // W: 1 m left, 2 m up, 3 m forward → ROS: X 3 forward, Y 1 left, Z 2 up.

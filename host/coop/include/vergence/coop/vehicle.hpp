@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/grid/geodesy.hpp"
 #include "vergence/grid/local_mapper.hpp"
 #include "vergence/grid/moving_objects.hpp"
 #include "vergence/grid/pose2.hpp"
@@ -41,6 +42,9 @@ struct VehicleOptions {
   grid::LocalMapperOptions mapper;    // grid, sensor model, matcher, the laser's mount
   grid::MovingObjectOptions detection;
   double gps_sigma_m = 7.0;  // the EKF's GPS SD, and its start SD in X and Y
+  // The global frame's origin on the Earth (x east, y north): where /<name>/gps/fix's latitudes
+  // and longitudes are measured from.
+  grid::GeoPoint datum{};
 
   std::uint32_t dds_domain = 0;
   std::string topic_prefix;

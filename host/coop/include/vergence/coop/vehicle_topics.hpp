@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/grid/geodesy.hpp"
 #include "vergence/grid/moving_objects.hpp"
 #include "vergence/grid/occupancy_grid.hpp"
 #include "vergence/grid/pose2.hpp"
@@ -24,7 +25,8 @@ struct VehicleNames {
   std::string scan, local_pose, global_pose, local_map, moving_objects;  // topics
   std::string step, merge, received_map, merged_map, summary;            // topics
   std::string input, peer_exchange;  // topics a replay reads (VehicleInput, PeerExchange)
-  std::string local_map_frame, base_frame, laser_frame;  // frames
+  std::string odom, gps_fix;         // topics of the raw sensors (Odometry, NavSatFix)
+  std::string local_map_frame, odom_frame, base_frame, laser_frame;  // frames
 };
 
 // The grid library's planar pose as geometry_msgs/Pose2D, and back (the same three numbers).
@@ -60,9 +62,29 @@ topics::MarkerArray object_markers(const std::vector<grid::MovingObject>& own,
                                    const std::vector<grid::MovingObject>& fused,
                                    const topics::Time& stamp, const std::string& frame);
 
-// /tf: map → <name>/local_map (the local map frame in the global frame) and
-// <name>/local_map → <name>/base_link (the scan-matched pose).
+// /tf, REP-105's chain for each vehicle: map → <name>/local_map (the local map frame in the
+// global frame), <name>/local_map → <name>/odom (the correction scan matching applies to the
+// odometry) and <name>/odom → <name>/base_link (the dead-reckoned odometry): the three compose
+// to the scan-matched pose in the global frame.
 topics::TFMessage vehicle_transforms(const VehicleNames& names, const grid::Pose2& map_in_global,
-                                     const grid::Pose2& pose, const topics::Time& stamp);
+                                     const grid::Pose2& pose, const grid::Pose2& odometry,
+                                     const topics::Time& stamp);
+
+// /<name>/odom: the dead-reckoned pose in <name>/odom (the odometry's increments composed from
+// the start, where odom and local_map coincide), the twist in <name>/base_link (the last
+// increment over its time dt_s; zero for none). The covariances are not estimated (zero).
+topics::Odometry vehicle_odometry_message(const VehicleNames& names, const grid::Pose2& odometry,
+                                          const grid::Pose2& increment, double dt_s,
+                                          const topics::Time& stamp);
+
+// /<name>/gps/fix: a fix of the global frame (x east, y north, m; REP-103) as NavSatFix on the
+// datum's tangent plane, with the receiver's stated SD as a diagonal covariance. The simulated
+// world is flat at the datum's height: the fix's altitude is that height (its variance the
+// horizontal one: a receiver's vertical error is not smaller).
+topics::NavSatFix gps_fix_message(const Eigen::Vector2d& east_north_m, double sigma_m,
+                                  const grid::LocalTangentPlane& plane, const topics::Time& stamp,
+                                  const std::string& frame);
+// And back: the fix's east and north on `plane`, m.
+Eigen::Vector2d fix_east_north(const topics::NavSatFix& fix, const grid::LocalTangentPlane& plane);
 
 }  // namespace vergence::coop

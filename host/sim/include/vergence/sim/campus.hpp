@@ -24,6 +24,8 @@
 //   detection: {radius_m: 20, match_m: 1.0,   # ground truth: movers within radius_m count
 //               static_margin_cells: 1}       # no moving point next to a mapped obstacle
 //   overtaking: {vehicle: a, from_s: 4, to_s: 12, pedestrian: pedestrian_hidden}
+//   datum: {latitude_deg: 48.837, longitude_deg: 2.104, altitude_m: 120}  # the global frame's
+//                                     # origin on WGS-84 (x east = the world's z, y north = x)
 //   vehicles:                         # exactly two
 //     - name: a
 //       size: [1.8, 1.5, 4.5]          # width, height, length (m): what the other's laser sees
@@ -32,6 +34,7 @@
 #pragma once
 
 #include "vergence/common/nearest_names.hpp"
+#include "vergence/grid/geodesy.hpp"
 #include "vergence/scenario/scenario.hpp"
 #include "vergence/topics/bus.hpp"
 #include "vergence/world/scene.hpp"
@@ -99,6 +102,9 @@ struct CampusScenario {
   double overtaking_from_s = 0.0;
   double overtaking_to_s = 0.0;
   std::string overtaking_pedestrian;
+  // The global frame's origin on the Earth, for the GPS fixes as NavSatFix. By default about
+  // where Li & Nashashibi's campus is (INRIA Rocquencourt); any point on the globe works.
+  grid::GeoPoint datum{48.837, 2.104, 120.0};
   std::vector<CampusVehicle> vehicles;  // exactly two
   int world_line = 0;                   // 1-based lines of the cross-references, for errors
   int overtaking_pedestrian_line = 0;
