@@ -4,12 +4,15 @@
 // truth of the simulation.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -217,6 +220,85 @@ TEST(SystemCampus, EachVehiclesReplayIsItsRunBitForBit) {
   EXPECT_EQ(a, b) << "metrics.json of the run and of the replay of both vehicles";
   EXPECT_TRUE(fs::exists(both / "report.html"));
   if (!HasFailure()) fs::remove_all(both);
+
+  // A window, a pace and a changed option, as the vision replay takes them: the vehicle drives
+  // 0 to 5 s (51 scans), the new recording holds 2 s on, paced to the recorded time (3 s of it:
+  // the replay alone takes well under one), and says what it was.
+  const fs::path window = r.out.string() + "-replay-window";
+  fs::remove_all(window);
+  const auto start = std::chrono::steady_clock::now();
+  const std::string windowed = std::string{VERGENCE_EXE} + " replay --quiet " +
+                               (r.out / "vehicle-a.mcap").string() + " --out " + window.string() +
+                               " --from 2 --to 5 --realtime --set merge_unknown_value=0.3 > " +
+                               window.string() + ".log 2>&1";
+  ASSERT_EQ(std::system(windowed.c_str()), 0) << windowed << " (log: " << window << ".log)";
+  EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.5)
+      << "--realtime paces 2 s to 5 s";
+  EXPECT_EQ(without_wall(window / "vehicle-a.json")["scans"].get<int>(), 51);
+  const fs::path js = fs::path{VERGENCE_SOURCE_DIR} / "tests" / "js";
+  const std::string check =
+      "node '" + (js / "check_mcap.mjs").string() + "' --out '" + (window / "check.json").string() +
+      "' '" + (window / "vehicle-a.mcap").string() + "' > '" + window.string() + ".node.log' 2>&1";
+  ASSERT_EQ(std::system(check.c_str()), 0) << check;
+  std::ifstream checked_in{window / "check.json"};
+  const nlohmann::json checked = nlohmann::json::parse(checked_in);
+  const auto& scan = checked[0]["channels"]["/a/scan"];
+  EXPECT_EQ(scan["count"].get<int>(), 31) << "2 s to 5 s, both ends";
+  EXPECT_EQ(scan["first"]["header"]["stamp"]["sec"].get<int>(), 2);
+  std::map<std::string, std::string> meta;
+  for (const auto& m : checked[0]["metadata"])
+    if (m["name"] == "vergence.run") meta = m["metadata"].get<std::map<std::string, std::string>>();
+  EXPECT_EQ(meta["from_s"], "2");
+  EXPECT_EQ(meta["to_s"], "5");
+  EXPECT_EQ(meta["set"], "merge_unknown_value=0.3");
+  if (!HasFailure()) fs::remove_all(window);
+}
+
+// `vergence run --set` on a cooperative-grid scenario: checked once in the parent (a bad value
+// starts no process), then read by both vehicle processes, and kept in their recordings.
+TEST(SystemCampus, SettingsReachBothVehiclesAndTheirRecordings) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("vergence-campus-set-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string bad = std::string{VERGENCE_EXE} +
+                          " run --quiet --scenario two-vehicles-campus --set slam.prob_hit=0.3 "
+                          "--out " +
+                          (dir / "bad").string() + " 2> " + dir.string() + ".err";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+  EXPECT_NE(slurp(dir.string() + ".err")
+                .find("--set slam.prob_hit=0.3: expected a number in [0.51, 0.99], got '0.3'"),
+            std::string::npos)
+      << slurp(dir.string() + ".err");
+  EXPECT_FALSE(fs::exists(dir / "bad" / "vehicle-a.json"));
+  const std::string cmd = std::string{VERGENCE_EXE} +
+                          " run --quiet --scenario two-vehicles-campus --set duration_s=1 "
+                          "--set merge_unknown_value=0.2 --out " +
+                          (dir / "out").string() + " > " + dir.string() + ".log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << " (log: " << dir << ".log)";
+  for (const char* v : {"a", "b"}) {
+    std::ifstream in{dir / "out" / ("vehicle-" + std::string{v} + ".json")};
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << v;
+    EXPECT_EQ(j["scans"].get<int>(), 11) << v << ": 0 to 1 s";
+  }
+  const fs::path js = fs::path{VERGENCE_SOURCE_DIR} / "tests" / "js";
+  const std::string check = "node '" + (js / "check_mcap.mjs").string() + "' --out '" +
+                            (dir / "check.json").string() + "' '" +
+                            (dir / "out" / "vehicle-b.mcap").string() + "' > '" + dir.string() +
+                            ".node.log' 2>&1";
+  ASSERT_EQ(std::system(check.c_str()), 0) << check;
+  std::ifstream checked_in{dir / "check.json"};
+  const nlohmann::json checked = nlohmann::json::parse(checked_in);
+  std::string set;
+  for (const auto& m : checked[0]["metadata"])
+    if (m["name"] == "vergence.run") set = m["metadata"].value("set", "");
+  EXPECT_EQ(set, "duration_s=1\nmerge_unknown_value=0.2");
+  if (!HasFailure()) {
+    fs::remove_all(dir);
+    fs::remove(dir.string() + ".err");
+    fs::remove(dir.string() + ".log");
+    fs::remove(dir.string() + ".node.log");
+  }
 }
 
 TEST(SystemCampus, ABadScenarioFileIsAClearErrorBeforeAnyProcessStarts) {

@@ -46,8 +46,7 @@ namespace record = vergence::record;
 namespace topic = vergence::topics::topic;
 
 struct ReplayArgs {
-  std::vector<std::string> files;
-  std::string file;
+  std::vector<std::string> files;  // the recordings (one for the vision robot)
   std::string out;
   std::string scenario;  // default: the recording's
   std::string config_dir = VERGENCE_CONFIG_DIR;
@@ -135,14 +134,14 @@ std::string seconds_text(double t_s) {
 
 // --- the vision robot's replay --------------------------------------------------------------
 
-void run_vision_replay(const ReplayArgs& a, const ReplayOptions& opt) {
+void run_vision_replay(const ReplayArgs& a, const std::string& file, const ReplayOptions& opt) {
   auto& console = app::Console::err();
   // The recording: what the robot answered, and what the run was.
   std::unique_ptr<record::Reader> reader;
   vergence::robot::PortLog log;
   std::string recorded_scenario;
   try {
-    reader = std::make_unique<record::Reader>(a.file);
+    reader = std::make_unique<record::Reader>(file);
     if (!reader->recovery().indexed)
       console.message("replay: %s", reader->recovery().summary.c_str());
     record::ReadFilter f;
@@ -157,22 +156,22 @@ void run_vision_replay(const ReplayArgs& a, const ReplayOptions& opt) {
         });
     for (const auto& [t, n] : stats.undecodable)
       console.message("replay: %s: skipped %llu messages of %s that do not decode (first: %s)",
-                      a.file.c_str(), static_cast<unsigned long long>(n), t.c_str(),
+                      file.c_str(), static_cast<unsigned long long>(n), t.c_str(),
                       stats.first_error.at(t).c_str());
   } catch (const std::exception& e) {
     throw app::usage_error(e.what());
   }
   if (log.calls.empty())
-    throw app::usage_error(a.file +
+    throw app::usage_error(file +
                            ": no robot calls (/robot/port) to replay: not a recording of `vergence "
                            "run`, or one made before recordings held them");
   // The recording's time base is the run's: its last robot call is its end.
-  check_in_recording(opt, a.file, log.calls.back().header.stamp.seconds());
+  check_in_recording(opt, file, log.calls.back().header.stamp.seconds());
   std::string scenario_file = a.scenario;
   if (scenario_file.empty()) scenario_file = metadata_value(*reader, "scenario");
   if (scenario_file.empty()) scenario_file = recorded_scenario;
   if (scenario_file.empty())
-    throw app::usage_error(a.file + ": names no scenario; give one with --scenario");
+    throw app::usage_error(file + ": names no scenario; give one with --scenario");
   const std::string seed_text = metadata_value(*reader, "seed");
   const std::string max_time_text = metadata_value(*reader, "max_sim_time_s");
   const std::string head_file = metadata_value(*reader, "head_geometry");
@@ -216,7 +215,7 @@ void run_vision_replay(const ReplayArgs& a, const ReplayOptions& opt) {
                                                   ? in.scenario.head_geometry.string()
                                                   : head_file},
                             {"robot", "replay"},
-                            {"replay_of", a.file}};
+                            {"replay_of", file}};
       if (!settings.empty()) meta["set"] = vergence::scenario::settings_text(settings);
       if (opt.window.from_s) meta["from_s"] = seconds_text(*opt.window.from_s);
       if (opt.window.to_s) meta["to_s"] = seconds_text(*opt.window.to_s);
@@ -226,7 +225,7 @@ void run_vision_replay(const ReplayArgs& a, const ReplayOptions& opt) {
     throw app::usage_error(std::string{"--out/--record: "} + e.what());
   }
   std::fprintf(stderr, "replay: %s: %zu robot calls, %zu stereo frames, scenario %s (seed %llu)\n",
-               a.file.c_str(), log.calls.size(), log.left.size(), in.scenario.name.c_str(),
+               file.c_str(), log.calls.size(), log.left.size(), in.scenario.name.c_str(),
                static_cast<unsigned long long>(in.seed));
   for (const auto& s : opt.settings)
     std::fprintf(stderr, "replay: --set %s\n", s.text().c_str());
@@ -284,12 +283,12 @@ void run_vision_replay(const ReplayArgs& a, const ReplayOptions& opt) {
         gate);
   } catch (const std::exception& e) {
     console.end_status();
-    throw app::job_error(a.file + ": the replay failed: " + e.what());
+    throw app::job_error(file + ": the replay failed: " + e.what());
   }
   console.end_status();
   const bool exact = robot.exact() || (to_s && !left_before_to);
   vergence::report::ReplayInfo info;
-  info.recording = a.file;
+  info.recording = file;
   info.from_s = opt.window.from_s;
   info.to_s = opt.window.to_s;
   info.realtime = opt.realtime;
@@ -325,7 +324,7 @@ void run_vision_replay(const ReplayArgs& a, const ReplayOptions& opt) {
 
 // --- which replay --------------------------------------------------------------------------
 
-void run_replay(ReplayArgs a, const ReplayOptions& opt) {
+void run_replay(const ReplayArgs& a, const ReplayOptions& opt) {
   // A cooperative-grid run's vehicles (replay_vehicles.hpp), or the active-vision robot.
   bool vehicles = false;
   try {
@@ -334,11 +333,10 @@ void run_replay(ReplayArgs a, const ReplayOptions& opt) {
     throw app::usage_error(e.what());
   }
   if (vehicles) {
-    if (opt.window.from_s || opt.window.to_s || opt.realtime || !opt.settings.empty())
-      throw app::usage_error(
-          "--from, --to, --realtime and --set are for the active-vision robot's replay; a grid "
-          "vehicle's replays whole, and --scenario FILE tries changed options on it");
     app::VehicleReplayArgs v;
+    v.window = opt.window;
+    v.realtime = opt.realtime;
+    v.settings = opt.settings;
     v.files = a.files;
     v.out = a.out;
     v.scenario = a.scenario;
@@ -354,8 +352,7 @@ void run_replay(ReplayArgs a, const ReplayOptions& opt) {
                            std::to_string(a.files.size()) +
                            " given); several are replayed together only for the vehicles of a "
                            "cooperative-grid run");
-  a.file = a.files.front();
-  run_vision_replay(a, opt);
+  run_vision_replay(a, a.files.front(), opt);
 }
 
 const vergence::app::CommandRegistration reg{

@@ -178,7 +178,10 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
   namespace sim = vergence::sim;
   sim::CampusScenario sc;
   try {
-    sc = sim::load_campus_scenario(file);
+    std::vector<vergence::scenario::Setting> settings;
+    for (const std::string& text : a.set)
+      settings.push_back(vergence::scenario::parse_setting(text));
+    sc = sim::load_campus_scenario(file, settings);
     (void)sim::check_campus_references(sc);  // a bad world or reference fails here, once
   } catch (const std::exception& e) {
     throw CommandError{e.what(), 2};
@@ -222,6 +225,7 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
         // The origin of /<name>/gps/fix's tangent plane: a reader turns the fixes back into
         // the global frame's metres with it.
         vergence::app::put_datum(run, sc.datum);
+        if (!sc.settings.empty()) run["set"] = vergence::scenario::settings_text(sc.settings);
         recorder->add_metadata("vergence.run", run);
       } catch (const std::exception& e) {
         throw vergence::app::usage_error("run[" + a.vehicle + "]: " + e.what());
@@ -284,6 +288,10 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
                                   prefix};
     if (a.quiet) args.push_back("--quiet");
     if (a.no_record) args.push_back("--no-record");
+    for (const std::string& text : a.set) {  // checked above: each vehicle reads them again
+      args.push_back("--set");
+      args.push_back(text);
+    }
     std::vector<char*> argv;
     for (auto& s : args)
       argv.push_back(s.data());
@@ -530,11 +538,6 @@ void run(const RunArgs& a) {
         throw CommandError{
             "--realtime does not apply to a cooperative-grid scenario (the "
             "two vehicle processes advance in lockstep of simulated time)",
-            2};
-      if (!a.set.empty())
-        throw CommandError{
-            "--set does not apply to a cooperative-grid scenario yet (its options are its "
-            "file's)",
             2};
       if (a.duration_s > 0.0)
         throw CommandError{

@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
+#include <stdexcept>
 
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
@@ -127,16 +129,32 @@ void replay_vehicles(const VehicleReplayArgs& a) {
   const std::string scenario_name = a.scenario.empty() ? recorded.front().scenario : a.scenario;
   if (scenario_name.empty())
     throw usage_error(a.files.front() + ": names no scenario; give one with --scenario");
+  // The options the run had (its own --set, with its scenario), then the ones given here.
+  std::vector<scenario::Setting> settings;
   sim::CampusScenario sc;
   try {
-    sc = sim::load_campus_scenario(scenario::resolve_scenario(scenario_name, a.config_dir));
+    if (a.scenario.empty())
+      settings = scenario::parse_settings_text(value(&recorded.front().metadata, "set"));
+    settings.insert(settings.end(), a.settings.begin(), a.settings.end());
+    sc = sim::load_campus_scenario(scenario::resolve_scenario(scenario_name, a.config_dir),
+                                   settings);
     (void)sim::check_campus_references(sc);
   } catch (const std::exception& e) {
     throw usage_error(e.what());
   }
-  for (const auto& r : recorded)
+  for (const auto& r : recorded) {
     if (sc.find_vehicle(r.vehicle) == nullptr)
       throw usage_error(r.file + ": vehicle " + r.vehicle + " is not one of scenario " + sc.name);
+    try {
+      record::check_window(a.window, r.log->end_s());
+    } catch (const std::invalid_argument& e) {
+      throw usage_error(r.file + ": " + e.what());
+    }
+  }
+  // --to: each vehicle's sources end there, as a simulated run of that duration's do.
+  if (a.window.to_s) sc.duration_s = *a.window.to_s;
+  for (const auto& s : a.settings)
+    console.message("replay: --set %s", s.text().c_str());
   try {
     std::filesystem::create_directories(a.out);
   } catch (const std::exception& e) {
@@ -166,11 +184,23 @@ void replay_vehicles(const VehicleReplayArgs& a) {
         m["replay_of"] = std::filesystem::absolute(r.file).string();
         if (!a.scenario.empty()) m["scenario"] = scenario_name;
         put_datum(m, sc.datum);  // this replay's fixes are on this scenario's datum
+        m.erase("set");
+        if (!settings.empty()) m["set"] = scenario::settings_text(settings);
+        const auto seconds = [](double t_s) {
+          char text[32];
+          std::snprintf(text, sizeof text, "%.17g", t_s);
+          return std::string{text};
+        };
+        if (a.window.from_s) m["from_s"] = seconds(*a.window.from_s);
+        if (a.window.to_s) m["to_s"] = seconds(*a.window.to_s);
         recorder->add_metadata("vergence.run", m);
       } catch (const std::exception& e) {
         throw usage_error(std::string{"--out/--record: "} + e.what());
       }
-      bus.attach_queued(recorder, 4096);
+      if (a.window.from_s)
+        bus.attach_queued(std::make_shared<record::FromTimeGate>(recorder, *a.window.from_s), 4096);
+      else
+        bus.attach_queued(recorder, 4096);
     }
     sim::CampusVehicleOptions o;
     o.seed = r.seed;
@@ -182,6 +212,11 @@ void replay_vehicles(const VehicleReplayArgs& a) {
     rp.robot = r.robot;
     rp.other_robot = r.other_robot;
     rp.note = [&console](const std::string& note) { console.message("replay: %s", note.c_str()); };
+    std::optional<record::Pacer> pacer;
+    if (a.realtime) {
+      pacer.emplace(a.window.from_s.value_or(0.0));
+      rp.before_scan = [&pacer](double t_s) { pacer->at(t_s); };
+    }
     try {
       sim::replay_campus_vehicle(sc, r.vehicle, o, rp);
     } catch (const std::exception& e) {

@@ -7,6 +7,8 @@
 
 #include "vergence/grid/geodesy.hpp"
 #include "vergence/record/reader.hpp"
+#include "vergence/record/replay_options.hpp"
+#include "vergence/scenario/scenario.hpp"
 
 namespace vergence::app {
 
@@ -19,6 +21,13 @@ struct VehicleReplayArgs {
       record;  // the replay's own recording (one vehicle only); default OUT/vehicle-<name>.mcap
   bool no_record = false;
   bool quiet = false;
+  // --to ends each vehicle's replay there, as a run of that duration would have ended; --from
+  // gates the new recording (and --realtime's pacing) to S on, the vehicle's files being the
+  // whole run's (its maps and merge are where the whole run ended).
+  record::ReplayWindow window;
+  bool realtime = false;  // pace the scans to the recorded time, on the steady clock
+  // Added to the recording's own (--set of its run) unless --scenario replaces the scenario.
+  std::vector<scenario::Setting> settings;
 };
 
 // The datum of /<name>/gps/fix into a vehicle recording's vergence.run metadata

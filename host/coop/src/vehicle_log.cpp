@@ -85,11 +85,15 @@ bool VehicleLog::add(const topics::Message& m) {
   return true;
 }
 
-LoggedInputs::LoggedInputs(std::shared_ptr<const VehicleLog> log)
-    : log_(std::move(log)), scans_(*log_), gps_(*log_), odometry_(*log_) {}
+LoggedInputs::LoggedInputs(std::shared_ptr<const VehicleLog> log, double end_s)
+    : log_(std::move(log)), scans_(*log_, end_s), gps_(*log_, end_s), odometry_(*log_) {}
+
+// The simulated sources' end: a sample at end_s is the last (sim_sensors.hpp).
+constexpr double kEndTolerance_s = 1e-9;
 
 std::optional<vision::LaserScan> LoggedInputs::Scans::next() {
-  if (next_ >= log_.scans_.size()) return std::nullopt;
+  if (next_ >= log_.scans_.size() || log_.scans_[next_].time_s > end_s_ + kEndTolerance_s)
+    return std::nullopt;
   return log_.scans_[next_++];
 }
 
@@ -99,7 +103,8 @@ std::string LoggedInputs::Scans::describe() const {
 }
 
 std::optional<vision::GpsFix> LoggedInputs::Gps::next() {
-  if (next_ >= log_.fixes_.size()) return std::nullopt;
+  if (next_ >= log_.fixes_.size() || log_.fixes_[next_].time_s > end_s_ + kEndTolerance_s)
+    return std::nullopt;
   return log_.fixes_[next_++];
 }
 

@@ -276,8 +276,7 @@ std::string said(const common::yaml::Problem& p, const std::vector<Setting>& set
 
 // Puts each setting's value in place of the file's (a nested key into its map, made if missing).
 void apply_settings(YAML::Node& root, const std::vector<Setting>& settings,
-                    const std::filesystem::path& file) {
-  const std::vector<std::string> known = setting_keys();
+                    const std::filesystem::path& file, const std::vector<std::string>& known) {
   for (const Setting& s : settings) {
     const std::string where = "--set " + s.text() + ": ";
     if (std::find(known.begin(), known.end(), s.key) == known.end()) {
@@ -347,20 +346,33 @@ std::vector<std::string> setting_keys() {
   return keys;
 }
 
-Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file,
-                        const std::vector<Setting>& settings) {
+void read_scenario_text(
+    const std::string& yaml_text, const std::filesystem::path& file,
+    const std::vector<Setting>& settings, const std::vector<std::string>& keys,
+    const std::string& expected,
+    const std::function<void(const common::yaml::Reader&, const YAML::Node&)>& read) {
   const Reader reader{file.string(), throw_problem};
   try {
-    YAML::Node root = reader.load(yaml_text, kMaxBytes, kMaxDepth, "a scenario (a map)");
-    if (root.IsMap()) apply_settings(root, settings, file);
+    YAML::Node root = reader.load(yaml_text, kMaxBytes, kMaxDepth, expected);
+    if (root.IsMap()) apply_settings(root, settings, file, keys);
     try {
-      return read_scenario(reader, root, file);
+      read(reader, root);
     } catch (const YAML::Exception& e) {
       reader.fail_at(e.mark.is_null() ? 0 : e.mark.line + 1, "", "not valid YAML: " + e.msg);
     }
   } catch (const ScenarioProblem& e) {
     throw ScenarioError{said(e.problem, settings)};
   }
+}
+
+Scenario parse_scenario(const std::string& yaml_text, const std::filesystem::path& file,
+                        const std::vector<Setting>& settings) {
+  Scenario out;
+  read_scenario_text(yaml_text, file, settings, setting_keys(), "a scenario (a map)",
+                     [&](const Reader& reader, const YAML::Node& root) {
+                       out = read_scenario(reader, root, file);
+                     });
+  return out;
 }
 
 std::string read_scenario_file(const std::filesystem::path& file) {

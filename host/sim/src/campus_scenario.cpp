@@ -3,9 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <initializer_list>
 #include <numbers>
+#include <span>
 #include <string_view>
 #include <system_error>
 #include <utility>
@@ -20,16 +22,8 @@ using common::nearest_names;
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-// A scenario is a few lines: two vehicles with a trajectory each.
-constexpr std::size_t kMaxBytes = 1U << 20U;
-constexpr int kMaxDepth = 8;
-
 using common::yaml::Range;
 using common::yaml::Reader;
-
-void throw_scenario_error(const common::yaml::Problem& p) {
-  throw ScenarioError{p.message()};
-}
 
 // "a list of 2", "a map", "'x'": what was found where a list of a given length was expected.
 std::string shown_list(const YAML::Node& n) {
@@ -37,13 +31,47 @@ std::string shown_list(const YAML::Node& n) {
                                          : Reader::shown(n);
 }
 
+// The keys of the file and of its maps of options: what --set takes too (a map's as "map.key").
+constexpr std::array<std::string_view, 20> kTopKeys{"kind",
+                                                    "name",
+                                                    "description",
+                                                    "world",
+                                                    "duration_s",
+                                                    "scan_period_s",
+                                                    "gps_period_s",
+                                                    "exchange_period_s",
+                                                    "map_every",
+                                                    "comm_range_m",
+                                                    "generations_per_period",
+                                                    "merge_unknown_value",
+                                                    "grid",
+                                                    "laser",
+                                                    "odometry",
+                                                    "slam",
+                                                    "detection",
+                                                    "overtaking",
+                                                    "vehicles",
+                                                    "datum"};
+constexpr std::array<std::string_view, 3> kGridKeys{"width_cells", "height_cells", "resolution_m"};
+constexpr std::array<std::string_view, 6> kLaserKeys{"fov_deg",         "resolution_deg",
+                                                     "max_range_m",     "range_sigma_m",
+                                                     "mount_forward_m", "mount_height_m"};
+constexpr std::array<std::string_view, 2> kOdometryKeys{"slip_sigma", "heading_sigma_rad_per_m"};
+constexpr std::array<std::string_view, 5> kSlamKeys{"prob_hit", "prob_miss", "occupied_threshold",
+                                                    "prior_sigma_xy_m", "prior_sigma_theta_rad"};
+constexpr std::array<std::string_view, 3> kDetectionKeys{"radius_m", "match_m",
+                                                         "static_margin_cells"};
+constexpr std::array<std::string_view, 4> kOvertakingKeys{"vehicle", "from_s", "to_s",
+                                                          "pedestrian"};
+constexpr std::array<std::string_view, 3> kDatumKeys{"latitude_deg", "longitude_deg", "altitude_m"};
+
 // The keys of one map of the file, read with their defaults and ranges. A missing key that is
 // required is named at its map's line (it has none of its own).
 class Section {
  public:
   // `shape` says what the map is in a message; by default "a map {KEYS}".
   Section(const Reader& r, const YAML::Node& map, std::string path,
-          std::initializer_list<std::string_view> keys, std::string shape = {})
+          std::span<const std::string_view> keys, std::string shape = {})
       : r_(r), map_(map), path_(std::move(path)) {
     if (shape.empty()) {
       for (const std::string_view k : keys)
@@ -51,8 +79,12 @@ class Section {
       shape += "}";
     }
     r_.expect_map(map_, path_, shape);
-    r_.expect_keys(map_, path_, keys);
+    r_.expect_keys_in(map_, path_, keys);
   }
+  Section(const Reader& r, const YAML::Node& map, std::string path,
+          std::initializer_list<std::string_view> keys, std::string shape = {})
+      : Section(r, map, std::move(path),
+                std::span<const std::string_view>{keys.begin(), keys.size()}, std::move(shape)) {}
 
   std::string key(const char* k) const { return Reader::join(path_, k); }
   YAML::Node node(const char* k) const { return map_[k]; }
@@ -136,30 +168,7 @@ CampusVehicle parse_vehicle(const Reader& r, const YAML::Node& n, const std::str
 
 CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
                                     const std::filesystem::path& file) {
-  const Section top{r,
-                    root,
-                    "",
-                    {"kind",
-                     "name",
-                     "description",
-                     "world",
-                     "duration_s",
-                     "scan_period_s",
-                     "gps_period_s",
-                     "exchange_period_s",
-                     "map_every",
-                     "comm_range_m",
-                     "generations_per_period",
-                     "merge_unknown_value",
-                     "grid",
-                     "laser",
-                     "odometry",
-                     "slam",
-                     "detection",
-                     "overtaking",
-                     "vehicles",
-                     "datum"},
-                    "a scenario (a YAML map)"};
+  const Section top{r, root, "", kTopKeys, "a scenario (a YAML map)"};
   if (top.required_text("kind", "cooperative-grid") != "cooperative-grid")
     r.fail(
         root["kind"], "kind",
@@ -187,18 +196,14 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
   s.merge_unknown_value =
       top.number("merge_unknown_value", s.merge_unknown_value, Range::between(0.0, 1.0));
   if (const YAML::Node g = root["grid"]) {
-    const Section grid{r, g, "grid", {"width_cells", "height_cells", "resolution_m"}};
+    const Section grid{r, g, "grid", kGridKeys};
     s.grid_width_cells = grid.integer("width_cells", s.grid_width_cells, 16, 4000);
     s.grid_height_cells = grid.integer("height_cells", s.grid_height_cells, 16, 4000);
     s.grid_resolution_m =
         grid.number("resolution_m", s.grid_resolution_m, Range::between(0.02, 2.0));
   }
   if (const YAML::Node l = root["laser"]) {
-    const Section laser{r,
-                        l,
-                        "laser",
-                        {"fov_deg", "resolution_deg", "max_range_m", "range_sigma_m",
-                         "mount_forward_m", "mount_height_m"}};
+    const Section laser{r, l, "laser", kLaserKeys};
     s.laser_fov_rad =
         kDeg * laser.number("fov_deg", s.laser_fov_rad / kDeg, Range::between(1.0, 360.0));
     s.laser_resolution_rad = kDeg * laser.number("resolution_deg", s.laser_resolution_rad / kDeg,
@@ -213,18 +218,14 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
         laser.number("mount_height_m", s.laser_mount_height_m, Range::between(0.05, 5.0));
   }
   if (const YAML::Node o = root["odometry"]) {
-    const Section odometry{r, o, "odometry", {"slip_sigma", "heading_sigma_rad_per_m"}};
+    const Section odometry{r, o, "odometry", kOdometryKeys};
     s.odometry_slip_sigma =
         odometry.number("slip_sigma", s.odometry_slip_sigma, Range::between(0.0, 1.0));
     s.odometry_heading_sigma_rad_per_m = odometry.number(
         "heading_sigma_rad_per_m", s.odometry_heading_sigma_rad_per_m, Range::between(0.0, 1.0));
   }
   if (const YAML::Node m = root["slam"]) {
-    const Section slam{r,
-                       m,
-                       "slam",
-                       {"prob_hit", "prob_miss", "occupied_threshold", "prior_sigma_xy_m",
-                        "prior_sigma_theta_rad"}};
+    const Section slam{r, m, "slam", kSlamKeys};
     s.slam_prob_hit = slam.number("prob_hit", s.slam_prob_hit, Range::between(0.51, 0.99));
     s.slam_prob_miss = slam.number("prob_miss", s.slam_prob_miss, Range::between(0.01, 0.49));
     s.slam_occupied_threshold =
@@ -235,7 +236,7 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
         "prior_sigma_theta_rad", s.slam_prior_sigma_theta_rad, Range::between(0.0001, 3.0));
   }
   if (const YAML::Node d = root["detection"]) {
-    const Section detection{r, d, "detection", {"radius_m", "match_m", "static_margin_cells"}};
+    const Section detection{r, d, "detection", kDetectionKeys};
     s.detection_static_margin_cells =
         detection.integer("static_margin_cells", s.detection_static_margin_cells, 0, 5);
     s.detection_radius_m =
@@ -244,7 +245,7 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
         detection.number("match_m", s.detection_match_m, Range::between(0.05, 10.0));
   }
   if (const YAML::Node d = root["datum"]) {
-    const Section datum{r, d, "datum", {"latitude_deg", "longitude_deg", "altitude_m"}};
+    const Section datum{r, d, "datum", kDatumKeys};
     s.datum.latitude_deg = datum.required_number("latitude_deg", Range::between(-90.0, 90.0));
     s.datum.longitude_deg = datum.required_number("longitude_deg", Range::between(-180.0, 180.0));
     s.datum.altitude_m =
@@ -260,7 +261,7 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
     r.fail(vs[1]["name"], "vehicles[1].name",
            "expected a name other than vehicles[0]'s, got " + Reader::shown(vs[1]["name"]));
   if (const YAML::Node o = root["overtaking"]) {
-    const Section overtaking{r, o, "overtaking", {"vehicle", "from_s", "to_s", "pedestrian"}};
+    const Section overtaking{r, o, "overtaking", kOvertakingKeys};
     s.overtaking_vehicle = overtaking.required_text("vehicle", "the name of one of the vehicles");
     if (s.find_vehicle(s.overtaking_vehicle) == nullptr)
       r.fail(o["vehicle"], "overtaking.vehicle",
@@ -294,19 +295,38 @@ const CampusVehicle* CampusScenario::find_vehicle(const std::string& n) const {
   return nullptr;
 }
 
-CampusScenario parse_campus_scenario(const std::string& yaml_text,
-                                     const std::filesystem::path& file) {
-  const Reader r{file.string(), throw_scenario_error};
-  const YAML::Node root = r.load(yaml_text, kMaxBytes, kMaxDepth, "a scenario");
-  try {
-    return read_campus_scenario(r, root, file);
-  } catch (const YAML::Exception& e) {
-    r.fail_at(e.mark.is_null() ? 0 : e.mark.line + 1, "", "not valid YAML: " + e.msg);
-  }
+std::vector<std::string> campus_setting_keys() {
+  std::vector<std::string> keys;
+  for (const std::string_view k : kTopKeys)
+    if (k != "kind") keys.emplace_back(k);
+  const auto nested = [&keys](std::string_view map, std::span<const std::string_view> names) {
+    for (const std::string_view k : names)
+      keys.push_back(std::string{map} + "." + std::string{k});
+  };
+  nested("grid", kGridKeys);
+  nested("laser", kLaserKeys);
+  nested("odometry", kOdometryKeys);
+  nested("slam", kSlamKeys);
+  nested("detection", kDetectionKeys);
+  nested("overtaking", kOvertakingKeys);
+  nested("datum", kDatumKeys);
+  return keys;
 }
 
-CampusScenario load_campus_scenario(const std::filesystem::path& file) {
-  return parse_campus_scenario(scenario::read_scenario_file(file), file);
+CampusScenario parse_campus_scenario(const std::string& yaml_text,
+                                     const std::filesystem::path& file,
+                                     const std::vector<scenario::Setting>& settings) {
+  CampusScenario out;
+  scenario::read_scenario_text(
+      yaml_text, file, settings, campus_setting_keys(), "a scenario",
+      [&](const Reader& r, const YAML::Node& root) { out = read_campus_scenario(r, root, file); });
+  out.settings = settings;
+  return out;
+}
+
+CampusScenario load_campus_scenario(const std::filesystem::path& file,
+                                    const std::vector<scenario::Setting>& settings) {
+  return parse_campus_scenario(scenario::read_scenario_file(file), file, settings);
 }
 
 world::Scene check_campus_references(const CampusScenario& sc) {

@@ -125,6 +125,23 @@ struct GroundTruthView {
   }
 };
 
+// A scan source that calls `before` with each scan's time before handing it on.
+class PacedScans final : public vision::ScanSource {
+ public:
+  PacedScans(vision::ScanSource& inner, std::function<void(double)> before)
+      : inner_(inner), before_(std::move(before)) {}
+  std::optional<vision::LaserScan> next() override {
+    std::optional<vision::LaserScan> s = inner_.next();
+    if (s && before_) before_(s->time_s);
+    return s;
+  }
+  std::string describe() const override { return inner_.describe(); }
+
+ private:
+  vision::ScanSource& inner_;
+  std::function<void(double)> before_;
+};
+
 // Wheel odometry from the true path: the true increment since the last scan, with slip on the
 // distance and a heading error growing with it; the start heading as a compass gives it.
 class SimOdometry final : public coop::OdometrySource {
@@ -288,10 +305,13 @@ bool drive_vehicle(const CampusScenario& sc, const std::string& name,
   if (replay == nullptr) {
     completed = coop::run_vehicle(vo, scans, gps, odometry, ground_truth);
   } else {
-    coop::LoggedInputs logged{replay->log};
+    // The scenario's duration ends the recorded sources as it ends the simulated ones: a
+    // replay with a shorter one (--to) reads what a run of that duration read.
+    coop::LoggedInputs logged{replay->log, sc.duration_s};
     coop::ReplayPeerLink link{replay->log, replay->robot, replay->other_robot, replay->note};
+    PacedScans scans_in_time{logged.scans(), replay->before_scan};
     completed =
-        coop::run_vehicle(vo, logged.scans(), logged.gps(), logged.odometry(), ground_truth, link);
+        coop::run_vehicle(vo, scans_in_time, logged.gps(), logged.odometry(), ground_truth, link);
   }
   outputs->write(opt.out_dir, [&ground_truth](json& out) { ground_truth.write_scores(out); });
   return completed;

@@ -129,13 +129,26 @@ TEST_F(ReplayVehiclesCli, TwoRecordingsOfTheVisionRobotAreRefused) {
 namespace vergence::app {
 namespace {
 
-TEST_F(ReplayVehiclesCli, TheVisionReplaysWindowAndSettingsAreRefusedForAVehicle) {
-  const fs::path a = vehicle_file("vehicle-a.mcap", "a", 2);
-  for (const char* option : {"--to 5", "--from 1", "--realtime", "--set duration_s=3"}) {
-    SCOPED_TRACE(option);
-    const CliResult r = replay(a.string() + " --out " + (dir / "out").string() + " " + option);
+// The window and the settings are the vision replay's options, checked against the vehicle's
+// recording and its scenario before anything runs.
+TEST_F(ReplayVehiclesCli, AWindowOrSettingTheRecordingCannotTakeIsRefusedByName) {
+  const fs::path a = vehicle_file("vehicle-a.mcap", "a", 2);  // scans at 0.1 and 0.2 s
+  const struct {
+    const char* option;
+    const char* expected;
+  } cases[] = {
+      {"--to 5", "vehicle-a.mcap: --to 5 is after the recording's end (0.2 s)"},
+      {"--from 0.3", "vehicle-a.mcap: --from 0.3 is after the recording's end (0.2 s)"},
+      {"--from 0.2 --to 0.1", "--from 0.2 is after --to 0.1"},
+      {"--set slam.prob_hit=0.3",
+       "--set slam.prob_hit=0.3: expected a number in [0.51, 0.99], got '0.3'"},
+      {"--set min_visible_features=3", "--set min_visible_features=3: unknown key"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.option);
+    const CliResult r = replay(a.string() + " --out " + (dir / "out").string() + " " + c.option);
     EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_NE(r.err.find("are for the active-vision robot's replay"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "out" / "vehicle-a.json"));
 }

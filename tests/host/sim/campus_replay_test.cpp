@@ -6,9 +6,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -55,41 +57,50 @@ struct CampusReplay : ::testing::Test {
     scenario.duration_s = 6.0;  // the vehicles meet and merge from the first exchange on
     out = fs::temp_directory_path() / ("campus-replay-" + std::to_string(::getpid()));
     fs::remove_all(out);
-    std::vector<std::thread> vehicles;
-    std::mutex m;
     for (const std::string v : {"a", "b"}) {
       sinks[v] = std::make_shared<LogSink>(v);
       buses[v] = std::make_unique<topics::Bus>();
       buses[v]->attach_inline(sinks[v]);
     }
+    errors = run_both(scenario, out / "run", "replay_test_", /*onto_buses=*/true);
+    for (auto& [v, b] : buses)
+      b->close();
+  }
+
+  // Both vehicles over DDS, each on its thread (publishing onto `buses`: the logs); their errors.
+  static std::string run_both(const CampusScenario& sc, const fs::path& dir,
+                              const std::string& prefix, bool onto_buses = false) {
+    std::string failed;
+    std::mutex m;
+    std::vector<std::thread> vehicles;
     for (const std::string v : {"a", "b"}) {
-      vehicles.emplace_back([v, &m] {
+      vehicles.emplace_back([&, v] {
         CampusVehicleOptions o;
-        o.out_dir = out / "run";
+        o.out_dir = dir;
         o.seed = 4;
         o.dds_domain = 1 + static_cast<std::uint32_t>(::getpid() % 200);
-        o.topic_prefix = "replay_test_" + std::to_string(::getpid()) + "_";
+        o.topic_prefix = prefix + std::to_string(::getpid()) + "_";
         o.progress = false;
-        o.bus = buses[v].get();
+        if (onto_buses) o.bus = buses.at(v).get();
         try {
-          run_campus_vehicle(scenario, v, o);
+          run_campus_vehicle(sc, v, o);
         } catch (const std::exception& e) {
           std::lock_guard lock{m};
-          errors += v + ": " + e.what() + "\n";
+          failed += v + ": " + e.what() + "\n";
         }
       });
     }
     for (auto& t : vehicles)
       t.join();
-    for (auto& [v, b] : buses)
-      b->close();
+    return failed;
   }
   static void TearDownTestSuite() {
     if (!::testing::UnitTest::GetInstance()->Failed()) fs::remove_all(out);
   }
 
   static bool replay(const CampusScenario& sc, const std::string& v, const fs::path& dir,
-                     std::vector<std::string>* notes = nullptr) {
+                     std::vector<std::string>* notes = nullptr,
+                     std::function<void(double)> before_scan = {}) {
     CampusVehicleOptions o;
     o.out_dir = dir;
     o.seed = 4;
@@ -99,6 +110,7 @@ struct CampusReplay : ::testing::Test {
     r.robot = "replay_test_" + std::to_string(::getpid()) + "_" + v;
     r.other_robot = "replay_test_" + std::to_string(::getpid()) + "_" + (v == "a" ? "b" : "a");
     if (notes != nullptr) r.note = [notes](const std::string& n) { notes->push_back(n); };
+    r.before_scan = std::move(before_scan);
     return replay_campus_vehicle(sc, v, o, r);
   }
 
@@ -147,6 +159,33 @@ TEST_F(CampusReplay, AChangedMergingOptionRunsOnTheRecordedDataAndChangesTheMerg
   EXPECT_NE(run["merges"], again["merges"]) << "the merge is the changed one";
   EXPECT_EQ(slurp(out / "run" / "vehicle-a-local.pgm"), slurp(dir / "vehicle-a-local.pgm"))
       << "the local SLAM does not depend on merging";
+}
+
+// `vergence replay --to S`: the recorded sources end at the scenario's (shorter) duration, as
+// simulated ones do, so the replay of the 6 s run to 3 s is a run of 3 s — checked against one,
+// run over DDS like the first. The replay's scans pass the pacing hook (--realtime) in order.
+TEST_F(CampusReplay, AReplayEndingEarlierIsTheRunOfThatDuration) {
+  ASSERT_EQ(errors, "");
+  CampusScenario shorter = scenario;
+  shorter.duration_s = 3.0;
+  const fs::path run_dir = out / "run-3s";
+  ASSERT_EQ(run_both(shorter, run_dir, "replay_test_3s_"), "");
+  for (const std::string v : {"a", "b"}) {
+    SCOPED_TRACE("vehicle " + v);
+    const fs::path dir = out / ("replay-to-3s-" + v);
+    std::vector<double> paced;
+    EXPECT_TRUE(replay(shorter, v, dir, nullptr, [&paced](double t_s) { paced.push_back(t_s); }));
+    const nlohmann::json three = results(run_dir / ("vehicle-" + v + ".json"));
+    EXPECT_EQ(three["scans"].get<int>(), 31) << "0 to 3 s, both ends";
+    EXPECT_EQ(three, results(dir / ("vehicle-" + v + ".json")));
+    for (const char* f : {"-local.pgm", "-merged.pgm"}) {
+      const std::string name = "vehicle-" + v + f;
+      EXPECT_EQ(slurp(run_dir / name), slurp(dir / name)) << name;
+    }
+    ASSERT_EQ(paced.size(), 31U);
+    EXPECT_TRUE(std::is_sorted(paced.begin(), paced.end()));
+    EXPECT_NEAR(paced.back(), 3.0, 1e-9);
+  }
 }
 
 TEST_F(CampusReplay, AnotherExchangePeriodIsAClearErrorNamingTheTimes) {

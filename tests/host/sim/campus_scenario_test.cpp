@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -158,6 +160,49 @@ TEST(CampusScenario, ErrorsNameTheKey) {
     const std::string e = error_of(c.text);
     EXPECT_NE(e.find(c.expected), std::string::npos) << c.text << "\n gave: " << e;
   }
+}
+
+// --set on a cooperative-grid scenario: a key of the file or of one of its maps, checked as the
+// file is, and said as the user's setting when it is wrong.
+TEST(CampusScenario, SettingsReplaceTheFilesValuesAndAreCheckedAsTheFileIs) {
+  const auto set = [](std::initializer_list<const char*> texts) {
+    std::vector<scenario::Setting> out;
+    for (const char* t : texts)
+      out.push_back(scenario::parse_setting(t));
+    return out;
+  };
+  const CampusScenario s = parse_campus_scenario(
+      kMinimal + "slam: {prob_hit: 0.8}\n", "/x/s.yaml",
+      set({"merge_unknown_value=0.3", "slam.prob_miss=0.4", "datum.latitude_deg=10",
+           "datum.longitude_deg=20", "grid.resolution_m=0.5"}));
+  EXPECT_DOUBLE_EQ(s.merge_unknown_value, 0.3);
+  EXPECT_DOUBLE_EQ(s.slam_prob_hit, 0.8) << "the file's value beside a set one stays";
+  EXPECT_DOUBLE_EQ(s.slam_prob_miss, 0.4);
+  EXPECT_DOUBLE_EQ(s.datum.latitude_deg, 10.0);
+  EXPECT_DOUBLE_EQ(s.grid_resolution_m, 0.5);
+  ASSERT_EQ(s.settings.size(), 5U);
+  EXPECT_EQ(s.settings[0].text(), "merge_unknown_value=0.3");
+  const auto error = [](const std::vector<scenario::Setting>& settings) {
+    try {
+      parse_campus_scenario(kMinimal, "/x/s.yaml", settings);
+    } catch (const ScenarioError& e) {
+      return std::string{e.what()};
+    }
+    return std::string{};
+  };
+  EXPECT_EQ(error(set({"slam.prob_hit=0.3"})),
+            "--set slam.prob_hit=0.3: expected a number in [0.51, 0.99], got '0.3'");
+  EXPECT_NE(error(set({"slam.prob_hits=0.8"}))
+                .find("--set slam.prob_hits=0.8: unknown key slam.prob_hits (nearest: "
+                      "slam.prob_hit"),
+            std::string::npos)
+      << error(set({"slam.prob_hits=0.8"}));
+  EXPECT_NE(error(set({"kind=active-slam"})).find("unknown key kind"), std::string::npos);
+  EXPECT_NE(error(set({"map_every=[1"})).find("--set map_every=[1"), std::string::npos)
+      << error(set({"map_every=[1"}));
+  EXPECT_NE(error(set({"map_every=[1"})).find("not valid YAML"), std::string::npos);
+  const auto keys = campus_setting_keys();
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "detection.static_margin_cells"), keys.end());
 }
 
 TEST(CampusScenario, AMissingFileIsAnErrorNamingIt) {

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -43,6 +44,8 @@ class VehicleLog {
   std::size_t increments() const { return increments_.size(); }
   std::size_t exchanges() const { return exchanges_.size(); }
   bool has_heading() const { return heading_.has_value(); }
+  // The time of the last recorded scan (0 with none): where a replay of it can end at most.
+  double end_s() const { return scans_.empty() ? 0.0 : scans_.back().time_s; }
 
  private:
   friend class LoggedInputs;
@@ -61,10 +64,12 @@ class VehicleLog {
 };
 
 // The recorded scans, fixes and odometry as the vehicle's sources, in order. A source ends where
-// the recording does.
+// the recording does, or at `end_s` (included, as a simulated source ends at its duration): a
+// replay that ends there reads what a run of that duration read.
 class LoggedInputs {
  public:
-  explicit LoggedInputs(std::shared_ptr<const VehicleLog> log);
+  explicit LoggedInputs(std::shared_ptr<const VehicleLog> log,
+                        double end_s = std::numeric_limits<double>::infinity());
   vision::ScanSource& scans() { return scans_; }
   vision::GpsSource& gps() { return gps_; }
   // increment_to throws VehicleLogError when asked for another time than the next recorded
@@ -74,22 +79,24 @@ class LoggedInputs {
  private:
   class Scans final : public vision::ScanSource {
    public:
-    explicit Scans(const VehicleLog& log) : log_(log) {}
+    Scans(const VehicleLog& log, double end_s) : log_(log), end_s_(end_s) {}
     std::optional<vision::LaserScan> next() override;
     std::string describe() const override;
 
    private:
     const VehicleLog& log_;
+    double end_s_;
     std::size_t next_ = 0;
   };
   class Gps final : public vision::GpsSource {
    public:
-    explicit Gps(const VehicleLog& log) : log_(log) {}
+    Gps(const VehicleLog& log, double end_s) : log_(log), end_s_(end_s) {}
     std::optional<vision::GpsFix> next() override;
     std::string describe() const override;
 
    private:
     const VehicleLog& log_;
+    double end_s_;
     std::size_t next_ = 0;
   };
   class Odometry final : public OdometrySource {

@@ -28,11 +28,19 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+namespace YAML {
+class Node;
+}  // namespace YAML
+namespace vergence::common::yaml {
+class Reader;
+}  // namespace vergence::common::yaml
 
 namespace vergence::scenario {
 
@@ -114,6 +122,19 @@ struct Setting {
 Setting parse_setting(const std::string& key_equals_value);
 // The keys --set takes: every key of a scenario file, with head_limits.* and odometry_noise.*.
 std::vector<std::string> setting_keys();
+// The reading of a scenario file of any kind with `settings` put in first. Loads `yaml_text`
+// (at most 1 MiB, nesting 8) expecting `expected` ("a scenario (a map)"), puts each setting in
+// place of the file's (its key one of `keys`, dotted for a key of a nested map, made if
+// missing), then calls `read`, whose Reader reports a problem by throwing. Every problem ends as
+// a ScenarioError said as the user caused it: "--set KEY=VALUE: expected ..., got ..." when a
+// setting did, "FILE:LINE: ... (key)" when the file did. parse_scenario is this with
+// setting_keys(); the cooperative-grid scenarios' parser (sim/campus.hpp) with theirs.
+void read_scenario_text(
+    const std::string& yaml_text, const std::filesystem::path& file,
+    const std::vector<Setting>& settings, const std::vector<std::string>& keys,
+    const std::string& expected,
+    const std::function<void(const common::yaml::Reader&, const YAML::Node&)>& read);
+
 // Settings as a recording's metadata keeps them ("set": one key=value a line), and back.
 std::string settings_text(const std::vector<Setting>& settings);
 std::vector<Setting> parse_settings_text(const std::string& text);

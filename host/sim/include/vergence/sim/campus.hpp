@@ -105,17 +105,24 @@ struct CampusScenario {
   // The global frame's origin on the Earth, for the GPS fixes as NavSatFix. By default about
   // where Li & Nashashibi's campus is (INRIA Rocquencourt); any point on the globe works.
   grid::GeoPoint datum{48.837, 2.104, 120.0};
-  std::vector<CampusVehicle> vehicles;  // exactly two
-  int world_line = 0;                   // 1-based lines of the cross-references, for errors
+  std::vector<CampusVehicle> vehicles;      // exactly two
+  std::vector<scenario::Setting> settings;  // what --set changed from the file
+  int world_line = 0;                       // 1-based lines of the cross-references, for errors
   int overtaking_pedestrian_line = 0;
 
   const CampusVehicle* find_vehicle(const std::string& name) const;
 };
 
-// Throws ScenarioError naming the file, the key and what is wrong.
+// Throws ScenarioError naming the file, the key and what is wrong. `settings` (--set KEY=VALUE
+// of `vergence run` and `replay`: a key of the file, a map's dotted, "slam.prob_hit") replace
+// the file's before it is read, and are checked as it is (scenario::read_scenario_text).
 CampusScenario parse_campus_scenario(const std::string& yaml_text,
-                                     const std::filesystem::path& file);
-CampusScenario load_campus_scenario(const std::filesystem::path& file);
+                                     const std::filesystem::path& file,
+                                     const std::vector<scenario::Setting>& settings = {});
+CampusScenario load_campus_scenario(const std::filesystem::path& file,
+                                    const std::vector<scenario::Setting>& settings = {});
+// The keys --set takes for a cooperative-grid scenario.
+std::vector<std::string> campus_setting_keys();
 
 // load_campus_scenario, then its cross-references checked before anything starts: the world
 // file exists and is valid, and overtaking.pedestrian names one of its movers (a typo used to
@@ -158,6 +165,8 @@ struct CampusVehicleReplay {
   std::string robot;
   std::string other_robot;
   std::function<void(const std::string&)> note;  // what the replay left out, in words
+  // Called with each scan's time before the vehicle takes it (--realtime paces the replay here).
+  std::function<void(double t_s)> before_scan;
 };
 
 // The vehicle's run again from its recording: its inputs and the other vehicle's messages as
