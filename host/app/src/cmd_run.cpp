@@ -380,7 +380,8 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
 // The simulated robot: the scenario's plant, head rig and world.
 vergence::report::RunRecord run_simulated(
     const RunArgs& a, const vergence::scenario::Scenario& sc, vergence::app::PipelineInputs& in,
-    const std::function<void(vergence::topics::Bus&)>& sinks) {
+    const std::function<void(vergence::topics::Bus&)>& sinks,
+    const std::shared_ptr<vergence::record::Recorder>& recorder) {
   namespace app = vergence::app;
   namespace sim = vergence::sim;
   sim::SimRobotOptions so;
@@ -395,7 +396,22 @@ vergence::report::RunRecord run_simulated(
     robot.set_head_limits(sc.head_max_velocity_rad_s, sc.head_max_accel_rad_s2);
   std::fprintf(stderr, "run: %s\n", robot.describe().c_str());
   in.landmarks = sim::scene_landmarks(robot.scene());
-  vergence::report::RunRecord record = app::run_pipeline(robot, in, sinks);
+  // The lockstep link's frames (/headlink/frames) for the recording, as on a robot but stamped
+  // on the simulated clock that stamps the rest of the run (the frames' host times are the
+  // wall's): every command and all the telemetry the host read, for `vergence head decode`.
+  std::optional<vergence::robot::HeadlinkFrameTap> frames;
+  const auto with_frames = [&](vergence::topics::Bus& bus) {
+    sinks(bus);
+    if (recorder == nullptr) return;
+    auto metadata = vergence::robot::headlink_channel_metadata(robot.channel(), robot.node_hello());
+    metadata["clock"] = "simulated time, s since the emulated head controller booted";
+    recorder->set_channel_metadata(vergence::topics::topic::kHeadlinkFrames, metadata);
+    frames.emplace(robot.channel(), bus, [&robot](const vergence::transport::WireFrame&) {
+      return vergence::topics::Time::from_seconds(robot.now_s());
+    });
+  };
+  vergence::report::RunRecord record =
+      app::run_pipeline(robot, in, with_frames, [&frames] { frames.reset(); });
   // The plan view of the scene for the report: every vertical surface (walls, doors, box sides)
   // as its footprint on the ground.
   for (const auto& q : robot.scene().quads) {
@@ -422,7 +438,8 @@ void run_cooperative(const RunArgs&, const std::filesystem::path& file) {
 
 vergence::report::RunRecord run_simulated(const RunArgs&, const vergence::scenario::Scenario& sc,
                                           vergence::app::PipelineInputs&,
-                                          const std::function<void(vergence::topics::Bus&)>&) {
+                                          const std::function<void(vergence::topics::Bus&)>&,
+                                          const std::shared_ptr<vergence::record::Recorder>&) {
   no_simulator("scenario " + sc.name + " in simulation (no --can, --usb or --serial given)");
 }
 #endif
@@ -638,8 +655,8 @@ void run(const RunArgs& a) {
     }
     bus.attach_queued(recorder, kRecorderQueue);
   };
-  vergence::report::RunRecord record =
-      on_robot ? run_on_robot(a, sc, in, sinks, recorder) : run_simulated(a, sc, in, sinks);
+  vergence::report::RunRecord record = on_robot ? run_on_robot(a, sc, in, sinks, recorder)
+                                                : run_simulated(a, sc, in, sinks, recorder);
   console.end_status();
   if (recorder && recorder->complete())
     std::fprintf(stderr, "run: recorded %llu messages in %s\n",

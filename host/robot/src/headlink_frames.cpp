@@ -98,6 +98,12 @@ std::map<std::string, std::string> headlink_channel_metadata(
   return m;
 }
 
+FrameStamp since_epoch(std::chrono::steady_clock::time_point epoch) {
+  return [epoch](const transport::WireFrame& frame) {
+    return headlink_frame_message(frame, epoch).header.stamp;
+  };
+}
+
 transport::FrameTap headlink_frame_publisher(topics::Bus& bus,
                                              std::chrono::steady_clock::time_point epoch) {
   return [&bus, epoch](const transport::WireFrame& frame) {
@@ -105,14 +111,26 @@ transport::FrameTap headlink_frame_publisher(topics::Bus& bus,
   };
 }
 
+transport::FrameTap headlink_frame_publisher(topics::Bus& bus, FrameStamp stamp) {
+  return [&bus, stamp = std::move(stamp)](const transport::WireFrame& frame) {
+    topics::HeadlinkFrame m = headlink_frame_message(frame, frame.host_time);
+    m.header.stamp = stamp(frame);
+    bus.publish(topics::topic::kHeadlinkFrames, std::move(m));
+  };
+}
+
 HeadlinkFrameTap::HeadlinkFrameTap(transport::MessageChannel& channel, topics::Bus& bus,
                                    std::chrono::steady_clock::time_point epoch)
+    : HeadlinkFrameTap(channel, bus, since_epoch(epoch)) {}
+
+HeadlinkFrameTap::HeadlinkFrameTap(transport::MessageChannel& channel, topics::Bus& bus,
+                                   FrameStamp stamp)
     : channel_{&channel} {
   if (!bus.wanted(topics::topic::kHeadlinkFrames)) {
     channel_ = nullptr;
     return;
   }
-  channel.set_frame_tap(headlink_frame_publisher(bus, epoch));
+  channel.set_frame_tap(headlink_frame_publisher(bus, std::move(stamp)));
 }
 
 HeadlinkFrameTap::~HeadlinkFrameTap() {

@@ -285,6 +285,14 @@ SimRobot::SimRobot(const SimRobotOptions& options) : impl_(std::make_unique<Impl
 }
 SimRobot::~SimRobot() = default;
 
+transport::MessageChannel& SimRobot::channel() {
+  return *impl_->channel;
+}
+
+headlink::Hello SimRobot::node_hello() const {
+  return impl_->node_hello.value_or(headlink::Hello{});
+}
+
 double SimRobot::now_s() const {
   return static_cast<double>(impl_->emu.now_us()) * 1e-6;
 }

@@ -88,6 +88,18 @@ TEST_F(RecordCli, ARunIsRecordedAndInfoListsItsChannels) {
   EXPECT_EQ(by_topic["/slam/step"]["encoding"], "cdr");
   EXPECT_GT(by_topic["/slam/step"]["rate_hz"].get<double>(), 1.0);
 
+  // The lockstep link to the emulated head controller, both ways, on the simulated clock (a
+  // 3 s run takes a fraction of that on the wall), and `head decode` reads it.
+  ASSERT_TRUE(by_topic.contains("/headlink/frames"));
+  EXPECT_GT(by_topic["/headlink/frames"]["messages"].get<int>(), 300) << "~480 frames a second";
+  const auto decoded = vergence("head decode " + (dir_ / "out" / "run.mcap").string());
+  ASSERT_EQ(decoded.exit_code, 0) << decoded.err;
+  EXPECT_NE(decoded.out.find(" tx 1->10 "), std::string::npos);
+  EXPECT_NE(decoded.out.find(" rx 10->1 AxisStates "), std::string::npos);
+  EXPECT_NE(decoded.err.find(" 0 framing errors"), std::string::npos) << decoded.err;
+  const std::string last = decoded.out.substr(decoded.out.rfind("\n(", decoded.out.size() - 2));
+  EXPECT_GT(std::stod(last.substr(2)), 2.5) << "stamped on the simulated clock: " << last;
+
   const auto text = vergence("record info " + (dir_ / "out" / "run.mcap").string());
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("/slam/step"), std::string::npos) << text.out;

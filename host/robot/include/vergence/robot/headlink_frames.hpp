@@ -6,6 +6,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -31,10 +32,17 @@ transport::WireFrame wire_frame_of(const topics::HeadlinkFrame& message);
 std::map<std::string, std::string> headlink_channel_metadata(
     transport::MessageChannel& channel, const std::optional<headlink::Hello>& node = std::nullopt);
 
+// The stamp a frame is published with: on a robot its host time since the run's epoch; in a
+// simulation the simulated clock (the frame's host time is the wall's, which the simulation's
+// stream does not use).
+using FrameStamp = std::function<topics::Time(const transport::WireFrame&)>;
+FrameStamp since_epoch(std::chrono::steady_clock::time_point epoch);
+
 // A frame tap that publishes every frame on `bus` (topic /headlink/frames), stamped since
-// `epoch`; for a channel that is destroyed before the bus is.
+// `epoch` (or by `stamp`); for a channel that is destroyed before the bus is.
 transport::FrameTap headlink_frame_publisher(topics::Bus& bus,
                                              std::chrono::steady_clock::time_point epoch);
+transport::FrameTap headlink_frame_publisher(topics::Bus& bus, FrameStamp stamp);
 
 // While it lives, every frame of `channel` is published on `bus` (topic /headlink/frames),
 // stamped since `epoch`; the tap is removed when it is destroyed or stop()ped, which must
@@ -43,6 +51,7 @@ class HeadlinkFrameTap {
  public:
   HeadlinkFrameTap(transport::MessageChannel& channel, topics::Bus& bus,
                    std::chrono::steady_clock::time_point epoch);
+  HeadlinkFrameTap(transport::MessageChannel& channel, topics::Bus& bus, FrameStamp stamp);
   ~HeadlinkFrameTap();
   HeadlinkFrameTap(const HeadlinkFrameTap&) = delete;
   HeadlinkFrameTap& operator=(const HeadlinkFrameTap&) = delete;

@@ -14,8 +14,13 @@
 #include <optional>
 #include <string>
 
+#include "headlink/messages.hpp"
 #include "vergence/robot/robot_port.hpp"
 #include "vergence/world/scene.hpp"
+
+namespace vergence::transport {
+class MessageChannel;
+}  // namespace vergence::transport
 
 namespace vergence::sim {
 
@@ -59,6 +64,11 @@ class SimRobot final : public robot::RobotPort {
 
   // Writes head planner limits (all four head axes) into the node's parameters.
   void set_head_limits(double max_velocity_rad_s, double max_accel_rad_s2);
+
+  // The host side of the lockstep headlink link to the emulated head controller (a frame tap
+  // records it: robot::HeadlinkFrameTap), and the node's Hello of the handshake.
+  transport::MessageChannel& channel();
+  headlink::Hello node_hello() const;
 
   const world::Scene& scene() const;
   // Messages lost on the link (by sequence number) and refused commands, for the summary.
