@@ -2,5 +2,5 @@
 # 17): its real-time factor, by the wall clock and by the process's CPU time.
 if(TARGET vergence_sim)
   vergence_add_benchmark(bench_run SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_run.cpp
-    LIBS vergence::app_run vergence::sim vergence::record)
+    LIBS vergence::app_run vergence::sim vergence::record vergence::headlink_frames)
 endif()

@@ -18,12 +18,14 @@
 #include <ctime>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/recorder.hpp"
 #include "vergence/record/stream_reader.hpp"
+#include "vergence/robot/headlink_frames.hpp"
 #include "vergence/robot/port_log.hpp"
 #include "vergence/scenario/scenario.hpp"
 #include "vergence/sim/sim_robot.hpp"
@@ -93,9 +95,18 @@ RunSummary run_scenario(const std::string& name, bool record = false) {
   in.landmarks = vergence::sim::scene_landmarks(robot.scene());
   std::shared_ptr<vergence::record::Recorder> recorder;
   if (record) recorder = std::make_shared<vergence::record::Recorder>(recording_file());
-  return summary_of(app::run_pipeline(robot, in, [&recorder](vergence::topics::Bus& bus) {
-    if (recorder) bus.attach_queued(recorder, 4096);
-  }));
+  // Recorded as `vergence run` records it: the queued recorder and the link's frames.
+  std::optional<vergence::robot::HeadlinkFrameTap> frames;
+  return summary_of(app::run_pipeline(
+      robot, in,
+      [&](vergence::topics::Bus& bus) {
+        if (!recorder) return;
+        bus.attach_queued(recorder, 4096);
+        frames.emplace(robot.channel(), bus, [&robot](const vergence::transport::WireFrame&) {
+          return vergence::topics::Time::from_seconds(robot.now_s());
+        });
+      },
+      [&frames] { frames.reset(); }));
 }
 
 // `vergence replay` of that recording: the file read into the robot's log, and the pipeline
