@@ -24,7 +24,8 @@ set_target_properties(vergence_coop_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # vehicle.cpp: one vehicle of the paper's pipeline (local SLAM, GPS EKF, exchange, merge, moving
 # objects) fed by the vision::ScanSource/GpsSource interfaces; host/sim runs it in simulation.
 add_library(vergence_coop src/messages.cpp src/coop_node.cpp src/vehicle.cpp src/vehicle_topics.cpp
-                          src/vehicle_outputs.cpp src/peer_link.cpp src/vehicle_log.cpp)
+                          src/vehicle_outputs.cpp src/peer_link.cpp src/vehicle_log.cpp
+                          src/log_topics.cpp)
 add_library(vergence::coop ALIAS vergence_coop)
 target_include_directories(vergence_coop PUBLIC include)
 target_link_libraries(vergence_coop

@@ -7,6 +7,8 @@ add_library(vergence_grid
   src/local_mapper.cpp
   src/gps_ekf.cpp
   src/geodesy.cpp
+  src/laser_log.cpp
+  src/log_slam.cpp
   src/merge_objective.cpp
   src/genetic_merger.cpp
   src/map_merge.cpp

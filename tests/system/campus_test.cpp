@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -252,6 +253,54 @@ TEST(SystemCampus, EachVehiclesReplayIsItsRunBitForBit) {
   EXPECT_EQ(meta["to_s"], "5");
   EXPECT_EQ(meta["set"], "merge_unknown_value=0.3");
   if (!HasFailure()) fs::remove_all(window);
+}
+
+// `vergence grid slam` on data we did not make by hand: vehicle a's recording (its
+// sensor_msgs/LaserScan and nav_msgs/Odometry), and the same log written as CARMEN. Both give
+// the same map and path, and the path follows the truth: a drives straight ahead at 5 m/s, so in
+// its start frame it is at (5 t, 0).
+TEST(SystemCampus, TheGridSlamOfAVehiclesRecordingFollowsTheTruthInBothFormats) {
+  const CampusRun& r = campus();
+  const fs::path dir = r.out.string() + "-grid-slam";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string exe = std::string{VERGENCE_EXE} + " grid slam --resolution 0.25 ";
+  const std::string from_mcap = exe + (r.out / "vehicle-a.mcap").string() + " --out " +
+                                (dir / "mcap").string() + " --write-carmen " +
+                                (dir / "a.log").string() + " > " + dir.string() + "/mcap.log 2>&1";
+  ASSERT_EQ(std::system(from_mcap.c_str()), 0) << from_mcap;
+  const std::string from_carmen = exe + (dir / "a.log").string() + " --out " +
+                                  (dir / "carmen").string() + " > " + dir.string() +
+                                  "/carmen.log 2>&1";
+  ASSERT_EQ(std::system(from_carmen.c_str()), 0) << from_carmen;
+  const auto poses = [](const fs::path& tum) {
+    std::vector<std::string> lines;
+    std::istringstream in{slurp(tum)};
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty() && line[0] != '#') lines.push_back(line);
+    return lines;
+  };
+  const auto mcap = poses(dir / "mcap" / "trajectory.tum");
+  const auto carmen = poses(dir / "carmen" / "trajectory.tum");
+  ASSERT_EQ(mcap.size(), 221U) << "one pose per scan, 0 to 22 s";
+  EXPECT_EQ(mcap, carmen) << "both formats, the same path";
+  EXPECT_EQ(slurp(dir / "mcap" / "map.pgm"), slurp(dir / "carmen" / "map.pgm"));
+  double worst = 0.0;
+  for (const auto& line : mcap) {
+    std::istringstream in{line};
+    double t = 0, x = 0, y = 0;
+    in >> t >> x >> y;
+    worst = std::max(worst, std::hypot(x - 5.0 * t, y));
+  }
+  EXPECT_LT(worst, 1.0) << "the scan-matched path against the truth (m)";
+  std::ifstream in{dir / "mcap" / "metrics.json"};
+  const nlohmann::json m = nlohmann::json::parse(in);
+  EXPECT_EQ(m["format"], "mcap");
+  EXPECT_EQ(m["laser"], "/a/scan");
+  EXPECT_EQ(m["odometry_messages"].get<int>(), 221);
+  EXPECT_NEAR(m["path_length_m"].get<double>(), 110.0, 1.0);
+  EXPECT_NE(slurp(dir / "mcap" / "report.html").find("data:image/png;base64,"), std::string::npos);
+  if (!HasFailure()) fs::remove_all(dir);
 }
 
 // `vergence run --set` on a cooperative-grid scenario: checked once in the parent (a bad value

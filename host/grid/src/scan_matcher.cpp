@@ -8,31 +8,61 @@
 
 namespace vergence::grid {
 
-void ScanMatcher::set_map(const OccupancyGrid& map) {
-  geometry_ = OccupancyGrid(map.width(), map.height(), map.resolution_m(), map.origin());
+int ScanMatcher::saturation_cells(double resolution_m) const {
+  if (!(options_.saturation_sigmas > 0.0)) return std::numeric_limits<int>::max();
+  return static_cast<int>(
+      std::ceil(options_.saturation_sigmas * options_.hit_sigma_m / resolution_m));
+}
+
+void ScanMatcher::compute_field(const OccupancyGrid& map, const cv::Rect& region,
+                                const cv::Rect& crop) {
   // Distance (in cells) of every cell to the nearest obstacle: distanceTransform measures the
   // distance to the nearest zero pixel, so obstacles are 0.
-  cv::Mat free_mask(map.height(), map.width(), CV_8U);
-  for (int iy = 0; iy < map.height(); ++iy) {
+  cv::Mat free_mask(crop.height, crop.width, CV_8U);
+  for (int iy = 0; iy < crop.height; ++iy) {
     auto* row = free_mask.ptr<std::uint8_t>(iy);
-    for (int ix = 0; ix < map.width(); ++ix) {
-      row[ix] = map.probability(ix, iy) > options_.occupied_threshold ? 0 : 255;
-    }
+    for (int ix = 0; ix < crop.width; ++ix)
+      row[ix] = map.probability(crop.x + ix, crop.y + iy) > options_.occupied_threshold ? 0 : 255;
   }
   cv::Mat dist;
   cv::distanceTransform(free_mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   const double k = -0.5 * std::pow(map.resolution_m() / options_.hit_sigma_m, 2.0);
-  field_.create(dist.size(), CV_32F);
-  for (int iy = 0; iy < dist.rows; ++iy) {
-    const float* d = dist.ptr<float>(iy);
+  const double flat = static_cast<double>(saturation_cells(map.resolution_m()));
+  for (int iy = region.y; iy < region.y + region.height; ++iy) {
+    const float* d = dist.ptr<float>(iy - crop.y);
     float* f = field_.ptr<float>(iy);
-    for (int ix = 0; ix < dist.cols; ++ix) {
-      const double dd = static_cast<double>(d[ix]);
+    for (int ix = region.x; ix < region.x + region.width; ++ix) {
+      const double dd = std::min(static_cast<double>(d[ix - crop.x]), flat);
       f[ix] = static_cast<float>(std::log((1.0 - options_.random_weight) * std::exp(k * dd * dd) +
                                           options_.random_weight));
     }
   }
+}
+
+void ScanMatcher::set_map(const OccupancyGrid& map) {
+  geometry_ = OccupancyGrid(map.width(), map.height(), map.resolution_m(), map.origin());
+  field_.create(map.height(), map.width(), CV_32F);
+  const cv::Rect all{0, 0, map.width(), map.height()};
+  compute_field(map, all, all);
   outside_log_ = static_cast<float>(std::log(options_.random_weight));
+}
+
+void ScanMatcher::update_map(const OccupancyGrid& map, const cv::Rect& changed) {
+  const int reach = saturation_cells(map.resolution_m());
+  if (field_.empty() || reach == std::numeric_limits<int>::max() || field_.cols != map.width() ||
+      field_.rows != map.height()) {
+    set_map(map);
+    return;
+  }
+  // A changed cell moves the field up to `reach` cells away; the field there depends on the
+  // obstacles up to `reach` farther.
+  const cv::Rect all{0, 0, map.width(), map.height()};
+  const auto grown = [&all](const cv::Rect& r, int by) {
+    return cv::Rect{r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by} & all;
+  };
+  const cv::Rect region = grown(changed & all, reach);
+  if (region.empty()) return;
+  compute_field(map, region, grown(region, reach));
 }
 
 double ScanMatcher::score_rotated(const std::vector<Eigen::Vector2d>& rotated, double tx,

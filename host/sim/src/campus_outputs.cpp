@@ -1,5 +1,6 @@
 // metrics.json and report.html of a cooperative-grid run, from the two vehicles' results
 // (vehicle-<name>.json, written by run_campus_vehicle). Field meanings: docs/run-outputs.md.
+#include "vergence/common/base64.hpp"
 #include "vergence/sim/campus.hpp"
 
 #include <nlohmann/json.hpp>
@@ -100,28 +101,12 @@ json vehicle_metrics(const json& v) {
   return m;
 }
 
-std::string base64(const std::string& bytes) {
-  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  const auto byte = [&](std::size_t i) -> unsigned {
-    return i < bytes.size() ? static_cast<unsigned char>(bytes[i]) : 0U;
-  };
-  std::string out;
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const unsigned n = (byte(i) << 16U) | (byte(i + 1) << 8U) | byte(i + 2);
-    out += k[(n >> 18U) & 63U];
-    out += k[(n >> 12U) & 63U];
-    out += i + 1 < bytes.size() ? k[(n >> 6U) & 63U] : '=';
-    out += i + 2 < bytes.size() ? k[n & 63U] : '=';
-  }
-  return out;
-}
-
 std::string embedded_png(const std::filesystem::path& p) {
   std::ifstream in{p, std::ios::binary};
   if (!in) return "<p>(" + p.filename().string() + " missing)</p>";
   const std::string bytes{std::istreambuf_iterator<char>(in), {}};
-  return "<img alt=\"" + p.filename().string() + "\" src=\"data:image/png;base64," + base64(bytes) +
-         "\" style=\"max-width:100%\">";
+  return "<img alt=\"" + p.filename().string() + "\" src=\"data:image/png;base64," +
+         common::base64(bytes) + "\" style=\"max-width:100%\">";
 }
 
 // Top view in the vehicle's map frame: its path, the other's path (true, moved into this frame),

@@ -1,11 +1,15 @@
 # libFuzzer targets of the host libraries. Seeds: tests/fuzz/corpus/<target>/.
 # grid (issue #10): the map_server loader and the validation of incoming DDS messages.
 vergence_add_fuzzer(fuzz_grid_map_file SOURCES fuzz_grid_map_file.cpp LIBS vergence::grid)
+# grid (issue 19): CARMEN laser logs, as `vergence grid slam` reads them.
+vergence_add_fuzzer(fuzz_grid_carmen_log SOURCES fuzz_grid_carmen_log.cpp LIBS vergence::grid)
 if(TARGET vergence_coop)
   vergence_add_fuzzer(fuzz_grid_dds_messages SOURCES fuzz_grid_dds_messages.cpp
     LIBS vergence::coop)
   # record (issue 18): a grid vehicle's recorded inputs and exchanges, as its replay takes them.
   vergence_add_fuzzer(fuzz_vehicle_log SOURCES fuzz_vehicle_log.cpp LIBS vergence::coop)
+  # grid (issue 19): the laser log of an MCAP recording (LaserScan, Odometry, NavSatFix).
+  vergence_add_fuzzer(fuzz_coop_log_topics SOURCES fuzz_coop_log_topics.cpp LIBS vergence::coop)
 endif()
 # vision (issue #8): the stereo calibration and head geometry files (OpenCV FileStorage).
 vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 namespace vergence::grid {
 namespace {
 
@@ -35,6 +38,46 @@ TEST(ScanMatcher, RecoversAKnownOffset) {
   EXPECT_NEAR(r.pose.theta, truth.theta, 0.01);
   EXPECT_GT(r.log_likelihood, m.log_likelihood(points, predicted));
   EXPECT_GT(r.points_used, 100);
+}
+
+// The field updated around a change is the field rebuilt whole (with the same saturation): the
+// log SLAM's speed on a large map must not change what it matches against.
+TEST(ScanMatcher, AFieldUpdatedAroundAChangeIsTheFieldRebuiltWhole) {
+  const World2D w = room();
+  LaserSpec spec;
+  ScanMatcherOptions o;
+  o.saturation_sigmas = 5.0;
+  OccupancyGrid map(120, 100, 0.2, {-12.0, -10.0, 0.0});
+  map.insert_scan(w.scan({-6.0, 0.0, 0.0}, spec), {-6.0, 0.0, 0.0});
+  ScanMatcher updated{o};
+  updated.set_map(map);
+  // A new obstacle appears (and the scan clears some space): only a box around it changes.
+  World2D more = w;
+  more.add_box({6.0, -4.0}, {0.5, 0.5});
+  const OccupancyGrid before = map;
+  map.insert_scan(more.scan({5.0, -2.0, -0.5}, spec), {5.0, -2.0, -0.5});
+  int x0 = map.width(), y0 = map.height(), x1 = -1, y1 = -1;
+  for (int y = 0; y < map.height(); ++y)
+    for (int x = 0; x < map.width(); ++x)
+      if ((map.probability(x, y) > o.occupied_threshold) !=
+          (before.probability(x, y) > o.occupied_threshold)) {
+        x0 = std::min(x0, x);
+        y0 = std::min(y0, y);
+        x1 = std::max(x1, x);
+        y1 = std::max(y1, y);
+      }
+  ASSERT_GE(x1, 0) << "the scan changed obstacles";
+  ASSERT_LT((x1 - x0 + 1) * (y1 - y0 + 1), map.width() * map.height()) << "a part of the map";
+  updated.update_map(map, cv::Rect{x0, y0, x1 - x0 + 1, y1 - y0 + 1});
+  ScanMatcher rebuilt{o};
+  rebuilt.set_map(map);
+  // Every cell of the map, as a point seen from the origin.
+  for (int y = 0; y < map.height(); ++y)
+    for (int x = 0; x < map.width(); ++x) {
+      const std::vector<Eigen::Vector2d> p{
+          map.origin().apply({(x + 0.5) * map.resolution_m(), (y + 0.5) * map.resolution_m()})};
+      ASSERT_EQ(updated.log_likelihood(p, {}), rebuilt.log_likelihood(p, {})) << x << ", " << y;
+    }
 }
 
 TEST(ScanMatcher, TruePoseIsMoreLikelyThanPerturbedOnes) {

@@ -26,6 +26,11 @@ struct ScanMatcherOptions {
   double prior_sigma_xy_m = 0.3;    // σ of P(x | x̂, u) in position
   double prior_sigma_theta_rad = 0.1;
   int max_points = 400;  // scan points used (evenly sub-sampled)
+  // > 0: the field is flat beyond this many hit σ from an obstacle (the likelihood there is
+  // z_rand's floor to within e^(−n²/2)), so that update_map() recomputes it only around what
+  // changed — on a large map the whole field's distance transform per scan costs far more than
+  // the match. 0: the exact field, rebuilt whole by update_map() too.
+  double saturation_sigmas = 0.0;
 };
 
 struct MatchResult {
@@ -41,6 +46,9 @@ class ScanMatcher {
 
   // Rebuilds the likelihood field from the map (call after the map has changed).
   void set_map(const OccupancyGrid& map);
+  // The same after a change confined to `changed` (cells of the map): only the field within
+  // the saturation distance of it is recomputed. The same field as set_map()'s.
+  void update_map(const OccupancyGrid& map, const cv::Rect& changed);
   bool has_map() const { return !field_.empty(); }
 
   // Matches `points` (sensor frame) taken from the vehicle at `predicted` (map frame), with the
@@ -56,6 +64,9 @@ class ScanMatcher {
 
  private:
   double score_rotated(const std::vector<Eigen::Vector2d>& rotated, double tx, double ty) const;
+  // The field of the cells of `region` from the obstacles of `crop` (which holds it).
+  void compute_field(const OccupancyGrid& map, const cv::Rect& region, const cv::Rect& crop);
+  int saturation_cells(double resolution_m) const;
 
   ScanMatcherOptions options_;
   OccupancyGrid geometry_;  // only the geometry of the map (size, resolution, origin)
