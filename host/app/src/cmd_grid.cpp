@@ -201,10 +201,11 @@ void run_slam(const SlamArgs& a) {
   } catch (const std::exception& e) {
     throw app::usage_error("--out " + a.out + ": " + e.what());
   }
-  console.message("grid slam: %s (%s): %zu %s scans over %.1f s, %zu odometry messages%s",
-                  a.log.c_str(), format.c_str(), log.scans.size(), log.laser.c_str(),
-                  log.scans.back().t_s - log.scans.front().t_s, log.odometry.size(),
-                  log.fixes.empty() ? "" : ", GPS fixes (not used yet)");
+  console.message(
+      "grid slam: %s (%s): %zu %s scans over %.1f s, %zu odometry messages%s", a.log.c_str(),
+      format.c_str(), log.scans.size(), log.laser.c_str(),
+      log.scans.back().t_s - log.scans.front().t_s, log.odometry.size(),
+      log.fixes.empty() ? "" : (", " + std::to_string(log.fixes.size()) + " GPS fixes").c_str());
   grid::LogSlamOptions o;
   o.mapper.resolution_m = a.resolution_m;
   std::optional<vergence::record::Pacer> pacer;
@@ -255,6 +256,16 @@ void run_slam(const SlamArgs& a) {
   m["map"] = {{"width_cells", r.map.width()},
               {"height_cells", r.map.height()},
               {"resolution_m", r.map.resolution_m()}};
+  if (r.datum) {
+    m["gps"] = {{"datum",
+                 {{"latitude_deg", r.datum->latitude_deg},
+                  {"longitude_deg", r.datum->longitude_deg},
+                  {"altitude_m", r.datum->altitude_m}}},
+                {"fixes", r.gps_fixes.size()},
+                {"fixes_gated", r.gps_fixes_gated},
+                {"track_poses", r.gps_track.size()},
+                {"track_starts_s", r.gps_track.empty() ? -1.0 : r.gps_track.front().t_s}};
+  }
   m["stopped"] = r.stopped;
   m["wall_time_s"] = wall;
   m["scans_per_second"] = wall > 0.0 ? static_cast<double>(r.scans) / wall : 0.0;
@@ -266,6 +277,17 @@ void run_slam(const SlamArgs& a) {
         "vergence grid slam " + a.log + ": the scan-matched pose at each scan (map frame)");
     grid::save_tum(r.odometry, out / "odometry.tum",
                    "vergence grid slam " + a.log + ": the odometry alone, from the same start");
+    if (r.datum) {
+      char datum[96];
+      std::snprintf(datum, sizeof datum, "%.9f, %.9f, %.3f m", r.datum->latitude_deg,
+                    r.datum->longitude_deg, r.datum->altitude_m);
+      grid::save_tum(
+          r.gps_fixes, out / "gps_fixes.tum",
+          "vergence grid slam " + a.log + ": the GPS fixes, x east, y north (m) of " + datum);
+      grid::save_tum(
+          r.gps_track, out / "gps_track.tum",
+          "vergence grid slam " + a.log + ": the GPS EKF (§II-B), x east, y north (m) of " + datum);
+    }
     std::ofstream{out / "metrics.json"} << m.dump(2) << "\n";
     std::ofstream{out / "report.html"} << report_html(m, map_png(r.map, r));
   } catch (const std::exception& e) {

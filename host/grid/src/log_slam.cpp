@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
+#include <utility>
 
 namespace vergence::grid {
 namespace {
@@ -20,6 +21,80 @@ LaserScan grid_scan(const LogScan& s) {
   g.ranges_m = s.ranges_m;
   return g;
 }
+
+// The GPS EKF along the scans: the fixes on the tangent plane, taken in time order as the scans
+// pass them; started (heading from the motion) once the fixes have moved far enough.
+class LogGps {
+ public:
+  LogGps(const LaserLog& log, const LogSlamOptions& options, LogSlamResult& out)
+      : options_(options) {
+    if (log.fixes.empty()) return;
+    out.datum = options.datum.value_or(log.fixes.front().where);
+    const LocalTangentPlane plane{*out.datum};
+    for (const LogFix& f : log.fixes) {
+      const Eigen::Vector3d enu = plane.to_enu(f.where);
+      fixes_.push_back({f.t_s, {enu.x(), enu.y(), 0.0}, f.sigma_m});
+      out.gps_fixes.push_back({f.t_s, {enu.x(), enu.y(), 0.0}});
+    }
+  }
+
+  void step(double t_s, const Pose2& slam_pose, const Pose2& corrected, LogSlamResult& out) {
+    if (fixes_.empty()) return;
+    if (!ekf_) {
+      try_start(t_s, slam_pose);
+    } else {
+      ekf_->predict_increment(corrected, std::max(0.0, t_s - last_t_));
+    }
+    last_t_ = t_s;
+    for (; next_ < fixes_.size() && fixes_[next_].t_s <= t_s; ++next_)
+      if (ekf_ && !ekf_->update_gps(fixes_[next_].pose.translation())) ++out.gps_fixes_gated;
+    if (ekf_) out.gps_track.push_back({t_s, ekf_->pose()});
+  }
+
+ private:
+  struct Fix {
+    double t_s;
+    Pose2 pose;
+    double sigma_m;
+  };
+
+  void try_start(double t_s, const Pose2& slam_pose) {
+    if (!start_) {
+      // The first fix at or before this scan, and the scan-matched pose then.
+      if (fixes_.front().t_s > t_s) return;
+      start_ = std::pair{fixes_.front(), slam_pose};
+      return;
+    }
+    // The latest fix up to now, once far enough from the first.
+    std::size_t k = next_;
+    while (k < fixes_.size() && fixes_[k].t_s <= t_s)
+      ++k;
+    if (k == 0) return;
+    const Fix& now = fixes_[k - 1];
+    const Eigen::Vector2d moved = now.pose.translation() - start_->first.pose.translation();
+    const Eigen::Vector2d slam_moved = slam_pose.translation() - start_->second.translation();
+    // Far enough on the scan-matched path (the fixes' own noise can fake a move of metres).
+    if (slam_moved.norm() < options_.gps_start_distance_m || moved.norm() < 1.0) return;
+    // The map frame's heading in the GPS frame, then the vehicle's.
+    const double map_heading =
+        std::atan2(moved.y(), moved.x()) - std::atan2(slam_moved.y(), slam_moved.x());
+    const double heading = wrap_angle(map_heading + slam_pose.theta);
+    const double sd_heading = std::min(1.0, 2.0 * now.sigma_m / moved.norm());
+    GpsEkfOptions o = options_.gps;
+    o.gps_sigma_m = now.sigma_m;
+    const Eigen::Vector3d x0{now.pose.x, now.pose.y, heading};
+    const Eigen::Vector3d sd0{now.sigma_m, now.sigma_m, sd_heading};
+    ekf_.emplace(x0, sd0.cwiseAbs2().asDiagonal(), o);
+    next_ = k;  // the fixes up to now went into the start
+  }
+
+  const LogSlamOptions& options_;
+  std::vector<Fix> fixes_;
+  std::optional<std::pair<Fix, Pose2>> start_;
+  std::optional<GpsEkf> ekf_;
+  std::size_t next_ = 0;
+  double last_t_ = 0.0;
+};
 
 }  // namespace
 
@@ -51,6 +126,7 @@ LogSlamResult run_log_slam(const LaserLog& log, const LogSlamOptions& options) {
   if (!log.scans.empty()) mo.sensor_in_vehicle = log.scans.front().laser_in_robot;
   LocalMapper mapper{mo};
   LogSlamResult out;
+  LogGps gps{log, options, out};
   std::optional<Pose2> first_odometry;
   std::optional<Pose2> last_odometry;
   for (std::size_t i = 0; i < log.scans.size(); ++i) {
@@ -74,6 +150,7 @@ LogSlamResult run_log_slam(const LaserLog& log, const LogSlamOptions& options) {
     const Pose2 pose = mapper.add_scan(grid_scan(s), increment);
     out.trajectory.push_back({s.t_s, pose});
     ++out.scans;
+    gps.step(s.t_s, pose, mapper.corrected_increment(), out);
     if (options.progress) options.progress(i + 1, log.scans.size());
   }
   out.map = mapper.map();

@@ -204,5 +204,51 @@ TEST(LogSlam, TheScanMatchedPathStaysOnTheTruthWhereTheOdometryDrifts) {
   EXPECT_GT(r.map.width(), 100);
 }
 
+// GPS in the log (§II-B): fixes in a frame the map does not know (east-north, the world turned by
+// 0.6 rad and moved), σ 2 m, once a second. The EKF starts once the fixes moved 15 m, its heading
+// from that motion, and then tracks the truth in the GPS frame.
+TEST(LogSlam, WithGpsTheEkfTracksTheTruthInTheGpsFrame) {
+  LaserLog log = testing::block_world_log(3, 150);
+  const GeoPoint datum{48.8, 2.1, 100.0};
+  const LocalTangentPlane plane{datum};
+  const Pose2 world_in_enu{100.0, -50.0, 0.6};
+  std::mt19937_64 rng{9};
+  std::normal_distribution<double> noise{0.0, 2.0};
+  std::vector<Pose2> truth_enu;
+  Pose2 truth{-30.0, 0.0, 0.0};
+  for (int i = 0; i < 150; ++i) {
+    truth = truth.compose({0.3, 0.0, i < 75 ? 0.0 : 0.004});
+    truth_enu.push_back(world_in_enu.compose(truth));
+    if (i % 5 != 0) continue;
+    const Eigen::Vector3d enu{truth_enu.back().x + noise(rng), truth_enu.back().y + noise(rng),
+                              0.0};
+    log.fixes.push_back({log.scans[static_cast<std::size_t>(i)].t_s, plane.to_geodetic(enu), 2.0});
+  }
+  LogSlamOptions o;
+  o.mapper.resolution_m = 0.1;
+  o.datum = datum;
+  const LogSlamResult r = run_log_slam(log, o);
+  ASSERT_EQ(r.gps_fixes.size(), 30U);
+  EXPECT_NEAR(r.gps_fixes[0].pose.x, truth_enu[0].x, 8.0);
+  ASSERT_GT(r.gps_track.size(), 60U) << "started within the first half";
+  EXPECT_LT(r.gps_track.size(), 150U) << "not before the fixes moved 15 m";
+  double sum = 0.0;
+  for (const TimedPose& p : r.gps_track) {
+    const auto i = static_cast<std::size_t>(std::lround(p.t_s / 0.2));
+    sum += std::hypot(p.pose.x - truth_enu[i].x, p.pose.y - truth_enu[i].y);
+  }
+  // Better than the fixes alone (their mean error: σ √(π/2) ≈ 2.5 m): the EKF fuses the path.
+  double raw = 0.0;
+  for (const TimedPose& f : r.gps_fixes) {
+    const auto i = static_cast<std::size_t>(std::lround(f.t_s / 0.2));
+    raw += std::hypot(f.pose.x - truth_enu[i].x, f.pose.y - truth_enu[i].y);
+  }
+  raw /= static_cast<double>(r.gps_fixes.size());
+  EXPECT_LT(sum / static_cast<double>(r.gps_track.size()), 0.8 * raw)
+      << "mean position error (m); the fixes' own: " << raw;
+  EXPECT_NEAR(wrap_angle(r.gps_track.back().pose.theta - truth_enu.back().theta), 0.0, 0.05)
+      << "the heading, found from the motion";
+}
+
 }  // namespace
 }  // namespace vergence::grid

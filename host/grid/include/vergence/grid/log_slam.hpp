@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "vergence/grid/gps_ekf.hpp"
 #include "vergence/grid/laser_log.hpp"
 #include "vergence/grid/local_mapper.hpp"
 
@@ -26,6 +27,14 @@ struct LogSlamOptions {
   std::function<void(std::size_t done, std::size_t total)> progress;
   // Asked between scans; true ends the run there, with what was built.
   std::function<bool()> stop_requested;
+  // The GPS EKF of §II-B, when the log has fixes: its frame is the tangent plane (x east, y
+  // north) at `datum`, by default the first fix. A log holds no compass: the EKF starts once the
+  // scan-matched path has gone `gps_start_distance_m` from the first fix, at the latest fix, its
+  // heading the direction of the fixes' motion less the path's over the same time (its SD 2σ
+  // over the distance).
+  std::optional<GeoPoint> datum;
+  double gps_start_distance_m = 15.0;
+  GpsEkfOptions gps{};
 };
 
 struct TimedPose {
@@ -37,6 +46,11 @@ struct LogSlamResult {
   OccupancyGrid map;
   std::vector<TimedPose> trajectory;  // one per scan, the scan-matched pose, in the map frame
   std::vector<TimedPose> odometry;    // the odometry alone, from the same start
+  // With GPS: the fixes on the tangent plane, and the EKF's pose per scan from its start on.
+  std::optional<GeoPoint> datum;
+  std::vector<TimedPose> gps_fixes;
+  std::vector<TimedPose> gps_track;
+  std::size_t gps_fixes_gated = 0;  // fixes the EKF's gate refused (NIS above gate_chi2)
   std::size_t scans = 0;
   std::size_t scans_without_odometry = 0;  // matched from the previous pose alone
   bool stopped = false;
