@@ -258,8 +258,8 @@ TEST(SystemCampus, EachVehiclesReplayIsItsRunBitForBit) {
 // `vergence grid slam` on data we did not make by hand: vehicle a's recording (its
 // sensor_msgs/LaserScan and nav_msgs/Odometry), and the same log written as CARMEN. Both give
 // the same map and path, and the path follows the truth: a drives straight ahead at 5 m/s, so in
-// its start frame it is at (5 t, 0).
-TEST(SystemCampus, TheGridSlamOfAVehiclesRecordingFollowsTheTruthInBothFormats) {
+// its start frame it is at (5 t, 0). Then `vergence grid merge-logs` of both vehicles' logs.
+TEST(SystemCampus, TheGridSlamOfTheVehiclesRecordingsFollowsTheTruthAndMergesTheirMaps) {
   const CampusRun& r = campus();
   const fs::path dir = r.out.string() + "-grid-slam";
   fs::remove_all(dir);
@@ -300,6 +300,26 @@ TEST(SystemCampus, TheGridSlamOfAVehiclesRecordingFollowsTheTruthInBothFormats) 
   EXPECT_EQ(m["odometry_messages"].get<int>(), 221);
   EXPECT_NEAR(m["path_length_m"].get<double>(), 110.0, 1.0);
   EXPECT_NE(slurp(dir / "mcap" / "report.html").find("data:image/png;base64,"), std::string::npos);
+  EXPECT_GT(m["gps"]["track_poses"].get<int>(), 100) << "the GPS EKF on the log's NavSatFix";
+
+  // Both vehicles' logs, one map: b's start (W x -2, z 5) seen from a's (x 2, z -15), both
+  // heading along z, is (20, -4, 0) in the grid frame (x = W's z, y = W's x). The prior comes from
+  // the two GPS tracks, off by the difference of the biases (17 m), as in the paper.
+  const std::string merge = std::string{VERGENCE_EXE} + " grid merge-logs --resolution 0.25 " +
+                            (r.out / "vehicle-a.mcap").string() + " " +
+                            (r.out / "vehicle-b.mcap").string() + " --out " +
+                            (dir / "merge").string() + " > " + dir.string() + "/merge.log 2>&1";
+  ASSERT_EQ(std::system(merge.c_str()), 0) << merge;
+  std::ifstream merged_in{dir / "merge" / "merge.json"};
+  const nlohmann::json j = nlohmann::json::parse(merged_in);
+  EXPECT_EQ(j["prior_from"], "gps");
+  EXPECT_GT(std::hypot(j["prior"]["x"].get<double>() - 20.0, j["prior"]["y"].get<double>() + 4.0),
+            5.0)
+      << "the GPS prior is far off";
+  EXPECT_LE(std::hypot(j["x"].get<double>() - 20.0, j["y"].get<double>() + 4.0), 2 * 0.25);
+  EXPECT_LE(std::abs(j["theta"].get<double>()), 3.14159265358979 / 180.0);
+  for (const char* f : {"merged.yaml", "merged.pgm", "map-a.yaml", "map-b.yaml", "overlay.png"})
+    EXPECT_TRUE(fs::exists(dir / "merge" / f)) << f;
   if (!HasFailure()) fs::remove_all(dir);
 }
 

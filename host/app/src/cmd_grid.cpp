@@ -20,6 +20,7 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,9 +30,11 @@
 #include "vergence/common/base64.hpp"
 #include "vergence/common/read_file.hpp"
 #include "vergence/coop/log_topics.hpp"
+#include "vergence/grid/genetic_merger.hpp"
 #include "vergence/grid/laser_log.hpp"
 #include "vergence/grid/log_slam.hpp"
 #include "vergence/grid/map_io.hpp"
+#include "vergence/grid/map_merge.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/replay_options.hpp"
 #include "vergence/record/stream_reader.hpp"
@@ -300,6 +303,116 @@ void run_slam(const SlamArgs& a) {
   if (r.stopped) throw app::CommandError{"grid slam: interrupted; what was built is written", 130};
 }
 
+// --- grid merge-logs ------------------------------------------------------------------------
+
+struct MergeLogsArgs {
+  SlamArgs a, b;  // the two logs, with the reading options both take
+  std::string out;
+  std::string init;  // X,Y,THETA: the prior pose of B's map in A's, else GPS, else 0,0,0
+  std::uint64_t seed = 1;
+};
+
+std::optional<grid::Pose2> parse_pose(const std::string& text) {
+  double x = 0, y = 0, th = 0;
+  char c1 = 0, c2 = 0;
+  std::istringstream in{text};
+  if (!(in >> x >> c1 >> y >> c2 >> th) || c1 != ',' || c2 != ',' || !in.eof() ||
+      !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(th))
+    return std::nullopt;
+  return grid::Pose2{x, y, th};
+}
+
+// A map frame in the GPS frame: the EKF's pose composed with the inverse of the scan-matched
+// pose at the same scan (the last one tracked).
+std::optional<grid::Pose2> map_in_gps(const grid::LogSlamResult& r) {
+  if (r.gps_track.empty()) return std::nullopt;
+  const grid::TimedPose& g = r.gps_track.back();
+  for (auto it = r.trajectory.rbegin(); it != r.trajectory.rend(); ++it)
+    if (it->t_s == g.t_s) return g.pose.compose(it->pose.inverse());
+  return std::nullopt;
+}
+
+void run_merge_logs(MergeLogsArgs args) {
+  auto& console = app::Console::err();
+  std::optional<grid::Pose2> init;
+  if (!args.init.empty()) {
+    init = parse_pose(args.init);
+    if (!init) throw app::usage_error("--init " + args.init + ": expected X,Y,THETA (m, m, rad)");
+  }
+  args.a.out = args.b.out = args.out;
+  std::string format_a, format_b;
+  grid::LaserLog log_a = read_log(args.a, format_a);
+  grid::LaserLog log_b = read_log(args.b, format_b);
+  try {
+    grid::check_laser_log(log_a);
+    grid::check_laser_log(log_b);
+    fs::create_directories(args.out);
+  } catch (const std::exception& e) {
+    throw app::usage_error(e.what());
+  }
+  grid::LogSlamOptions o;
+  o.mapper.resolution_m = args.a.resolution_m;
+  const grid::LogSlamResult a = grid::run_log_slam(log_a, o);
+  // B's fixes on A's tangent plane: both EKFs in one frame, so that they give the prior.
+  grid::LogSlamOptions ob = o;
+  ob.datum = a.datum;
+  const grid::LogSlamResult b = grid::run_log_slam(log_b, ob);
+  console.message("grid merge-logs: %s: %zu scans, %s: %zu scans", args.a.log.c_str(), a.scans,
+                  args.b.log.c_str(), b.scans);
+  grid::Pose2 prior{};
+  std::string prior_from = "none (0, 0, 0)";
+  if (init) {
+    prior = *init;
+    prior_from = "--init";
+  } else if (const auto ga = map_in_gps(a), gb = map_in_gps(b); ga && gb) {
+    prior = ga->inverse().compose(*gb);
+    prior_from = "gps";
+  }
+  grid::GeneticMergerOptions ga;
+  ga.seed = args.seed;
+  if (!grid::merge_extent_bound(a.map, b.map, prior, ga.init_spread_xy_m).fits())
+    throw app::usage_error("the two maps merged could be too large (" + args.a.log + ", " +
+                           args.b.log + "): a coarser --resolution");
+  const auto t0 = std::chrono::steady_clock::now();
+  const grid::GeneticResult r = grid::merge_maps(a.map, b.map, prior, ga);
+  const double time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const json j = {{"a", args.a.log},
+                  {"b", args.b.log},
+                  {"x", r.b_in_a.x},
+                  {"y", r.b_in_a.y},
+                  {"theta", r.b_in_a.theta},
+                  {"score", r.score},
+                  {"prior", {{"x", prior.x}, {"y", prior.y}, {"theta", prior.theta}}},
+                  {"prior_from", prior_from},
+                  {"generations", r.generations},
+                  {"evaluations", r.evaluations},
+                  {"time_s", time_s},
+                  {"scans_a", a.scans},
+                  {"scans_b", b.scans}};
+  try {
+    const fs::path out{args.out};
+    grid::save_map(a.map, out / "map-a.yaml");
+    grid::save_map(b.map, out / "map-b.yaml");
+    grid::save_map(grid::merge_grids(a.map, b.map, r.b_in_a), out / "merged.yaml");
+    grid::save_tum(a.trajectory, out / "trajectory-a.tum",
+                   "vergence grid merge-logs: " + args.a.log);
+    grid::save_tum(b.trajectory, out / "trajectory-b.tum",
+                   "vergence grid merge-logs: " + args.b.log);
+    if (!cv::imwrite((out / "overlay.png").string(),
+                     grid::overlay_before_after(a.map, b.map, prior, r.b_in_a)))
+      throw std::runtime_error{"overlay.png cannot be written"};
+    std::ofstream{out / "merge.json"} << j.dump(2) << "\n";
+  } catch (const std::exception& e) {
+    throw app::job_error(std::string{"--out: "} + e.what());
+  }
+  std::printf(
+      "grid merge-logs: B's map in A's: x = %.3f m, y = %.3f m, theta = %.4f rad (prior from %s), "
+      "score %.4f, %.2f s; outputs in %s\n",
+      r.b_in_a.x, r.b_in_a.y, r.b_in_a.theta, prior_from.c_str(), r.score, time_s,
+      args.out.c_str());
+}
+
 const vergence::app::CommandRegistration reg{
     "grid", [](CLI::App& top) {
       auto* g = top.add_subcommand(
@@ -336,6 +449,28 @@ const vergence::app::CommandRegistration reg{
       c->add_flag("--realtime", args->realtime, "pace the scans to the log's own times");
       c->add_flag("--progress", args->progress, "a progress bar on stderr");
       c->callback([args] { run_slam(*args); });
+
+      auto margs = std::make_shared<MergeLogsArgs>();
+      auto* m = g->add_subcommand(
+          "merge-logs",
+          "Build the local maps of two laser logs (§II-A) and merge them with the dynamic GA "
+          "(§III): merged.yaml, both maps, the pose of B's map in A's (merge.json), overlay.png");
+      m->add_option("A", margs->a.log, "the first log (CARMEN or MCAP): the reference")->required();
+      m->add_option("B", margs->b.log, "the second log")->required();
+      m->add_option("--out", margs->out, "output directory")->required();
+      m->add_option("--init", margs->init,
+                    "prior pose of B's map in A's, X,Y,THETA (m, m, rad); default: from both logs' "
+                    "GPS when they have it, else 0,0,0; searched ±30 m, ±30° around it");
+      m->add_option("--resolution", margs->a.resolution_m, "the maps' cell size, m")
+          ->capture_default_str()
+          ->check(CLI::Range(0.02, 2.0));
+      m->add_option("--seed", margs->seed, "random seed of the genetic algorithm")
+          ->capture_default_str()
+          ->check(vergence::app::unsigned_integer());
+      m->callback([margs] {
+        margs->b.resolution_m = margs->a.resolution_m;
+        run_merge_logs(*margs);
+      });
     }};
 
 }  // namespace

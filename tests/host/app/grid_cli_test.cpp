@@ -136,5 +136,23 @@ TEST_F(GridCli, LogsThatCannotBeUsedAreRefusedBeforeAnythingIsWritten) {
   EXPECT_NE(missing.err.find("nowhere.log: not a file"), std::string::npos) << missing.err;
 }
 
+TEST_F(GridCli, MergeLogsRefusesABadPriorAndABadLogByName) {
+  const fs::path log = write("corridor.log", corridor_log(5));
+  const fs::path bad = write("odom.log", "ODOM 0 0 0 0 0 0 1.0 h 1.0\n");
+  const CliResult r = run_cli(VERGENCE_EXE,
+                              "grid merge-logs " + log.string() + " " + log.string() + " --out " +
+                                  (dir / "out").string() + " --init 1,2",
+                              dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--init 1,2: expected X,Y,THETA"), std::string::npos) << r.err;
+  const CliResult b = run_cli(
+      VERGENCE_EXE,
+      "grid merge-logs " + log.string() + " " + bad.string() + " --out " + (dir / "out").string(),
+      dir);
+  EXPECT_EQ(b.exit_code, 2) << b.err;
+  EXPECT_NE(b.err.find("odom.log: no laser messages"), std::string::npos) << b.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "merged.yaml"));
+}
+
 }  // namespace
 }  // namespace vergence::app
