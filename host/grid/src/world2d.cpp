@@ -1,7 +1,10 @@
 #include "vergence/grid/world2d.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
+#include <utility>
 
 namespace vergence::grid {
 
@@ -123,7 +126,153 @@ std::vector<Pose2> to_frame(const Pose2& frame, const std::vector<Pose2>& world_
   return out;
 }
 
+// The arc length of p's projection on s, and its distance to s.
+std::pair<double, double> project_on(const Segment& s, const Eigen::Vector2d& p) {
+  const Eigen::Vector2d e = s.b - s.a;
+  const double len2 = e.squaredNorm();
+  const double u = len2 > 0.0 ? std::clamp((p - s.a).dot(e) / len2, 0.0, 1.0) : 0.0;
+  return {u * std::sqrt(len2), (s.a + u * e - p).norm()};
+}
+
+// Makes `fraction` of the wall cells (p > 0.6) of `g` unknown, in contiguous runs along the
+// walls: the cells are ordered by their nearest segment of `walls` (map frame) and the arc length
+// on it, and runs of 6-24 cells (1.5-6 m at 0.25 m) of that order are dropped, with the cells
+// around them that are not kept walls. Returns {dropped, wall cells before}.
+std::pair<int, int> drop_wall_runs(OccupancyGrid& g, const std::vector<Segment>& walls,
+                                   double fraction, std::mt19937_64& rng) {
+  struct WallCell {
+    std::size_t segment;
+    double arc_m;
+    int ix;
+    int iy;
+  };
+  std::vector<WallCell> cells;
+  for (int iy = 0; iy < g.height(); ++iy) {
+    for (int ix = 0; ix < g.width(); ++ix) {
+      if (g.probability(ix, iy) <= 0.6) continue;
+      const Eigen::Vector2d p = g.cell_center(ix, iy);
+      WallCell best{0, 0.0, ix, iy};
+      double best_d = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < walls.size(); ++k) {
+        const auto [arc, d] = project_on(walls[k], p);
+        if (d < best_d) {
+          best_d = d;
+          best = {k, arc, ix, iy};
+        }
+      }
+      cells.push_back(best);
+    }
+  }
+  std::sort(cells.begin(), cells.end(), [](const WallCell& a, const WallCell& b) {
+    return a.segment != b.segment ? a.segment < b.segment : a.arc_m < b.arc_m;
+  });
+  const int n = static_cast<int>(cells.size());
+  const int target = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * n));
+  std::vector<char> drop(cells.size(), 0);
+  int dropped = 0;
+  if (n > 0) {
+    std::uniform_int_distribution<int> start(0, n - 1);
+    std::uniform_int_distribution<int> run(6, 24);
+    for (int attempt = 0; dropped < target && attempt < 100000; ++attempt) {
+      const int s = start(rng);
+      const int len = run(rng);
+      for (int i = s; i < std::min(n, s + len) && dropped < target; ++i) {
+        if (drop[static_cast<std::size_t>(i)] != 0) continue;
+        // A run stays on one wall.
+        if (cells[static_cast<std::size_t>(i)].segment !=
+            cells[static_cast<std::size_t>(s)].segment)
+          break;
+        drop[static_cast<std::size_t>(i)] = 1;
+        ++dropped;
+      }
+    }
+  }
+  std::vector<char> kept_wall(g.log_odds_data().size(), 0);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (drop[i] == 0) kept_wall[g.index(cells[i].ix, cells[i].iy)] = 1;
+  }
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (drop[i] == 0) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = cells[i].ix + dx;
+        const int y = cells[i].iy + dy;
+        if (g.in_bounds(x, y) && kept_wall[g.index(x, y)] == 0) g.set_log_odds(x, y, 0.0F);
+      }
+    }
+  }
+  return {dropped, n};
+}
+
+// `count` boxes of 0.5-2 m sides beside the path of `poses` (world frame), 1.2-4.8 m to its
+// side (in the road), clear of every pose, where `a` (drawn in the frame a_start) is known free
+// at their centre and corners.
+std::vector<Segment> place_blobs(int count, const std::vector<Pose2>& poses, const OccupancyGrid& a,
+                                 const Pose2& a_start, std::mt19937_64& rng) {
+  std::vector<Segment> segs;
+  std::vector<Eigen::Vector2d> centres;
+  if (count <= 0 || poses.empty()) return segs;
+  std::uniform_int_distribution<std::size_t> pick(0, poses.size() - 1);
+  std::uniform_real_distribution<double> half(0.25, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::uniform_real_distribution<double> yaw(-0.3, 0.3);
+  const Pose2 a_inv = a_start.inverse();
+  int placed = 0;
+  for (int attempt = 0; placed < count && attempt < 500 * count; ++attempt) {
+    const Pose2& at = poses[pick(rng)];
+    const double h_along = half(rng);
+    const double h_across = half(rng);
+    const double side = 1.2 + h_across + u01(rng) * (3.6 - 2.0 * h_across);
+    const double sign = u01(rng) < 0.5 ? -1.0 : 1.0;
+    const Pose2 box = at.compose({(u01(rng) - 0.5) * 2.0, sign * side, yaw(rng)});
+    const double r = std::hypot(h_along, h_across);
+    bool ok = true;
+    for (const auto& p : poses)
+      ok = ok && (p.translation() - box.translation()).norm() > r + 0.6;
+    for (const auto& c : centres)
+      ok = ok && (c - box.translation()).norm() > r + 2.5;
+    const Eigen::Vector2d probes[5] = {{0.0, 0.0},
+                                       {h_along, h_across},
+                                       {-h_along, h_across},
+                                       {h_along, -h_across},
+                                       {-h_along, -h_across}};
+    for (const auto& q : probes) {
+      const auto cell = a.cell_of(a_inv.apply(box.apply(q)));
+      ok = ok && cell && a.is_known(cell->x(), cell->y()) &&
+           a.probability(cell->x(), cell->y()) < 0.4;
+    }
+    if (!ok) continue;
+    for (const auto& s : box_segments(box.translation(), {h_along, h_across}, box.theta))
+      segs.push_back(s);
+    centres.push_back(box.translation());
+    ++placed;
+  }
+  return segs;
+}
+
 }  // namespace
+
+MergeCaseOptions inconsistency_level(int level) {
+  MergeCaseOptions o;
+  switch (std::clamp(level, 0, kInconsistencyLevels - 1)) {
+    case 1:
+      o.missing_wall_fraction = 0.10;
+      o.blobs = 4;
+      break;
+    case 2:
+      o.missing_wall_fraction = 0.20;
+      o.blobs = 8;
+      break;
+    case 3:
+      o.missing_wall_fraction = 1.0 / 3.0;
+      o.blobs = 12;
+      o.partial_overlap = true;
+      break;
+    default:
+      break;
+  }
+  return o;
+}
 
 MergeCase make_merge_case(std::uint64_t seed, const MergeCaseOptions& o) {
   MergeCase c;
@@ -184,8 +333,27 @@ MergeCase make_merge_case(std::uint64_t seed, const MergeCaseOptions& o) {
   }
   c.a = render_map(wa, to_frame(c.a_start, a_world), o.laser, o.width_cells, o.height_cells,
                    o.resolution_m, origin_for(c.a_start), seed + 1);
+  // Inconsistency: its own generator, so that the clean maps of a seed stay what they were.
+  std::mt19937_64 inconsistency(seed * 104729 + 71);
+  if (o.missing_wall_fraction > 0.0 && !o.missing_walls_in_b) {
+    std::tie(c.walls_dropped_cells, c.walls_cells_before) =
+        drop_wall_runs(c.a, wa.segments(), o.missing_wall_fraction, inconsistency);
+  }
+  c.blobs_world = place_blobs(o.blobs, b_world, c.a, c.a_start, inconsistency);
+  if (!c.blobs_world.empty()) {
+    std::vector<Segment> blobs_b;
+    for (const auto& s : c.blobs_world)
+      blobs_b.push_back({b_inv.apply(s.a), b_inv.apply(s.b)});
+    movers_b.resize(b_world.size());
+    for (auto& segs : movers_b)
+      segs.insert(segs.end(), blobs_b.begin(), blobs_b.end());
+  }
   c.b = render_map(wb, to_frame(c.b_start, b_world), o.laser, o.width_cells, o.height_cells,
                    o.resolution_m, origin_for(c.b_start), seed + 2, movers_b);
+  if (o.missing_wall_fraction > 0.0 && o.missing_walls_in_b) {
+    std::tie(c.walls_dropped_cells, c.walls_cells_before) =
+        drop_wall_runs(c.b, wb.segments(), o.missing_wall_fraction, inconsistency);
+  }
   return c;
 }
 

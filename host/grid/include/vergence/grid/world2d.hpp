@@ -70,7 +70,22 @@ struct MergeCaseOptions {
   int movers = 0;                // pedestrians on the roads seen by B only
   double pose_step_m = 2.0;
   LaserSpec laser{};
+  // Inconsistency between the two maps (issue 19), as two vehicles' maps disagree:
+  // - this share of one map's wall cells (p > 0.6) is made unknown, in contiguous runs along the
+  //   walls (1.5-6 m each) as an occlusion or another viewpoint leaves them, with the cells
+  //   beside them; the map is A unless `missing_walls_in_b`;
+  double missing_wall_fraction = 0.0;
+  bool missing_walls_in_b = false;
+  // - this many object-sized boxes (0.5-2 m sides: parked cars, people) stand still beside B's
+  //   path, where A's map is free: B sees them at every pose, A saw free space there.
+  int blobs = 0;
 };
+
+// Named levels of inconsistency for the tests and the benchmark (docs/grid.md):
+//   0 clean; 1 mild: 10 % of A's walls missing + 4 blobs in B; 2: 20 % + 8 blobs;
+//   3 strongest: a third of A's walls missing + 12 blobs, and partial overlap.
+inline constexpr int kInconsistencyLevels = 4;
+MergeCaseOptions inconsistency_level(int level);
 
 struct MergeCase {
   World2D world;
@@ -78,7 +93,10 @@ struct MergeCase {
   OccupancyGrid b;
   Pose2 a_start;  // the map frames, in the world
   Pose2 b_start;
-  Pose2 truth_b_in_a;  // p_A = R(θ) p_B + t
+  Pose2 truth_b_in_a;                // p_A = R(θ) p_B + t
+  std::vector<Segment> blobs_world;  // the blobs' outlines (world frame)
+  int walls_dropped_cells = 0;       // wall cells (p > 0.6) made unknown
+  int walls_cells_before = 0;        // wall cells of that map before
 };
 
 MergeCase make_merge_case(std::uint64_t seed, const MergeCaseOptions& options = {});
