@@ -5,6 +5,17 @@
 // (moving objects, sensor differences, areas only one vehicle saw) are ignored rather than
 // penalised.
 //
+// Two kinds (MergeObjectiveOptions::kind, docs/grid.md "A merge that survives inconsistent
+// maps"):
+//  - paper: the above; unknown space counts `unknown_value` (half evidence);
+//  - robust: unknown space (and beyond the map) is no evidence (0); a point on an occupied cell
+//    scores its occupied evidence 2p - 1, a point on free space is penalised by
+//    free_penalty · (1 - 2p) (free only where its 3 × 3 neighbourhood is free, so a point beside
+//    a thin wall is not punished); the sum is divided by the number of all points, so a pose
+//    moving B off A (all on unknown) scores 0 and is never rewarded over a partial alignment.
+//    With `symmetric`, A's local maxima are scored on B as well (the inverse pose) and the two
+//    means averaged, so walls missing in one map cost the same whichever map it is.
+//
 // Levels: level 0 is A's occupancy itself. Coarser levels (used by the genetic algorithm to find
 // the basin from ±30 m / ±30°, see docs/grid.md) take at each cell the largest occupancy within
 // a radius and smooth it, i.e. the best occupancy reachable within that tolerance.
@@ -18,7 +29,12 @@
 
 namespace vergence::grid {
 
+enum class MergeObjectiveKind { paper, robust };
+
 struct MergeObjectiveOptions {
+  // Default paper: every MergeObjective built with the default options (the coop vehicle, the
+  // CLI) keeps the paper's numbers; merge_maps defaults to robust().
+  MergeObjectiveKind kind = MergeObjectiveKind::paper;
   double occupied_threshold = 0.6;  // B cells above this (and local maxima) are the points
   double unknown_value = 0.5;       // A's occupancy taken for its unknown cells and outside it
   // The same at the coarse levels only: lower, so that the flat unknown plateau (B moved off A)
@@ -26,6 +42,15 @@ struct MergeObjectiveOptions {
   double coarse_unknown_value = 0.2;
   std::vector<int> level_radii_cells = {8, 4, 2};  // coarser levels, coarsest first
   int coarse_max_points = 600;  // points used at coarse levels (evenly sub-sampled)
+  // Robust kind only (unknown_value and coarse_unknown_value are not used by it).
+  double free_penalty = 0.5;  // weight of a point on free space against one on occupied
+  bool symmetric = true;      // also A's points on B
+
+  static MergeObjectiveOptions robust() {
+    MergeObjectiveOptions o;
+    o.kind = MergeObjectiveKind::robust;
+    return o;
+  }
 };
 
 // The centres (map frame) of the cells above `threshold` that are >= their 8 neighbours.
@@ -37,26 +62,43 @@ class MergeObjective {
                  MergeObjectiveOptions options = {});
 
   // Number of levels; level 0 is the paper's objective, level levels()-1 the coarsest.
-  int levels() const { return static_cast<int>(fields_.size()); }
-  // Mean occupancy of A at B's points moved by `b_in_a`, at `level`.
+  int levels() const { return static_cast<int>(paper_.fields.size()); }
+  MergeObjectiveKind kind() const { return options_.kind; }
+  // The objective of options.kind at `level`: paper, mean occupancy of A at B's points moved by
+  // `b_in_a`; robust, the score described above (in [-free_penalty, 1]).
   double evaluate(const Pose2& b_in_a, int level = 0) const;
-  // The paper's sum at level 0.
+  // The paper's sum at level 0 (whatever the kind), and its mean.
   double sum(const Pose2& b_in_a) const;
+  double paper_score(const Pose2& b_in_a) const;
   std::size_t point_count() const { return points_.size(); }
-  // The score of B lying wholly on A's unknown space or beyond A (level 0).
-  double plateau() const { return options_.unknown_value; }
+  // The score of B lying wholly on A's unknown space or beyond A (level 0): unknown_value for the
+  // paper's kind, 0 for the robust one.
+  double plateau() const {
+    return options_.kind == MergeObjectiveKind::paper ? options_.unknown_value : 0.0;
+  }
   const std::vector<Eigen::Vector2d>& points_b() const { return points_; }
 
  private:
-  double sum_points(const Pose2& b_in_a, int level, const std::vector<Eigen::Vector2d>& pts) const;
+  // The field of one map seen from the other: its origin inverse and cell size.
+  struct Target {
+    Pose2 origin_inv;
+    double inv_res = 1.0;
+    std::vector<cv::Mat> fields;  // CV_32F per level (0 = finest)
+    std::vector<double> outside;  // value beyond the map per level
+  };
+  static double sum_points(const Target& target, const Pose2& pts_in_map, int level,
+                           const std::vector<Eigen::Vector2d>& pts);
+  void build_paper(const OccupancyGrid& a);
+  static Target build_robust(const OccupancyGrid& m, const MergeObjectiveOptions& o);
 
   MergeObjectiveOptions options_;
-  Pose2 a_origin_inv_;
-  double a_inv_res_ = 1.0;
-  std::vector<cv::Mat> fields_;  // CV_32F occupancy of A per level (0 = finest)
-  std::vector<double> outside_;  // value beyond A per level
+  Target paper_;     // A's occupancy (the paper's), always built: sum() and paper_score()
+  Target robust_;    // A's evidence (robust kind)
+  Target robust_b_;  // B's evidence (robust, symmetric)
   std::vector<Eigen::Vector2d> points_;
   std::vector<Eigen::Vector2d> coarse_points_;
+  std::vector<Eigen::Vector2d> points_a_;  // A's local maxima (robust, symmetric)
+  std::vector<Eigen::Vector2d> coarse_points_a_;
 };
 
 }  // namespace vergence::grid
