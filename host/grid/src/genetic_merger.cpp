@@ -145,7 +145,9 @@ GeneticResult GeneticMerger::run(const MergeObjective& objective, int generation
       const double b = population_.front().fitness;
       stall = b > last_best + options_.stall_tolerance ? 0 : stall + 1;
       last_best = std::max(last_best, b);
-      if (stall >= options_.stall_generations) {
+      // A run ends when it stalls or its budget is spent; either way, if it ends on the plateau
+      // it is stuck (the robust objective's best can be below its plateau, 0, when lost).
+      if (stall >= options_.stall_generations || g + 1 == budget) {
         if (b > objective.plateau() + options_.plateau_margin ||
             result.restarts >= options_.restarts) {
           break;
@@ -163,6 +165,7 @@ GeneticResult GeneticMerger::run(const MergeObjective& objective, int generation
   }
   result.b_in_a = population_.front().pose;
   result.score = objective.evaluate(result.b_in_a, 0);
+  result.paper_score = objective.paper_score(result.b_in_a);
   return result;
 }
 

@@ -107,3 +107,49 @@ TEST(GeneticMerger, InitialPopulationSpansThePriorSpread) {
 
 }  // namespace
 }  // namespace vergence::grid
+
+namespace vergence::grid {
+namespace {
+
+bool within(const Pose2& est, const Pose2& truth, double xy_m, double theta_rad) {
+  return std::hypot(est.x - truth.x, est.y - truth.y) <= xy_m &&
+         std::abs(wrap_angle(est.theta - truth.theta)) <= theta_rad;
+}
+
+// Issue 19: on strongly inconsistent pairs (level 3: a third of A's walls missing, 12 blobs in
+// B, partial overlap) from a ±10 m / ±30° prior, merge_maps (the robust objective) ends within
+// 0.3 m and 1° of the truth on every pair; the paper's objective pushes B off A on some of them
+// (the failure of the issue: far off, with a score near its unknown value 0.5).
+TEST(GeneticMerger, RobustObjectiveMergesStronglyInconsistentPairs) {
+  std::mt19937_64 rng(19);
+  int robust_ok = 0;
+  int paper_ok = 0;
+  int paper_far_off = 0;
+  const int cases = 16;
+  for (int k = 0; k < cases; ++k) {
+    const MergeCase c =
+        make_merge_case(600 + static_cast<std::uint64_t>(k), inconsistency_level(3));
+    const Pose2 prior = perturbed(c.truth_b_in_a, rng, 10.0, 30.0 * kDeg);
+    GeneticMergerOptions ga;
+    ga.seed = 3 + static_cast<std::uint64_t>(k);
+    const GeneticResult r = merge_maps(c.a, c.b, prior, ga);
+    const GeneticResult p = merge_maps(c.a, c.b, prior, ga, MergeObjectiveOptions{});
+    std::printf("case %d: robust %.3f m score %.3f | paper %.3f m score %.3f\n", k,
+                std::hypot(r.b_in_a.x - c.truth_b_in_a.x, r.b_in_a.y - c.truth_b_in_a.y), r.score,
+                std::hypot(p.b_in_a.x - c.truth_b_in_a.x, p.b_in_a.y - c.truth_b_in_a.y), p.score);
+    robust_ok += within(r.b_in_a, c.truth_b_in_a, 0.3, 1.0 * kDeg) ? 1 : 0;
+    const bool p_ok = within(p.b_in_a, c.truth_b_in_a, 0.3, 1.0 * kDeg);
+    paper_ok += p_ok ? 1 : 0;
+    // A failure is far off on the plateau, not a near miss.
+    paper_far_off +=
+        (!p_ok && !within(p.b_in_a, c.truth_b_in_a, 5.0, 1.0) && std::abs(p.score - 0.5) < 0.05)
+            ? 1
+            : 0;
+  }
+  EXPECT_EQ(robust_ok, cases);
+  EXPECT_LT(paper_ok, cases);
+  EXPECT_EQ(paper_far_off, cases - paper_ok);
+}
+
+}  // namespace
+}  // namespace vergence::grid

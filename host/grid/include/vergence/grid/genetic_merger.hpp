@@ -40,9 +40,10 @@ struct GeneticMergerOptions {
   int anneal_generations = 80;  // ... over this many generations, then held
   int stall_generations = 20;   // stop after this many without improvement (finest)
   double stall_tolerance = 1e-5;
-  // Re-initialisation when stuck: a run (until stall) that ends within plateau_margin of the
-  // objective's plateau (B on A's unknown space) starts again from a fresh population, keeping
-  // its best individual, up to this many times.
+  // Re-initialisation when stuck: a run (until stall) that ends, on a stall or at
+  // max_generations, within plateau_margin of the objective's plateau (B on A's unknown space) or
+  // below it starts again from a fresh population, keeping its best individual, up to this many
+  // times.
   int restarts = 3;
   double plateau_margin = 0.05;
   std::uint64_t seed = 1;
@@ -54,11 +55,12 @@ struct Individual {
 };
 
 struct GeneticResult {
-  Pose2 b_in_a;          // best pose of B's frame in A's frame
-  double score = 0.0;    // objective (mean occupancy, level 0) of the best
-  int generations = 0;   // run in this call
-  int restarts = 0;      // re-initialisations because the run was stuck on the plateau
-  long evaluations = 0;  // objective evaluations in this call
+  Pose2 b_in_a;              // best pose of B's frame in A's frame
+  double score = 0.0;        // objective (of the objective's kind, level 0) of the best
+  double paper_score = 0.0;  // the paper's mean occupancy of A at B's points, at the best
+  int generations = 0;       // run in this call
+  int restarts = 0;          // re-initialisations because the run was stuck on the plateau
+  long evaluations = 0;      // objective evaluations in this call
 };
 
 class GeneticMerger {
@@ -95,9 +97,10 @@ class GeneticMerger {
   int level_ = -1;                      // level the fitness values were computed at
 };
 
-// One-shot offline merge: objective + GA from `prior`; time measured by the caller.
+// One-shot offline merge: objective + GA from `prior`; time measured by the caller. The robust
+// objective by default (issue 19); pass MergeObjectiveOptions{} for the paper's.
 GeneticResult merge_maps(const OccupancyGrid& a, const OccupancyGrid& b, const Pose2& prior,
                          const GeneticMergerOptions& ga = {},
-                         const MergeObjectiveOptions& objective = {});
+                         const MergeObjectiveOptions& objective = MergeObjectiveOptions::robust());
 
 }  // namespace vergence::grid
