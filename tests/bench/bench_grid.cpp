@@ -1,5 +1,5 @@
 // Benchmark of the grid merging (Li & Nashashibi §III) on synthetic 400 × 400-cell maps.
-//  - BM_Objective: objective evaluations per second (finest and coarsest level).
+//  - BM_Objective: objective evaluations per second (finest and coarsest level; paper, robust).
 //  - BM_GeneticMerge / BM_FeatureMerge: one merge of a fixed pair.
 //  - After the Google Benchmark runs, `--trials=N` (default 100) random trials with initial
 //    errors up to ±30 m / ±30°: a quarter consistent, a quarter with moving objects, a quarter
@@ -43,7 +43,9 @@ const MergeCase& fixed_case() {
 
 void BM_Objective(benchmark::State& state) {
   const MergeCase& c = fixed_case();
-  const MergeObjective f(c.a, c.b);
+  // range(1): 0 the paper's objective, 1 the robust one (both maps' points).
+  const MergeObjective f(
+      c.a, c.b, state.range(1) == 0 ? MergeObjectiveOptions{} : MergeObjectiveOptions::robust());
   const int level = state.range(0) == 0 ? 0 : f.levels() - 1;
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -56,7 +58,7 @@ void BM_Objective(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   state.counters["points"] = static_cast<double>(f.point_count());
 }
-BENCHMARK(BM_Objective)->Arg(0)->Arg(1);
+BENCHMARK(BM_Objective)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1});
 
 void BM_GeneticMerge(benchmark::State& state) {
   const MergeCase& c = fixed_case();
