@@ -383,6 +383,8 @@ void run_merge_logs(MergeLogsArgs args) {
                   {"y", r.b_in_a.y},
                   {"theta", r.b_in_a.theta},
                   {"score", r.score},
+                  {"objective", "robust"},
+                  {"paper_score", r.paper_score},
                   {"prior", {{"x", prior.x}, {"y", prior.y}, {"theta", prior.theta}}},
                   {"prior_from", prior_from},
                   {"generations", r.generations},

@@ -33,6 +33,7 @@ struct MergeArgs {
   std::string overlay;
   bool json = false;
   std::uint64_t seed = 1;
+  std::string objective = "robust";  // or "paper" (Li & Nashashibi's score)
 };
 
 grid::Pose2 parse_init(const std::string& text) {
@@ -92,7 +93,10 @@ void run_merge(const MergeArgs& args) {
   ga.seed = args.seed;
   check_merge_fits(args, a, b, prior, ga.init_spread_xy_m);
   const auto t0 = std::chrono::steady_clock::now();
-  const grid::MergeObjective objective(a, b);
+  const grid::MergeObjective objective(a, b,
+                                       args.objective == "paper"
+                                           ? grid::MergeObjectiveOptions{}
+                                           : grid::MergeObjectiveOptions::robust());
   if (objective.point_count() == 0) {
     throw CommandError{args.map_b + ": no occupied cells above 0.6 to align"};
   }
@@ -106,6 +110,8 @@ void run_merge(const MergeArgs& args) {
                               {"y", r.b_in_a.y},
                               {"theta", r.b_in_a.theta},
                               {"score", r.score},
+                              {"objective", args.objective},
+                              {"paper_score", r.paper_score},
                               {"time_s", time_s},
                               {"generations", r.generations},
                               {"evaluations", r.evaluations}};
@@ -114,9 +120,10 @@ void run_merge(const MergeArgs& args) {
     std::printf("pose of B in A: x = %.3f m, y = %.3f m, theta = %.4f rad (%.2f deg)\n", r.b_in_a.x,
                 r.b_in_a.y, r.b_in_a.theta, r.b_in_a.theta * 180.0 / 3.141592653589793);
     std::printf(
-        "score %.4f (mean occupancy of A at B's %zu occupied cells), %d generations, "
-        "%.3f s\n",
-        r.score, objective.point_count(), r.generations, time_s);
+        "score %.4f (%s objective), the paper's %.4f (mean occupancy of A at B's %zu occupied "
+        "cells), %d generations, %.3f s\n",
+        r.score, args.objective.c_str(), r.paper_score, objective.point_count(), r.generations,
+        time_s);
   }
   if (!args.out.empty()) {
     try {
@@ -162,7 +169,15 @@ const vergence::app::CommandRegistration reg{
       c->add_option("--seed", args->seed, "random seed of the genetic algorithm")
           ->capture_default_str()
           ->check(vergence::app::unsigned_integer());
-      c->add_flag("--json", args->json, "print one JSON object {x, y, theta, score, time_s, ...}");
+      c->add_option("--objective", args->objective,
+                    "robust: unknown space is no evidence and B's walls on A's free space cost, "
+                    "for maps that disagree (docs/grid.md); paper: Li & Nashashibi's mean "
+                    "occupancy")
+          ->capture_default_str()
+          ->check(CLI::IsMember({"robust", "paper"}));
+      c->add_flag(
+          "--json", args->json,
+          "print one JSON object {x, y, theta, score, objective, paper_score, time_s, ...}");
       c->callback([args] { run_merge(*args); });
     }};
 

@@ -67,8 +67,20 @@ TEST_F(MergeCli, RecoversAKnownTransformAndPrintsItAsJson) {
   EXPECT_NEAR(j["x"].get<double>(), c.truth_b_in_a.x, 2 * cell);
   EXPECT_NEAR(j["y"].get<double>(), c.truth_b_in_a.y, 2 * cell);
   EXPECT_NEAR(j["theta"].get<double>(), c.truth_b_in_a.theta, std::numbers::pi / 180.0);
-  EXPECT_GT(j["score"].get<double>(), 0.5);  // above the unknown plateau: a real overlap
+  // The robust objective by default (its plateau, B off A, is 0), and the paper's score at the
+  // result above the paper's plateau (0.5): a real overlap.
+  EXPECT_EQ(j["objective"], "robust");
+  EXPECT_GT(j["score"].get<double>(), 0.0);
+  EXPECT_GT(j["paper_score"].get<double>(), 0.5);
   EXPECT_GE(j["time_s"].get<double>(), 0.0);
+  // The paper's objective on request: its score is the paper's.
+  const CliResult paper = merge((dir_ / "a.yaml").string() + " " + (dir_ / "b.yaml").string() +
+                                " --init=" + init.str() + " --json --objective paper");
+  ASSERT_EQ(paper.exit_code, 0) << paper.err;
+  const nlohmann::json p = nlohmann::json::parse(paper.out);
+  EXPECT_EQ(p["objective"], "paper");
+  EXPECT_EQ(p["score"], p["paper_score"]);
+  EXPECT_NEAR(p["x"].get<double>(), c.truth_b_in_a.x, 2 * cell);
   // The merged map is a map_server map again, with the overlay beside it.
   const grid::OccupancyGrid merged = grid::load_map(dir_ / "merged.yaml");
   EXPECT_GE(merged.width(), c.a.width());
