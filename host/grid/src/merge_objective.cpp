@@ -89,8 +89,8 @@ MergeObjective::Target MergeObjective::build_robust(const OccupancyGrid& m,
   t.origin_inv = m.origin().inverse();
   t.inv_res = 1.0 / m.resolution_m();
   // Occupied evidence 2p - 1 on occupied cells, free evidence 1 - 2p on free cells; unknown 0.
-  cv::Mat occupied(m.height(), m.width(), CV_32F, cv::Scalar(0.0F));
-  cv::Mat free(m.height(), m.width(), CV_32F, cv::Scalar(0.0F));
+  cv::Mat occupied(m.height(), m.width(), CV_32F, cv::Scalar(0.0));
+  cv::Mat free(m.height(), m.width(), CV_32F, cv::Scalar(0.0));
   for (int iy = 0; iy < m.height(); ++iy) {
     float* occ = occupied.ptr<float>(iy);
     float* fr = free.ptr<float>(iy);
@@ -104,7 +104,7 @@ MergeObjective::Target MergeObjective::build_robust(const OccupancyGrid& m,
       }
     }
   }
-  const auto w = static_cast<float>(o.free_penalty);
+  const double w = o.free_penalty;
   // Level 0: free only where the 3 × 3 neighbourhood is free (erosion), so that a point beside a
   // thin wall is not punished for the wall's cell-by-cell partial agreement.
   cv::Mat free0;
