@@ -3,6 +3,8 @@
 // of typed messages it publishes.
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+
 #include <algorithm>
 
 #include <cmath>
@@ -11,6 +13,7 @@
 #include <mutex>
 #include <opencv2/core.hpp>
 
+#include "vergence/app/console.hpp"
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/nav/plan.hpp"
 #include "vergence/report/collector.hpp"
@@ -246,10 +249,65 @@ TEST(PipelineStream, AnEmergencyStopIsAnErrorOnRosout) {
   run_pipeline(robot, straight_ahead(), bus);
   bus.close();
   const auto logs = all->on(topics::topic::kLog);
-  ASSERT_EQ(logs.size(), 1U);
-  const auto* l = logs.front()->get<topics::Log>();
-  EXPECT_EQ(l->level, topics::Log::kError);
-  EXPECT_NE(l->msg.find("e-stop"), std::string::npos) << l->msg;
+  // The error, and the line the run printed about it (every stderr line of the run is on
+  // /rosout too, at INFO).
+  int errors = 0;
+  for (const auto& m : logs) {
+    const auto* l = m->get<topics::Log>();
+    if (l->level != topics::Log::kError) continue;
+    ++errors;
+    EXPECT_NE(l->msg.find("e-stop"), std::string::npos) << l->msg;
+  }
+  EXPECT_EQ(errors, 1);
+}
+
+// A robot that refuses one saccade (outside its soft limits): the run says so on stderr, goes
+// on, and the recording keeps the line on /rosout, stamped on the robot's clock.
+class RefusingRobot final : public RobotPort {
+ public:
+  RefusingRobot() : inner_(40) {}
+  double now_s() const override { return inner_.now_s(); }
+  void wait_until(double t_s) override { inner_.wait_until(t_s); }
+  HeadLimits head_limits() override { return inner_.head_limits(); }
+  double saccade(const common::HeadAngles& q) override {
+    if (++calls_ == 2) throw std::runtime_error{"pan beyond its soft limit"};
+    return inner_.saccade(q);
+  }
+  common::HeadAngles head_angles() const override { return inner_.head_angles(); }
+  double wheelbase_m() override { return inner_.wheelbase_m(); }
+  void drive(double s, double v) override { inner_.drive(s, v); }
+  void stop() override { inner_.stop(); }
+  common::GroundPose odometry() const override { return inner_.odometry(); }
+  vision::StereoFrame capture() override { return inner_.capture(); }
+  std::string describe() const override { return "robot that refuses a saccade"; }
+
+ private:
+  int calls_ = 0;
+  FiniteCameraRobot inner_;
+};
+
+TEST(PipelineStream, TheRunsLogLinesAreOnRosout) {
+  RefusingRobot robot;
+  topics::Bus bus;
+  auto all = std::make_shared<Everything>();
+  bus.attach_inline(all);
+  run_pipeline(robot, straight_ahead(), bus);
+  bus.close();
+  bool refused = false;
+  for (const auto& m : all->on(topics::topic::kLog)) {
+    const auto* l = m->get<topics::Log>();
+    if (l->msg.find("saccade refused at t = ") == std::string::npos) continue;
+    refused = true;
+    EXPECT_EQ(l->level, topics::Log::kInfo);
+    EXPECT_EQ(l->name, "vergence.run");
+    EXPECT_NE(l->msg.find("pan beyond its soft limit"), std::string::npos) << l->msg;
+    EXPECT_GT(l->stamp.seconds(), 0.0) << "the robot's clock";
+  }
+  EXPECT_TRUE(refused) << "the refused saccade's line is on /rosout";
+  // After the run the console's lines go nowhere but stderr.
+  Console::err().message("after the run");
+  for (const auto& m : all->on(topics::topic::kLog))
+    EXPECT_EQ(m->get<topics::Log>()->msg.find("after the run"), std::string::npos);
 }
 
 // A queued sink that stalls on its first message until the run is over.

@@ -103,7 +103,14 @@ TEST_F(HeadRecord, MonitorRecordsTheLinkAndDecodeReadsItBack) {
   EXPECT_NE(text.text.find(") rx 10->1 Hello "), std::string::npos) << text.text.substr(0, 2000);
   EXPECT_NE(text.text.find(") tx 1->10 Heartbeat "), std::string::npos);
   EXPECT_NE(text.text.find(") rx 10->1 AxisStates "), std::string::npos);
-  EXPECT_NE(text.text.find(" 0 framing errors"), std::string::npos) << text.text;
+  // The emulator streams telemetry before the monitor opens the pty, and a write that found the
+  // pty full leaves a frame cut in two: its tail can be the first thing the monitor reads (seen
+  // once in CI: "703 recorded frames, 1 framing errors", 922 write failures on the node's side).
+  // That one frame at the join is the only framing error a clean link may show.
+  const auto errors_at = text.text.find(" framing errors");
+  ASSERT_NE(errors_at, std::string::npos) << text.text;
+  const auto count_at = text.text.rfind(' ', errors_at - 1);
+  EXPECT_LE(std::stoi(text.text.substr(count_at + 1, errors_at - count_at - 1)), 1) << text.text;
 
   const Output js = run(decode(file, "--json"));
   ASSERT_EQ(js.status, 0) << js.text;

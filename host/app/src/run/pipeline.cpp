@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <thread>
 
 #include "vergence/active/active_mapper.hpp"
 #include "vergence/app/console.hpp"
@@ -95,7 +96,22 @@ class Pipeline {
         [](const std::string& note) { Console::err().message("run: %s", note.c_str()); });
     mapper_.on_standing_step = [this](const active::StepOutcome& o) { publish_step(o); };
     wall_start_ = std::chrono::steady_clock::now();
+    // The run's log lines (what it says on stderr while it runs) on /rosout; only this thread's.
+    // The stamp is the step's time: asking the robot would be a call of the recorded port, which a
+    // replay (whose lines differ) would not make.
+    Console::err().set_tap([this, self = std::this_thread::get_id()](const std::string& line) {
+      if (std::this_thread::get_id() != self || !bus_.wanted(topic::kLog)) return;
+      topics::Log m;
+      m.stamp = topics::Time::from_seconds(step_time_s_);
+      m.level = topics::Log::kInfo;
+      m.name = "vergence.run";
+      m.msg = line;
+      bus_.publish(topic::kLog, std::move(m));
+    });
   }
+  ~Pipeline() { Console::err().set_tap({}); }
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
 
   void run() {
     mapper_.add_landmarks();
@@ -108,6 +124,7 @@ class Pipeline {
     std::sort(snaps.begin(), snaps.end());
     double next_progress = 0.0;
     double t = robot_.now_s();
+    step_time_s_ = t;
     try {
       while (t < sc_.max_sim_time_s && !stop_requested()) {
         t += period_s_;
@@ -115,6 +132,7 @@ class Pipeline {
         mapper_.predict();
         active::StepOutcome step;
         step.t_s = robot_.now_s();
+        step_time_s_ = step.t_s;
         mapper_.measure_if_arrived(step);
         mapper_.delete_failing_features();
         mapper_.enter_landmarks_in_reach();
@@ -421,6 +439,7 @@ class Pipeline {
   double speed_mps_ = 0.0, steer_rad_ = 0.0;  // the base's last command
   topics::RunSummary summary_;
   std::chrono::steady_clock::time_point wall_start_;
+  double step_time_s_ = 0.0;  // the current step's time: the stamp of the run's log lines
 };
 
 }  // namespace

@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdarg>
+#include <functional>
+#include <mutex>
 #include <string>
 
 namespace vergence::app {
@@ -21,6 +23,10 @@ class Console {
   [[gnu::format(printf, 2, 3)]] void message(const char* format, ...);
   // Ends the status line: a terminal keeps it and moves to a new line; nothing is redrawn after.
   void end_status();
+  // Hands every message() line (not the status line) to `tap` too, after it is printed, outside
+  // the console's lock, on the caller's thread: a run's recording keeps its log lines on /rosout.
+  // Empty: none. Once set_tap returns, the previous tap is not called again.
+  void set_tap(std::function<void(const std::string&)> tap);
 
   bool terminal() const { return terminal_; }
 
@@ -28,6 +34,8 @@ class Console {
   explicit Console(int fd);
   bool terminal_;
   std::string status_;  // the status line drawn on the terminal now ("" when none)
+  std::function<void(const std::string&)> tap_;
+  std::recursive_mutex tap_mutex_;  // held while the tap runs and while it is replaced
 };
 
 }  // namespace vergence::app
