@@ -1,7 +1,9 @@
 #include "vergence/grid/moving_objects.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <limits>
+#include <stdexcept>
 
 namespace vergence::grid {
 namespace {
@@ -36,6 +38,11 @@ void absorb(MovingObject& into, const MovingObject& o) {
   into.sources |= o.sources;
 }
 
+// The map has seen cell c free.
+bool is_free(const OccupancyGrid& map, const Eigen::Vector2i& c, const MovingObjectOptions& o) {
+  return map.is_known(c.x(), c.y()) && map.probability(c.x(), c.y()) < o.free_threshold;
+}
+
 // An obstacle of the map within options.static_margin_cells (Chebyshev) of cell c.
 bool near_obstacle(const OccupancyGrid& map, const Eigen::Vector2i& c,
                    const MovingObjectOptions& options) {
@@ -49,24 +56,8 @@ bool near_obstacle(const OccupancyGrid& map, const Eigen::Vector2i& c,
   return false;
 }
 
-}  // namespace
-
-MovingObjectDetection detect_moving_objects(const LaserScan& scan, const Pose2& sensor_pose,
-                                            const OccupancyGrid& map,
-                                            const MovingObjectOptions& options) {
-  MovingObjectDetection d;
-  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
-    if (!scan.is_return(i)) continue;
-    const double a = scan.beam_angle_rad(i);
-    const double r = static_cast<double>(scan.ranges_m[i]);
-    const Eigen::Vector2d p = sensor_pose.apply({r * std::cos(a), r * std::sin(a)});
-    d.points.push_back(p);
-    const auto c = map.cell_of(p);
-    d.moving_point.push_back(c && map.is_known(c->x(), c->y()) &&
-                             map.probability(c->x(), c->y()) < options.free_threshold &&
-                             !near_obstacle(map, *c, options));
-  }
-  // Segments at range jumps; a segment with more than half moving points is a moving object.
+// Segments at range jumps; a segment with more than half moving points is a moving object.
+void segment_objects(MovingObjectDetection& d, const MovingObjectOptions& options) {
   std::size_t begin = 0;
   for (std::size_t i = 1; i <= d.points.size(); ++i) {
     if (i < d.points.size() && (d.points[i] - d.points[i - 1]).norm() <= options.segment_gap_m) {
@@ -83,6 +74,103 @@ MovingObjectDetection detect_moving_objects(const LaserScan& scan, const Pose2& 
     }
     begin = i;
   }
+}
+
+}  // namespace
+
+MovingObjectDetection detect_moving_objects(const LaserScan& scan, const Pose2& sensor_pose,
+                                            const OccupancyGrid& map,
+                                            const MovingObjectOptions& options) {
+  MovingObjectDetection d;
+  for (const Eigen::Vector2d& q : scan.points()) {
+    const Eigen::Vector2d p = sensor_pose.apply(q);
+    d.points.push_back(p);
+    const auto c = map.cell_of(p);
+    d.moving_point.push_back(c && is_free(map, *c, options) && !near_obstacle(map, *c, options));
+  }
+  segment_objects(d, options);
+  return d;
+}
+
+MovingObjectDetector::MovingObjectDetector(const OccupancyGrid& geometry,
+                                           const MovingObjectOptions& options)
+    : geometry_(geometry.width(), geometry.height(), geometry.resolution_m(), geometry.origin()),
+      options_(options),
+      cells_(static_cast<std::size_t>(geometry.width()) *
+             static_cast<std::size_t>(geometry.height())) {
+  if (!(options.static_after_s > 0.0)) {
+    throw std::invalid_argument("MovingObjectDetector: static_after_s must be positive");
+  }
+}
+
+bool MovingObjectDetector::is_static(int ix, int iy, const OccupancyGrid& map) const {
+  const Cell& h = cells_[geometry_.index(ix, iy)];
+  return h.hits >= options_.static_min_hits &&
+         static_cast<double>(h.last_s - h.first_s) >= options_.static_after_s &&
+         !is_free(map, {ix, iy}, options_);
+}
+
+bool MovingObjectDetector::static_near(const Eigen::Vector2i& c, const OccupancyGrid& map) const {
+  const int m = options_.static_margin_cells;
+  for (int dy = -m; dy <= m; ++dy) {
+    for (int dx = -m; dx <= m; ++dx) {
+      if (geometry_.in_bounds(c.x() + dx, c.y() + dy) && is_static(c.x() + dx, c.y() + dy, map)) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+MovingObjectDetection MovingObjectDetector::detect(const LaserScan& scan, const Pose2& sensor_pose,
+                                                   const OccupancyGrid& map, double t_s) {
+  if (map.width() != geometry_.width() || map.height() != geometry_.height() ||
+      map.resolution_m() != geometry_.resolution_m()) {
+    throw std::invalid_argument(
+        "MovingObjectDetector::detect: the map is not of the detector's "
+        "geometry");
+  }
+  if (!t0_) t0_ = t_s;
+  const auto t = static_cast<float>(t_s - *t0_);
+  const auto after = static_cast<float>(options_.static_after_s);
+  MovingObjectDetection d;
+  std::vector<std::ptrdiff_t> cell_of_point;  // -1: outside the map
+  std::vector<bool> free_now_of_point;
+  for (const Eigen::Vector2d& q : scan.points()) {
+    const Eigen::Vector2d p = sensor_pose.apply(q);
+    d.points.push_back(p);
+    const auto c = geometry_.cell_of(p);
+    bool moving = false;
+    bool free_now = false;
+    std::ptrdiff_t index = -1;
+    if (c) {
+      index = static_cast<std::ptrdiff_t>(geometry_.index(c->x(), c->y()));
+      const Cell& h = cells_[static_cast<std::size_t>(index)];
+      free_now = is_free(map, *c, options_);
+      // A new run of returns: the first, or the first since the cell was vacated and seen free.
+      const bool fresh = h.hits == 0 || (free_now && t - h.last_s > after);
+      const bool free_before = fresh ? free_now : h.free_before;
+      const float first = fresh ? t : h.first_s;
+      moving = free_before && t - first < after && !static_near(*c, map);
+    }
+    d.moving_point.push_back(moving);
+    cell_of_point.push_back(index);
+    free_now_of_point.push_back(free_now);
+  }
+  // The history takes this scan's returns only now: a return does not vouch for its neighbours
+  // in its own scan.
+  for (std::size_t k = 0; k < cell_of_point.size(); ++k) {
+    if (cell_of_point[k] < 0) continue;
+    Cell& h = cells_[static_cast<std::size_t>(cell_of_point[k])];
+    if (h.hits == 0 || (free_now_of_point[k] && t - h.last_s > after)) {
+      h.first_s = t;
+      h.free_before = free_now_of_point[k];
+      h.hits = 0;
+    }
+    if (h.hits < std::numeric_limits<std::uint16_t>::max()) ++h.hits;
+    h.last_s = t;
+  }
+  segment_objects(d, options_);
   return d;
 }
 
@@ -107,12 +195,18 @@ bool MovingObjectMap::is_dynamic_at(const Eigen::Vector2d& p_map) const {
   return c && is_dynamic(c->x(), c->y());
 }
 
+namespace {
+constexpr float kDroppedBeam = -1.0F;
+}  // namespace
+
 LaserScan without_moving_points(const LaserScan& scan, const MovingObjectDetection& detection) {
   LaserScan out = scan;
   std::size_t k = 0;
   for (std::size_t i = 0; i < out.ranges_m.size(); ++i) {
     if (!scan.is_return(i)) continue;
-    if (detection.moving_point[k++]) out.ranges_m[i] = std::numeric_limits<float>::infinity();
+    // Below range_min: no return, and (unlike a beam without a return) nothing cleared. A moving
+    // point on a wall taken for a non-return would clear the space behind the wall.
+    if (detection.moving_point[k++]) out.ranges_m[i] = kDroppedBeam;
   }
   return out;
 }
@@ -136,6 +230,18 @@ std::vector<MovingObject> transform_objects(const std::vector<MovingObject>& obj
     out.push_back(t);
   }
   return out;
+}
+
+std::vector<MovingObject> objects_off(std::vector<MovingObject> objects, const Pose2& body,
+                                      const Eigen::Vector2d& size_m, double margin_m) {
+  if (size_m.x() <= 0.0 || size_m.y() <= 0.0) return objects;
+  const Pose2 to_body = body.inverse();
+  const Eigen::Vector2d half = 0.5 * size_m + Eigen::Vector2d::Constant(margin_m);
+  std::erase_if(objects, [&](const MovingObject& o) {
+    const Eigen::Vector2d p = to_body.apply(o.centroid);
+    return std::abs(p.x()) <= half.x() && std::abs(p.y()) <= half.y();
+  });
+  return objects;
 }
 
 std::vector<MovingObject> fuse_moving_objects(const std::vector<MovingObject>& ego,

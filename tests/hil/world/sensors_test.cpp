@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace vergence::world {
 namespace {
@@ -61,6 +62,33 @@ TEST(Laser, NoReturnIsMaxRangeAndNoiseHasItsSd) {
   }
   EXPECT_NEAR(sum / n, 0.0, 0.006);
   EXPECT_NEAR(std::sqrt(sum2 / n), 0.02, 0.004);
+}
+
+// The ground truth of what a laser sees of each mover: the beams that return from it first.
+// One mover in front, one hidden behind it, one behind the scanner (outside its 180°).
+TEST(Laser, CountsTheBeamsThatReturnFromEachMover) {
+  const Scene s = parse_scene(
+      "textures:\n  n: {type: uniform}\nmovers:\n"
+      "  - {name: front, size: [1, 1.5, 1], texture: n, trajectory: [{t_s: 0, x_m: 0, z_m: 5}]}\n"
+      "  - {name: hidden, size: [0.5, 1.5, 0.5], texture: n, trajectory: "
+      "[{t_s: 0, x_m: 0, z_m: 9}]}\n"
+      "  - {name: behind, size: [1, 1.5, 1], texture: n, trajectory: [{t_s: 0, x_m: 0, "
+      "z_m: -5}]}\n",
+      "movers.yaml");
+  LaserOptions o;
+  o.mount_forward_m = 0.0;
+  const LaserScanner l(s, o);
+  const std::vector<int> n = l.returns_per_mover({0, 0, 0}, 0.0);
+  ASSERT_EQ(n.size(), 3U);
+  // 1 m wide at 4.5 m: 2 atan(0.5 / 4.5) = 12.7°, 25 or 26 beams at 0.5°.
+  EXPECT_GE(n[0], 25);
+  EXPECT_LE(n[0], 26);
+  EXPECT_EQ(n[1], 0);
+  EXPECT_EQ(n[2], 0);
+  // Turned round, the scanner sees the one that was behind it, and only that one.
+  const std::vector<int> turned = l.returns_per_mover({0, 0, M_PI}, 0.0);
+  EXPECT_EQ(turned[0], 0);
+  EXPECT_GE(turned[2], 25);
 }
 
 TEST(Laser, SeesMovingObjects) {

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace vergence::grid {
 namespace {
@@ -118,6 +120,163 @@ TEST(Fusion, OtherVehiclesObjectsMoveIntoTheEgoFrameAndOverlapsAreOne) {
   EXPECT_EQ(fused[0].sources, 3U);
   EXPECT_EQ(fused[0].points, 10);
   EXPECT_EQ(fused[1].sources, 2U);
+}
+
+// A return wrongly taken for moving (here: every return of a wall) is dropped from the scan, not
+// made a beam without a return: inserting the filtered scan clears nothing behind the wall. (As
+// a non-return it would clear the wall and the space behind it out to the maximum range.)
+TEST(MovingObjects, DroppedBeamsClearNothingBehindTheirReturn) {
+  World2D w;
+  w.add_segment({{5.0, -5.0}, {5.0, 5.0}});
+  LaserSpec spec;
+  spec.beams = 91;
+  spec.angle_min_rad = -0.5;
+  spec.angle_max_rad = 0.5;
+  OccupancyGrid map(80, 60, 0.25, {-5.0, -7.5, 0.0});
+  const LaserScan scan = w.scan({0, 0, 0}, spec);
+  map.insert_scan(scan, {0, 0, 0});
+  const Eigen::Vector2i wall_cell = *map.cell_of({5.1, 0.0});
+  const double wall = map.probability(wall_cell.x(), wall_cell.y());
+  ASSERT_GT(wall, 0.6);
+  MovingObjectDetection all_moving;
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
+    if (!scan.is_return(i)) continue;
+    all_moving.points.push_back({0, 0});
+    all_moving.moving_point.push_back(true);
+  }
+  map.insert_scan(without_moving_points(scan, all_moving), {0, 0, 0});
+  EXPECT_EQ(map.probability(wall_cell.x(), wall_cell.y()), wall) << "the wall stays";
+  const auto behind = map.cell_of({8.0, 0.0});
+  EXPECT_FALSE(map.is_known(behind->x(), behind->y())) << "behind the wall stays unknown";
+}
+
+// The detector's frame of the street: walls, a post on the sidewalk, a map of the empty street.
+struct Street {
+  World2D world;
+  LaserSpec spec;
+  OccupancyGrid map{160, 90, 0.2, {-16.0, -9.0, 0.0}};
+  Street() {
+    world.add_box({0.0, 0.0}, {15.0, 8.0});
+    world.add_box({6.0, 4.0}, {0.2, 0.2});  // the post
+    spec.beams = 720;
+  }
+};
+
+MovingObjectOptions street_options() {
+  MovingObjectOptions o;
+  o.static_after_s = 1.0;
+  o.static_margin_cells = 2;
+  return o;
+}
+
+// A pose a few centimetres off puts the returns of walls and of a post on cells the map had
+// seen free. The paper's test alone takes them for movers; the detector, which has seen those
+// surfaces return for more than static_after_s, does not, and still finds the pedestrian.
+TEST(MovingObjectDetector, ReturnsBesideStructureSeenForASecondAreNotMoving) {
+  Street st;
+  MovingObjectDetector detector{st.map, street_options()};
+  double t = 0.0;
+  for (; t < 1.5; t += 0.1) {
+    const LaserScan scan = st.world.scan({0, 0, 0}, st.spec);
+    const auto d = detector.detect(scan, {0, 0, 0}, st.map, t);
+    EXPECT_TRUE(d.objects.empty()) << "t = " << t;
+    st.map.insert_scan(without_moving_points(scan, d), {0, 0, 0});
+  }
+  const auto pedestrian = box_segments({3.0, -3.0}, {0.25, 0.25});
+  const LaserScan scan = st.world.scan({0, 0, 0}, st.spec, nullptr, pedestrian);
+  // Every return lands 35 cm off in x and in y: before the walls at x = -15 and y = -8.
+  const Pose2 believed{0.35, 0.35, 0.0};
+  EXPECT_GE(detect_moving_objects(scan, believed, st.map).objects.size(), 2U);  // walls too
+  const auto d = detector.detect(scan, believed, st.map, t);
+  ASSERT_EQ(d.objects.size(), 1U);
+  EXPECT_NEAR(d.objects[0].centroid.x(), 3.0 - 0.25 + 0.35, 0.3);
+  EXPECT_NEAR(d.objects[0].centroid.y(), -3.0 + 0.35, 0.35);
+}
+
+// A pedestrian already standing there at the first scan is mapped with the street; when it
+// walks off, the paper's test with a static margin never sees it move (each step lands next
+// to its own mapped cells, and is mapped in turn: with the outdoor sensor model a cell takes
+// several misses to look free again). The detector sees it move within a few scans and keeps
+// it, since it stands on cells that were free before it came.
+TEST(MovingObjectDetector, APedestrianMappedAtTheStartIsSeenOnceItWalks) {
+  Street st;
+  MovingObjectDetector detector{st.map, street_options()};
+  OccupancyGrid paper_map = st.map;
+  MovingObjectOptions paper;
+  paper.static_margin_cells = 1;
+  InverseSensorModel outdoor;  // the campus's: a hit outweighs several grazing misses
+  outdoor.prob_hit = 0.8;
+  outdoor.prob_miss = 0.45;
+  int detector_found = 0;
+  int paper_found = 0;
+  for (int k = 0; k < 20; ++k) {
+    const double t = 0.1 * k;
+    const double y = -4.0 + 0.12 * std::max(0, k - 3);  // stands, then walks at 1.2 m/s
+    const auto pedestrian = box_segments({4.0, y}, {0.25, 0.25});
+    const LaserScan scan = st.world.scan({0, 0, 0}, st.spec, nullptr, pedestrian);
+    const auto d = detector.detect(scan, {0, 0, 0}, st.map, t);
+    st.map.insert_scan(without_moving_points(scan, d), {0, 0, 0}, outdoor);
+    const auto p =
+        k == 0 ? MovingObjectDetection{} : detect_moving_objects(scan, {0, 0, 0}, paper_map, paper);
+    paper_map.insert_scan(k == 0 ? scan : without_moving_points(scan, p), {0, 0, 0}, outdoor);
+    if (k >= 10) {
+      detector_found += d.objects.size() == 1 ? 1 : 0;
+      paper_found += p.objects.empty() ? 0 : 1;
+      for (const auto& o : d.objects)
+        EXPECT_NEAR(o.centroid.y(), y, 0.4) << "k = " << k;
+    }
+  }
+  EXPECT_EQ(detector_found, 10);
+  EXPECT_EQ(paper_found, 0);
+}
+
+// Cells where a pedestrian stood still long enough to look static are structure only while the
+// map holds them: once it has left and the map has seen them free, a pedestrian walking there
+// is moving again.
+TEST(MovingObjectDetector, APlaceVacatedAndSeenFreeIsNoStructure) {
+  Street st;
+  MovingObjectDetector detector{st.map, street_options()};
+  double t = 0.0;
+  const auto scan_with = [&](const std::vector<Segment>& extra) {
+    const LaserScan scan = st.world.scan({0, 0, 0}, st.spec, nullptr, extra);
+    const auto d = detector.detect(scan, {0, 0, 0}, st.map, t);
+    st.map.insert_scan(without_moving_points(scan, d), {0, 0, 0});
+    t += 0.1;
+    return d;
+  };
+  for (int k = 0; k < 5; ++k)
+    (void)scan_with({});
+  const auto standing = box_segments({5.0, -2.0}, {0.25, 0.25});
+  for (int k = 0; k < 25; ++k)
+    (void)scan_with(standing);
+  for (int k = 0; k < 5; ++k)
+    (void)scan_with(standing);
+  EXPECT_TRUE(scan_with(standing).objects.empty()) << "standing still for 3 s: static";
+  for (int k = 0; k < 40; ++k)
+    (void)scan_with({});  // gone; the map sees its place free
+  const auto walking = box_segments({5.0, -2.1}, {0.25, 0.25});
+  EXPECT_EQ(scan_with(walking).objects.size(), 1U);
+}
+
+TEST(MovingObjectDetector, RefusesAHistoryOfNoLengthAndAMapOfAnotherGeometry) {
+  const OccupancyGrid geometry(10, 10, 0.25);
+  EXPECT_THROW(MovingObjectDetector(geometry, MovingObjectOptions{}), std::invalid_argument);
+  MovingObjectDetector detector{geometry, street_options()};
+  EXPECT_THROW((void)detector.detect(LaserScan{}, {0, 0, 0}, OccupancyGrid(12, 10, 0.25), 0.0),
+               std::invalid_argument);
+}
+
+// What the other vehicle reports on this vehicle's own body is this vehicle.
+TEST(Fusion, ObjectsOnTheOwnFootprintAreDropped) {
+  MovingObject on_rear;  // the rear of a 4.5 m × 1.8 m body facing +y, at (10, 5)
+  on_rear.centroid = {10.1, 2.6};
+  MovingObject beside;
+  beside.centroid = {12.0, 5.0};
+  const Pose2 body{10.0, 5.0, 3.14159265358979 / 2};
+  const auto kept = objects_off({on_rear, beside}, body, {4.5, 1.8}, 0.5);
+  ASSERT_EQ(kept.size(), 1U);
+  EXPECT_EQ(kept[0].centroid, beside.centroid);
+  EXPECT_EQ(objects_off({on_rear, beside}, body, {0.0, 0.0}, 0.5).size(), 2U);
 }
 
 }  // namespace

@@ -46,10 +46,17 @@ class LaserScanner {
   // Keeps a reference to the scene, which must outlive the scanner.
   LaserScanner(const Scene& scene, LaserOptions options = {});
   SimScan scan(const GroundPose& robot, double t_s);
+  // Ground truth for scoring: per mover of the scene (in its order), how many beams of a scan
+  // from `robot` at t_s return from it first (no noise; what the laser can see of it).
+  std::vector<int> returns_per_mover(const GroundPose& robot, double t_s) const;
   const LaserOptions& options() const { return options_; }
   int beams() const;
 
  private:
+  // Each beam's nearest crossing of `segments` (max_range_m and -1 when none): range, index.
+  template <typename Visit>
+  void cast(const GroundPose& robot, const std::vector<GroundSegment>& segments, Visit visit) const;
+
   const Scene& scene_;
   LaserOptions options_;
   std::vector<GroundSegment> static_segments_;
