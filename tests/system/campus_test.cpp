@@ -90,15 +90,54 @@ TEST(SystemCampus, MergingConvergesWithinTwoCellsAndOneDegreeOfTheTruth) {
 
 TEST(SystemCampus, CooperationRaisesMovingObjectRecallInTheOvertakingScene) {
   const auto& m = campus().metrics;
-  EXPECT_GT(num(m, "moving_objects_recall_coop"), num(m, "moving_objects_recall_single"));
+  // Recall counts the pedestrians a laser sees: cooperating, a vehicle is asked about those
+  // that only the other sees too, and finds them.
+  const auto& a = m["vehicles"]["a"];
+  EXPECT_GT(num(a, "pedestrian_observations_coop"), num(a, "pedestrian_observations"));
+  EXPECT_GE(num(m, "moving_objects_recall_coop"), 0.8);
+  EXPECT_GE(num(m, "moving_objects_recall_single"), 0.8);
   // The pedestrian that the slower vehicle hides from the overtaking one: found only through
   // the other vehicle.
   EXPECT_GE(num(m, "overtaking_hidden_observations"), 5);
   EXPECT_LE(num(m, "overtaking_hidden_recall_single"), 0.1);
   EXPECT_GE(num(m, "overtaking_hidden_recall_coop"), 0.5);
-  const double precision = num(m, "moving_objects_precision_coop");
-  EXPECT_GT(precision, 0.0);
-  EXPECT_LE(precision, 1.0);
+  // Four detections in five were walls before (issue #19); both alone and fused now at least
+  // four in five are movers.
+  EXPECT_GE(num(m, "moving_objects_precision_single"), 0.8);
+  EXPECT_GE(num(m, "moving_objects_precision_coop"), 0.8);
+}
+
+// Issue #19's bar, over seeds 1-10 (`vergence run --seeds`): moving objects with precision and
+// recall of at least 0.8 on every seed and in the mean, and every merge within two cells and 1°.
+TEST(SystemCampus, OverTenSeedsMovingObjectsAndTheMergeHoldTheBar) {
+  const fs::path out = fs::temp_directory_path() / "vergence-system-campus-seeds";
+  fs::remove_all(out);
+  const std::string cmd = std::string{VERGENCE_EXE} +
+                          " run --seeds 1-10 --quiet --no-record --scenario two-vehicles-campus "
+                          "--out " +
+                          out.string() + " > " + out.string() + ".out 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << " (log: " << out.string() << ".out)";
+  std::ifstream in{out / "metrics.json"};
+  const nlohmann::json m = nlohmann::json::parse(in);
+  ASSERT_EQ(m["per_seed"].size(), 10U);
+  for (const auto& row : m["per_seed"]) {
+    SCOPED_TRACE("seed " + row["seed"].dump());
+    for (const char* k : {"moving_objects_precision_coop", "moving_objects_recall_coop",
+                          "moving_objects_precision_single", "moving_objects_recall_single"})
+      EXPECT_GE(num(row, k), 0.8) << k;
+    EXPECT_TRUE(row["merge_within_tolerance"].get<bool>());
+    EXPECT_LE(num(row, "merge_translation_error_m"), 2 * 0.25);
+    EXPECT_LE(num(row, "merge_rotation_error_rad"), 3.14159265358979 / 180.0);
+    EXPECT_TRUE(fs::exists(out / row["out"].get<std::string>() / "report.html"));
+  }
+  EXPECT_EQ(m["merges_within_tolerance"].get<int>(), 10);
+  EXPECT_GE(num(m["mean"], "moving_objects_precision_coop"), 0.8);
+  EXPECT_GE(num(m["mean"], "moving_objects_recall_coop"), 0.8);
+  const std::string report = slurp(out / "report.html");
+  EXPECT_NE(report.find("seed-10/report.html"), std::string::npos);
+  EXPECT_NE(report.find("<th>mean</th>"), std::string::npos);
+  EXPECT_NE(slurp(out.string() + ".out").find("10 of 10 merges within two cells"),
+            std::string::npos);
 }
 
 TEST(SystemCampus, WritesMapsBeforeAndAfterMergingAReportAndProgress) {

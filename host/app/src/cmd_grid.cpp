@@ -244,6 +244,11 @@ void run_slam(const SlamArgs& a) {
   m["log"] = a.log;
   m["format"] = format;
   m["laser"] = log.laser;
+  if (!log.scans.empty()) {
+    const auto& mount = log.scans.front().laser_in_robot;
+    m["laser_mount"] = {
+        {"x_m", mount.x}, {"y_m", mount.y}, {"yaw_rad", mount.theta}, {"source", log.mount_source}};
+  }
   m["scans"] = r.scans;
   m["scans_in_log"] = log.scans.size();
   m["odometry_messages"] = log.odometry.size();

@@ -66,6 +66,7 @@ using vergence::app::CommandError;
 struct RunArgs {
   std::string scenario;
   std::uint64_t seed = 1;
+  std::string seeds;  // cooperative-grid: FIRST-LAST, one run per seed and a summary
   std::string out;
   std::string config_dir = VERGENCE_CONFIG_DIR;
   bool realtime = false;
@@ -172,6 +173,159 @@ const char* signal_name(int sig) {
 }
 
 #if VERGENCE_WITH_SIM
+// One run of the two vehicle processes with `seed`, its outputs in `out`.
+void run_vehicle_pair(const RunArgs& a, const std::filesystem::path& file,
+                      const vergence::sim::CampusScenario& sc, std::uint64_t seed,
+                      const std::string& out) {
+  namespace sim = vergence::sim;
+  std::fprintf(stderr, "run: scenario %s (seed %llu): %s\n", sc.name.c_str(),
+               static_cast<unsigned long long>(seed), sc.description.c_str());
+  // No DDS traffic may leave the machine: loopback interface, no multicast, the one unicast
+  // peer 127.0.0.1; a domain and topic prefix of this run's own keep parallel runs apart.
+  const std::filesystem::path dds_config =
+      std::filesystem::path(a.config_dir) / "dds" / "cyclonedds-loopback.xml";
+  if (!std::filesystem::exists(dds_config))
+    throw CommandError{dds_config.string() + ": missing (the loopback-only DDS configuration)", 2};
+  ::setenv("CYCLONEDDS_URI", ("file://" + std::filesystem::absolute(dds_config).string()).c_str(),
+           1);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw CommandError{out + ": cannot create the output directory: " + ec.message()};
+  const std::string domain = std::to_string(1 + ::getpid() % 200);
+  const std::string prefix = "campus" + std::to_string(::getpid()) + "_";
+  const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::vector<pid_t> children;
+  for (const auto& v : sc.vehicles) {
+    std::vector<std::string> args{exe,
+                                  "run",
+                                  "--scenario",
+                                  file.string(),
+                                  "--seed",
+                                  std::to_string(seed),
+                                  "--out",
+                                  out,
+                                  "--config",
+                                  a.config_dir,
+                                  "--vehicle",
+                                  v.name,
+                                  "--dds-domain",
+                                  domain,
+                                  "--dds-prefix",
+                                  prefix};
+    if (a.quiet) args.push_back("--quiet");
+    if (a.no_record) args.push_back("--no-record");
+    for (const std::string& text : a.set) {  // checked above: each vehicle reads them again
+      args.push_back("--set");
+      args.push_back(text);
+    }
+    std::vector<char*> argv;
+    for (auto& s : args)
+      argv.push_back(s.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+      for (const pid_t c : children)
+        ::kill(c, SIGTERM);
+      throw CommandError{"cannot start the vehicle process for " + v.name};
+    }
+    children.push_back(pid);
+  }
+  // SIGINT or SIGTERM of the parent goes on to the vehicles: they stop at their next scan and
+  // write what they know, and the run's outputs are made from that (exit 4). A second signal
+  // ends the parent at once; the vehicles still end and write their own files.
+  catch_stop_signals();
+  bool forwarded = false;
+  const auto forward_stop = [&] {
+    if (forwarded || g_stop_signal == 0) return;
+    forwarded = true;
+    for (const pid_t c : children)
+      ::kill(c, SIGTERM);
+  };
+  std::string failed;
+  for (std::size_t i = 0; i < children.size(); ++i) {
+    int status = 0;
+    pid_t done = 0;
+    while ((done = ::waitpid(-1, &status, WNOHANG)) == 0) {
+      forward_stop();
+      const timespec tick{0, 50'000'000};  // a signal cuts it short; at most 50 ms late
+      ::nanosleep(&tick, nullptr);
+    }
+    if (done < 0) break;
+    const bool stopped_as_asked =
+        g_stop_signal != 0 && WIFEXITED(status) &&
+        WEXITSTATUS(status) == vergence::app::code(vergence::app::Exit::interrupted);
+    const bool ok = (WIFEXITED(status) && WEXITSTATUS(status) == 0) || stopped_as_asked;
+    if (!ok && failed.empty()) {
+      for (std::size_t j = 0; j < children.size(); ++j) {
+        if (children[j] == done) {
+          failed =
+              sc.vehicles[j].name +
+              (WIFSIGNALED(status) ? " (killed by signal " + std::to_string(WTERMSIG(status)) + ")"
+                                   : " (exit status " + std::to_string(WEXITSTATUS(status)) + ")");
+        } else {
+          ::kill(children[j], SIGTERM);  // it would wait for its peer until the timeout
+        }
+      }
+    }
+  }
+  if (!failed.empty()) throw CommandError{"the process of vehicle " + failed + " failed"};
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const int stop_signal = g_stop_signal;
+  const std::string interrupted_by = stop_signal != 0 ? signal_name(stop_signal) : "";
+  if (stop_signal != 0) {
+    try {
+      sim::write_campus_outputs(sc, out, seed, wall, interrupted_by);
+    } catch (const std::exception& e) {
+      throw vergence::app::job_error(e.what());
+    }
+    throw CommandError{
+        "interrupted by " + interrupted_by + "; outputs with what was known in " + out,
+        vergence::app::code(vergence::app::Exit::interrupted)};
+  }
+  try {
+    sim::write_campus_outputs(sc, out, seed, wall);
+    std::ifstream mf{std::filesystem::path(out) / "metrics.json"};
+    const auto m = nlohmann::json::parse(mf);
+    const auto num = [&](const char* k) {
+      return m[k].is_null() ? std::nan("") : m[k].get<double>();
+    };
+    std::printf(
+        "run: %s done: %.1f s simulated in %.1f s; merge error %.2f m, %.2f deg (converged "
+        "after %.1f s); moving-object recall %.2f alone, %.2f cooperating (precision %.2f)\n",
+        sc.name.c_str(), sc.duration_s, wall, num("merge_translation_error_m"),
+        num("merge_rotation_error_rad") * 180.0 / 3.141592653589793, num("merge_converged_after_s"),
+        num("moving_objects_recall_single"), num("moving_objects_recall_coop"),
+        num("moving_objects_precision_coop"));
+  } catch (const std::exception& e) {
+    throw CommandError{e.what()};
+  }
+  std::printf("run: outputs in %s (report: %s/report.html)\n", out.c_str(), out.c_str());
+}
+
+// `--seeds FIRST-LAST`: the seeds, in order.
+std::vector<std::uint64_t> parse_seeds(const std::string& text) {
+  const auto dash = text.find('-');
+  std::uint64_t first = 0;
+  std::uint64_t last = 0;
+  const auto parse = [](const std::string& t, std::uint64_t& v) {
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 18)
+      return false;
+    v = std::stoull(t);
+    return true;
+  };
+  if (dash == std::string::npos || !parse(text.substr(0, dash), first) ||
+      !parse(text.substr(dash + 1), last) || last < first || last - first >= 1000) {
+    throw vergence::app::usage_error("--seeds " + text +
+                                     ": expected FIRST-LAST, e.g. 1-10 (at most 1000 seeds)");
+  }
+  std::vector<std::uint64_t> seeds;
+  for (std::uint64_t s = first; s <= last; ++s)
+    seeds.push_back(s);
+  return seeds;
+}
+
 // The parent of a cooperative-grid run: DDS confined to loopback, one process per vehicle.
 void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
   namespace app = vergence::app;
@@ -251,129 +405,44 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
                          vergence::app::code(vergence::app::Exit::interrupted)};
     return;
   }
-  std::fprintf(stderr, "run: scenario %s (seed %llu): %s\n", sc.name.c_str(),
-               static_cast<unsigned long long>(a.seed), sc.description.c_str());
-  // No DDS traffic may leave the machine: loopback interface, no multicast, the one unicast
-  // peer 127.0.0.1; a domain and topic prefix of this run's own keep parallel runs apart.
-  const std::filesystem::path dds_config =
-      std::filesystem::path(a.config_dir) / "dds" / "cyclonedds-loopback.xml";
-  if (!std::filesystem::exists(dds_config))
-    throw CommandError{dds_config.string() + ": missing (the loopback-only DDS configuration)", 2};
-  ::setenv("CYCLONEDDS_URI", ("file://" + std::filesystem::absolute(dds_config).string()).c_str(),
-           1);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw CommandError{out + ": cannot create the output directory: " + ec.message()};
-  const std::string domain = std::to_string(1 + ::getpid() % 200);
-  const std::string prefix = "campus" + std::to_string(::getpid()) + "_";
-  const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
+  if (a.seeds.empty()) {
+    run_vehicle_pair(a, file, sc, a.seed, out);
+    return;
+  }
+  // Several seeds: each in OUT/seed-<n>, one after the other, then the summary over them.
+  const std::vector<std::uint64_t> seeds = parse_seeds(a.seeds);
   const auto wall_start = std::chrono::steady_clock::now();
-  std::vector<pid_t> children;
-  for (const auto& v : sc.vehicles) {
-    std::vector<std::string> args{exe,
-                                  "run",
-                                  "--scenario",
-                                  file.string(),
-                                  "--seed",
-                                  std::to_string(a.seed),
-                                  "--out",
-                                  out,
-                                  "--config",
-                                  a.config_dir,
-                                  "--vehicle",
-                                  v.name,
-                                  "--dds-domain",
-                                  domain,
-                                  "--dds-prefix",
-                                  prefix};
-    if (a.quiet) args.push_back("--quiet");
-    if (a.no_record) args.push_back("--no-record");
-    for (const std::string& text : a.set) {  // checked above: each vehicle reads them again
-      args.push_back("--set");
-      args.push_back(text);
-    }
-    std::vector<char*> argv;
-    for (auto& s : args)
-      argv.push_back(s.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
-      for (const pid_t c : children)
-        ::kill(c, SIGTERM);
-      throw CommandError{"cannot start the vehicle process for " + v.name};
-    }
-    children.push_back(pid);
-  }
-  // SIGINT or SIGTERM of the parent goes on to the vehicles: they stop at their next scan and
-  // write what they know, and the run's outputs are made from that (exit 4). A second signal
-  // ends the parent at once; the vehicles still end and write their own files.
-  catch_stop_signals();
-  bool forwarded = false;
-  const auto forward_stop = [&] {
-    if (forwarded || g_stop_signal == 0) return;
-    forwarded = true;
-    for (const pid_t c : children)
-      ::kill(c, SIGTERM);
-  };
-  std::string failed;
-  for (std::size_t i = 0; i < children.size(); ++i) {
-    int status = 0;
-    pid_t done = 0;
-    while ((done = ::waitpid(-1, &status, WNOHANG)) == 0) {
-      forward_stop();
-      const timespec tick{0, 50'000'000};  // a signal cuts it short; at most 50 ms late
-      ::nanosleep(&tick, nullptr);
-    }
-    if (done < 0) break;
-    const bool stopped_as_asked =
-        g_stop_signal != 0 && WIFEXITED(status) &&
-        WEXITSTATUS(status) == vergence::app::code(vergence::app::Exit::interrupted);
-    const bool ok = (WIFEXITED(status) && WEXITSTATUS(status) == 0) || stopped_as_asked;
-    if (!ok && failed.empty()) {
-      for (std::size_t j = 0; j < children.size(); ++j) {
-        if (children[j] == done) {
-          failed =
-              sc.vehicles[j].name +
-              (WIFSIGNALED(status) ? " (killed by signal " + std::to_string(WTERMSIG(status)) + ")"
-                                   : " (exit status " + std::to_string(WEXITSTATUS(status)) + ")");
-        } else {
-          ::kill(children[j], SIGTERM);  // it would wait for its peer until the timeout
-        }
-      }
-    }
-  }
-  if (!failed.empty()) throw CommandError{"the process of vehicle " + failed + " failed"};
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  const int stop_signal = g_stop_signal;
-  const std::string interrupted_by = stop_signal != 0 ? signal_name(stop_signal) : "";
-  if (stop_signal != 0) {
+  std::vector<std::uint64_t> done;
+  const auto summary = [&] {
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     try {
-      sim::write_campus_outputs(sc, out, a.seed, wall, interrupted_by);
+      sim::write_campus_seeds_summary(sc, out, done, wall);
     } catch (const std::exception& e) {
-      throw vergence::app::job_error(e.what());
+      throw CommandError{e.what()};
     }
-    throw CommandError{
-        "interrupted by " + interrupted_by + "; outputs with what was known in " + out,
-        vergence::app::code(vergence::app::Exit::interrupted)};
+  };
+  for (const std::uint64_t seed : seeds) {
+    try {
+      run_vehicle_pair(a, file, sc, seed,
+                       (std::filesystem::path{out} / ("seed-" + std::to_string(seed))).string());
+    } catch (const CommandError&) {
+      if (!done.empty()) summary();  // what the seeds before it found is kept
+      throw;
+    }
+    done.push_back(seed);
   }
-  try {
-    sim::write_campus_outputs(sc, out, a.seed, wall);
-    std::ifstream mf{std::filesystem::path(out) / "metrics.json"};
-    const auto m = nlohmann::json::parse(mf);
-    const auto num = [&](const char* k) {
-      return m[k].is_null() ? std::nan("") : m[k].get<double>();
-    };
-    std::printf(
-        "run: %s done: %.1f s simulated in %.1f s; merge error %.2f m, %.2f deg (converged "
-        "after %.1f s); moving-object recall %.2f alone, %.2f cooperating (precision %.2f)\n",
-        sc.name.c_str(), sc.duration_s, wall, num("merge_translation_error_m"),
-        num("merge_rotation_error_rad") * 180.0 / 3.141592653589793, num("merge_converged_after_s"),
-        num("moving_objects_recall_single"), num("moving_objects_recall_coop"),
-        num("moving_objects_precision_coop"));
-  } catch (const std::exception& e) {
-    throw CommandError{e.what()};
-  }
+  summary();
+  std::ifstream mf{std::filesystem::path(out) / "metrics.json"};
+  const auto m = nlohmann::json::parse(mf);
+  const auto mean = [&](const char* k) {
+    return m["mean"][k].is_null() ? std::nan("") : m["mean"][k].get<double>();
+  };
+  std::printf(
+      "run: %s over seeds %s: mean moving-object precision %.2f, recall %.2f (cooperating); "
+      "%d of %zu merges within two cells and 1 deg\n",
+      sc.name.c_str(), a.seeds.c_str(), mean("moving_objects_precision_coop"),
+      mean("moving_objects_recall_coop"), m["merges_within_tolerance"].get<int>(), seeds.size());
   std::printf("run: outputs in %s (report: %s/report.html)\n", out.c_str(), out.c_str());
 }
 
@@ -564,6 +633,10 @@ void run(const RunArgs& a) {
       run_cooperative(a, file);
       return;
     }
+    if (!a.seeds.empty())
+      throw vergence::app::usage_error("--seeds " + a.seeds +
+                                       ": one run per seed is for cooperative-grid scenarios; " +
+                                       file.string() + " is not one (give --seed)");
     if (kind != "active-slam")
       throw CommandError{file.string() + ": kind: '" + kind +
                              "' is not a kind of scenario (active-slam or cooperative-grid)",
@@ -730,6 +803,11 @@ const vergence::app::CommandRegistration reg{
       c->add_option("--seed", args->seed, "seed of every noise source")
           ->capture_default_str()
           ->check(vergence::app::unsigned_integer());
+      c->add_option("--seeds", args->seeds,
+                    "FIRST-LAST (cooperative-grid scenarios): one run per seed, each in "
+                    "OUT/seed-<n>, and OUT/metrics.json and OUT/report.html over them (each "
+                    "seed's numbers and their means)")
+          ->excludes("--seed");
       c->add_option("--out", args->out, "output directory (default ./run-NAME)");
       c->add_option("--config", args->config_dir, "configuration directory")->capture_default_str();
       c->add_flag("--realtime", args->realtime, "pace the simulation to the wall clock");

@@ -17,6 +17,7 @@
 #include "vergence/grid/genetic_merger.hpp"
 #include "vergence/grid/gps_ekf.hpp"
 #include "vergence/grid/map_merge.hpp"
+#include "vergence/topics/convert.hpp"
 #include "vergence/topics/names.hpp"
 
 namespace vergence::coop {
@@ -88,6 +89,10 @@ topics::VehicleInput input_message(std::uint8_t kind, double t, double read_s,
   return m;
 }
 
+// The other's objects within this of the footprint are on this vehicle: the merge's error and
+// the points of its outline that the other sees.
+constexpr double kFootprintMarginM = 0.5;
+
 }  // namespace
 
 grid::LaserScan to_grid_scan(const vision::LaserScan& scan) {
@@ -122,6 +127,18 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
   const auto wall_start = std::chrono::steady_clock::now();
   topics::Bus* const bus = opt.bus;
   const VehicleNames names{name};
+
+  // The laser's mount, once: <name>/base_link → <name>/laser on /tf_static (as a ROS driver
+  // would publish it), so that a reader of the recording places the scans on the vehicle.
+  if (bus != nullptr && bus->wanted(topics::topic::kTfStatic)) {
+    const grid::Pose2& m = opt.mapper.sensor_in_vehicle;
+    topics::TransformStamped mount;
+    mount.header = {topics::Time::from_seconds(0.0), names.base_frame};
+    mount.child_frame_id = names.laser_frame;
+    mount.transform.translation = {m.x, m.y, opt.laser_height_m};
+    mount.transform.rotation = topics::yaw_quaternion(m.theta);
+    bus->publish(topics::topic::kTfStatic, topics::TFMessage{{mount}});
+  }
 
   // Every input as it is read, onto the stream (/<name>/input) for a recording to replay.
   const bool record_inputs = bus != nullptr && bus->wanted(names.input);
@@ -184,6 +201,9 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
 
   const grid::LocalMapperOptions& mo = opt.mapper;
   grid::LocalMapper mapper{mo};
+  // With a history (static_after_s) the detector of a street; without, the paper's test alone.
+  std::optional<grid::MovingObjectDetector> detector;
+  if (opt.detection.static_after_s > 0.0) detector.emplace(mapper.map(), opt.detection);
 
   // The EKF starts at the first GPS fix with the heading sensor's reading.
   const grid::Pose2 start_truth = truth.pose_at(0.0);
@@ -212,7 +232,8 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
   // A's unknown space scores below a typical match: outdoors most of B's map lies beyond what A
   // has seen, and at the default (0.5, the paper's "unknown") pushing B off A altogether would
   // out-score the true overlap.
-  grid::MergeObjectiveOptions merge_options;
+  grid::MergeObjectiveOptions merge_options =
+      opt.merge_robust ? grid::MergeObjectiveOptions::robust() : grid::MergeObjectiveOptions{};
   merge_options.unknown_value = opt.merge_unknown_value;
   PeerState peer;
   std::optional<grid::Pose2> estimate;
@@ -246,7 +267,10 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
     const grid::Pose2 corrected = pose.between(matched);
     pose = matched;
     grid::MovingObjectDetection det;
-    if (k > 0) {
+    if (detector) {
+      det = detector->detect(g, pose.compose(mo.sensor_in_vehicle), mapper.map(), t);
+      mapper.insert(grid::without_moving_points(g, det), pose);
+    } else if (k > 0) {
       det = grid::detect_moving_objects(g, pose.compose(mo.sensor_in_vehicle), mapper.map(),
                                         opt.detection);
       mapper.insert(grid::without_moving_points(g, det), pose);
@@ -376,7 +400,9 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
           m.evaluations = static_cast<std::uint64_t>(r.evaluations);
           bus->publish(names.merge, std::move(m));
         }
-        const auto moved = grid::transform_objects(other_objects, *estimate, 2U);
+        // The other sees this vehicle too: what it reports on this vehicle's body is not news.
+        const auto moved = grid::objects_off(grid::transform_objects(other_objects, *estimate, 2U),
+                                             pose, opt.footprint_m, kFootprintMarginM);
         fused = grid::fuse_moving_objects(ego_objects, moved);
       }
 

@@ -214,6 +214,8 @@ LaserLog parse_carmen_log(std::string_view text, const std::string& file,
     }
   }
   log.laser = laser;
+  // FLASER, RLASER and ROBOTLASER lines carry the laser's pose and the robot's: its mount.
+  if (!laser.empty() && !laser.starts_with("RAWLASER")) log.mount_source = laser;
   std::size_t at = 0;
   std::size_t line_no = 0;
   while (at < text.size()) {

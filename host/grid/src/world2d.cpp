@@ -90,13 +90,23 @@ World2D make_block_world(std::uint64_t seed, double size_m, int buildings) {
 OccupancyGrid render_map(const World2D& world, const std::vector<Pose2>& poses,
                          const LaserSpec& spec, int width, int height, double resolution_m,
                          const Pose2& map_origin, std::uint64_t seed,
-                         const std::vector<std::vector<Segment>>& movers_per_pose) {
+                         const std::vector<std::vector<Segment>>& movers_per_pose,
+                         double pose_sigma_m, double pose_sigma_rad) {
   OccupancyGrid g(width, height, resolution_m, map_origin);
   std::mt19937_64 rng(seed);
+  // The pose errors' own generator: the scans' noise stays what it was without them.
+  std::mt19937_64 pose_rng(seed * 6364136223846793005ULL + 1442695040888963407ULL);
+  std::normal_distribution<double> n01(0.0, 1.0);
   for (std::size_t k = 0; k < poses.size(); ++k) {
     const std::vector<Segment> none;
     const auto& movers = k < movers_per_pose.size() ? movers_per_pose[k] : none;
-    g.insert_scan(world.scan(poses[k], spec, &rng, movers), poses[k]);
+    Pose2 at = poses[k];
+    if (pose_sigma_m > 0.0 || pose_sigma_rad > 0.0) {
+      at.x += pose_sigma_m * n01(pose_rng);
+      at.y += pose_sigma_m * n01(pose_rng);
+      at.theta = wrap_angle(at.theta + pose_sigma_rad * n01(pose_rng));
+    }
+    g.insert_scan(world.scan(poses[k], spec, &rng, movers), at);
   }
   return g;
 }
@@ -250,11 +260,23 @@ std::vector<Segment> place_blobs(int count, const std::vector<Pose2>& poses, con
   return segs;
 }
 
+// The local SLAM's maps of levels 1-3 (world2d.hpp).
+constexpr double kLevelRangeSigmaM = 0.05;
+constexpr double kLevelPoseSigmaM = 0.1;
+constexpr double kLevelPoseSigmaRad = 0.75 * 3.14159265358979 / 180.0;
+
 }  // namespace
 
 MergeCaseOptions inconsistency_level(int level) {
   MergeCaseOptions o;
-  switch (std::clamp(level, 0, kInconsistencyLevels - 1)) {
+  const int l = std::clamp(level, 0, kInconsistencyLevels - 1);
+  if (l > 0) {
+    o.partial_overlap = true;
+    o.laser.range_sigma_m = kLevelRangeSigmaM;
+    o.pose_sigma_m = kLevelPoseSigmaM;
+    o.pose_sigma_rad = kLevelPoseSigmaRad;
+  }
+  switch (l) {
     case 1:
       o.missing_wall_fraction = 0.10;
       o.blobs = 4;
@@ -266,7 +288,6 @@ MergeCaseOptions inconsistency_level(int level) {
     case 3:
       o.missing_wall_fraction = 1.0 / 3.0;
       o.blobs = 12;
-      o.partial_overlap = true;
       break;
     default:
       break;
@@ -332,7 +353,8 @@ MergeCase make_merge_case(std::uint64_t seed, const MergeCaseOptions& o) {
       s = {b_inv.apply(s.a), b_inv.apply(s.b)};
   }
   c.a = render_map(wa, to_frame(c.a_start, a_world), o.laser, o.width_cells, o.height_cells,
-                   o.resolution_m, origin_for(c.a_start), seed + 1);
+                   o.resolution_m, origin_for(c.a_start), seed + 1, {}, o.pose_sigma_m,
+                   o.pose_sigma_rad);
   // Inconsistency: its own generator, so that the clean maps of a seed stay what they were.
   std::mt19937_64 inconsistency(seed * 104729 + 71);
   if (o.missing_wall_fraction > 0.0 && !o.missing_walls_in_b) {
@@ -349,7 +371,8 @@ MergeCase make_merge_case(std::uint64_t seed, const MergeCaseOptions& o) {
       segs.insert(segs.end(), blobs_b.begin(), blobs_b.end());
   }
   c.b = render_map(wb, to_frame(c.b_start, b_world), o.laser, o.width_cells, o.height_cells,
-                   o.resolution_m, origin_for(c.b_start), seed + 2, movers_b);
+                   o.resolution_m, origin_for(c.b_start), seed + 2, movers_b, o.pose_sigma_m,
+                   o.pose_sigma_rad);
   if (o.missing_wall_fraction > 0.0 && o.missing_walls_in_b) {
     std::tie(c.walls_dropped_cells, c.walls_cells_before) =
         drop_wall_runs(c.b, wb.segments(), o.missing_wall_fraction, inconsistency);

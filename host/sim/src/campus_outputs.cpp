@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -73,11 +74,13 @@ json vehicle_metrics(const json& v) {
       number_or_null(converged_after(v, 2.0 * res, std::numbers::pi / 180.0));
   const auto l = [&](const char* k) { return c[k].get<long>(); };
   m["moving_objects_recall_single"] = number_or_null(ratio(l("single_hits"), l("total")));
-  m["moving_objects_recall_coop"] = number_or_null(ratio(l("coop_hits"), l("total")));
+  m["moving_objects_recall_coop"] = number_or_null(ratio(l("coop_hits"), l("coop_total")));
   m["moving_objects_precision_single"] =
       number_or_null(ratio(l("single_true"), l("single_objects")));
   m["moving_objects_precision_coop"] = number_or_null(ratio(l("coop_true"), l("coop_objects")));
   m["pedestrian_observations"] = l("total");
+  m["pedestrian_observations_coop"] = l("coop_total");
+  m["pedestrian_unseen"] = l("unseen");
   // Trajectory errors: local SLAM (map frame) and GPS EKF (global), mean over the run.
   double slam = 0.0;
   double ekf = 0.0;
@@ -195,13 +198,14 @@ std::string write_campus_outputs(const CampusScenario& sc, const std::filesystem
         "merge_prior_translation_error_m", "merge_prior_rotation_error_rad"})
     m[k] = L.contains(k) ? L[k] : json(nullptr);
   // Moving objects: both vehicles' observations together.
-  long single = 0, coop = 0, total = 0, st = 0, so = 0, ct = 0, co = 0;
+  long single = 0, coop = 0, total = 0, coop_total = 0, st = 0, so = 0, ct = 0, co = 0;
   long hs = 0, hc = 0, ht = 0;
   for (const auto& r : raw) {
     const json& c = r["counts"];
     single += c["single_hits"].get<long>();
     coop += c["coop_hits"].get<long>();
     total += c["total"].get<long>();
+    coop_total += c["coop_total"].get<long>();
     st += c["single_true"].get<long>();
     so += c["single_objects"].get<long>();
     ct += c["coop_true"].get<long>();
@@ -211,7 +215,7 @@ std::string write_campus_outputs(const CampusScenario& sc, const std::filesystem
     ht += c["hidden_total"].get<long>();
   }
   m["moving_objects_recall_single"] = number_or_null(ratio(single, total));
-  m["moving_objects_recall_coop"] = number_or_null(ratio(coop, total));
+  m["moving_objects_recall_coop"] = number_or_null(ratio(coop, coop_total));
   m["moving_objects_precision_single"] = number_or_null(ratio(st, so));
   m["moving_objects_precision_coop"] = number_or_null(ratio(ct, co));
   m["overtaking_hidden_recall_single"] = number_or_null(ratio(hs, ht));
@@ -268,6 +272,91 @@ std::string write_campus_outputs(const CampusScenario& sc, const std::filesystem
     html << "<p>Detections at the exchange times, in its map frame:</p>" << detections_svg(r);
   }
   html << "</body></html>\n";
+  std::ofstream f{out / "report.html"};
+  f << html.str();
+  if (!f) throw std::runtime_error((out / "report.html").string() + ": cannot write");
+  return m.dump(2);
+}
+
+std::string write_campus_seeds_summary(const CampusScenario& sc, const std::filesystem::path& out,
+                                       const std::vector<std::uint64_t>& seeds,
+                                       double wall_time_s) {
+  static constexpr std::array<const char*, 7> kKeys{
+      "moving_objects_precision_coop",   "moving_objects_recall_coop",
+      "moving_objects_precision_single", "moving_objects_recall_single",
+      "merge_translation_error_m",       "merge_rotation_error_rad",
+      "merge_converged_after_s"};
+  const double tol_m = 2.0 * sc.grid_resolution_m;
+  const double tol_rad = std::numbers::pi / 180.0;
+  json per_seed = json::array();
+  std::array<double, kKeys.size()> sum{};
+  std::array<int, kKeys.size()> count{};
+  int within = 0;
+  for (const std::uint64_t seed : seeds) {
+    const std::string dir = "seed-" + std::to_string(seed);
+    const json m = read_json(out / dir / "metrics.json");
+    json row{{"seed", seed}, {"out", dir}};
+    for (std::size_t k = 0; k < kKeys.size(); ++k) {
+      const json& v = m.contains(kKeys[k]) ? m[kKeys[k]] : json(nullptr);
+      row[kKeys[k]] = v;
+      if (v.is_number()) {
+        sum[k] += v.get<double>();
+        ++count[k];
+      }
+    }
+    const bool ok = m["merge_translation_error_m"].is_number() &&
+                    m["merge_translation_error_m"].get<double>() <= tol_m &&
+                    m["merge_rotation_error_rad"].get<double>() <= tol_rad;
+    row["merge_within_tolerance"] = ok;
+    within += ok ? 1 : 0;
+    per_seed.push_back(row);
+  }
+  json mean = json::object();
+  for (std::size_t k = 0; k < kKeys.size(); ++k)
+    mean[kKeys[k]] = count[k] > 0 ? json(sum[k] / count[k]) : json(nullptr);
+  json m{{"scenario", sc.name},
+         {"seeds", seeds},
+         {"per_seed", per_seed},
+         {"mean", mean},
+         {"merge_tolerance", {{"translation_m", tol_m}, {"rotation_rad", tol_rad}}},
+         {"merges_within_tolerance", within},
+         {"wall_time_s", wall_time_s}};
+  {
+    std::ofstream f{out / "metrics.json"};
+    f << m.dump(2) << "\n";
+    if (!f) throw std::runtime_error((out / "metrics.json").string() + ": cannot write");
+  }
+  const auto num = [](const json& j) {
+    if (!j.is_number()) return std::string("–");
+    std::ostringstream t;
+    t.precision(3);
+    t << j.get<double>();
+    return t.str();
+  };
+  std::ostringstream html;
+  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>" << sc.name
+       << ", seeds</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+          "td,th{padding:2px 8px;text-align:right}</style></head><body>";
+  html << "<h1>" << sc.name << " over " << seeds.size() << " seeds</h1><p>" << sc.description
+       << ". Merges within two cells (" << tol_m << " m) and 1&deg; at the end: " << within
+       << " of " << seeds.size() << ". Recall counts the moving pedestrians within "
+       << sc.detection_radius_m << " m that a laser sees (docs/run-outputs.md).</p>";
+  html << "<table><tr><th>seed</th><th>precision (coop)</th><th>recall (coop)</th>"
+          "<th>precision (alone)</th><th>recall (alone)</th><th>merge error (m)</th>"
+          "<th>merge error (rad)</th><th>converged after (s)</th></tr>";
+  const auto cells = [&](const json& row) {
+    for (const char* k : kKeys)
+      html << "<td>" << num(row[k]) << "</td>";
+  };
+  for (const auto& row : per_seed) {
+    html << "<tr><td><a href=\"" << row["out"].get<std::string>() << "/report.html\">"
+         << row["seed"].get<std::uint64_t>() << "</a></td>";
+    cells(row);
+    html << "</tr>";
+  }
+  html << "<tr><th>mean</th>";
+  cells(mean);
+  html << "</tr></table></body></html>\n";
   std::ofstream f{out / "report.html"};
   f << html.str();
   if (!f) throw std::runtime_error((out / "report.html").string() + ": cannot write");

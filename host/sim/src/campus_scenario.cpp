@@ -32,7 +32,7 @@ std::string shown_list(const YAML::Node& n) {
 }
 
 // The keys of the file and of its maps of options: what --set takes too (a map's as "map.key").
-constexpr std::array<std::string_view, 20> kTopKeys{"kind",
+constexpr std::array<std::string_view, 21> kTopKeys{"kind",
                                                     "name",
                                                     "description",
                                                     "world",
@@ -44,6 +44,7 @@ constexpr std::array<std::string_view, 20> kTopKeys{"kind",
                                                     "comm_range_m",
                                                     "generations_per_period",
                                                     "merge_unknown_value",
+                                                    "merge_objective",
                                                     "grid",
                                                     "laser",
                                                     "odometry",
@@ -59,8 +60,8 @@ constexpr std::array<std::string_view, 6> kLaserKeys{"fov_deg",         "resolut
 constexpr std::array<std::string_view, 2> kOdometryKeys{"slip_sigma", "heading_sigma_rad_per_m"};
 constexpr std::array<std::string_view, 5> kSlamKeys{"prob_hit", "prob_miss", "occupied_threshold",
                                                     "prior_sigma_xy_m", "prior_sigma_theta_rad"};
-constexpr std::array<std::string_view, 3> kDetectionKeys{"radius_m", "match_m",
-                                                         "static_margin_cells"};
+constexpr std::array<std::string_view, 4> kDetectionKeys{"radius_m", "match_m",
+                                                         "static_margin_cells", "static_after_s"};
 constexpr std::array<std::string_view, 4> kOvertakingKeys{"vehicle", "from_s", "to_s",
                                                           "pedestrian"};
 constexpr std::array<std::string_view, 3> kDatumKeys{"latitude_deg", "longitude_deg", "altitude_m"};
@@ -195,6 +196,13 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
       top.integer("generations_per_period", s.generations_per_period, 1, 1000);
   s.merge_unknown_value =
       top.number("merge_unknown_value", s.merge_unknown_value, Range::between(0.0, 1.0));
+  if (const YAML::Node n = root["merge_objective"]) {
+    const std::string kind = top.required_text("merge_objective", "paper or robust");
+    if (kind != "paper" && kind != "robust") {
+      r.fail(n, "merge_objective", "expected paper or robust, got " + Reader::shown(n));
+    }
+    s.merge_robust = kind == "robust";
+  }
   if (const YAML::Node g = root["grid"]) {
     const Section grid{r, g, "grid", kGridKeys};
     s.grid_width_cells = grid.integer("width_cells", s.grid_width_cells, 16, 4000);
@@ -239,6 +247,8 @@ CampusScenario read_campus_scenario(const Reader& r, const YAML::Node& root,
     const Section detection{r, d, "detection", kDetectionKeys};
     s.detection_static_margin_cells =
         detection.integer("static_margin_cells", s.detection_static_margin_cells, 0, 5);
+    s.detection_static_after_s =
+        detection.number("static_after_s", s.detection_static_after_s, Range::between(0.0, 60.0));
     s.detection_radius_m =
         detection.number("radius_m", s.detection_radius_m, Range::between(1.0, 200.0));
     s.detection_match_m =

@@ -9,13 +9,16 @@
 #include "vergence/coop/vehicle_outputs.hpp"
 #include "vergence/sim/campus.hpp"
 #include "vergence/sim/sim_sensors.hpp"
+#include "vergence/world/laser.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace vergence::sim {
 namespace {
@@ -37,10 +40,16 @@ double distance_to_extent(const grid::MovingObject& o, const Eigen::Vector2d& p)
   return std::hypot(dx, dy);
 }
 
+// Pedestrian observations count where the laser can see the pedestrian: `total` where this
+// vehicle's can (the denominator of its own recall), `coop_total` where this vehicle's or the
+// other's can (of the cooperative recall). A pedestrian behind a vehicle, outside its 270°, or
+// hidden behind the other vehicle is no miss of the detector.
 struct Counts {
   long single_hits = 0;
   long coop_hits = 0;
   long total = 0;
+  long coop_total = 0;
+  long unseen = 0;  // moving, within the radius, and seen by neither laser
   long hidden_single_hits = 0;
   long hidden_coop_hits = 0;
   long hidden_total = 0;
@@ -80,10 +89,14 @@ struct GroundTruthView {
     paths[other_vehicle.name].push_back({t, p.x(), p.y()});
   }
   // Precision of the own and the fused detections; recall of the moving pedestrians within
-  // detection_radius_m of the vehicle (and of the hidden one while overtaking).
+  // detection_radius_m of the vehicle that a laser sees (and of the hidden one while
+  // overtaking). `returns(i)`: how many beams of this vehicle's laser and of the other's return
+  // from pedestrian i now.
   void score(const std::vector<grid::MovingObject>& own,
              const std::vector<grid::MovingObject>& fused, const grid::Pose2& vehicle_in_map,
-             bool overtaking_vehicle, Counts& counts, json& detections) const {
+             bool overtaking_vehicle, int min_returns,
+             const std::function<std::pair<int, int>(std::size_t)>& returns, Counts& counts,
+             json& detections) const {
     for (const auto& o : own) {
       ++counts.single_objects;
       counts.single_true += is_true(o) ? 1 : 0;
@@ -100,22 +113,33 @@ struct GroundTruthView {
     }
     const bool overtaking =
         overtaking_vehicle && t >= sc.overtaking_from_s && t <= sc.overtaking_to_s;
-    for (const auto& m : pedestrians) {
+    for (std::size_t i = 0; i < pedestrians.size(); ++i) {
+      const world::Mover& m = pedestrians[i];
       const Eigen::Vector3d a = m.pose_at(t - 0.25);
       const Eigen::Vector3d b = m.pose_at(t + 0.25);
       if (std::hypot(b[0] - a[0], b[1] - a[1]) < 0.05) continue;  // standing: not moving
       const Eigen::Vector2d p = in_map(m);
       if ((p - vehicle_in_map.translation()).norm() > sc.detection_radius_m) continue;
-      const auto seen = [&](const std::vector<grid::MovingObject>& objs) {
+      const auto [own_returns, other_returns] = returns(i);
+      const bool seen_here = own_returns >= min_returns;
+      const bool seen_there = other_returns >= min_returns;
+      if (!seen_here && !seen_there) {
+        ++counts.unseen;
+        continue;
+      }
+      const auto found = [&](const std::vector<grid::MovingObject>& objs) {
         for (const auto& o : objs)
           if (distance_to_extent(o, p) <= sc.detection_match_m) return true;
         return false;
       };
-      const bool s1 = seen(own);
-      const bool s2 = seen(fused);
-      ++counts.total;
-      counts.single_hits += s1 ? 1 : 0;
+      const bool s1 = found(own);
+      const bool s2 = found(fused);
+      ++counts.coop_total;
       counts.coop_hits += s2 ? 1 : 0;
+      if (seen_here) {
+        ++counts.total;
+        counts.single_hits += s1 ? 1 : 0;
+      }
       if (overtaking && m.name == sc.overtaking_pedestrian) {
         ++counts.hidden_total;
         counts.hidden_single_hits += s1 ? 1 : 0;
@@ -174,13 +198,21 @@ class SimOdometry final : public coop::OdometrySource {
 // objects against them.
 class SimTruth final : public coop::VehicleTruth {
  public:
+  // `own_view` and `other_view`: the two vehicles' lasers in worlds with the other vehicle as a
+  // mover; `pedestrian_movers`: each pedestrian's index among the scenes' movers.
   SimTruth(const CampusScenario& sc, const std::string& name, const Truth& self, const Truth& other,
-           const std::vector<world::Mover>& pedestrians)
+           const std::vector<world::Mover>& pedestrians, std::vector<std::size_t> pedestrian_movers,
+           const world::LaserScanner& own_view, const world::LaserScanner& other_view,
+           int min_returns)
       : sc_(sc),
         overtaking_vehicle_(name == sc.overtaking_vehicle),
         self_(self),
         other_(other),
         pedestrians_(pedestrians),
+        pedestrian_movers_(std::move(pedestrian_movers)),
+        own_view_(own_view),
+        other_view_(other_view),
+        min_returns_(min_returns),
         start_truth_(to_grid_pose(self.at(0.0))) {}
 
   grid::Pose2 pose_at(double t_s) const override { return to_grid_pose(self_.at(t_s)); }
@@ -191,7 +223,14 @@ class SimTruth final : public coop::VehicleTruth {
                      const grid::Pose2& truth_in_map) override {
     const GroundTruthView view{sc_, pedestrians_, other_.mover, start_truth_, t_s};
     view.record_paths(mover_paths_);
-    view.score(own, fused, truth_in_map, overtaking_vehicle_, counts_, detections_);
+    const std::vector<int> here = own_view_.returns_per_mover(self_.at(t_s), t_s);
+    const std::vector<int> there = other_view_.returns_per_mover(other_.at(t_s), t_s);
+    const auto returns = [&](std::size_t i) {
+      const std::size_t m = pedestrian_movers_[i];
+      return std::pair<int, int>{here[m], there[m]};
+    };
+    view.score(own, fused, truth_in_map, overtaking_vehicle_, min_returns_, returns, counts_,
+               detections_);
   }
 
   // Adds what score_objects found to the vehicle's results (vehicle-<name>.json).
@@ -201,6 +240,8 @@ class SimTruth final : public coop::VehicleTruth {
     out["counts"] = {{"single_hits", counts_.single_hits},
                      {"coop_hits", counts_.coop_hits},
                      {"total", counts_.total},
+                     {"coop_total", counts_.coop_total},
+                     {"unseen", counts_.unseen},
                      {"hidden_single_hits", counts_.hidden_single_hits},
                      {"hidden_coop_hits", counts_.hidden_coop_hits},
                      {"hidden_total", counts_.hidden_total},
@@ -216,6 +257,10 @@ class SimTruth final : public coop::VehicleTruth {
   const Truth& self_;
   const Truth& other_;
   const std::vector<world::Mover>& pedestrians_;
+  std::vector<std::size_t> pedestrian_movers_;
+  const world::LaserScanner& own_view_;
+  const world::LaserScanner& other_view_;
+  int min_returns_;
   grid::Pose2 start_truth_;
   Counts counts_;
   json detections_ = json::array();
@@ -234,8 +279,16 @@ bool drive_vehicle(const CampusScenario& sc, const std::string& name,
   // The world as this vehicle's laser sees it: the other vehicle is one more moving box.
   world::Scene scene = world::load_scene(sc.world.string());
   std::vector<world::Mover> pedestrians;
-  for (const auto& m : scene.movers)
-    if (m.name.rfind("pedestrian", 0) == 0) pedestrians.push_back(m);
+  std::vector<std::size_t> pedestrian_movers;
+  for (std::size_t i = 0; i < scene.movers.size(); ++i) {
+    if (scene.movers[i].name.rfind("pedestrian", 0) == 0) {
+      pedestrians.push_back(scene.movers[i]);
+      pedestrian_movers.push_back(i);
+    }
+  }
+  // The world as the other vehicle's laser sees it, for the ground truth of what it can see.
+  world::Scene other_scene = scene;
+  other_scene.movers.push_back(self->as_mover());
   scene.movers.push_back(other.as_mover());
   const Truth truth{self->as_mover()};
   const Truth other_truth{other.as_mover()};
@@ -260,7 +313,11 @@ bool drive_vehicle(const CampusScenario& sc, const std::string& name,
   go.seed = seed + 2;
   SimGpsSource gps{go, true_pose, {0.0, sc.gps_period_s, sc.duration_s}};
   SimOdometry odometry{sc, truth, seed + 3};
-  SimTruth ground_truth{sc, name, truth, other_truth, pedestrians};
+  const world::LaserScanner own_view{scene, lo};
+  const world::LaserScanner other_view{other_scene, lo};
+  SimTruth ground_truth{sc,          name,        truth,
+                        other_truth, pedestrians, pedestrian_movers,
+                        own_view,    other_view,  grid::MovingObjectOptions{}.min_segment_points};
 
   coop::VehicleOptions vo;
   vo.name = name;
@@ -272,11 +329,13 @@ bool drive_vehicle(const CampusScenario& sc, const std::string& name,
   vo.comm_range_m = sc.comm_range_m;
   vo.generations_per_period = sc.generations_per_period;
   vo.merge_unknown_value = sc.merge_unknown_value;
+  vo.merge_robust = sc.merge_robust;
   grid::LocalMapperOptions& mo = vo.mapper;
   mo.width_cells = sc.grid_width_cells;
   mo.height_cells = sc.grid_height_cells;
   mo.resolution_m = sc.grid_resolution_m;
   mo.sensor_in_vehicle = {sc.laser_mount_forward_m, 0.0, 0.0};
+  vo.laser_height_m = sc.laser_mount_height_m;
   // Only cells hit by several scans attract the matcher: a vehicle driving ahead moves its back
   // by about a cell per scan and is never seen moving by inconsistency (it drives into its own
   // shadow), so at the default threshold (one hit) it drags the matched pose along with it.
@@ -287,7 +346,9 @@ bool drive_vehicle(const CampusScenario& sc, const std::string& name,
   mo.sensor_model.prob_miss = sc.slam_prob_miss;
   mo.matcher.prior_sigma_xy_m = sc.slam_prior_sigma_xy_m;
   mo.matcher.prior_sigma_theta_rad = sc.slam_prior_sigma_theta_rad;
+  vo.footprint_m = {self->size_m.z(), self->size_m.x()};  // length, width
   vo.detection.static_margin_cells = sc.detection_static_margin_cells;
+  vo.detection.static_after_s = sc.detection_static_after_s;
   vo.gps_sigma_m = self->gps_noise_sigma_m;
   vo.datum = sc.datum;
   vo.dds_domain = opt.dds_domain;

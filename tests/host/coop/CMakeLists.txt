@@ -5,3 +5,4 @@ vergence_add_gtest(coop_vehicle_topics_test SOURCES vehicle_topics_test.cpp LIBS
 vergence_add_gtest(coop_vehicle_outputs_test SOURCES vehicle_outputs_test.cpp LIBS vergence::coop
                    nlohmann_json::nlohmann_json)
 vergence_add_gtest(coop_vehicle_log_test SOURCES vehicle_log_test.cpp LIBS vergence::coop Eigen3::Eigen)
+vergence_add_gtest(coop_log_topics_test SOURCES log_topics_test.cpp LIBS vergence::coop)

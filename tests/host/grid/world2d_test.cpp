@@ -149,7 +149,37 @@ TEST(InconsistentMergeCase, IsDeterministicBySeedAndLevelsGrowStronger) {
     EXPECT_LT(lo.blobs, hi.blobs);
   }
   EXPECT_DOUBLE_EQ(inconsistency_level(0).missing_wall_fraction, 0.0);
-  EXPECT_TRUE(inconsistency_level(3).partial_overlap);
+  EXPECT_DOUBLE_EQ(inconsistency_level(0).pose_sigma_m, 0.0);
+  for (int level = 1; level < kInconsistencyLevels; ++level) {
+    EXPECT_TRUE(inconsistency_level(level).partial_overlap) << level;
+    EXPECT_GT(inconsistency_level(level).pose_sigma_m, 0.0) << level;
+    EXPECT_GT(inconsistency_level(level).laser.range_sigma_m, 0.0) << level;
+  }
+}
+
+// Scans inserted off their poses, as a local SLAM's are: the walls smear over more cells, and
+// the scans' own noise stays what it was (the same seed, the same ranges).
+TEST(RenderMap, PoseErrorsThickenTheWalls) {
+  World2D w;
+  w.add_box({0.0, 0.0}, {10.0, 10.0});
+  std::vector<Pose2> poses;
+  for (int k = 0; k < 20; ++k)
+    poses.push_back({-5.0 + 0.5 * k, 0.0, 0.0});
+  const auto occupied = [](const OccupancyGrid& g) {
+    int n = 0;
+    for (int iy = 0; iy < g.height(); ++iy)
+      for (int ix = 0; ix < g.width(); ++ix)
+        n += g.probability(ix, iy) > 0.6 ? 1 : 0;
+    return n;
+  };
+  const LaserSpec spec;
+  const Pose2 origin{-12.0, -12.0, 0.0};
+  const OccupancyGrid exact = render_map(w, poses, spec, 96, 96, 0.25, origin, 3);
+  const OccupancyGrid again = render_map(w, poses, spec, 96, 96, 0.25, origin, 3);
+  EXPECT_EQ(exact.log_odds_data(), again.log_odds_data());
+  const OccupancyGrid smeared =
+      render_map(w, poses, spec, 96, 96, 0.25, origin, 3, {}, 0.1, 0.75 * 3.14159265358979 / 180);
+  EXPECT_GT(occupied(smeared), occupied(exact) * 11 / 10);
 }
 
 }  // namespace

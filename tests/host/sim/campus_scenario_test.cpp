@@ -59,6 +59,9 @@ TEST(CampusScenario, TheShippedScenarioDegradesTheGpsAsThePaper) {
   EXPECT_DOUBLE_EQ(s.datum.latitude_deg, 48.837);
   EXPECT_DOUBLE_EQ(s.datum.longitude_deg, 2.104);
   EXPECT_DOUBLE_EQ(s.datum.altitude_m, 120.0);
+  // The street's detector and the robust merge (docs/grid.md).
+  EXPECT_TRUE(s.merge_robust);
+  EXPECT_GT(s.detection_static_after_s, 0.0);
 }
 
 TEST(CampusScenario, TheDdsConfigurationKeepsTrafficOnTheMachine) {
@@ -106,6 +109,10 @@ TEST(CampusScenario, ErrorsNameTheKey) {
       {kMinimal + "slam: {prob_hit: 0.3}\n",
        "expected a number in [0.51, 0.99], got '0.3' (slam.prob_hit)"},
       {kMinimal + "map_every: 2.5\n", "expected an integer in [1, 1000], got '2.5' (map_every)"},
+      {kMinimal + "merge_objective: best\n",
+       "/x/s.yaml:7: expected paper or robust, got 'best' (merge_objective)"},
+      {kMinimal + "detection: {static_after_s: -1}\n",
+       "expected a number in [0, 60], got '-1' (detection.static_after_s)"},
       {kMinimal + "datum: {latitude_deg: 95, longitude_deg: 2}\n",
        "expected a number in [-90, 90], got '95' (datum.latitude_deg)"},
       {kMinimal + "datum: {latitude_deg: 48.8}\n",
@@ -180,6 +187,9 @@ TEST(CampusScenario, SettingsReplaceTheFilesValuesAndAreCheckedAsTheFileIs) {
   EXPECT_DOUBLE_EQ(s.slam_prob_miss, 0.4);
   EXPECT_DOUBLE_EQ(s.datum.latitude_deg, 10.0);
   EXPECT_DOUBLE_EQ(s.grid_resolution_m, 0.5);
+  EXPECT_FALSE(s.merge_robust) << "the paper's objective by default";
+  EXPECT_TRUE(
+      parse_campus_scenario(kMinimal, "/x/s.yaml", set({"merge_objective=robust"})).merge_robust);
   ASSERT_EQ(s.settings.size(), 5U);
   EXPECT_EQ(s.settings[0].text(), "merge_unknown_value=0.3");
   const auto error = [](const std::vector<scenario::Setting>& settings) {

@@ -19,11 +19,16 @@ map_every: 2
 comm_range_m: 40
 generations_per_period: 10
 merge_unknown_value: 0.1
+# The robust objective (grid/merge_objective.hpp): along a street of parallel walls the paper's
+# settles a few metres off on some seeds (docs/grid.md, "Merging inconsistent maps").
+merge_objective: robust
 grid: {width_cells: 960, height_cells: 240, resolution_m: 0.25}
 laser: {fov_deg: 270, resolution_deg: 0.5, max_range_m: 30, range_sigma_m: 0.02, mount_forward_m: 1.5, mount_height_m: 0.5}
 odometry: {slip_sigma: 0.03, heading_sigma_rad_per_m: 0.003}
 slam: {prob_hit: 0.8, prob_miss: 0.45, occupied_threshold: 0.9, prior_sigma_xy_m: 0.1, prior_sigma_theta_rad: 0.02}
-detection: {radius_m: 20, match_m: 1.0, static_margin_cells: 1}
+# Moving objects: a return is moving where the map had seen free space and no cell within 2
+# cells has given returns for a second (grid::MovingObjectDetector; docs/grid.md).
+detection: {radius_m: 20, match_m: 1.0, static_margin_cells: 2, static_after_s: 1.0}
 overtaking: {vehicle: a, from_s: 4, to_s: 12, pedestrian: pedestrian_hidden}
 vehicles:
   - name: a

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "vergence/grid/laser_log.hpp"
 #include "vergence/topics/bus.hpp"
@@ -22,14 +23,20 @@ class LaserLogBuilder {
   LaserLogBuilder(std::string file, LogTopics topics = {});
   // Takes one message in the recording's order; a LaserScan whose shape is not a scan (no
   // beams, a non-finite or non-positive angle step or range) is skipped and counted.
+  // /tf_static's transforms are kept for the laser's mount.
   void add(const topics::Message& message);
   // The log; throws grid::LaserLogError naming the file when it holds no LaserScan (with the
-  // topics it holds) or not on the topic asked for.
+  // topics it holds) or not on the topic asked for. The scans' laser_in_robot is the chain of
+  // /tf_static transforms from the odometry's child frame (its base) to the scans' frame,
+  // projected on the ground (x, y, yaw), where the recording has one.
   grid::LaserLog finish();
 
  private:
   grid::LaserLog log_;
   LogTopics topics_;
+  std::string laser_frame_;  // the first scan's header.frame_id
+  std::string base_frame_;   // the first odometry's child_frame_id
+  std::vector<topics::TransformStamped> static_transforms_;
 };
 
 }  // namespace vergence::coop

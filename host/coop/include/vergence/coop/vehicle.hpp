@@ -39,8 +39,13 @@ struct VehicleOptions {
   double comm_range_m = 60.0;         // the vehicles "meet" below this GPS-estimated distance
   int generations_per_period = 10;    // dynamic GA (§III-C): generations per period
   double merge_unknown_value = 0.25;  // the objective's occupancy of the reference's unknown space
+  bool merge_robust = false;          // grid::MergeObjectiveKind::robust instead of the paper's
   grid::LocalMapperOptions mapper;    // grid, sensor model, matcher, the laser's mount
+  double laser_height_m = 0.0;        // the mount's height above base_link (/tf_static)
   grid::MovingObjectOptions detection;
+  // This vehicle's footprint (length along its heading, width), centred on its pose: the
+  // other's objects on it are this vehicle, seen by the other, and are not fused. Zero: none.
+  Eigen::Vector2d footprint_m{0.0, 0.0};
   double gps_sigma_m = 7.0;  // the EKF's GPS SD, and its start SD in X and Y
   // The global frame's origin on the Earth (x east, y north): where /<name>/gps/fix's latitudes
   // and longitudes are measured from.

@@ -70,6 +70,10 @@ struct LaserLog {
   std::size_t skipped = 0;                      // lines that did not parse
   std::vector<std::string> skipped_examples;    // the first few, "FILE:LINE: why"
   std::map<std::string, std::size_t> messages;  // every message name seen, with its count
+  // Where the scans' laser_in_robot came from: the laser message ("ROBOTLASER1", "FLASER":
+  // their laser and robot poses), "/tf_static" (a recording's static transforms), or "none"
+  // (the laser at the robot's origin).
+  std::string mount_source = "none";
 };
 
 struct CarmenOptions {

@@ -51,11 +51,13 @@ class World2D {
 World2D make_block_world(std::uint64_t seed, double size_m = 90.0, int buildings = 25);
 
 // A map made by ray-casting scans of `world` from each of `poses` (ground truth, world frame)
-// into a grid of width × height cells centred on `centre` (world frame), optionally with movers.
+// into a grid of width × height cells centred on `centre` (world frame), optionally with movers;
+// with pose_sigma_*, each scan is inserted at its pose off by that much (Gaussian, per scan).
 OccupancyGrid render_map(const World2D& world, const std::vector<Pose2>& poses,
                          const LaserSpec& spec, int width, int height, double resolution_m,
                          const Pose2& map_origin, std::uint64_t seed = 1,
-                         const std::vector<std::vector<Segment>>& movers_per_pose = {});
+                         const std::vector<std::vector<Segment>>& movers_per_pose = {},
+                         double pose_sigma_m = 0.0, double pose_sigma_rad = 0.0);
 
 }  // namespace vergence::grid
 
@@ -79,11 +81,18 @@ struct MergeCaseOptions {
   // - this many object-sized boxes (0.5-2 m sides: parked cars, people) stand still beside B's
   //   path, where A's map is free: B sees them at every pose, A saw free space there.
   int blobs = 0;
+  // - maps as a local SLAM makes them: each scan inserted at its pose off by this SD (the scan
+  //   matcher's error, per scan), so that walls are a few cells thick and not quite straight;
+  //   with laser.range_sigma_m the laser's own noise.
+  double pose_sigma_m = 0.0;
+  double pose_sigma_rad = 0.0;
 };
 
 // Named levels of inconsistency for the tests and the benchmark (docs/grid.md):
 //   0 clean; 1 mild: 10 % of A's walls missing + 4 blobs in B; 2: 20 % + 8 blobs;
-//   3 strongest: a third of A's walls missing + 12 blobs, and partial overlap.
+//   3 strongest: a third of A's walls missing + 12 blobs. Levels 1-3 overlap in part (as two
+//   vehicles' maps do) and are maps as a local SLAM makes them: 5 cm of range noise, each scan
+//   inserted 10 cm and 0.75° (SD) off its pose.
 inline constexpr int kInconsistencyLevels = 4;
 MergeCaseOptions inconsistency_level(int level);
 

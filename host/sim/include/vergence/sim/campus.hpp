@@ -14,7 +14,8 @@
 //   map_every: 2                      # the local map is published every this many periods
 //   comm_range_m: 60                  # the vehicles "meet" below this GPS-estimated distance
 //   generations_per_period: 10        # dynamic GA (§III-C): generations per period
-//   merge_unknown_value: 0.25         # the objective's occupancy of map A's unknown space
+//   merge_unknown_value: 0.25         # the paper objective's occupancy of A's unknown space
+//   merge_objective: robust           # or paper (the default): grid/merge_objective.hpp
 //   grid: {width_cells: 720, height_cells: 240, resolution_m: 0.25}
 //   laser: {fov_deg: 270, resolution_deg: 0.5, max_range_m: 30, range_sigma_m: 0.02,
 //           mount_forward_m: 1.5, mount_height_m: 0.5}
@@ -22,7 +23,9 @@
 //   slam: {prob_hit: 0.8, prob_miss: 0.45, occupied_threshold: 0.9, prior_sigma_xy_m: 0.1,
 //          prior_sigma_theta_rad: 0.02}
 //   detection: {radius_m: 20, match_m: 1.0,   # ground truth: movers within radius_m count
-//               static_margin_cells: 1}       # no moving point next to a mapped obstacle
+//               static_margin_cells: 2,       # no moving point next to a mapped obstacle,
+//               static_after_s: 1.0}          # or with this, next to a cell that has given
+//                                             # returns for 1 s (grid::MovingObjectDetector)
 //   overtaking: {vehicle: a, from_s: 4, to_s: 12, pedestrian: pedestrian_hidden}
 //   datum: {latitude_deg: 48.837, longitude_deg: 2.104, altitude_m: 120}  # the global frame's
 //                                     # origin on WGS-84 (x east = the world's z, y north = x)
@@ -79,6 +82,7 @@ struct CampusScenario {
   double comm_range_m = 60.0;
   int generations_per_period = 10;
   double merge_unknown_value = 0.25;  // the objective's value of A's unknown space
+  bool merge_robust = false;          // merge_objective: robust (true) or paper
   int grid_width_cells = 720;
   int grid_height_cells = 240;
   double grid_resolution_m = 0.25;
@@ -98,6 +102,7 @@ struct CampusScenario {
   double detection_radius_m = 20.0;
   double detection_match_m = 1.0;
   int detection_static_margin_cells = 1;  // moving_objects.hpp: static_margin_cells
+  double detection_static_after_s = 0.0;  // ... static_after_s (0: the paper's test alone)
   std::string overtaking_vehicle;
   double overtaking_from_s = 0.0;
   double overtaking_to_s = 0.0;
@@ -183,5 +188,13 @@ bool replay_campus_vehicle(const CampusScenario& scenario, const std::string& ve
 std::string write_campus_outputs(const CampusScenario& scenario,
                                  const std::filesystem::path& out_dir, std::uint64_t seed,
                                  double wall_time_s, const std::string& interrupted_by = {});
+
+// The summary of a run over several seeds (`vergence run --seeds`), each seed's outputs in
+// out_dir/seed-<n>: out_dir/metrics.json (each seed's merge and moving-object numbers, their
+// means, how many merges ended within two cells and 1°) and out_dir/report.html. Returns the
+// metrics as JSON text.
+std::string write_campus_seeds_summary(const CampusScenario& scenario,
+                                       const std::filesystem::path& out_dir,
+                                       const std::vector<std::uint64_t>& seeds, double wall_time_s);
 
 }  // namespace vergence::sim

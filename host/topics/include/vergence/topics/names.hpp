@@ -21,7 +21,9 @@ inline constexpr std::string_view kSlamPose = "/slam/pose";            // PoseWi
 inline constexpr std::string_view kSlamLandmarks = "/slam/landmarks";  // MarkerArray
 inline constexpr std::string_view kSlamSearch = "/slam/search";        // FeatureSearch
 // The robot.
-inline constexpr std::string_view kTf = "/tf";                               // TFMessage
+inline constexpr std::string_view kTf = "/tf";  // TFMessage
+// Transforms that never change (the grid vehicles' laser mounts), once at the start.
+inline constexpr std::string_view kTfStatic = "/tf_static";                  // TFMessage
 inline constexpr std::string_view kOdom = "/odom";                           // Odometry
 inline constexpr std::string_view kJointStates = "/joint_states";            // JointState
 inline constexpr std::string_view kLeftImage = "/camera/left/image_raw";     // Image
