@@ -20,4 +20,6 @@ pkg_check_modules(LIBLZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(ZLIB REQUIRED)
 # WGS-84 geodesy: NavSatFix fixes to and from the grid vehicles' local tangent plane (host/grid).
 pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
+# The live view's WebSocket and HTTP server (host/live): Boost.Beast, header-only.
+find_package(Boost 1.74 REQUIRED)
 find_package(CycloneDDS QUIET)

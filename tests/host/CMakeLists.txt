@@ -1,2 +1,2 @@
-vergence_add_subdirectories(common topics record link gpio vision slam active grid nav coop report
+vergence_add_subdirectories(common topics record live link gpio vision slam active grid nav coop report
                             scenario robot app sim)

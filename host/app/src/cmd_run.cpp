@@ -36,6 +36,7 @@
 #include "vergence/app/console.hpp"
 #include "vergence/app/link_options.hpp"
 #include "vergence/app/run/pipeline.hpp"
+#include "vergence/live/live_sink.hpp"
 #include "vergence/nav/navigator.hpp"
 #include "vergence/record/recorder.hpp"
 #include "vergence/report/report.hpp"
@@ -81,6 +82,7 @@ struct RunArgs {
   std::string on_link_loss = "stop";  // robot: "stop" (exit 3) or "pause" (wait, go on)
   std::string record;                 // the recording; default OUT/run.mcap
   bool no_record = false;
+  std::string live;              // [ADDR:]PORT of the live view's server; empty: none
   std::vector<std::string> set;  // --set key=value: the scenario's options changed
   // Cooperative-grid scenarios: set by the parent for its two vehicle processes.
   std::string vehicle;
@@ -92,6 +94,9 @@ extern "C" char** environ;
 
 // The recorder's queue (messages): a few seconds of a simulated run's frames at full speed.
 constexpr std::size_t kRecorderQueue = 4096;
+// The live view's queue: it only hands messages to the server's thread, and drops the oldest
+// when the run outpaces it.
+constexpr std::size_t kLiveQueue = 1024;
 
 // --out is a folder the run can write into, or one that can be created: checked before the run
 // starts, so that minutes of a run are not lost to a typo at the end. Nothing is left behind:
@@ -704,7 +709,7 @@ void run(const RunArgs& a) {
   // cannot be reached leaves nothing behind, and a file that cannot be written stops the run
   // before its first step (exit 2).
   std::shared_ptr<vergence::record::Recorder> recorder;
-  const auto sinks = [&](vergence::topics::Bus& bus) {
+  const auto record_sink = [&](vergence::topics::Bus& bus) {
     if (a.no_record) return;
     const std::filesystem::path file = a.record.empty() ? std::filesystem::path{out} / "run.mcap"
                                                         : std::filesystem::path{a.record};
@@ -727,6 +732,24 @@ void run(const RunArgs& a) {
       throw vergence::app::usage_error(std::string{"--record: "} + e.what());
     }
     bus.attach_queued(recorder, kRecorderQueue);
+  };
+  // The live view (docs/live.md): its server listens before the run starts, so that a port in
+  // use is an error at once; it serves every topic of the stream from a queue of its own.
+  std::shared_ptr<vergence::live::Server> live;
+  if (!a.live.empty()) {
+    try {
+      live = std::make_shared<vergence::live::Server>(vergence::live::listen_options(a.live));
+    } catch (const vergence::live::ServerError& e) {
+      throw vergence::app::usage_error("--live " + a.live + ": " + e.what());
+    }
+    std::fprintf(stderr,
+                 "run: live view on ws://%s:%u (Foxglove or Lichtblick: open a Foxglove WebSocket "
+                 "connection to it; docs/live.md)\n",
+                 live->options().address.c_str(), static_cast<unsigned>(live->port()));
+  }
+  const auto sinks = [&](vergence::topics::Bus& bus) {
+    record_sink(bus);
+    if (live) bus.attach_queued(std::make_shared<vergence::live::LiveSink>(live), kLiveQueue);
   };
   vergence::report::RunRecord record = on_robot ? run_on_robot(a, sc, in, sinks, recorder)
                                                 : run_simulated(a, sc, in, sinks, recorder);
@@ -820,6 +843,10 @@ const vergence::app::CommandRegistration reg{
       c->add_option("--record", args->record,
                     "the recording of the run (MCAP, docs/recording.md; default OUT/run.mcap)");
       c->add_flag("--no-record", args->no_record, "no recording")->excludes("--record");
+      c->add_option("--live", args->live,
+                    "[ADDR:]PORT: serve the run live to Foxglove or Lichtblick (Foxglove "
+                    "WebSocket protocol, docs/live.md) on this port, of 127.0.0.1 unless an "
+                    "address is given");
       c->add_option("--set", args->set,
                     "KEY=VALUE: one of the scenario file's options changed (repeatable; a dotted "
                     "key for a nested one, e.g. head_limits.max_velocity_rad_s=2), checked as the "

@@ -1,0 +1,120 @@
+// `vergence run --live`: a simulated run served to a Foxglove WebSocket client we did not write
+// (tests/js/live_client.mjs: @foxglove/ws-protocol's FoxgloveClient, every channel decoded with
+// @foxglove/rosmsg2-serialization from the schema the server advertised). Loopback only.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "cli_support.hpp"
+
+namespace vergence::app {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_cli;
+
+// A port nothing listens on now (the kernel's pick for a socket bound to port 0, closed again).
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("vergence-live-cli-" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+TEST(LiveCli, ARunServesEveryTopicOfItsStreamToAFoxgloveClient) {
+  const fs::path dir = scratch("run");
+  const std::string port = std::to_string(free_port());
+  // The run paced to the wall clock for 6 s; the client joins as it starts and listens 4 s.
+  testing::CliResult run;
+  std::thread runner([&] {
+    run = run_cli(VERGENCE_EXE,
+                  "run --scenario corridor-round-trip --realtime --duration 6 --no-record --out " +
+                      (dir / "out").string() + " --live 127.0.0.1:" + port,
+                  dir);
+  });
+  const fs::path result = dir / "client.json";
+  const std::string client = "node '" +
+                             (fs::path{VERGENCE_SOURCE_DIR} / "tests/js/live_client.mjs").string() +
+                             "' ws://127.0.0.1:" + port + " 4 '" + result.string() + "' > '" +
+                             (dir / "client.log").string() + "' 2>&1";
+  const int client_status = std::system(client.c_str());
+  runner.join();
+  ASSERT_EQ(client_status, 0) << client << "\n" << testing::slurp(dir / "client.log");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find("run: live view on ws://127.0.0.1:" + port), std::string::npos) << run.err;
+  std::ifstream in{result};
+  const nlohmann::json r = nlohmann::json::parse(in);
+  EXPECT_TRUE(r["error"].is_null()) << r["error"];
+  EXPECT_TRUE(r["statuses"].empty()) << r["statuses"];
+  // Every topic the run publishes, with its ROS 2 type; each decodes from the advertised schema.
+  for (const char* topic :
+       {"/run/info", "/slam/step", "/slam/pose", "/slam/features", "/slam/landmarks",
+        "/slam/search", "/tf", "/odom", "/joint_states", "/camera/left/image_raw",
+        "/camera/right/image_raw", "/camera/left/camera_info", "/camera/right/camera_info"}) {
+    SCOPED_TRACE(topic);
+    ASSERT_TRUE(r["channels"].contains(topic)) << r["channels"].dump(1);
+    const auto& c = r["channels"][topic];
+    EXPECT_GE(c["count"].get<int>(), 1);
+    EXPECT_EQ(c["decoded"], c["count"]);
+    EXPECT_TRUE(c["errors"].empty()) << c["errors"];
+  }
+  // At their rates: the cameras and the filter step at about 5 Hz for the 4 s it listened.
+  for (const char* topic : {"/camera/left/image_raw", "/slam/step", "/tf"})
+    EXPECT_GE(r["channels"][topic]["count"].get<int>(), 10) << topic;
+  const auto& image = r["channels"]["/camera/left/image_raw"]["first"];
+  EXPECT_EQ(image["data"].size(),
+            image["height"].get<std::size_t>() * image["step"].get<std::size_t>());
+  EXPECT_EQ(r["channels"]["/run/info"]["first"]["scenario"], "corridor-round-trip");
+}
+
+TEST(LiveCli, ABadAddressOrAPortInUseIsRefusedBeforeTheRunStarts) {
+  const fs::path dir = scratch("bad");
+  const testing::CliResult bad = run_cli(VERGENCE_EXE,
+                                         "run --scenario corridor-round-trip --no-record --out " +
+                                             (dir / "out").string() + " --live localhost:x",
+                                         dir);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--live localhost:x: 'localhost:x': expected [ADDR:]PORT"),
+            std::string::npos)
+      << bad.err;
+  // A port in use: held by a listening socket of this test.
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  socklen_t n = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  const std::string port = std::to_string(ntohs(a.sin_port));
+  const testing::CliResult busy = run_cli(VERGENCE_EXE,
+                                          "run --scenario corridor-round-trip --no-record --out " +
+                                              (dir / "out2").string() + " --live " + port,
+                                          dir);
+  ::close(fd);
+  EXPECT_EQ(busy.exit_code, 2) << busy.err;
+  EXPECT_NE(busy.err.find("cannot listen on 127.0.0.1:" + port), std::string::npos) << busy.err;
+  EXPECT_FALSE(fs::exists(dir / "out2" / "metrics.json")) << "no run";
+}
+
+}  // namespace
+}  // namespace vergence::app

@@ -1,0 +1,5 @@
+# Tests of vergence::live against clients we did not write (tests/js: @foxglove/ws-protocol,
+# ws; scripts/setup installs them from the lock file). Loopback only.
+vergence_add_gtest(live_protocol_test SOURCES protocol_test.cpp LIBS vergence::live PREFIX live.)
+vergence_add_gtest(live_server_test SOURCES server_test.cpp
+  LIBS vergence::live nlohmann_json::nlohmann_json TIMEOUT 120 PREFIX live.)
