@@ -3,7 +3,7 @@
 // advertises, decodes each message with @foxglove/rosmsg2-serialization from the schema the
 // server advertised, and after SECONDS writes what it saw as JSON to OUT:
 //   {"serverInfo": {...}, "channels": {topic: {schemaName, count, decoded, first, errors}},
-//    "statuses": [...], "closed": bool}
+//    "statuses": [...], "closed": bool, "times": N, "firstTimeNs", "lastTimeNs", "timeWentBack"}
 // It waits up to 30 s for the server to listen (a run started beside it). SECONDS count from
 // the connection.
 // usage: node live_client.mjs URL SECONDS OUT
@@ -20,7 +20,8 @@ if (!url || !seconds || !out) {
   process.exit(2);
 }
 
-const result = { serverInfo: null, channels: {}, statuses: [], closed: false, error: null };
+const result = { serverInfo: null, channels: {}, statuses: [], closed: false, error: null,
+                 times: 0, firstTimeNs: null, lastTimeNs: null, timeWentBack: false };
 const bySubscription = new Map();
 const { FoxgloveClient } = wsProtocol;
 
@@ -54,6 +55,13 @@ client.on("serverInfo", (info) => {
   result.serverInfo = info;
 });
 client.on("status", (s) => result.statuses.push(s));
+client.on("time", ({ timestamp }) => {
+  const t = Number(timestamp);
+  if (result.lastTimeNs !== null && t < result.lastTimeNs) result.timeWentBack = true;
+  if (result.firstTimeNs === null) result.firstTimeNs = t;
+  result.lastTimeNs = t;
+  result.times += 1;
+});
 client.on("error", (e) => {
   result.error = String(e?.message ?? e);
 });

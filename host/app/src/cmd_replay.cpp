@@ -26,7 +26,9 @@
 #include "replay_vehicles.hpp"
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
+#include "vergence/app/live_option.hpp"
 #include "vergence/app/run/pipeline.hpp"
+#include "vergence/live/live_sink.hpp"
 #include "vergence/record/error.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/recorder.hpp"
@@ -53,6 +55,7 @@ struct ReplayArgs {
   std::string record;
   bool no_record = false;
   bool quiet = false;
+  std::string live;  // [ADDR:]PORT of the live view; empty: none
   // What every kind of replay takes (add_replay_options):
   double from_s = 0.0, to_s = 0.0;  // given when counted on the command line
   bool realtime = false;
@@ -273,12 +276,20 @@ void run_vision_replay(const ReplayArgs& a, const std::string& file, const Repla
           std::vector<std::string>{std::string{topic::kRunInfo}, std::string{topic::kRunSummary}});
     };
   }
+  // The live view (docs/live.md), its time the recording's.
+  std::shared_ptr<vergence::live::Server> live;
+  if (!a.live.empty()) live = app::start_live_server(a.live, "replay", true);
   vergence::report::RunRecord run;
   try {
     run = app::run_pipeline(
         robot, in,
-        [&recorder, &gate](vergence::topics::Bus& bus) {
+        [&recorder, &gate, &live](vergence::topics::Bus& bus) {
           if (recorder) bus.attach_queued(gate ? gate(recorder) : recorder, 4096);
+          if (live) {
+            std::shared_ptr<vergence::topics::Sink> sink =
+                std::make_shared<vergence::live::LiveSink>(live);
+            bus.attach_queued(gate ? gate(sink) : sink, 1024);
+          }
         },
         gate);
   } catch (const std::exception& e) {
@@ -333,6 +344,10 @@ void run_replay(const ReplayArgs& a, const ReplayOptions& opt) {
     throw app::usage_error(e.what());
   }
   if (vehicles) {
+    if (!a.live.empty())
+      throw app::usage_error("--live " + a.live +
+                             ": the live view of a cooperative-grid run's replay is not there "
+                             "yet (the active-vision robot's replay has it)");
     app::VehicleReplayArgs v;
     v.window = opt.window;
     v.realtime = opt.realtime;
@@ -375,6 +390,10 @@ const vergence::app::CommandRegistration reg{
       c->add_flag("--no-record", args->no_record, "no recording of the replay")
           ->excludes("--record");
       c->add_flag("--quiet", args->quiet, "no progress line");
+      c->add_option("--live", args->live,
+                    "[ADDR:]PORT: serve the replay live to Foxglove or Lichtblick (Foxglove "
+                    "WebSocket protocol with the recording's time, docs/live.md), of 127.0.0.1 "
+                    "unless an address is given; with --realtime, at the recorded pace");
       add_replay_options(c, *args);
       c->callback([args, c] { run_replay(*args, replay_options(*args, *c)); });
     }};

@@ -35,6 +35,7 @@
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
 #include "vergence/app/link_options.hpp"
+#include "vergence/app/live_option.hpp"
 #include "vergence/app/run/pipeline.hpp"
 #include "vergence/live/live_sink.hpp"
 #include "vergence/nav/navigator.hpp"
@@ -736,17 +737,7 @@ void run(const RunArgs& a) {
   // The live view (docs/live.md): its server listens before the run starts, so that a port in
   // use is an error at once; it serves every topic of the stream from a queue of its own.
   std::shared_ptr<vergence::live::Server> live;
-  if (!a.live.empty()) {
-    try {
-      live = std::make_shared<vergence::live::Server>(vergence::live::listen_options(a.live));
-    } catch (const vergence::live::ServerError& e) {
-      throw vergence::app::usage_error("--live " + a.live + ": " + e.what());
-    }
-    std::fprintf(stderr,
-                 "run: live view on ws://%s:%u (Foxglove or Lichtblick: open a Foxglove WebSocket "
-                 "connection to it; docs/live.md)\n",
-                 live->options().address.c_str(), static_cast<unsigned>(live->port()));
-  }
+  if (!a.live.empty()) live = vergence::app::start_live_server(a.live, "run", false);
   const auto sinks = [&](vergence::topics::Bus& bus) {
     record_sink(bus);
     if (live) bus.attach_queued(std::make_shared<vergence::live::LiveSink>(live), kLiveQueue);

@@ -15,10 +15,19 @@ std::uint64_t stamp_ns(const topics::Time& t) {
   return static_cast<std::uint64_t>(t.sec) * 1'000'000'000U + t.nanosec;
 }
 
+constexpr std::uint64_t kTimeStepNs = 20'000'000;
+
 }  // namespace
 
 void LiveSink::receive(const topics::Message& message) {
   if (!message.payload) return;
+  if (server_->options().announce_time) {
+    const std::uint64_t now = stamp_ns(message.stamp);
+    if (now >= last_time_ns_ + kTimeStepNs) {
+      last_time_ns_ = now;
+      server_->broadcast_time(now);
+    }
+  }
   std::visit(
       [&](const auto& payload) {
         using T = std::decay_t<decltype(payload)>;

@@ -16,6 +16,7 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 #include <utility>
@@ -34,6 +35,7 @@ using Clock = std::chrono::steady_clock;
 constexpr std::string_view kSubprotocol = "foxglove.websocket.v1";
 // The protocol's binary opcode of message data (server to client).
 constexpr std::uint8_t kMessageData = 0x01;
+constexpr std::uint8_t kTime = 0x02;
 // Status levels of the protocol.
 constexpr int kStatusWarning = 1;
 constexpr int kStatusError = 2;
@@ -148,6 +150,12 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
     pump();
   }
 
+  void offer_time(std::uint64_t stamp_ns) {
+    if (!open_) return;
+    time_ = stamp_ns;
+    pump();
+  }
+
   void send_text(const json& j) {
     if (!open_) return;
     if (text_.size() >= server_.options.max_queued_text) {
@@ -240,12 +248,13 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
     server_.sessions.insert(shared_from_this());
     server_.stat_clients = server_.sessions.size();
     ++server_.stat_connections;
-    send_text({{"op", "serverInfo"},
-               {"name", server_.options.name},
-               {"capabilities", json::array()},
-               {"supportedEncodings", json::array()},
-               {"metadata", json::object()},
-               {"sessionId", std::to_string(server_.next_session++)}});
+    send_text(
+        {{"op", "serverInfo"},
+         {"name", server_.options.name},
+         {"capabilities", server_.options.announce_time ? json::array({"time"}) : json::array()},
+         {"supportedEncodings", json::array()},
+         {"metadata", json::object()},
+         {"sessionId", std::to_string(server_.next_session++)}});
     std::vector<const Channel*> all;
     {
       const std::lock_guard lock{server_.channels_mutex};
@@ -343,6 +352,18 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
                       });
       return;
     }
+    if (time_) {
+      out_binary_.clear();
+      out_binary_.push_back(kTime);
+      put_le(out_binary_, *time_, 8);
+      time_.reset();
+      begin_write(false);
+      ws_.async_write(net::buffer(out_binary_),
+                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                        self->on_write(ec, false);
+                      });
+      return;
+    }
     while (!order_.empty()) {
       const std::uint32_t sub = order_.front();
       order_.pop_front();
@@ -392,6 +413,7 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
   std::string out_text_;
   std::vector<std::uint8_t> out_binary_;
   std::deque<std::string> text_;
+  std::optional<std::uint64_t> time_;         // the newest time not yet sent
   std::map<std::uint32_t, Pending> pending_;  // subscription → newest unsent message
   std::deque<std::uint32_t> order_;           // subscriptions with a message, oldest first
   std::map<std::uint32_t, std::uint32_t> subscriptions_;    // subscription → channel
@@ -513,6 +535,14 @@ void Server::publish(std::uint32_t channel, std::uint64_t stamp_ns,
     if (latch) s.latched[channel] = {stamp_ns, cdr};
     for (const auto& session : s.sessions)
       session->offer(channel, stamp_ns, cdr);
+  });
+}
+
+void Server::broadcast_time(std::uint64_t stamp_ns) {
+  Impl& s = *impl_;
+  net::post(s.ioc, [&s, stamp_ns] {
+    for (const auto& session : s.sessions)
+      session->offer_time(stamp_ns);
   });
 }
 

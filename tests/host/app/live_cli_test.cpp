@@ -86,6 +86,46 @@ TEST(LiveCli, ARunServesEveryTopicOfItsStreamToAFoxgloveClient) {
   EXPECT_EQ(r["channels"]["/run/info"]["first"]["scenario"], "corridor-round-trip");
 }
 
+// A replay paced to the recording serves it with the protocol's time: the recording's, going
+// forward, as Foxglove's timeline shows it.
+TEST(LiveCli, AReplayServesTheRecordingWithItsTime) {
+  const fs::path dir = scratch("replay");
+  const testing::CliResult recorded = run_cli(
+      VERGENCE_EXE,
+      "run --scenario corridor-round-trip --duration 6 --quiet --out " + (dir / "run").string(),
+      dir);
+  ASSERT_EQ(recorded.exit_code, 0) << recorded.err;
+  const std::string port = std::to_string(free_port());
+  testing::CliResult replay;
+  std::thread runner([&] {
+    replay = run_cli(VERGENCE_EXE,
+                     "replay " + (dir / "run" / "run.mcap").string() +
+                         " --realtime --quiet --no-record --out " + (dir / "replay").string() +
+                         " --live 127.0.0.1:" + port,
+                     dir);
+  });
+  const fs::path result = dir / "client.json";
+  const std::string client = "node '" +
+                             (fs::path{VERGENCE_SOURCE_DIR} / "tests/js/live_client.mjs").string() +
+                             "' ws://127.0.0.1:" + port + " 4 '" + result.string() + "' > '" +
+                             (dir / "client.log").string() + "' 2>&1";
+  const int client_status = std::system(client.c_str());
+  runner.join();
+  ASSERT_EQ(client_status, 0) << testing::slurp(dir / "client.log");
+  ASSERT_EQ(replay.exit_code, 0) << replay.err;
+  std::ifstream in{result};
+  const nlohmann::json r = nlohmann::json::parse(in);
+  EXPECT_NE(r["serverInfo"]["capabilities"].dump().find("\"time\""), std::string::npos)
+      << r["serverInfo"];
+  EXPECT_GE(r["times"].get<int>(), 20) << "the time, as the replay goes (4 s at 20 ms steps)";
+  EXPECT_FALSE(r["timeWentBack"].get<bool>());
+  // The recording's times: seconds of the simulated run, not the wall clock's.
+  EXPECT_LT(r["lastTimeNs"].get<double>(), 7e9);
+  EXPECT_GT(r["lastTimeNs"].get<double>(), r["firstTimeNs"].get<double>());
+  EXPECT_GE(r["channels"]["/slam/step"]["count"].get<int>(), 5);
+  EXPECT_EQ(r["channels"]["/slam/step"]["decoded"], r["channels"]["/slam/step"]["count"]);
+}
+
 TEST(LiveCli, ABadAddressOrAPortInUseIsRefusedBeforeTheRunStarts) {
   const fs::path dir = scratch("bad");
   const testing::CliResult bad = run_cli(VERGENCE_EXE,

@@ -28,6 +28,9 @@ struct ServerOptions {
   std::size_t max_frame_bytes = 64 * 1024;  // a larger frame from a client closes it (1009)
   double stall_timeout_s = 10.0;            // a client that takes nothing this long is dropped
   std::size_t max_queued_text = 4096;       // text messages waiting for a client, at most
+  // The protocol's "time" capability: the server says what time it is (a replay's recorded
+  // time, broadcast_time()), and a client shows the data at that time.
+  bool announce_time = false;
 };
 
 struct ServerStats {
@@ -79,6 +82,10 @@ class Server {
   // run's info, the map: what a client joining late must see without waiting for the next).
   void publish(std::uint32_t channel, std::uint64_t stamp_ns,
                std::shared_ptr<const std::vector<std::uint8_t>> cdr, bool latch = false);
+
+  // The time now (nanoseconds; with announce_time), to every client: its newest unsent time
+  // is replaced, as a message is. Thread-safe.
+  void broadcast_time(std::uint64_t stamp_ns);
 
   ServerStats stats() const;
 

@@ -1,0 +1,26 @@
+#include "vergence/app/live_option.hpp"
+
+#include <cstdio>
+
+#include "vergence/app/command.hpp"
+
+namespace vergence::app {
+
+std::shared_ptr<live::Server> start_live_server(const std::string& listen, const char* command,
+                                                bool replay) {
+  std::shared_ptr<live::Server> server;
+  try {
+    live::ServerOptions o = live::listen_options(listen);
+    o.announce_time = replay;
+    server = std::make_shared<live::Server>(o);
+  } catch (const live::ServerError& e) {
+    throw usage_error("--live " + listen + ": " + e.what());
+  }
+  std::fprintf(stderr,
+               "%s: live view on ws://%s:%u (Foxglove or Lichtblick: open a Foxglove WebSocket "
+               "connection to it; docs/live.md)\n",
+               command, server->options().address.c_str(), static_cast<unsigned>(server->port()));
+  return server;
+}
+
+}  // namespace vergence::app
