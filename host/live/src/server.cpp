@@ -11,6 +11,7 @@
 #include <boost/beast.hpp>
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <deque>
@@ -369,19 +370,21 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
       order_.pop_front();
       auto found = pending_.find(sub);
       if (found == pending_.end() || !found->second.cdr) continue;  // unsubscribed meanwhile
-      const Pending p = std::move(found->second);
+      // The frame is the 13-byte header and the message's bytes, shared by every client and
+      // written from where they are (an image is not copied once per client).
+      out_payload_ = std::move(found->second.cdr);
+      const std::uint64_t stamp_ns = found->second.stamp_ns;
       pending_.erase(found);
       out_binary_.clear();
-      out_binary_.reserve(13 + p.cdr->size());
       out_binary_.push_back(kMessageData);
       put_le(out_binary_, sub, 4);
-      put_le(out_binary_, p.stamp_ns, 8);
-      out_binary_.insert(out_binary_.end(), p.cdr->begin(), p.cdr->end());
+      put_le(out_binary_, stamp_ns, 8);
+      const std::array<net::const_buffer, 2> frame{net::buffer(out_binary_),
+                                                   net::buffer(*out_payload_)};
       begin_write(false);
-      ws_.async_write(net::buffer(out_binary_),
-                      [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                        self->on_write(ec, true);
-                      });
+      ws_.async_write(frame, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+        self->on_write(ec, true);
+      });
       return;
     }
   }
@@ -394,6 +397,7 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
 
   void on_write(beast::error_code ec, bool data) {
     writing_ = false;
+    out_payload_.reset();
     if (ec) {
       drop();
       return;
@@ -411,7 +415,8 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
   bool writing_ = false;
   Clock::time_point write_started_{};
   std::string out_text_;
-  std::vector<std::uint8_t> out_binary_;
+  std::vector<std::uint8_t> out_binary_;  // a binary frame's header (or the whole time frame)
+  std::shared_ptr<const std::vector<std::uint8_t>> out_payload_;  // its message, while written
   std::deque<std::string> text_;
   std::optional<std::uint64_t> time_;         // the newest time not yet sent
   std::map<std::uint32_t, Pending> pending_;  // subscription → newest unsent message
