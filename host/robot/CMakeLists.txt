@@ -20,7 +20,7 @@ vergence_warnings(vergence_robot)
 # The link's headlink frames on the typed stream (headlink_frames.hpp): the link and the topics
 # only, so that `vergence head` (and its lean VM build, tests/vm) records and decodes them
 # without the vision.
-add_library(vergence_headlink_frames STATIC src/headlink_frames.cpp)
+add_library(vergence_headlink_frames STATIC src/headlink_frames.cpp src/head_status.cpp)
 add_library(vergence::headlink_frames ALIAS vergence_headlink_frames)
 target_include_directories(vergence_headlink_frames PUBLIC include)
 target_link_libraries(vergence_headlink_frames PUBLIC vergence::link vergence::topics)

@@ -19,12 +19,13 @@ target_link_libraries(vm_ffs_echo PRIVATE vergence::transport)
 # shared libraries); the VM gets a lean build of the same main and `head` command instead.
 add_executable(vergence_head_vm ${PROJECT_SOURCE_DIR}/host/app/src/main.cpp
                                 ${PROJECT_SOURCE_DIR}/host/app/src/cmd_head.cpp
-                                ${PROJECT_SOURCE_DIR}/host/app/src/link_options.cpp)
+                                ${PROJECT_SOURCE_DIR}/host/app/src/link_options.cpp
+                                ${PROJECT_SOURCE_DIR}/host/app/src/live_option.cpp)
 target_include_directories(vergence_head_vm PRIVATE ${PROJECT_SOURCE_DIR}/host/app/include)
 target_link_libraries(vergence_head_vm PRIVATE vergence::link vergence::gpio vergence::common
                                                vergence::record vergence::headlink_frames
                                                vergence::topics vergence::app_console
-                                               CLI11::CLI11 nlohmann_json::nlohmann_json)
+                                               vergence::live CLI11::CLI11 nlohmann_json::nlohmann_json)
 vergence_warnings(vergence_head_vm)
 
 # Writes a head-controller image (tests/support/test_image.hpp) for `vergence head flash` in the VM.

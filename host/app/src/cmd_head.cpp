@@ -27,6 +27,7 @@
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
 #include "vergence/app/link_options.hpp"
+#include "vergence/app/live_option.hpp"
 #include "vergence/common/nearest_names.hpp"
 #include "vergence/gpio/lines.hpp"
 #include "vergence/link/client.hpp"
@@ -35,6 +36,7 @@
 #include "vergence/link/motion.hpp"
 #include "vergence/link/params.hpp"
 #include "vergence/link/updater.hpp"
+#include "vergence/live/live_sink.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/recorder.hpp"
 #include "vergence/record/stream_reader.hpp"
@@ -371,6 +373,7 @@ void setup_head(CLI::App& top) {
     auto json = std::make_shared<bool>(false);
     auto duration = std::make_shared<double>(0);
     auto record = std::make_shared<std::string>();
+    auto live_at = std::make_shared<std::string>();
     add_link_options(c, *o);
     c->add_flag("--json", *json, "one JSON object per message on stdout");
     c->add_option("--duration", *duration,
@@ -382,20 +385,36 @@ void setup_head(CLI::App& top) {
                   "Hello on (/headlink/frames, which `vergence head decode FILE` reads) and the "
                   "head's joint states (/joint_states); complete when monitor ends (--duration, "
                   "Ctrl-C, SIGTERM, a lost link)");
-    c->callback([o, json, duration, record] {
+    c->add_option("--live", *live_at,
+                  "[ADDR:]PORT: serve the head live (Foxglove WebSocket protocol and the "
+                  "dashboard page, docs/live.md): /head/status (mode, faults, axes, link), "
+                  "/joint_states and /headlink/frames; on 127.0.0.1 unless an address is given");
+    c->callback([o, json, duration, record, live_at] {
       run([&] {
-        // The recording: a queued sink, so that a slow disk never holds the link's threads.
-        // Declared before the session, so that the session's channel (and its tap) goes first.
+        // The recording and the live view: queued sinks, so that a slow disk or client never
+        // holds the link's threads. Declared before the session, so that the session's channel
+        // (and its tap) goes first.
         const auto epoch = std::chrono::steady_clock::now();
         vergence::topics::Bus bus;
         std::shared_ptr<vergence::record::Recorder> recorder;
         if (!record->empty()) recorder = open_monitor_recording(*record, bus);
+        std::shared_ptr<vergence::live::Server> live;
+        if (!live_at->empty()) {
+          live = vergence::app::start_live_server(*live_at, "monitor", false);
+          bus.attach_queued(std::make_shared<vergence::live::LiveSink>(live), 4096);
+        }
+        const bool publishing = recorder || live;
+        // The head's status of the frames, told also when none flows (the monitor sends no
+        // heartbeat): the loop below ticks it.
+        const auto stamp = vergence::robot::since_epoch(epoch);
+        const auto head_status = std::make_shared<vergence::robot::HeadStatusPublisher>(bus, stamp);
         vergence::app::TapFactory tap;
-        if (recorder) {
+        if (publishing) {
           tap = [&](transport::MessageChannel& channel) {
-            recorder->set_channel_metadata(vergence::topics::topic::kHeadlinkFrames,
-                                           vergence::robot::headlink_channel_metadata(channel));
-            return vergence::robot::headlink_frame_publisher(bus, epoch);
+            if (recorder)
+              recorder->set_channel_metadata(vergence::topics::topic::kHeadlinkFrames,
+                                             vergence::robot::headlink_channel_metadata(channel));
+            return vergence::robot::headlink_frame_publisher(bus, stamp, head_status);
           };
         }
         auto s = open_session(*o, true, tap);
@@ -429,7 +448,7 @@ void setup_head(CLI::App& top) {
         s->client->subscribe<headlink::AxisStates>(
             [&](const headlink::AxisStates& m, const link::TelemetryMeta& meta) {
               if (*json) emit(static_cast<std::uint8_t>(m.kInfo.id), m, meta);
-              if (recorder)
+              if (publishing)
                 bus.publish(vergence::topics::topic::kJointStates,
                             head_joint_state(m, meta.host_time - epoch));
               std::lock_guard lock{out};
@@ -463,6 +482,9 @@ void setup_head(CLI::App& top) {
         while (g_interrupted == 0 && (*duration <= 0 || transport::SteadyClock::now() < end)) {
           // The refresh period of a table a person reads, and of the link's check.
           std::this_thread::sleep_for(*json ? 50ms : 200ms);
+          if (publishing)
+            head_status->tick(vergence::topics::Time::from_seconds(
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - epoch).count()));
           std::lock_guard lock{out};
           const double silent_s =
               std::chrono::duration<double>(transport::SteadyClock::now() - last_rx).count();
@@ -521,10 +543,8 @@ void setup_head(CLI::App& top) {
               static_cast<unsigned long long>(link_stats.bus_off_count));
           std::fflush(stdout);
         }
-        if (recorder) {
-          s.reset();  // no more frames: the link is closed
-          close_monitor_recording(*recorder, bus);
-        }
+        if (publishing) s.reset();  // no more frames: the link is closed
+        if (recorder) close_monitor_recording(*recorder, bus);
       });
     });
   }

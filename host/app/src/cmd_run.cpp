@@ -477,10 +477,13 @@ vergence::report::RunRecord run_simulated(
   std::optional<vergence::robot::HeadlinkFrameTap> frames;
   const auto with_frames = [&](vergence::topics::Bus& bus) {
     sinks(bus);
-    if (recorder == nullptr) return;
-    auto metadata = vergence::robot::headlink_channel_metadata(robot.channel(), robot.node_hello());
-    metadata["clock"] = "simulated time, s since the emulated head controller booted";
-    recorder->set_channel_metadata(vergence::topics::topic::kHeadlinkFrames, metadata);
+    if (recorder != nullptr) {
+      auto metadata =
+          vergence::robot::headlink_channel_metadata(robot.channel(), robot.node_hello());
+      metadata["clock"] = "simulated time, s since the emulated head controller booted";
+      recorder->set_channel_metadata(vergence::topics::topic::kHeadlinkFrames, metadata);
+    }
+    // Tapped when a sink wants the frames or the head's status (/head/status) made of them.
     frames.emplace(robot.channel(), bus, [&robot](const vergence::transport::WireFrame&) {
       return vergence::topics::Time::from_seconds(robot.now_s());
     });
@@ -572,11 +575,11 @@ vergence::report::RunRecord run_on_robot(
     std::optional<vergence::robot::HeadlinkFrameTap> frames;
     const auto with_frames = [&](vergence::topics::Bus& bus) {
       sinks(bus);
-      if (recorder == nullptr) return;
-      recorder->set_channel_metadata(
-          vergence::topics::topic::kHeadlinkFrames,
-          vergence::robot::headlink_channel_metadata(session->client->channel(),
-                                                     session->client->node_hello()));
+      if (recorder != nullptr)
+        recorder->set_channel_metadata(
+            vergence::topics::topic::kHeadlinkFrames,
+            vergence::robot::headlink_channel_metadata(session->client->channel(),
+                                                       session->client->node_hello()));
       frames.emplace(session->client->channel(), bus, robot.epoch());
     };
     vergence::report::RunRecord record =

@@ -1,7 +1,10 @@
 #include "vergence/robot/headlink_frames.hpp"
 
 #include <cstdio>
+#include <memory>
+#include <mutex>
 
+#include "vergence/robot/head_status.hpp"
 #include "vergence/topics/names.hpp"
 
 namespace vergence::robot {
@@ -106,16 +109,50 @@ FrameStamp since_epoch(std::chrono::steady_clock::time_point epoch) {
 
 transport::FrameTap headlink_frame_publisher(topics::Bus& bus,
                                              std::chrono::steady_clock::time_point epoch) {
-  return [&bus, epoch](const transport::WireFrame& frame) {
-    bus.publish(topics::topic::kHeadlinkFrames, headlink_frame_message(frame, epoch));
-  };
+  return headlink_frame_publisher(bus, since_epoch(epoch));
+}
+
+struct HeadStatusPublisher::State {
+  State(topics::Bus& b, FrameStamp s) : bus{b}, stamp{std::move(s)} {}
+  topics::Bus& bus;
+  FrameStamp stamp;
+  std::mutex mutex;  // the frames come from the transport's sending and receiving threads
+  HeadStatusTracker tracker;
+};
+
+HeadStatusPublisher::HeadStatusPublisher(topics::Bus& bus, FrameStamp stamp)
+    : state_{std::make_unique<State>(bus, std::move(stamp))} {}
+
+HeadStatusPublisher::~HeadStatusPublisher() = default;
+
+void HeadStatusPublisher::push(const transport::WireFrame& frame) {
+  if (!state_->bus.wanted(topics::topic::kHeadStatus)) return;
+  std::lock_guard lock{state_->mutex};
+  if (auto s = state_->tracker.push(frame, state_->stamp(frame)))
+    state_->bus.publish(topics::topic::kHeadStatus, std::move(*s));
+}
+
+void HeadStatusPublisher::tick(topics::Time now) {
+  if (!state_->bus.wanted(topics::topic::kHeadStatus)) return;
+  std::lock_guard lock{state_->mutex};
+  if (auto s = state_->tracker.tick(now))
+    state_->bus.publish(topics::topic::kHeadStatus, std::move(*s));
 }
 
 transport::FrameTap headlink_frame_publisher(topics::Bus& bus, FrameStamp stamp) {
-  return [&bus, stamp = std::move(stamp)](const transport::WireFrame& frame) {
-    topics::HeadlinkFrame m = headlink_frame_message(frame, frame.host_time);
-    m.header.stamp = stamp(frame);
-    bus.publish(topics::topic::kHeadlinkFrames, std::move(m));
+  auto status = std::make_shared<HeadStatusPublisher>(bus, stamp);
+  return headlink_frame_publisher(bus, std::move(stamp), std::move(status));
+}
+
+transport::FrameTap headlink_frame_publisher(topics::Bus& bus, FrameStamp stamp,
+                                             std::shared_ptr<HeadStatusPublisher> status) {
+  return [&bus, stamp = std::move(stamp), status](const transport::WireFrame& frame) {
+    if (bus.wanted(topics::topic::kHeadlinkFrames)) {
+      topics::HeadlinkFrame m = headlink_frame_message(frame, frame.host_time);
+      m.header.stamp = stamp(frame);
+      bus.publish(topics::topic::kHeadlinkFrames, std::move(m));
+    }
+    status->push(frame);
   };
 }
 
@@ -126,7 +163,7 @@ HeadlinkFrameTap::HeadlinkFrameTap(transport::MessageChannel& channel, topics::B
 HeadlinkFrameTap::HeadlinkFrameTap(transport::MessageChannel& channel, topics::Bus& bus,
                                    FrameStamp stamp)
     : channel_{&channel} {
-  if (!bus.wanted(topics::topic::kHeadlinkFrames)) {
+  if (!bus.wanted(topics::topic::kHeadlinkFrames) && !bus.wanted(topics::topic::kHeadStatus)) {
     channel_ = nullptr;
     return;
   }

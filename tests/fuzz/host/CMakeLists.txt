@@ -14,8 +14,10 @@ endif()
 # vision (issue #8): the stereo calibration and head geometry files (OpenCV FileStorage).
 vergence_add_fuzzer(fuzz_vision_calibration SOURCES fuzz_vision_calibration.cpp
   LIBS vergence::vision)
-# link (issue #6): candump logs, stream captures and parameter YAML.
-vergence_add_fuzzer(fuzz_link_decode SOURCES fuzz_link_decode.cpp LIBS vergence::link)
+# link (issue #6): candump logs, stream captures, recorded frames (and the head's status made
+# of them) and parameter YAML.
+vergence_add_fuzzer(fuzz_link_decode SOURCES fuzz_link_decode.cpp
+  LIBS vergence::link vergence::headlink_frames)
 # gpio: the robot file's named lines (camera trigger, e-stop, head reset and BOOT0).
 if(TARGET vergence_gpio)
   vergence_add_fuzzer(fuzz_gpio_config SOURCES fuzz_gpio_config.cpp LIBS vergence::gpio)

@@ -1,5 +1,6 @@
 // Fuzz target for the link's parsers of outside input: candump -L lines and logs, stream
-// captures, recorded frames (a recording's /headlink/frames through FrameDecoder), parameter
+// captures, recorded frames (a recording's /headlink/frames through FrameDecoder, and through
+// robot::HeadStatusTracker, which makes /head/status of them), parameter
 // YAML files, and message decoding for display. Nothing may crash, hang or
 // trip a sanitizer; bad input only ever yields an error.
 #include <algorithm>
@@ -12,6 +13,7 @@
 
 #include "vergence/link/decode.hpp"
 #include "vergence/link/params.hpp"
+#include "vergence/robot/head_status.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 
@@ -37,6 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // the direction, bits 1-2 the transport kind, bit 3 an extended identifier; the host time
     // advancing 1 ms a frame.
     vergence::link::FrameDecoder decoder{sink};
+    vergence::robot::HeadStatusTracker status;
     std::size_t at = 0;
     std::int64_t t_us = 0;
     while (at + 6 <= size) {
@@ -55,6 +58,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       f.host_time = vergence::transport::SteadyClock::time_point{std::chrono::microseconds{t_us}};
       t_us += 1000;
       decoder.push(f);
+      (void)status.push(f, vergence::topics::Time::from_seconds(static_cast<double>(t_us) * 1e-6));
       at += 6 + n;
     }
     (void)decoder.summary();

@@ -35,11 +35,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (k++ == pick) round_trip<decltype(tag)>(bytes);
   };
   namespace t = vergence::topics;
-  std::apply([&](auto... tags) { (one(tags), ...); },
-             std::tuple<t::PoseWithCovarianceStamped, t::TFMessage, t::Odometry, t::OccupancyGrid,
-                        t::Image, t::CameraInfo, t::JointState, t::LaserScan, t::NavSatFix,
-                        t::MarkerArray, t::Log, t::ActiveStep, t::FeatureMap, t::RunInfo,
-                        t::RunSummary, t::PortCall, t::VehicleStep, t::MergeStep, t::VehicleSummary,
-                        t::VehicleInput, t::PeerExchange, t::FeatureSearch, t::HeadlinkFrame>{});
+  std::apply(
+      [&](auto... tags) { (one(tags), ...); },
+      std::tuple<t::PoseWithCovarianceStamped, t::TFMessage, t::Odometry, t::OccupancyGrid,
+                 t::Image, t::CameraInfo, t::JointState, t::LaserScan, t::NavSatFix, t::MarkerArray,
+                 t::Log, t::ActiveStep, t::FeatureMap, t::RunInfo, t::RunSummary, t::PortCall,
+                 t::VehicleStep, t::MergeStep, t::VehicleSummary, t::VehicleInput, t::PeerExchange,
+                 t::FeatureSearch, t::HeadlinkFrame, t::HeadStatus>{});
   return 0;
 }

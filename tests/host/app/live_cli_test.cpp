@@ -13,25 +13,14 @@
 #include <thread>
 
 #include "cli_support.hpp"
+#include "free_port.hpp"
 
 namespace vergence::app {
 namespace {
 
 namespace fs = std::filesystem;
 using testing::run_cli;
-
-// A port nothing listens on now (the kernel's pick for a socket bound to port 0, closed again).
-int free_port() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t n = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
+using vergence::test::free_port;
 
 fs::path scratch(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("vergence-live-cli-" + name);
@@ -69,7 +58,8 @@ TEST(LiveCli, ARunServesEveryTopicOfItsStreamToAFoxgloveClient) {
   for (const char* topic :
        {"/run/info", "/slam/step", "/slam/pose", "/slam/features", "/slam/landmarks",
         "/slam/search", "/tf", "/odom", "/joint_states", "/camera/left/image_raw",
-        "/camera/right/image_raw", "/camera/left/camera_info", "/camera/right/camera_info"}) {
+        "/camera/right/image_raw", "/camera/left/camera_info", "/camera/right/camera_info",
+        "/head/status"}) {
     SCOPED_TRACE(topic);
     ASSERT_TRUE(r["channels"].contains(topic)) << r["channels"].dump(1);
     const auto& c = r["channels"][topic];

@@ -1,4 +1,6 @@
-// `vergence head monitor --record` against the firmware core in `vergence-hil --pty`, and the
+// `vergence head monitor --record` and `--live` against the firmware core in
+// `vergence-hil --pty`; the live view read by a Foxglove client we did not write
+// (tests/js/live_client.mjs: @foxglove/ws-protocol, rosmsg2-serialization), and the
 // recording it writes: complete after --duration and after SIGTERM, read by readers we did not
 // write (@mcap/core with every CRC, rosmsg2-serialization from the schema in the file:
 // tests/js/check_mcap.mjs), its frames channel carrying the catalogue in its metadata, and
@@ -9,11 +11,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "free_port.hpp"
 #include "headlink/messages.hpp"
 #include "hil_process.hpp"
 #include "shell.hpp"
@@ -153,6 +157,42 @@ TEST_F(HeadRecord, AMonitorEndedBySigtermLeavesACompleteFile) {
   const Output text = run(decode(file));
   EXPECT_EQ(text.status, 0) << text.text;
   EXPECT_NE(text.text.find(" AxisStates "), std::string::npos);
+}
+
+// `head monitor --live`: the head controller's status (its mode, faults, axes, the link's
+// counters), its joint states and the link's frames, to a Foxglove client we did not write.
+TEST_F(HeadRecord, MonitorServesTheHeadLiveToAFoxgloveClient) {
+  ASSERT_FALSE(hil_.pty().empty()) << hil_.output();
+  const std::string port = std::to_string(vergence::test::free_port());
+  const fs::path result = dir_ / "client.json";
+  // The monitor in the background for 5 s; the client joins as it starts and listens 3 s.
+  const Output both = run(monitor("--duration 5 --live 127.0.0.1:" + port) + " > '" +
+                          (dir_ / "monitor.log").string() + "' 2>&1 & node '" +
+                          (kJs / "live_client.mjs").string() + "' ws://127.0.0.1:" + port + " 3 '" +
+                          result.string() + "'; c=$?; wait $! || c=9; exit $c");
+  std::ifstream log_file{dir_ / "monitor.log"};
+  const std::string log{std::istreambuf_iterator<char>{log_file}, {}};
+  ASSERT_EQ(both.status, 0) << both.text << "\n" << log;
+  EXPECT_NE(log.find("monitor: live view on ws://127.0.0.1:" + port), std::string::npos) << log;
+  std::ifstream in{result};
+  const json r = json::parse(in);
+  EXPECT_TRUE(r["error"].is_null()) << r["error"];
+  for (const char* topic : {"/head/status", "/joint_states", "/headlink/frames"}) {
+    SCOPED_TRACE(topic);
+    ASSERT_TRUE(r["channels"].contains(topic)) << r["channels"].dump(1);
+    const auto& c = r["channels"][topic];
+    EXPECT_EQ(c["decoded"], c["count"]);
+    EXPECT_TRUE(c["errors"].empty()) << c["errors"];
+  }
+  // About 10 Hz of status for the 3 s it listened; the node's telemetry at 200 Hz.
+  EXPECT_GE(r["channels"]["/head/status"]["count"].get<int>(), 15);
+  EXPECT_GE(r["channels"]["/joint_states"]["count"].get<int>(), 100);
+  EXPECT_EQ(r["channels"]["/head/status"]["schemaName"], "vergence_msgs/msg/HeadStatus");
+  const json& status = r["channels"]["/head/status"]["first"];
+  EXPECT_TRUE(status["link_up"].get<bool>()) << status;
+  EXPECT_EQ(status["node_mode"], "operational") << status;
+  EXPECT_EQ(status["axis_names"][0], "head_pan") << status;
+  EXPECT_GT(status["frames_received"].get<int>(), 0) << status;
 }
 
 }  // namespace

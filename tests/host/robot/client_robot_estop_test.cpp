@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "emulated_node.hpp"
+#include "no_cameras.hpp"
 #include "vergence/plant/config.hpp"
 #include "vergence/robot/client_robot.hpp"
 #include "vergence/transport/channel.hpp"
@@ -15,11 +16,7 @@
 namespace vergence::robot {
 namespace {
 
-class NoCameras final : public vision::CameraSource {
- public:
-  std::optional<vision::StereoFrame> next() override { return std::nullopt; }
-  std::string describe() const override { return "no cameras"; }
-};
+using test::NoCameras;
 
 // The emulated head controller behind a connected client, and no cameras.
 class ClientRobotOnEmulator : public ::testing::Test {

@@ -232,11 +232,20 @@ TEST(HeadlinkFrames, ThePublisherPutsFramesOnTheirTopicWithTheMetadataOfTheLink)
     exchange(*host, *node);  // the tap is gone
     bus.close();
   }
-  ASSERT_EQ(sink->messages.size(), 2U);
-  EXPECT_EQ(sink->messages[0].topic, topics::topic::kHeadlinkFrames);
-  ASSERT_NE(sink->messages[1].get<topics::HeadlinkFrame>(), nullptr);
-  EXPECT_EQ(sink->messages[1].get<topics::HeadlinkFrame>()->direction,
-            topics::HeadlinkFrame::kNodeToHost);
+  std::vector<topics::Message> frames, statuses;
+  for (const auto& m : sink->messages)
+    (m.topic == topics::topic::kHeadlinkFrames ? frames : statuses).push_back(m);
+  ASSERT_EQ(frames.size(), 2U);
+  ASSERT_NE(frames[1].get<topics::HeadlinkFrame>(), nullptr);
+  EXPECT_EQ(frames[1].get<topics::HeadlinkFrame>()->direction, topics::HeadlinkFrame::kNodeToHost);
+  // And the head's status of them: the first frame makes one, the node's first frame (the
+  // link is up) another.
+  ASSERT_EQ(statuses.size(), 2U);
+  EXPECT_EQ(statuses[0].topic, topics::topic::kHeadStatus);
+  ASSERT_NE(statuses[1].get<topics::HeadStatus>(), nullptr);
+  EXPECT_FALSE(statuses[0].get<topics::HeadStatus>()->link_up);
+  EXPECT_TRUE(statuses[1].get<topics::HeadStatus>()->link_up);
+  EXPECT_EQ(statuses[1].get<topics::HeadStatus>()->frames_received, 1U);
   headlink::Hello hello;
   hello.node_id = 10;
   hello.protocol_major = 1;

@@ -99,14 +99,15 @@ TEST(Schema, EveryPublishedTypeHasOne) {
     EXPECT_FALSE(s.empty()) << T::kRosType;
     EXPECT_EQ(s.back(), '\n') << T::kRosType;
   };
-  std::apply([&](auto... t) { (check(t), ...); },
-             std::tuple<topics::PoseWithCovarianceStamped, topics::TFMessage, topics::Odometry,
-                        topics::OccupancyGrid, topics::Image, topics::CameraInfo,
-                        topics::JointState, topics::LaserScan, topics::NavSatFix,
-                        topics::MarkerArray, topics::Log, topics::ActiveStep, topics::FeatureMap,
-                        topics::RunInfo, topics::RunSummary, topics::PortCall, topics::VehicleStep,
-                        topics::MergeStep, topics::VehicleSummary, topics::VehicleInput,
-                        topics::PeerExchange, topics::FeatureSearch, topics::HeadlinkFrame>{});
+  std::apply(
+      [&](auto... t) { (check(t), ...); },
+      std::tuple<topics::PoseWithCovarianceStamped, topics::TFMessage, topics::Odometry,
+                 topics::OccupancyGrid, topics::Image, topics::CameraInfo, topics::JointState,
+                 topics::LaserScan, topics::NavSatFix, topics::MarkerArray, topics::Log,
+                 topics::ActiveStep, topics::FeatureMap, topics::RunInfo, topics::RunSummary,
+                 topics::PortCall, topics::VehicleStep, topics::MergeStep, topics::VehicleSummary,
+                 topics::VehicleInput, topics::PeerExchange, topics::FeatureSearch,
+                 topics::HeadlinkFrame, topics::HeadStatus>{});
   EXPECT_EQ(std::variant_size_v<topics::Payload>, 23U) << "a new payload type: list it above";
   EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::ActiveStep>()),
             "std_msgs/Header header\nvergence_msgs/GroundPose estimate\n"

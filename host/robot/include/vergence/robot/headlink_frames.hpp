@@ -8,6 +8,7 @@
 #include <chrono>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -38,15 +39,37 @@ std::map<std::string, std::string> headlink_channel_metadata(
 using FrameStamp = std::function<topics::Time(const transport::WireFrame&)>;
 FrameStamp since_epoch(std::chrono::steady_clock::time_point epoch);
 
+// The head's status (/head/status) of the frames of one link, published on `bus`: the frames
+// come from the link's tap, and tick() — from a loop of the caller's — lets a silence be told
+// when no frame at all flows. Thread-safe.
+class HeadStatusPublisher {
+ public:
+  HeadStatusPublisher(topics::Bus& bus, FrameStamp stamp);
+  ~HeadStatusPublisher();
+  HeadStatusPublisher(const HeadStatusPublisher&) = delete;
+  HeadStatusPublisher& operator=(const HeadStatusPublisher&) = delete;
+  void push(const transport::WireFrame& frame);
+  void tick(topics::Time now);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 // A frame tap that publishes every frame on `bus` (topic /headlink/frames), stamped since
-// `epoch` (or by `stamp`); for a channel that is destroyed before the bus is.
+// `epoch` (or by `stamp`), and the head's status made from them (/head/status,
+// HeadStatusTracker), each when a sink wants it; for a channel destroyed before the bus is.
 transport::FrameTap headlink_frame_publisher(topics::Bus& bus,
                                              std::chrono::steady_clock::time_point epoch);
 transport::FrameTap headlink_frame_publisher(topics::Bus& bus, FrameStamp stamp);
+// ... with the head's status published by `status` (for its tick()s).
+transport::FrameTap headlink_frame_publisher(topics::Bus& bus, FrameStamp stamp,
+                                             std::shared_ptr<HeadStatusPublisher> status);
 
 // While it lives, every frame of `channel` is published on `bus` (topic /headlink/frames),
-// stamped since `epoch`; the tap is removed when it is destroyed or stop()ped, which must
-// happen before the bus is closed or destroyed. Costs nothing when no sink wants the topic.
+// stamped since `epoch`, and the head's status (/head/status); the tap is removed when it is
+// destroyed or stop()ped, which must happen before the bus is closed or destroyed. Costs nothing
+// when no sink wants either topic.
 class HeadlinkFrameTap {
  public:
   HeadlinkFrameTap(transport::MessageChannel& channel, topics::Bus& bus,

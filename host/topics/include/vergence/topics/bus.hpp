@@ -36,7 +36,7 @@ using Payload =
     std::variant<PoseWithCovarianceStamped, TFMessage, Odometry, OccupancyGrid, Image, CameraInfo,
                  JointState, LaserScan, NavSatFix, MarkerArray, Log, ActiveStep, FeatureMap,
                  RunInfo, RunSummary, PortCall, VehicleStep, MergeStep, VehicleSummary,
-                 VehicleInput, PeerExchange, FeatureSearch, HeadlinkFrame>;
+                 VehicleInput, PeerExchange, FeatureSearch, HeadlinkFrame, HeadStatus>;
 
 struct Message {
   std::string topic;

@@ -353,6 +353,24 @@ VERGENCE_TOPICS_FIELDS(HeadlinkFrame) {
   f("data", m.data);
 }
 
+VERGENCE_TOPICS_FIELDS(HeadStatus) {
+  f("header", m.header);
+  f("link_up", m.link_up);
+  f("silent_s", m.silent_s);
+  f("node_mode", m.node_mode);
+  f("health", m.health);
+  f("active_faults", m.active_faults);
+  f("axis_names", m.axis_names);
+  f("axis_modes", m.axis_modes);
+  f("axis_faults", m.axis_faults);
+  f("measured_position", m.measured_position);
+  f("commanded_position", m.commanded_position);
+  f("frames_sent", m.frames_sent);
+  f("frames_received", m.frames_received);
+  f("decode_errors", m.decode_errors);
+  f("telemetry_lost", m.telemetry_lost);
+}
+
 VERGENCE_TOPICS_FIELDS(MovingObject) {
   f("centroid", m.centroid);
   f("min", m.min);

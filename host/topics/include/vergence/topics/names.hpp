@@ -34,12 +34,15 @@ inline constexpr std::string_view kRobotPort = "/robot/port";                // 
 inline constexpr std::string_view kSurveyImage = "/robot/survey_image";      // Image
 // The link to the head controller: every headlink frame, both ways.
 inline constexpr std::string_view kHeadlinkFrames = "/headlink/frames";  // HeadlinkFrame
+// The head controller's mode, faults, axes and link, from those frames.
+inline constexpr std::string_view kHeadStatus = "/head/status";  // HeadStatus
 
 // Every topic of `vergence run` (docs/topics.md has a row for each; a test checks it).
-inline constexpr std::array kAll{
-    kRunInfo,       kRunSummary, kLog,       kSlamStep,  kSlamFeatures, kSlamPose,
-    kSlamLandmarks, kSlamSearch, kTf,        kOdom,      kJointStates,  kLeftImage,
-    kRightImage,    kLeftInfo,   kRightInfo, kRobotPort, kSurveyImage,  kHeadlinkFrames};
+inline constexpr std::array kAll{kRunInfo,      kRunSummary,     kLog,           kSlamStep,
+                                 kSlamFeatures, kSlamPose,       kSlamLandmarks, kSlamSearch,
+                                 kTf,           kOdom,           kJointStates,   kLeftImage,
+                                 kRightImage,   kLeftInfo,       kRightInfo,     kRobotPort,
+                                 kSurveyImage,  kHeadlinkFrames, kHeadStatus};
 }  // namespace topic
 
 namespace frame {

@@ -309,4 +309,29 @@ struct HeadlinkFrame {
   std::vector<std::uint8_t> data;
 };
 
+// The head controller as the host sees it over headlink, topic /head/status, about 10 Hz and at
+// once when the link or the node's mode changes: what the node's telemetry says (its mode,
+// health and faults from NodeStatus; each head axis's mode, faults and position from
+// AxisStates), the target the host last commanded each axis to (Saccade, MoveAxis) and the
+// link's counters. Built from the frames themselves (robot::HeadStatusTracker), so a run, a
+// monitor and a replay of /headlink/frames say the same.
+struct HeadStatus {
+  static constexpr std::string_view kRosType = "vergence_msgs/msg/HeadStatus";
+  Header header;          // stamp: the frame that made this status
+  bool link_up = false;   // a frame came from the node within headlink's offline time
+  double silent_s = 0.0;  // since the last frame from the node (since the first frame sent, before)
+  std::string node_mode;  // NodeMode name; "" before the first NodeStatus
+  std::string health;     // Health name; "" before the first NodeStatus
+  std::vector<std::string> active_faults;  // the node's active FaultCode names
+  std::vector<std::string> axis_names;    // head_pan, head_elevation, head_vergence_left, ..._right
+  std::vector<std::string> axis_modes;    // AxisMode name per axis ("" before the first AxisStates)
+  std::vector<std::string> axis_faults;   // per axis: its fault names joined with ", ", "" none
+  std::vector<double> measured_position;  // rad, per axis (NaN before the first AxisStates)
+  std::vector<double> commanded_position;  // rad, per axis: the last target sent; NaN when none
+  std::uint64_t frames_sent = 0;
+  std::uint64_t frames_received = 0;
+  std::uint64_t decode_errors = 0;   // frames or messages of the node that did not decode
+  std::uint64_t telemetry_lost = 0;  // AxisStates and NodeStatus missing by sequence number
+};
+
 }  // namespace vergence::topics
