@@ -5,8 +5,9 @@
 //   {"serverInfo": {...}, "channels": {topic: {schemaName, count, decoded, first, errors}},
 //    "statuses": [...], "closed": bool, "times": N, "firstTimeNs", "lastTimeNs", "timeWentBack"}
 // It waits up to 30 s for the server to listen (a run started beside it). SECONDS count from
-// the connection.
-// usage: node live_client.mjs URL SECONDS OUT
+// the connection; with --until-close the client ends when the server closes the connection (the
+// run ended), or after SECONDS at the latest.
+// usage: node live_client.mjs URL SECONDS OUT [--until-close]
 import wsProtocol from "@foxglove/ws-protocol";
 import { parse } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
@@ -14,7 +15,7 @@ import { WebSocket } from "ws";
 import { writeFile } from "node:fs/promises";
 import net from "node:net";
 
-const [url, seconds, out] = process.argv.slice(2);
+const [url, seconds, out, mode] = process.argv.slice(2);
 if (!url || !seconds || !out) {
   console.error("usage: node live_client.mjs URL SECONDS OUT");
   process.exit(2);
@@ -97,8 +98,10 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
   }
 });
 
-setTimeout(async () => {
+const finish = async () => {
   client.close();
   await writeFile(out, JSON.stringify(result, null, 1));
   process.exit(0);
-}, Number(seconds) * 1000);
+};
+if (mode === "--until-close") client.on("close", finish);
+setTimeout(finish, Number(seconds) * 1000);

@@ -344,11 +344,8 @@ void run_replay(const ReplayArgs& a, const ReplayOptions& opt) {
     throw app::usage_error(e.what());
   }
   if (vehicles) {
-    if (!a.live.empty())
-      throw app::usage_error("--live " + a.live +
-                             ": the live view of a cooperative-grid run's replay is not there "
-                             "yet (the active-vision robot's replay has it)");
     app::VehicleReplayArgs v;
+    if (!a.live.empty()) v.live = app::start_live_server(a.live, "replay", true);
     v.window = opt.window;
     v.realtime = opt.realtime;
     v.settings = opt.settings;

@@ -200,6 +200,30 @@ void run_vehicle_pair(const RunArgs& a, const std::filesystem::path& file,
   const std::string domain = std::to_string(1 + ::getpid() % 200);
   const std::string prefix = "campus" + std::to_string(::getpid()) + "_";
   const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
+  // The live view: each vehicle serves its own stream, the first on --live's port, the next on
+  // the port after it (any free port each with port 0). Checked here, before any vehicle
+  // starts: a port in use or a bad address is the command's usage error (exit 2).
+  std::vector<std::string> live_at;
+  if (!a.live.empty()) {
+    const vergence::live::ServerOptions first = [&] {
+      try {
+        return vergence::live::listen_options(a.live);
+      } catch (const vergence::live::ServerError& e) {
+        throw vergence::app::usage_error("--live " + a.live + ": " + e.what());
+      }
+    }();
+    for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
+      vergence::live::ServerOptions o = first;
+      if (first.port != 0) o.port = static_cast<std::uint16_t>(first.port + i);
+      try {
+        const vergence::live::Server probe{o};  // listens, and lets go at once
+      } catch (const vergence::live::ServerError& e) {
+        throw vergence::app::usage_error("--live " + a.live + ": vehicle " + sc.vehicles[i].name +
+                                         ": " + e.what());
+      }
+      live_at.push_back(o.address + ":" + std::to_string(o.port));
+    }
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   std::vector<pid_t> children;
   for (const auto& v : sc.vehicles) {
@@ -221,6 +245,10 @@ void run_vehicle_pair(const RunArgs& a, const std::filesystem::path& file,
                                   prefix};
     if (a.quiet) args.push_back("--quiet");
     if (a.no_record) args.push_back("--no-record");
+    if (!live_at.empty()) {
+      args.push_back("--live");
+      args.push_back(live_at[children.size()]);
+    }
     for (const std::string& text : a.set) {  // checked above: each vehicle reads them again
       args.push_back("--set");
       args.push_back(text);
@@ -391,6 +419,13 @@ void run_cooperative(const RunArgs& a, const std::filesystem::path& file) {
         throw vergence::app::usage_error("run[" + a.vehicle + "]: " + e.what());
       }
       bus.attach_queued(recorder, kRecorderQueue);
+    }
+    // The live view of this vehicle (the parent gave each vehicle its own port).
+    if (!a.live.empty()) {
+      const std::string who = "run[" + a.vehicle + "]";
+      bus.attach_queued(std::make_shared<vergence::live::LiveSink>(
+                            vergence::app::start_live_server(a.live, who.c_str(), false)),
+                        kLiveQueue);
     }
     vo.bus = &bus;
     bool completed = false;

@@ -12,6 +12,7 @@
 
 #include "vergence/app/command.hpp"
 #include "vergence/app/console.hpp"
+#include "vergence/live/live_sink.hpp"
 #include "vergence/record/recorder.hpp"
 #include "vergence/record/stream_reader.hpp"
 #include "vergence/scenario/scenario.hpp"
@@ -202,6 +203,8 @@ void replay_vehicles(const VehicleReplayArgs& a) {
       else
         bus.attach_queued(recorder, 4096);
     }
+    // The live view: a sink of its own for each vehicle, whose time starts again at its start.
+    if (a.live) bus.attach_queued(std::make_shared<live::LiveSink>(a.live), 1024);
     sim::CampusVehicleOptions o;
     o.seed = r.seed;
     o.out_dir = a.out;

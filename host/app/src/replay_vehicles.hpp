@@ -2,10 +2,12 @@
 // again alone, from what it read and what the other vehicle sent it (coop/vehicle_log.hpp).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "vergence/grid/geodesy.hpp"
+#include "vergence/live/server.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/replay_options.hpp"
 #include "vergence/scenario/scenario.hpp"
@@ -28,6 +30,8 @@ struct VehicleReplayArgs {
   bool realtime = false;  // pace the scans to the recorded time, on the steady clock
   // Added to the recording's own (--set of its run) unless --scenario replaces the scenario.
   std::vector<scenario::Setting> settings;
+  // The live view (docs/live.md), with the recording's time: each vehicle's replay in turn.
+  std::shared_ptr<live::Server> live;
 };
 
 // The datum of /<name>/gps/fix into a vehicle recording's vergence.run metadata

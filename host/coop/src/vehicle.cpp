@@ -406,6 +406,12 @@ bool run_vehicle(const VehicleOptions& opt, vision::ScanSource& scans, vision::G
         fused = grid::fuse_moving_objects(ego_objects, moved);
       }
 
+      // The merged map as it stands, in the map periods after the first merge (a live view
+      // watches it grow); the end publishes the last one again.
+      if (bus != nullptr && map_period && peer.map && estimate && bus->wanted(names.merged_map))
+        bus->publish(names.merged_map,
+                     occupancy_message(grid::merge_grids(mapper.map(), *peer.map, *estimate), stamp,
+                                       names.local_map_frame));
       truth.score_objects(t, ego_objects, fused, truth_local);
       if (bus != nullptr && bus->wanted(names.moving_objects))
         bus->publish(names.moving_objects,
