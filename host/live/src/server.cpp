@@ -15,10 +15,13 @@
 #include <atomic>
 #include <chrono>
 #include <deque>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <utility>
 
@@ -93,8 +96,8 @@ struct Server::Impl {
 
   std::set<std::shared_ptr<Session>> sessions;  // io thread only
   std::map<std::uint32_t, Latched> latched;     // io thread only: channel → last latched
-  std::atomic<std::uint64_t> stat_connections{0}, stat_http{0}, stat_refused{0}, stat_stalled{0},
-      stat_status{0}, stat_sent{0}, stat_replaced{0};
+  std::atomic<std::uint64_t> stat_connections{0}, stat_http{0}, stat_files{0}, stat_refused{0},
+      stat_stalled{0}, stat_status{0}, stat_sent{0}, stat_replaced{0};
   std::atomic<std::size_t> stat_clients{0};
   std::uint32_t next_session = 1;
 
@@ -201,9 +204,13 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
     auto& req = parser_.get();
     if (!websocket::is_upgrade(req)) {
       ++server_.stat_http;
-      respond(http::status::ok, "text/plain",
-              "vergence live server: connect a Foxglove WebSocket client to ws://<this "
-              "address> (subprotocol foxglove.websocket.v1); docs/live.md\n");
+      if (server_.options.www_root.empty()) {
+        respond(http::status::ok, "text/plain",
+                "vergence live server: connect a Foxglove WebSocket client to ws://<this "
+                "address> (subprotocol foxglove.websocket.v1); docs/live.md\n");
+      } else {
+        serve_file(req);
+      }
       return;
     }
     const std::string offered{req[http::field::sec_websocket_protocol]};
@@ -228,13 +235,44 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
     ws_.async_accept(req, [self = shared_from_this()](beast::error_code e) { self->on_accept(e); });
   }
 
-  void respond(http::status status, const char* type, std::string body) {
+  // The dashboard (ServerOptions::www_root): GET or HEAD of one of its files, nothing else.
+  void serve_file(const http::request<http::empty_body>& req) {
+    const bool head = req.method() == http::verb::head;
+    if (!head && req.method() != http::verb::get) {
+      respond(http::status::method_not_allowed, "text/plain", "only GET and HEAD are served here\n",
+              false, "GET, HEAD");
+      return;
+    }
+    const auto target = req.target();
+    const std::filesystem::path file =
+        resolve_www_file(server_.options.www_root, std::string_view{target.data(), target.size()});
+    std::ifstream in;
+    if (!file.empty()) in.open(file, std::ios::binary);
+    if (file.empty() || !in) {
+      respond(http::status::not_found, "text/plain", "no such file\n", head);
+      return;
+    }
+    std::ostringstream body;
+    body << in.rdbuf();
+    ++server_.stat_files;
+    respond(http::status::ok, std::string{www_content_type(file)}, std::move(body).str(), head);
+  }
+
+  // An answer, then the connection closes. `head`: the headers only (the body's length).
+  void respond(http::status status, const std::string& type, std::string body, bool head = false,
+               const char* allow = nullptr) {
     auto res = std::make_shared<http::response<http::string_body>>(status, 11);
     res->set(http::field::server, "vergence");
     res->set(http::field::content_type, type);
+    res->set(http::field::cache_control, "no-cache");
+    if (allow != nullptr) res->set(http::field::allow, allow);
     res->keep_alive(false);
-    res->body() = std::move(body);
-    res->prepare_payload();
+    if (head) {
+      res->content_length(body.size());
+    } else {
+      res->body() = std::move(body);
+      res->prepare_payload();
+    }
     http::async_write(beast::get_lowest_layer(ws_), *res,
                       [self = shared_from_this(), res](beast::error_code, std::size_t) {
                         beast::error_code ignored;
@@ -556,6 +594,7 @@ ServerStats Server::stats() const {
   ServerStats out;
   out.connections = s.stat_connections;
   out.http_requests = s.stat_http;
+  out.files_served = s.stat_files;
   out.refused = s.stat_refused;
   out.dropped_stalled = s.stat_stalled;
   out.status_errors = s.stat_status;

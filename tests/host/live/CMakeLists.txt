@@ -3,3 +3,4 @@
 vergence_add_gtest(live_protocol_test SOURCES protocol_test.cpp LIBS vergence::live PREFIX live.)
 vergence_add_gtest(live_server_test SOURCES server_test.cpp
   LIBS vergence::live nlohmann_json::nlohmann_json TIMEOUT 120 PREFIX live.)
+vergence_add_gtest(live_www_test SOURCES www_test.cpp LIBS vergence::live PREFIX live.)

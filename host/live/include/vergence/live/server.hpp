@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -31,11 +32,16 @@ struct ServerOptions {
   // The protocol's "time" capability: the server says what time it is (a replay's recorded
   // time, broadcast_time()), and a client shows the data at that time.
   bool announce_time = false;
+  // The dashboard's files (host/live/www): GET or HEAD of / serves index.html, of any other path
+  // the regular file of that name under it (nothing outside it: 404). Empty: a plain text page
+  // saying what this server is.
+  std::filesystem::path www_root;
 };
 
 struct ServerStats {
   std::uint64_t connections = 0;        // WebSocket sessions accepted
   std::uint64_t http_requests = 0;      // plain HTTP requests answered
+  std::uint64_t files_served = 0;       // dashboard files sent (GET or HEAD, 200)
   std::uint64_t refused = 0;            // connections refused (not foxglove, too many clients)
   std::uint64_t dropped_stalled = 0;    // clients dropped for taking nothing
   std::uint64_t status_errors = 0;      // status messages sent for a client's bad input
@@ -45,6 +51,20 @@ struct ServerStats {
 };
 
 class ServerError;
+
+// Where the dashboard's files are: $VERGENCE_WWW_DIR if set; else share/vergence/www beside the
+// installed program (<dir of the executable>/../share/vergence/www) if it exists; else the
+// source tree's host/live/www (a build that was not installed).
+std::filesystem::path default_www_root();
+
+// The file under `root` that an HTTP request target names ("/" → index.html; a query is
+// ignored; %XX decoded), or empty when it names none: a ".." segment, a NUL or backslash, a
+// target that is not an absolute path, or a path that is not a regular file under the root
+// (symbolic links are followed only if they stay inside it).
+std::filesystem::path resolve_www_file(const std::filesystem::path& root, std::string_view target);
+
+// The Content-Type of a dashboard file by its extension (application/octet-stream if unknown).
+std::string_view www_content_type(const std::filesystem::path& file);
 
 // "[ADDR:]PORT" as ServerOptions (address 127.0.0.1 when none is given; port 0: any free one).
 // ServerError naming the text when it is neither.
