@@ -2,8 +2,8 @@
 // not write (@foxglove/rosmsg2-serialization, with @foxglove/rosmsg's parse of the schema), on
 // the messages a running server sends: connects to URL with @foxglove/ws-protocol's
 // FoxgloveClient, subscribes to every channel, decodes each message both ways and compares the
-// results field by field (typed arrays as their numbers, 64-bit integers exactly, NaN equal to
-// NaN). Each channel's first message is also cut short at many lengths: the dashboard's decoder
+// results field by field (typed arrays of the same type, 64-bit integers as BigInt, NaN equal
+// to NaN). Each channel's first message is also cut short at many lengths: the dashboard's decoder
 // must refuse each with its DecodeError, never another exception.
 // After SECONDS it writes to OUT:
 //   {"channels": {topic: {schemaName, count, compared, mismatches: [..], truncations,
@@ -30,34 +30,42 @@ if (!url || !seconds || !out) {
 }
 const result = { channels: {}, error: null };
 
-// A value as comparable plain data: typed arrays as arrays, BigInt and NaN tagged.
-function plain(v) {
-  if (typeof v === "bigint") return `bigint:${v}`;
-  if (typeof v === "number") return Number.isNaN(v) ? "NaN" : Object.is(v, -0) ? "-0" : v;
-  if (ArrayBuffer.isView(v)) return Array.from(v, plain);
-  if (Array.isArray(v)) return v.map(plain);
-  if (v !== null && typeof v === "object") {
-    const o = {};
-    for (const k of Object.keys(v).sort()) o[k] = plain(v[k]);
-    return o;
-  }
-  return v;
-}
+const show = (v) => (typeof v === "bigint" ? `${v}n` : JSON.stringify(v));
+const sameNumber = (x, y) => x === y || (Number.isNaN(x) && Number.isNaN(y));
 
-// The first place where a and b (plain) differ, or null.
-function difference(a, b, where = "") {
-  if (typeof a !== typeof b) return `${where || "."}: ${JSON.stringify(a)} vs ${JSON.stringify(b)}`;
-  if (Array.isArray(a) !== Array.isArray(b)) return `${where}: array vs not`;
-  if (a !== null && typeof a === "object") {
-    const keys = new Set([...Object.keys(a), ...Object.keys(b)]);
-    for (const k of keys) {
-      if (!(k in a) || !(k in b)) return `${where}.${k}: present on one side only`;
-      const d = difference(a[k], b[k], Array.isArray(a) ? `${where}[${k}]` : `${where}.${k}`);
-      if (d) return d;
+// The first place where a (the reference's) and b (ours) differ, or null: the same kinds
+// (a typed array of the same type, BigInt for 64-bit integers), the same values (NaN equal to
+// NaN), the same fields. The path is built only on the way out of a difference, so that an
+// image's pixels are compared at the speed of a loop.
+function difference(a, b) {
+  if (ArrayBuffer.isView(a) || ArrayBuffer.isView(b)) {
+    if (!ArrayBuffer.isView(a) || !ArrayBuffer.isView(b) || a.constructor !== b.constructor)
+      return `: ${a?.constructor?.name} vs ${b?.constructor?.name}`;
+    if (a.length !== b.length) return `: length ${a.length} vs ${b.length}`;
+    for (let i = 0; i < a.length; ++i)
+      if (!sameNumber(a[i], b[i])) return `[${i}]: ${show(a[i])} vs ${show(b[i])}`;
+    return null;
+  }
+  if (typeof a !== typeof b) return `: ${typeof a} ${show(a)} vs ${typeof b} ${show(b)}`;
+  if (typeof a === "number") return sameNumber(a, b) ? null : `: ${a} vs ${b}`;
+  if (a === null || typeof a !== "object") return a === b ? null : `: ${show(a)} vs ${show(b)}`;
+  if (Array.isArray(a) !== Array.isArray(b)) return ": an array vs not";
+  if (Array.isArray(a)) {
+    if (a.length !== b.length) return `: length ${a.length} vs ${b.length}`;
+    for (let i = 0; i < a.length; ++i) {
+      const d = difference(a[i], b[i]);
+      if (d) return `[${i}]${d}`;
     }
     return null;
   }
-  return a === b ? null : `${where}: ${JSON.stringify(a)} vs ${JSON.stringify(b)}`;
+  const ka = Object.keys(a).sort();
+  const kb = Object.keys(b).sort();
+  if (ka.join() !== kb.join()) return `: fields ${ka.join(",")} vs ${kb.join(",")}`;
+  for (const k of ka) {
+    const d = difference(a[k], b[k]);
+    if (d) return `.${k}${d}`;
+  }
+  return null;
 }
 
 const listening = (port, host) =>
@@ -133,13 +141,13 @@ client.on("message", ({ subscriptionId, data }) => {
   let expected;
   let actual;
   try {
-    expected = plain(s.reference.readMessage(bytes));
+    expected = s.reference.readMessage(bytes);
   } catch (e) {
     s.entry.mismatches.push(`the reference cannot decode it: ${e.message}`);
     return;
   }
   try {
-    actual = plain(s.ours(bytes));
+    actual = s.ours(bytes);
   } catch (e) {
     if (s.entry.mismatches.length < 5) s.entry.mismatches.push(`ours: ${e.message}`);
     return;
