@@ -9,6 +9,11 @@
 //                                                OUTDIR/ready appears) the server banner shows;
 //                                                (after OUTDIR/banner, the test starts a run on
 //                                                the same port) the page reconnects, banner gone
+//   node dashboard_check.mjs head URL OUTDIR     the head controller's status drawn (OUTDIR/ready);
+//                                                its link lost: the head banner (OUTDIR/head-lost);
+//                                                back: gone (OUTDIR/head-back); a /rosout ERROR:
+//                                                the banner again. Decode errors are expected (the
+//                                                test sends channels of changed types) and counted.
 // Options: --settle S  seconds to wait after the page has drawn before the screenshot (2).
 //
 // It writes OUTDIR/result.json: {ok, mode, rendered, banners, connections, errors: [..],
@@ -18,8 +23,8 @@ import { writeFile, access } from "node:fs/promises";
 import path from "node:path";
 
 const [mode, url, outdir, ...rest] = process.argv.slice(2);
-if (!["vision", "grid", "lost"].includes(mode) || !url || !outdir) {
-  console.error("usage: node dashboard_check.mjs vision|grid|lost URL OUTDIR [--settle S]");
+if (!["vision", "grid", "lost", "head"].includes(mode) || !url || !outdir) {
+  console.error("usage: node dashboard_check.mjs vision|grid|lost|head URL OUTDIR [--settle S]");
   process.exit(2);
 }
 const settleAt = rest.indexOf("--settle");
@@ -109,6 +114,25 @@ const drawn = {
   grid: (s) => s.rendered.grid >= 2,
 };
 drawn.lost = drawn.vision;
+drawn.head = (s) => s.rendered.head >= 5 && s.rendered.joints >= 5;
+
+// The head controller's banner as the test changes what the head says.
+async function headPhases() {
+  const text = (sel) => page.$eval(sel, (e) => (e.hidden ? "" : e.textContent));
+  result.headText = await text("#head-status");
+  await writeFile(path.join(outdir, "ready"), "");
+  if (!(await waitFor("head banner shown", (s) => s.banners.head, 20))) await finish(false);
+  result.headLostBanner = await text("#banner-head");
+  result.headLostText = await text("#head-status");
+  await page.screenshot({ path: path.join(outdir, "dashboard-head-lost.png") });
+  await writeFile(path.join(outdir, "head-lost"), "");
+  if (!(await waitFor("head banner gone", (s) => !s.banners.head, 20))) await finish(false);
+  await writeFile(path.join(outdir, "head-back"), "");
+  if (!(await waitFor("error banner shown", (s) => s.banners.head, 20))) await finish(false);
+  result.errorBanner = await text("#banner-head");
+  result.logText = await text("#log");
+  await finish(true);
+}
 
 try {
   step(`open ${url}`);
@@ -122,6 +146,7 @@ try {
   record(await dashboardState());
   await page.screenshot({ path: path.join(outdir, "dashboard.png") });
   step("screenshot dashboard.png");
+  if (mode === "head") await headPhases();
   if (result.decodeErrors > 0 || result.handlerErrors > 0)
     await finish(false, `the page counted ${result.decodeErrors} decode and ${result.handlerErrors} other errors`);
   if (mode !== "lost") await finish(true);

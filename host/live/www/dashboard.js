@@ -102,13 +102,19 @@ const $ = (id) => document.getElementById(id);
 const stampS = (stamp) => (stamp ? stamp.sec + stamp.nanosec * 1e-9 : 0);
 const num = (v) => (typeof v === "bigint" ? Number(v) : v);
 const fmt = (v, digits = 2) => (Number.isFinite(v) ? v.toFixed(digits) : "—");
+const deg = (rad) => (Number.isFinite(rad) ? `${(rad * DEG).toFixed(1)}°` : "—");
 const mark = (...panels) => panels.forEach((p) => state.dirty.add(p));
 
+// A problem with what the server sent: shown in the footer (the newest, and how many), kept
+// for a test (each text once, the last 20).
+let problemCount = 0;
 function problem(text) {
-  // Shown in the footer; the newest few.
-  dashboard.problems.push(text);
-  if (dashboard.problems.length > 20) dashboard.problems.shift();
-  $("footer-problems").textContent = dashboard.problems.slice(-1)[0];
+  problemCount += 1;
+  if (!dashboard.problems.includes(text)) {
+    dashboard.problems.push(text);
+    if (dashboard.problems.length > 20) dashboard.problems.shift();
+  }
+  $("footer-problems").textContent = `${problemCount} problem${problemCount > 1 ? "s" : ""}, the last: ${text}`;
 }
 
 // ---------------------------------------------------------------------------- connection
@@ -302,7 +308,7 @@ function onStep(m) {
   if (state.truthPath.length > MAX_PATH) state.truthPath.splice(0, state.truthPath.length - MAX_PATH);
   state.fixations.push({ t, id: m.has_fixation ? m.fixated_id : null, measured: m.measured });
   while (state.fixations.length > 0 && state.fixations[0].t < t - TIMELINE_WINDOW_S - 5) state.fixations.shift();
-  mark("map", "volumes", "timeline");
+  mark("map", "volumes", "timeline", "header");
 }
 
 function onFeatures(m) {
@@ -328,6 +334,7 @@ function onJointState(m) {
   state.joints.push({ t, pos });
   trim(state.joints, t - JOINT_WINDOW_S - 1);
   mark("joints");
+  if (!state.head) mark("head");
 }
 
 function onHeadStatus(m) {
@@ -446,7 +453,7 @@ function axes(ctx, box, xr, yr, xLabel, yLabel, opts = {}) {
       ctx.lineTo(x, box.y + box.h);
       ctx.stroke();
     }
-    ctx.fillText(tickText(v, xs), x, box.y + box.h + 3);
+    if (opts.xTickLabels !== false) ctx.fillText(tickText(v, xs), x, box.y + box.h + 3);
   }
   ctx.textAlign = "right";
   ctx.textBaseline = "middle";
@@ -458,22 +465,43 @@ function axes(ctx, box, xr, yr, xLabel, yLabel, opts = {}) {
       ctx.lineTo(box.x + box.w, y);
       ctx.stroke();
     }
-    ctx.fillText(tickText(v, ys), box.x - 4, y);
+    if (opts.yTickLabels !== false) ctx.fillText(tickText(v, ys), box.x - 4, y);
   }
   ctx.strokeStyle = COLORS.axis;
   ctx.strokeRect(box.x + 0.5, box.y + 0.5, box.w, box.h);
   ctx.fillStyle = COLORS.text;
-  ctx.textAlign = "center";
-  ctx.textBaseline = "bottom";
-  ctx.fillText(xLabel, box.x + box.w / 2, box.y + box.h + 32);
+  richText(ctx, xLabel, box.x + box.w / 2, box.y + box.h + 17);
+  // The y label along the canvas' left edge, reading upwards.
   ctx.save();
-  ctx.translate(box.x - (opts.yLabelOffset ?? 38), box.y + box.h / 2);
+  ctx.translate(2, box.y + box.h / 2);
   ctx.rotate(-Math.PI / 2);
-  ctx.textBaseline = "bottom";
-  ctx.fillText(yLabel, 0, 0);
+  richText(ctx, yLabel, 0, 0);
   ctx.restore();
   ctx.restore();
   return { sx, sy };
+}
+
+// Text with subscripts written as _{...} ("V_{S} / cm³"), centred on (x, y) of the current
+// transform, its top at y.
+function richText(ctx, text, x, y) {
+  const parts = text.split(/(_\{[^}]*\})/).filter((p) => p !== "");
+  const base = ctx.font;
+  const small = base.replace(/(\d+(\.\d+)?)px/, (_, n) => `${Math.round(Number(n) * 0.75)}px`);
+  const measure = (p) => {
+    ctx.font = p.startsWith("_{") ? small : base;
+    return ctx.measureText(p.startsWith("_{") ? p.slice(2, -1) : p).width;
+  };
+  const total = parts.reduce((sum, p) => sum + measure(p), 0);
+  let at = x - total / 2;
+  ctx.textAlign = "left";
+  ctx.textBaseline = "top";
+  for (const p of parts) {
+    const sub = p.startsWith("_{");
+    const w = measure(p);
+    ctx.fillText(sub ? p.slice(2, -1) : p, at, sub ? y + 5 : y);
+    at += w;
+  }
+  ctx.font = base;
 }
 
 function message(ctx, w, h, text) {
@@ -687,7 +715,7 @@ function drawMap() {
   // Top view from above: z up the screen, x (left of the robot) to the screen's left.
   const xr = [cxm - spanX / 2, cxm + spanX / 2];
   const zr = [czm - spanZ / 2, czm + spanZ / 2];
-  const { sx, sy } = axes(ctx, box, xr, zr, "← x / m (W: left)", "z / m (W: forward) →", { flipX: true, yLabelOffset: 36 });
+  const { sx, sy } = axes(ctx, box, xr, zr, "← x / m (W: left)", "z / m (W: forward) →", { flipX: true });
   const s = 1 / mPerPx;
   ctx.save();
   ctx.beginPath();
@@ -940,8 +968,7 @@ function drawJoints() {
   });
   ctx.fillStyle = COLORS.muted;
   ctx.fillText(
-    state.headSeen ? "solid: measured (/joint_states) · dashed: commanded (/head/status)"
-                   : "measured (/joint_states); commanded: no /head/status",
+    state.headSeen ? "solid: measured · dashed: commanded" : "measured; no commanded (no /head/status)",
     box.x, 26);
   ctx.restore();
   $("cap-joints").textContent = `last ${JOINT_WINDOW_S} s · t = ${fmt(now, 1)} s`;
@@ -967,10 +994,8 @@ function drawVolumes() {
   const order = ids.map((id, i) => [id, vs[i]]).sort((a, b) => a[0] - b[0]);
   const top = Math.max(...vs.filter(Number.isFinite), 1e-9) * 1.15;
   const box = { x: 48, y: 6, w: w - 56, h: h - 42 };
-  const { sy } = axes(ctx, box, [0, order.length], [0, top], "visible feature id (orange: fixated)", "V_S / cm³", { xTicks: 1, grid: false });
-  // The x axis' ticks of axes() are positions, not ids: cover them and write the ids.
-  ctx.fillStyle = "#1d2128";
-  ctx.fillRect(box.x - 10, box.y + box.h + 1, box.w + 20, 16);
+  const { sy } = axes(ctx, box, [0, order.length], [0, top], "visible feature id (orange: fixated)", "V_{S} / cm³",
+    { xTicks: 1, xTickLabels: false, yTicks: 3 });
   const bw = box.w / order.length;
   ctx.textAlign = "center";
   ctx.textBaseline = "top";
@@ -999,17 +1024,8 @@ function drawTimeline() {
   const ids = [...new Set(shown.filter((e) => e.id !== null).map((e) => e.id))].sort((a, b) => a - b);
   const rows = Math.max(1, ids.length);
   const box = { x: 48, y: 4, w: w - 56, h: h - 40 };
-  const { sx } = axes(ctx, box, [t0, Math.max(t0 + 10, now)], [0, rows], "run time / s", "feature", { yTicks: 1, grid: false });
-  // The y axis' ticks are rows, not ids: cover them and write the ids.
-  ctx.fillStyle = "#1d2128";
-  ctx.fillRect(0, box.y - 8, box.x - 1, box.h + 16);
-  ctx.save();
-  ctx.translate(10, box.y + box.h / 2);
-  ctx.rotate(-Math.PI / 2);
-  ctx.fillStyle = COLORS.text;
-  ctx.textAlign = "center";
-  ctx.fillText("feature id", 0, 0);
-  ctx.restore();
+  const { sx } = axes(ctx, box, [t0, Math.max(t0 + 10, now)], [0, rows], "run time / s", "feature id",
+    { yTicks: 1, yTickLabels: false });
   const rh = box.h / rows;
   ctx.textAlign = "right";
   ctx.textBaseline = "middle";
@@ -1049,8 +1065,17 @@ function drawHead() {
   const m = state.head;
   const stale = m && (performance.now() - state.headWall) / 1000 > HEAD_STALE_S;
   if (!m) {
-    el.innerHTML = '<p class="none">no head controller status (no /head/status on this server)</p>';
-    $("cap-head").textContent = "";
+    // Without the controller's status, its angles as /joint_states has them.
+    const j = state.joints[state.joints.length - 1];
+    const rows = j
+      ? Object.entries(j.pos)
+          .map(([n, v]) => `<tr><td>${esc(AXIS_LABELS[n] ?? n)}</td><td class="num">${deg(v)}</td></tr>`)
+          .join("")
+      : "";
+    el.innerHTML =
+      '<p class="none">no head controller status (no /head/status on this server): mode, faults and link not known</p>' +
+      (rows ? `<table><tr><th>axis</th><th>measured (/joint_states)</th></tr>${rows}</table>` : "");
+    $("cap-head").textContent = j ? `t = ${fmt(j.t, 1)} s` : "";
   } else {
     const link = m.link_up
       ? `<span class="ok">link up</span> (last frame ${fmt(m.silent_s, 2)} s ago)`
@@ -1063,9 +1088,9 @@ function drawHead() {
         const fault = m.axis_faults[i] ?? "";
         const modeClass = mode === "fault" ? "bad" : mode === "disabled" || mode === "absent" ? "warn" : "";
         return `<tr><td>${esc(AXIS_LABELS[n] ?? n)}</td><td class="${modeClass}">${esc(mode)}</td>` +
-          `<td class="num">${fmt(m.measured_position[i] * DEG, 1)}°</td>` +
-          `<td class="num">${fmt(m.commanded_position[i] * DEG, 1)}°</td>` +
-          `<td class="${fault ? "bad" : ""}">${esc(fault || "—")}</td></tr>`;
+          `<td class="num">${deg(m.measured_position[i])}</td>` +
+          `<td class="num">${deg(m.commanded_position[i])}</td>` +
+          `<td class="fault ${fault ? "bad" : ""}">${esc(fault || "—")}</td></tr>`;
       })
       .join("");
     el.innerHTML =
@@ -1078,7 +1103,8 @@ function drawHead() {
     $("cap-head").textContent = `t = ${fmt(stampS(m.header.stamp), 1)} s`;
   }
   const log = $("log");
-  log.innerHTML = state.logs
+  if (state.logs.length === 0) log.innerHTML = '<li>no log lines yet</li>';
+  else log.innerHTML = state.logs
     .slice(-12)
     .reverse()
     .map((l) => `<li class="${l.level >= 40 ? "error" : ""}">${fmt(l.t, 1)} s ${esc(l.text)}</li>`)
