@@ -76,7 +76,9 @@ page.on("response", (r) => {
 const dashboardState = () =>
   page.evaluate(() => {
     const d = window.vergenceDashboard;
+    const shown = (id) => !document.getElementById(id).hidden;
     return d ? { rendered: { ...d.rendered }, banners: { ...d.banners }, connections: d.connections,
+                 sections: { vision: shown("vision"), grid: shown("grid"), waiting: shown("waiting") },
                  connected: d.connected, problems: [...d.problems], decodeErrors: d.decodeErrors,
                  handlerErrors: d.handlerErrors } : null;
   });
@@ -85,6 +87,7 @@ const record = (s) => {
   result.rendered = s.rendered;
   result.banners = s.banners;
   result.connections = s.connections;
+  result.sections = s.sections;
   result.problems = s.problems;
   result.decodeErrors = s.decodeErrors;
   result.handlerErrors = s.handlerErrors;

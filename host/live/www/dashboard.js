@@ -686,7 +686,16 @@ function drawMap() {
     for (const s of info.scene_outline) pts.push([s.x0_m, s.z0_m], [s.x1_m, s.z1_m]);
     for (const o of info.obstacles) pts.push([o.x_m, o.z_m]);
   }
-  if (fm) for (const f of fm.features) pts.push([f.position.x, f.position.z]);
+  // A landmark still far from known (its 2σ ellipse over 2 m) does not stretch the view; it is
+  // drawn if it falls inside.
+  let wide = 0;
+  if (fm) {
+    for (const f of fm.features) {
+      const c = f.covariance;
+      if (ellipseOf(c[0], c[2], c[8], 2).r1 > 2) ++wide;
+      else pts.push([f.position.x, f.position.z]);
+    }
+  }
   for (const p of state.path) pts.push(p);
   for (const p of state.truthPath) pts.push(p);
   if (pts.length === 0) {
@@ -776,6 +785,7 @@ function drawMap() {
   const fixated = step && step.has_fixation ? step.fixated_id : null;
   if (fm) {
     ctx.textAlign = "left";
+    const labelled = []; // where ids were written: no two closer than 14 px
     for (const f of fm.features) {
       const c = f.covariance;
       const el = ellipseOf(c[0], c[2], c[8], 2);
@@ -792,7 +802,10 @@ function drawMap() {
       ctx.beginPath();
       ctx.arc(x, y, 3, 0, 2 * Math.PI);
       ctx.fill();
-      ctx.fillText(String(f.id), x + 5, y - 7);
+      if (f.id === fixated || labelled.every(([lx, ly]) => Math.hypot(lx - x, ly - y) > 14)) {
+        ctx.fillText(String(f.id), x + 5, y - 7);
+        labelled.push([x, y]);
+      }
       if (f.has_truth) {
         ctx.strokeStyle = COLORS.truth;
         ctx.lineWidth = 1;
@@ -877,7 +890,7 @@ function drawMap() {
   ctx.restore();
   const nf = fm ? fm.features.length : 0;
   $("cap-map").textContent = fm
-    ? `${nf} landmarks as of “${fm.caption}” (t = ${fmt(stampS(fm.header.stamp), 1)} s) · ${state.path.length} steps`
+    ? `${nf} landmarks at “${fm.caption}”${wide ? ` (${wide} uncertain)` : ""} · ${state.path.length} steps`
     : `no landmarks yet · ${state.path.length} steps`;
   return true;
 }
@@ -1289,7 +1302,7 @@ function drawGridPanel(name, kind) {
   ctx.restore();
   cap.textContent =
     `${m.info.width}×${m.info.height} cells of ${fmt(res * 100, 0)} cm · t = ${fmt(stampS(m.header.stamp), 1)} s` +
-    (kind === "local" ? ` · ${objects} moving objects` : "");
+    (kind === "local" ? ` · ${objects} moving objects (orange own, magenta fused)` : "");
   return true;
 }
 

@@ -5,6 +5,7 @@ vergence_add_gtest(live_server_test SOURCES server_test.cpp
   LIBS vergence::live nlohmann_json::nlohmann_json TIMEOUT 120 PREFIX live.)
 vergence_add_gtest(live_www_test SOURCES www_test.cpp LIBS vergence::live PREFIX live.)
 # The dashboard page in headless chromium (puppeteer-core, tests/js) against a server this test
-# feeds: the head controller's status, its link lost, channels of changed types.
-vergence_add_gtest(live_dashboard_test SOURCES dashboard_head_test.cpp
+# feeds: the head controller's status, its link lost, channels of changed types, the grid
+# vehicles' maps.
+vergence_add_gtest(live_dashboard_test SOURCES dashboard_page_test.cpp
   LIBS vergence::live nlohmann_json::nlohmann_json LABELS system TIMEOUT 180 PREFIX live.)

@@ -4,10 +4,13 @@
 // written here), /joint_states and /rosout through the LiveSink. The page must show the
 // controller's mode, faults and link statistics, the banner when the link goes (link_up false)
 // and again on a /rosout ERROR line, and go on drawing although some channels are of a type the
-// page does not know or changed (their messages cannot be decoded, or are not shown).
+// page does not know or changed (their messages cannot be decoded, or are not shown). And a grid
+// vehicles' run (two-vehicles-campus's topics, through the LiveSink): the page shows their local
+// and merged maps and the moving objects instead of the cameras.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -256,6 +259,103 @@ TEST(Dashboard, ShowsTheHeadControllersStatusItsLinkLossAndSurvivesChangedTypes)
   EXPECT_EQ(r["handlerErrors"], 0);
   EXPECT_EQ(r["rendered"]["images"], 0) << "a CompressedImage on the camera's topic is not drawn";
   EXPECT_EQ(r["rendered"]["map"], 0) << "nor a /slam/step nor a /run/info that do not decode";
+}
+
+// A vehicle's local map: walls around a courtyard, what the scans have seen so far free, the
+// rest unknown; cells of `resolution_m`, the origin at (-10, -8) m.
+topics::OccupancyGrid courtyard(double t, float resolution_m, std::uint32_t width,
+                                std::uint32_t height) {
+  topics::OccupancyGrid g;
+  g.header.stamp = topics::Time::from_seconds(t);
+  g.header.frame_id = "a/local_map";
+  g.info.resolution = resolution_m;
+  g.info.width = width;
+  g.info.height = height;
+  g.info.origin.position.x = -10.0;
+  g.info.origin.position.y = -8.0;
+  g.data.assign(static_cast<std::size_t>(width) * height, -1);
+  const auto seen = static_cast<std::uint32_t>(std::min<double>(width, 20 + 10 * t));
+  for (std::uint32_t row = 0; row < height; ++row) {
+    for (std::uint32_t col = 0; col < seen; ++col) {
+      const bool wall = row < 2 || row + 2 >= height || col < 2 || col + 2 >= width ||
+                        (col > width / 2 && col < width / 2 + 3 && row < height / 2);
+      g.data[row * width + col] = static_cast<std::int8_t>(wall ? 100 : (col % 17 == 0 ? 40 : 0));
+    }
+  }
+  return g;
+}
+
+topics::Marker box_marker(const std::string& ns, int id, double x, double y) {
+  topics::Marker m;
+  m.header.frame_id = "a/local_map";
+  m.ns = ns;
+  m.id = id;
+  m.type = topics::Marker::kCube;
+  m.pose.position.x = x;
+  m.pose.position.y = y;
+  m.scale.x = 0.8;
+  m.scale.y = 0.6;
+  m.scale.z = 1.7;
+  m.color.r = 1.0F;
+  m.color.a = 1.0F;
+  return m;
+}
+
+TEST(Dashboard, ShowsTheGridVehiclesLocalAndMergedMapsAndMovingObjects) {
+  const fs::path dir = scratch("grid");
+  ServerOptions o;
+  o.port = 0;
+  o.www_root = fs::path{VERGENCE_SOURCE_DIR} / "host" / "live" / "www";
+  auto server = std::make_shared<Server>(o);
+  LiveSink sink{server};
+  const auto send = [&sink](const std::string& topic, double t, topics::Payload payload) {
+    topics::Message m;
+    m.topic = topic;
+    m.stamp = topics::Time::from_seconds(t);
+    m.payload = std::make_shared<const topics::Payload>(std::move(payload));
+    sink.receive(m);
+  };
+  std::atomic<bool> stop{false};
+  std::thread publisher{[&] {
+    for (int k = 0; !stop && k < 600; ++k) {  // 5 Hz, 120 s at most
+      const double t = 0.2 * k;
+      for (const char* name : {"a", "b"}) {
+        const std::string n = name;
+        send("/" + n + "/local_map", t, courtyard(t, 0.1F, 200, 160));
+        topics::MarkerArray objects;
+        objects.markers.push_back(box_marker("own", 0, -6.0 + 0.5 * t, 2.0));
+        objects.markers.push_back(box_marker("fused", 1, 3.0, -4.0 + 0.3 * t));
+        send("/" + n + "/moving_objects", t, objects);
+        topics::VehicleStep step;
+        step.header.stamp = topics::Time::from_seconds(t);
+        step.t_s = t;
+        step.local.x = -8.0 + 0.4 * t;
+        step.local.y = -5.0 + 0.2 * t;
+        step.local.theta = 0.45;
+        send("/" + n + "/step", t, step);
+        if (k >= 5 && n == "a") send("/a/merged_map", t, courtyard(30.0, 0.1F, 200, 160));
+      }
+      std::this_thread::sleep_for(200ms);
+    }
+  }};
+  const std::string url = "http://127.0.0.1:" + std::to_string(server->port()) + "/";
+  const std::string cmd =
+      "node '" + (fs::path{VERGENCE_SOURCE_DIR} / "tests/js/dashboard_check.mjs").string() +
+      "' grid " + url + " '" + dir.string() + "' --settle 2 > '" + (dir / "browser.log").string() +
+      "' 2>&1";
+  const int browser_status = std::system(cmd.c_str());
+  stop = true;
+  publisher.join();
+  std::ifstream in{dir / "result.json"};
+  const nlohmann::json r = nlohmann::json::parse(in, nullptr, false);
+  ASSERT_TRUE(r.is_object()) << slurp(dir / "browser.log");
+  EXPECT_EQ(browser_status, 0) << r.dump(1) << "\n" << slurp(dir / "browser.log");
+  EXPECT_TRUE(r["errors"].empty()) << r["errors"];
+  EXPECT_GE(r["rendered"]["grid"].get<int>(), 5) << r["rendered"];
+  EXPECT_TRUE(r["sections"]["grid"].get<bool>()) << r["sections"];
+  EXPECT_FALSE(r["sections"]["vision"].get<bool>()) << "no camera in a grid run: " << r["sections"];
+  EXPECT_EQ(r["decodeErrors"], 0);
+  EXPECT_EQ(r["handlerErrors"], 0);
 }
 
 }  // namespace
