@@ -26,6 +26,9 @@ add_executable(vergence src/main.cpp)
 target_include_directories(vergence PRIVATE include)
 target_link_libraries(vergence PRIVATE CLI11::CLI11 vergence::app_console)
 vergence_warnings(vergence)
+# <prefix>/bin/vergence, beside <prefix>/share/vergence/www (the live view's dashboard page,
+# host/live), where live::default_www_root() looks for it.
+install(TARGETS vergence RUNTIME DESTINATION bin)
 file(GLOB _vergence_cmd_fragments CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cmake")
 list(SORT _vergence_cmd_fragments)
 foreach(f IN LISTS _vergence_cmd_fragments)

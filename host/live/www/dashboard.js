@@ -890,7 +890,7 @@ function drawMap() {
   ctx.restore();
   const nf = fm ? fm.features.length : 0;
   $("cap-map").textContent = fm
-    ? `${nf} landmarks at “${fm.caption}”${wide ? ` (${wide} uncertain)` : ""} · ${state.path.length} steps`
+    ? `${nf} landmarks at “${fm.caption}”${wide ? ` (${wide} uncertain)` : ""}`
     : `no landmarks yet · ${state.path.length} steps`;
   return true;
 }
