@@ -134,7 +134,9 @@ function connect() {
   }
   ws.binaryType = "arraybuffer";
   ws.onopen = () => {
+    // A new session (maybe a new run on the same port): everything afresh.
     resetState();
+    $("grid").innerHTML = "";
     retries = 0;
     dashboard.connected = true;
     dashboard.connections += 1;

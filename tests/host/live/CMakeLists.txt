@@ -9,3 +9,9 @@ vergence_add_gtest(live_www_test SOURCES www_test.cpp LIBS vergence::live PREFIX
 # vehicles' maps.
 vergence_add_gtest(live_dashboard_test SOURCES dashboard_page_test.cpp
   LIBS vergence::live nlohmann_json::nlohmann_json LABELS system TIMEOUT 180 PREFIX live.)
+# The dashboard's CDR decoder on schemas a run does not send (constants, bounds, fixed arrays of
+# messages, every primitive), against @foxglove/rosmsg2-serialization's writer and reader.
+if(NOT VERGENCE_FUZZ)
+  add_test(NAME live.ros2cdr_synthetic COMMAND node ${PROJECT_SOURCE_DIR}/tests/js/ros2cdr_check.mjs)
+  set_tests_properties(live.ros2cdr_synthetic PROPERTIES LABELS unit TIMEOUT 60)
+endif()
