@@ -3,7 +3,8 @@
 // until the page has drawn from live data (window.vergenceDashboard.rendered), fails on any
 // console error, page error, failed request or HTTP error, and saves a screenshot in OUTDIR.
 //
-//   node dashboard_check.mjs vision URL OUTDIR   images, map, joints, V_S and timeline drawn
+//   node dashboard_check.mjs vision URL OUTDIR   images, map, joints, V_S, timeline and the head
+//                                                controller's status drawn
 //   node dashboard_check.mjs grid URL OUTDIR     a grid vehicle's map drawn
 //   node dashboard_check.mjs lost URL OUTDIR     drawn, then (the test kills the run after
 //                                                OUTDIR/ready appears) the server banner shows;
@@ -112,8 +113,9 @@ async function waitFor(what, done, seconds) {
 }
 
 const drawn = {
+  // A run publishes the head controller's status too (/head/status, about 10 Hz).
   vision: (s) => s.rendered.images >= 5 && s.rendered.map >= 3 && s.rendered.joints >= 5 &&
-                 s.rendered.volumes >= 3 && s.rendered.timeline >= 3,
+                 s.rendered.volumes >= 3 && s.rendered.timeline >= 3 && s.rendered.head >= 3,
   grid: (s) => s.rendered.grid >= 2,
 };
 drawn.lost = drawn.vision;
@@ -147,6 +149,7 @@ try {
   }
   await sleep(settleS * 1000);
   record(await dashboardState());
+  result.headText = await page.$eval("#head-status", (e) => e.textContent);
   await page.screenshot({ path: path.join(outdir, "dashboard.png") });
   step("screenshot dashboard.png");
   if (mode === "head") await headPhases();

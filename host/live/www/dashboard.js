@@ -1111,7 +1111,7 @@ function drawHead() {
     el.innerHTML =
       `<p>${link}${stale ? ' · <span class="warn">status stale</span>' : ""}</p>` +
       `<p>mode <b>${esc(m.node_mode || "—")}</b> · health <b class="${health}">${esc(m.health || "—")}</b> · faults ${faults}</p>` +
-      `<p>frames sent ${num(m.frames_sent)} · received ${num(m.frames_received)} · ` +
+      `<p>frames sent ${num(m.frames_sent)} · received ${num(m.frames_received)}</p><p>` +
       `decode errors <span class="${num(m.decode_errors) > 0 ? "warn" : ""}">${num(m.decode_errors)}</span> · ` +
       `telemetry lost <span class="${num(m.telemetry_lost) > 0 ? "warn" : ""}">${num(m.telemetry_lost)}</span></p>` +
       `<table><tr><th>axis</th><th>mode</th><th>measured</th><th>commanded</th><th>faults</th></tr>${rows}</table>`;

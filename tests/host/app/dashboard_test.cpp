@@ -153,7 +153,8 @@ TEST(Dashboard, TheServerServesThePageAndItsDecoderAgreesWithTheReferenceOnEvery
   EXPECT_TRUE(r["error"].is_null()) << r["error"];
   for (const char* topic :
        {"/run/info", "/slam/step", "/slam/features", "/slam/search", "/joint_states",
-        "/camera/left/image_raw", "/camera/right/image_raw", "/tf", "/slam/landmarks", "/odom"}) {
+        "/camera/left/image_raw", "/camera/right/image_raw", "/tf", "/slam/landmarks", "/odom",
+        "/head/status", "/headlink/frames"}) {
     SCOPED_TRACE(topic);
     ASSERT_TRUE(r["channels"].contains(topic)) << r["channels"].dump(1);
     const auto& c = r["channels"][topic];
@@ -196,6 +197,11 @@ TEST(Dashboard, ChromiumDrawsAVisionRunFromLiveDataWithoutAnError) {
   EXPECT_GE(r["rendered"]["joints"].get<int>(), 10);
   EXPECT_GE(r["rendered"]["volumes"].get<int>(), 5);
   EXPECT_GE(r["rendered"]["timeline"].get<int>(), 5);
+  // The simulated head controller's status (/head/status).
+  EXPECT_GE(r["rendered"]["head"].get<int>(), 3);
+  const std::string head = r.value("headText", "");
+  for (const char* text : {"link up", "mode operational", "health nominal", "frames sent"})
+    EXPECT_NE(head.find(text), std::string::npos) << text << " in: " << head;
   EXPECT_FALSE(r["banners"]["server"].get<bool>());
   EXPECT_EQ(r["decodeErrors"], 0);
   EXPECT_EQ(r["handlerErrors"], 0);
