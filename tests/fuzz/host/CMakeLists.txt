@@ -34,6 +34,8 @@ vergence_add_fuzzer(fuzz_active_landmarks SOURCES fuzz_active_landmarks.cpp LIBS
 vergence_add_fuzzer(fuzz_scenario SOURCES fuzz_scenario.cpp LIBS vergence::scenario)
 # The live server's parse of a client's text messages (host/live, docs/live.md).
 vergence_add_fuzzer(fuzz_live_client_request SOURCES fuzz_live_client_request.cpp LIBS vergence::live)
+# ... and its mapping of an HTTP request's target to a file of the dashboard's.
+vergence_add_fuzzer(fuzz_live_www_target SOURCES fuzz_live_www_target.cpp LIBS vergence::live)
 # sim: the cooperative-grid scenario files (issue #10, two-vehicles-campus).
 if(TARGET vergence_sim)
   vergence_add_fuzzer(fuzz_app_campus_scenario SOURCES fuzz_app_campus_scenario.cpp
