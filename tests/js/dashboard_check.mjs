@@ -6,6 +6,8 @@
 //   node dashboard_check.mjs vision URL OUTDIR   images, map, joints, V_S, timeline and the head
 //                                                controller's status drawn
 //   node dashboard_check.mjs grid URL OUTDIR     a grid vehicle's map drawn
+//   node dashboard_check.mjs monitor URL OUTDIR  the head alone (head monitor --live): its
+//                                                joints and status drawn
 //   node dashboard_check.mjs lost URL OUTDIR     drawn, then (the test kills the run after
 //                                                OUTDIR/ready appears) the server banner shows;
 //                                                (after OUTDIR/banner, the test starts a run on
@@ -24,8 +26,8 @@ import { writeFile, access } from "node:fs/promises";
 import path from "node:path";
 
 const [mode, url, outdir, ...rest] = process.argv.slice(2);
-if (!["vision", "grid", "lost", "head"].includes(mode) || !url || !outdir) {
-  console.error("usage: node dashboard_check.mjs vision|grid|lost|head URL OUTDIR [--settle S]");
+if (!["vision", "grid", "lost", "head", "monitor"].includes(mode) || !url || !outdir) {
+  console.error("usage: node dashboard_check.mjs vision|grid|lost|head|monitor URL OUTDIR [--settle S]");
   process.exit(2);
 }
 const settleAt = rest.indexOf("--settle");
@@ -79,7 +81,8 @@ const dashboardState = () =>
     const d = window.vergenceDashboard;
     const shown = (id) => !document.getElementById(id).hidden;
     return d ? { rendered: { ...d.rendered }, banners: { ...d.banners }, connections: d.connections,
-                 sections: { vision: shown("vision"), grid: shown("grid"), waiting: shown("waiting") },
+                 sections: { vision: shown("vision"), grid: shown("grid"), waiting: shown("waiting"),
+                             headOnly: document.getElementById("vision").classList.contains("head-only") },
                  connected: d.connected, problems: [...d.problems], decodeErrors: d.decodeErrors,
                  handlerErrors: d.handlerErrors } : null;
   });
@@ -120,6 +123,7 @@ const drawn = {
 };
 drawn.lost = drawn.vision;
 drawn.head = (s) => s.rendered.head >= 5 && s.rendered.joints >= 5;
+drawn.monitor = drawn.head;
 
 // The head controller's banner as the test changes what the head says.
 async function headPhases() {

@@ -276,6 +276,9 @@ function updateLayout() {
     if (m) names.add(m[1]);
   }
   $("vision").hidden = !vision;
+  // The head alone (head monitor --live): its joints and status, no empty camera panels.
+  const headOnly = vision && !topics.some((t) => /^\/(camera|slam)\//.test(t));
+  $("vision").classList.toggle("head-only", headOnly);
   $("waiting").hidden = vision || names.size > 0;
   for (const name of names) vehicle(name);
   $("grid").hidden = names.size === 0;

@@ -44,4 +44,10 @@ if(TARGET vergence)
     TIMEOUT 240)
   target_compile_definitions(dashboard_test PRIVATE VERGENCE_EXE="$<TARGET_FILE:vergence>")
   add_dependencies(dashboard_test vergence)
+  # head monitor --live against the firmware core in `vergence-hil --pty`.
+  if(TARGET vergence-hil)
+    target_compile_definitions(dashboard_test PRIVATE
+                               VERGENCE_HIL_EXE="$<TARGET_FILE:vergence-hil>")
+    add_dependencies(dashboard_test vergence-hil)
+  endif()
 endif()

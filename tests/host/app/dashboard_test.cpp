@@ -22,6 +22,9 @@
 #include <vector>
 
 #include "cli_support.hpp"
+#if defined(VERGENCE_HIL_EXE)
+#include "hil_process.hpp"
+#endif
 
 extern char** environ;
 
@@ -242,6 +245,37 @@ TEST(Dashboard, WhenTheServerGoesTheBannerShowsAndWhenItIsBackItGoes) {
   EXPECT_TRUE(r["errors"].empty()) << r["errors"];
   EXPECT_TRUE(fs::exists(dir / "dashboard-lost.png"));
 }
+
+#if defined(VERGENCE_HIL_EXE)
+// `vergence head monitor --live` against the firmware core in `vergence-hil --pty`: the page
+// shows the head alone (its joints and its controller's status), no empty camera panels.
+TEST(Dashboard, ChromiumDrawsTheHeadMonitorAlone) {
+  const fs::path dir = outputs("monitor");
+  vergence::test::HilProcess hil{VERGENCE_HIL_EXE, VERGENCE_SOURCE_DIR "/config/robot/default.yaml",
+                                 60.0};
+  ASSERT_FALSE(hil.pty().empty()) << hil.output();
+  RunProcess monitor{
+      {"head", "monitor", "--duration", "40", "--live", "127.0.0.1:0", "--serial", hil.pty()},
+      dir / "monitor.err"};
+  ASSERT_TRUE(monitor.started());
+  const int port = monitor.dashboard_port(30s);
+  ASSERT_GT(port, 0) << slurp(dir / "monitor.err");
+  const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/";
+  const std::string cmd = node("dashboard_check.mjs", "monitor " + url + " '" + dir.string() + "'",
+                               dir / "browser.log");
+  const int status = std::system(cmd.c_str());
+  const nlohmann::json r = read_json(dir / "result.json");
+  ASSERT_TRUE(r.is_object()) << slurp(dir / "browser.log");
+  EXPECT_EQ(status, 0) << r.dump(1);
+  EXPECT_TRUE(r["errors"].empty()) << r["errors"];
+  EXPECT_GE(r["rendered"]["head"].get<int>(), 5) << r["rendered"];
+  EXPECT_GE(r["rendered"]["joints"].get<int>(), 5) << r["rendered"];
+  EXPECT_TRUE(r["sections"]["headOnly"].get<bool>()) << r["sections"];
+  const std::string head = r.value("headText", "");
+  for (const char* text : {"link up", "mode operational", "pan", "vergence R"})
+    EXPECT_NE(head.find(text), std::string::npos) << text << " in: " << head;
+}
+#endif
 
 TEST(Dashboard, ChromiumDrawsTheGridVehiclesMaps) {
   const fs::path dir = outputs("grid");
