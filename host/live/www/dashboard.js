@@ -895,7 +895,9 @@ function drawMap() {
   ctx.restore();
   const nf = fm ? fm.features.length : 0;
   $("cap-map").textContent = fm
-    ? `${nf} landmarks at “${fm.caption}”${wide ? ` (${wide} uncertain)` : ""}`
+    ? `${nf} landmarks ${fm.caption === "live"
+        ? `at t = ${fmt(stampS(fm.header.stamp), 1)} s`
+        : `at “${fm.caption}”`}${wide ? ` (${wide} uncertain)` : ""}`
     : `no landmarks yet · ${state.path.length} steps`;
   return true;
 }

@@ -97,6 +97,7 @@ void RunCollector::on_step(const topics::ActiveStep& m) {
 }
 
 void RunCollector::on_features(const topics::FeatureMap& m) {
+  if (m.caption == topics::FeatureMap::kLiveCaption) return;  // for live views, not the report
   Snapshot s;
   s.t_s = m.header.stamp.seconds();
   s.caption = m.caption;

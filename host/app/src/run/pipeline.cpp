@@ -123,6 +123,7 @@ class Pipeline {
     std::vector<double> snaps = sc_.snapshot_times_s;
     std::sort(snaps.begin(), snaps.end());
     double next_progress = 0.0;
+    double next_live_map = 1.0;
     double t = robot_.now_s();
     step_time_s_ = t;
     try {
@@ -163,6 +164,12 @@ class Pipeline {
         publish_step(step);
         while (next_snapshot < snaps.size() && robot_.now_s() >= snaps[next_snapshot])
           snapshot("t = " + std::to_string(static_cast<int>(snaps[next_snapshot++])) + " s");
+        // The map as it grows, once a simulated second, for the live views (caption "live":
+        // the run's report takes only the snapshots above).
+        if (robot_.now_s() >= next_live_map) {
+          snapshot(std::string{topics::FeatureMap::kLiveCaption});
+          next_live_map = robot_.now_s() + 1.0;
+        }
         if (in_.progress && robot_.now_s() >= next_progress) {
           report_progress(cmd);
           next_progress = robot_.now_s() + 1.0;

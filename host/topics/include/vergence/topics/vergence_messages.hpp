@@ -69,8 +69,11 @@ struct Feature {
 // scenario's snapshot times, at chosen events ("before re-fixation") and at the end ("end").
 struct FeatureMap {
   static constexpr std::string_view kRosType = "vergence_msgs/msg/FeatureMap";
+  // The caption of the map published once a second for the live views; the others are the
+  // run's snapshots.
+  static constexpr std::string_view kLiveCaption = "live";
   Header header;        // frame "world"
-  std::string caption;  // "start", "t = 30 s", "end", ...
+  std::string caption;  // "start", "t = 30 s", "end", "live", ...
   GroundPose estimate;
   Covariance3 pose_covariance{};
   GroundPose truth = kUnknownGroundPose;
