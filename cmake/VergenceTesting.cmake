@@ -77,5 +77,8 @@ function(vergence_add_benchmark name)
   add_test(NAME bench.${name}
     COMMAND ${name} --benchmark_min_time=0.01 --benchmark_format=json
             --benchmark_out=${CMAKE_CURRENT_BINARY_DIR}/${name}.json)
-  set_tests_properties(bench.${name} PROPERTIES LABELS bench TIMEOUT 300)
+  # VERGENCE_BENCH_BRIEF: a benchmark that measures over a window of wall time (the live view's)
+  # keeps it short here.
+  set_tests_properties(bench.${name} PROPERTIES LABELS bench TIMEOUT 300
+                       ENVIRONMENT VERGENCE_BENCH_BRIEF=1)
 endfunction()

@@ -7,21 +7,35 @@
 //   real_time_factor_cpu = simulated seconds / CPU seconds of the process, i.e. what the run
 //                          would give on an idle machine: the build machines are shared, and
 //                          under contention the wall clock measures the other jobs too;
+//   real_time_factor_thread = simulated seconds / CPU seconds of the run's own thread (the
+//                          pipeline and the simulated robot in lockstep), without the sinks'
+//                          threads: what the robot's loop itself costs;
 //   sim_time_s, measurements, features, fixation_switches: what was run, so that a faster run
 //                          that does something else shows (the estimates themselves are
 //                          compared bit for bit by the system tests, not here).
 // Measured, never asserted.
 #include <benchmark/benchmark.h>
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "vergence/app/run/pipeline.hpp"
+#include "vergence/live/live_sink.hpp"
+#include "vergence/live/server.hpp"
 #include "vergence/record/reader.hpp"
 #include "vergence/record/recorder.hpp"
 #include "vergence/record/stream_reader.hpp"
@@ -36,10 +50,13 @@ namespace {
 
 namespace app = vergence::app;
 
-double process_cpu_s() {
+double cpu_s(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  clock_gettime(clock, &ts);
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+double process_cpu_s() {
+  return cpu_s(CLOCK_PROCESS_CPUTIME_ID);
 }
 
 // What one run did, from its record (whose type and home change as the outputs move on).
@@ -77,16 +94,80 @@ RunSummary summary_of(const vergence::report::RunRecord& record) {
           static_cast<double>(record.fixation_switches)};
 }
 
+// Clients of a live view we did not write, each a node process (tests/js): `readers` that
+// subscribe to every channel and decode every message (live_client.mjs), and `stalled` that
+// subscribe to every channel and then read nothing (live_abuse.mjs stall). Ended (SIGTERM) when
+// destroyed.
+class LiveClients {
+ public:
+  LiveClients(std::uint16_t port, int readers, int stalled) {
+    const std::string js = VERGENCE_SOURCE_DIR "/tests/js/";
+    const std::string url = "ws://127.0.0.1:" + std::to_string(port);
+    for (int i = 0; i < readers + stalled; ++i) {
+      const std::string out = (std::filesystem::temp_directory_path() /
+                               ("vergence-bench-client-" + std::to_string(::getpid()) + "-" +
+                                std::to_string(i) + ".json"))
+                                  .string();
+      std::vector<std::string> args =
+          i < readers
+              ? std::vector<std::string>{"node", js + "live_client.mjs", url, "600",
+                                         out,    "--until-close"}
+              : std::vector<std::string>{"node", js + "live_abuse.mjs", "stall", url, "600"};
+      outputs_.push_back(out);
+      std::vector<char*> argv;
+      for (auto& a : args)
+        argv.push_back(a.data());
+      argv.push_back(nullptr);
+      pid_t pid = 0;
+      if (posix_spawnp(&pid, "node", nullptr, nullptr, argv.data(), environ) == 0)
+        pids_.push_back(pid);
+    }
+  }
+  ~LiveClients() {
+    for (const pid_t p : pids_)
+      ::kill(p, SIGTERM);
+    for (const pid_t p : pids_)
+      ::waitpid(p, nullptr, 0);
+    for (const auto& o : outputs_)
+      std::filesystem::remove(o);
+  }
+  LiveClients(const LiveClients&) = delete;
+  LiveClients& operator=(const LiveClients&) = delete;
+
+ private:
+  std::vector<pid_t> pids_;
+  std::vector<std::string> outputs_;
+};
+
+// The resident memory of this process (VmRSS), in MiB.
+double resident_mib() {
+  std::ifstream in{"/proc/self/status"};
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+
 // One simulated run of a scenario as `vergence run --scenario NAME --seed 1 --quiet` does it;
-// `record` as `vergence run` records it (a queued Recorder), or with --no-record.
-RunSummary run_scenario(const std::string& name, bool record = false) {
+// `record` as `vergence run` records it (a queued Recorder), or with --no-record; `live` with
+// the live view's server and sink as `--live` has them (the caller's clients connected to it).
+RunSummary run_scenario(const std::string& name, bool record = false,
+                        const std::shared_ptr<vergence::live::Server>& live = nullptr,
+                        double paced_s = 0.0) {
   const vergence::scenario::CheckedScenario checked = checked_scenario(name);
   app::PipelineInputs in = inputs_of(checked);
+  // ctest's brief run: the first 20 simulated seconds.
+  if (std::getenv("VERGENCE_BENCH_BRIEF") != nullptr)
+    in.scenario.max_sim_time_s = std::min(in.scenario.max_sim_time_s, 20.0);
   vergence::sim::SimRobotOptions so;
   so.robot_file = checked.scenario.robot;
   so.head_geometry_file = checked.scenario.head_geometry;
   so.world_file = checked.scenario.world;
   so.seed = in.seed;
+  // Paced to the wall clock (`--realtime`) for its first paced_s simulated seconds.
+  if (paced_s > 0.0) {
+    so.realtime = true;
+    in.scenario.max_sim_time_s = std::min(in.scenario.max_sim_time_s, paced_s);
+  }
   so.slip_scale = checked.scenario.slip_scale;
   vergence::sim::SimRobot robot{so};
   if (checked.scenario.set_head_limits)
@@ -100,6 +181,7 @@ RunSummary run_scenario(const std::string& name, bool record = false) {
   return summary_of(app::run_pipeline(
       robot, in,
       [&](vergence::topics::Bus& bus) {
+        if (live) bus.attach_queued(std::make_shared<vergence::live::LiveSink>(live), 1024);
         if (!recorder) return;
         bus.attach_queued(recorder, 4096);
         frames.emplace(robot.channel(), bus, [&robot](const vergence::transport::WireFrame&) {
@@ -127,13 +209,16 @@ template <class Run>
 void measure(benchmark::State& state, Run&& run) {
   double sim_s = 0.0;
   double wall_s = 0.0;
-  double cpu_s = 0.0;
+  double process_s = 0.0;
+  double thread_s = 0.0;
   RunSummary last;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_s();
+    const double thread_start = cpu_s(CLOCK_THREAD_CPUTIME_ID);
     last = run();
-    cpu_s += process_cpu_s() - cpu_start;
+    process_s += process_cpu_s() - cpu_start;
+    thread_s += cpu_s(CLOCK_THREAD_CPUTIME_ID) - thread_start;
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     wall_s += wall;
@@ -141,7 +226,8 @@ void measure(benchmark::State& state, Run&& run) {
     state.SetIterationTime(wall);
   }
   state.counters["real_time_factor"] = wall_s > 0.0 ? sim_s / wall_s : 0.0;
-  state.counters["real_time_factor_cpu"] = cpu_s > 0.0 ? sim_s / cpu_s : 0.0;
+  state.counters["real_time_factor_cpu"] = process_s > 0.0 ? sim_s / process_s : 0.0;
+  state.counters["real_time_factor_thread"] = thread_s > 0.0 ? sim_s / thread_s : 0.0;
   state.counters["sim_time_s"] = last.sim_time_s;
   state.counters["measurements"] = last.measurements;
   state.counters["features"] = last.features;
@@ -169,6 +255,52 @@ void BM_CorridorRoundTripReplay(benchmark::State& state) {
   std::filesystem::remove(recording_file());
 }
 BENCHMARK(BM_CorridorRoundTripReplay)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+// The same run served live (issue 20's load test): with 0 clients, and with 10, one of which
+// subscribes to everything and then reads nothing, as fast as it goes and paced to the wall
+// clock. The run's real-time factor should stay within 10 % of the same run's without clients.
+// As fast as it goes, the server sends every camera frame to each client at many times the
+// real rate, and the clients are node processes on the same cores: the wall clock measures
+// them too (real_time_factor_thread: the robot's own loop). resident_growth_mib is what the run
+// left in memory beyond what it had before it (bounded: every client is a slot per channel),
+// clients_dropped the stalled ones the server let go.
+void BM_CorridorRoundTripLive(benchmark::State& state) {
+  const auto clients = static_cast<int>(state.range(0));
+  // range(1): paced to the wall clock, as `vergence run --realtime --live` is watched (the
+  // first 20 simulated seconds; 5 in ctest's brief run): the real-time factor is then 1 unless
+  // the run falls behind.
+  const double paced_s =
+      state.range(1) == 0 ? 0.0 : (std::getenv("VERGENCE_BENCH_BRIEF") != nullptr ? 5.0 : 20.0);
+  vergence::live::ServerOptions o;
+  o.port = 0;
+  auto server = std::make_shared<vergence::live::Server>(o);
+  const double rss_before = resident_mib();
+  {
+    std::optional<LiveClients> nodes;
+    if (clients > 0) nodes.emplace(server->port(), clients - 1, 1);
+    // The clients connect before the run starts (a late one still gets the latched channels).
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds{30};
+    while (server->stats().clients < static_cast<std::size_t>(clients) &&
+           std::chrono::steady_clock::now() < give_up)
+      std::this_thread::sleep_for(std::chrono::milliseconds{20});
+    state.counters["clients_connected"] = static_cast<double>(server->stats().clients);
+    measure(state, [&] { return run_scenario("corridor-round-trip", false, server, paced_s); });
+  }
+  const vergence::live::ServerStats st = server->stats();
+  state.counters["resident_growth_mib"] = resident_mib() - rss_before;
+  state.counters["messages_sent"] = static_cast<double>(st.messages_sent);
+  state.counters["messages_replaced"] = static_cast<double>(st.messages_replaced);
+  state.counters["clients_dropped"] = static_cast<double>(st.dropped_stalled);
+}
+BENCHMARK(BM_CorridorRoundTripLive)
+    ->ArgNames({"clients", "paced"})
+    ->Args({0, 0})
+    ->Args({10, 0})
+    ->Args({0, 1})
+    ->Args({10, 1})
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 BENCHMARK_MAIN();
