@@ -104,6 +104,8 @@ struct Server::Impl {
   explicit Impl(ServerOptions o) : options(std::move(o)) {}
 
   net::steady_timer stall_timer{ioc};
+  net::steady_timer accept_timer{ioc};  // the pause after a failed accept
+  std::atomic<std::uint64_t> stat_accept_errors{0};
   bool stopping = false;
 
   void accept();
@@ -466,8 +468,18 @@ class Server::Impl::Session : public std::enable_shared_from_this<Session> {
 void Server::Impl::accept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted || stopping) return;
-    if (!ec) std::make_shared<Session>(*this, std::move(socket))->start();
-    accept();
+    if (!ec) {
+      std::make_shared<Session>(*this, std::move(socket))->start();
+      accept();
+      return;
+    }
+    // No descriptor left (EMFILE, ENFILE) or no memory: the connection waits in the backlog.
+    // Accepting again at once would fail at once, a loop at full speed; try again in 100 ms.
+    ++stat_accept_errors;
+    accept_timer.expires_after(std::chrono::milliseconds(100));
+    accept_timer.async_wait([this](beast::error_code e) {
+      if (!e && !stopping) accept();
+    });
   });
 }
 
@@ -529,6 +541,7 @@ Server::~Server() {
     beast::error_code ignored;
     s.acceptor.close(ignored);
     s.stall_timer.cancel();
+    s.accept_timer.cancel();
     const auto sessions = s.sessions;
     for (const auto& session : sessions)
       session->drop();
@@ -601,6 +614,7 @@ ServerStats Server::stats() const {
   out.messages_sent = s.stat_sent;
   out.messages_replaced = s.stat_replaced;
   out.clients = s.stat_clients;
+  out.accept_errors = s.stat_accept_errors;
   return out;
 }
 

@@ -14,6 +14,7 @@
 
 #include "cli_support.hpp"
 #include "free_port.hpp"
+#include "live_support.hpp"
 
 namespace vergence::app {
 namespace {
@@ -31,27 +32,18 @@ fs::path scratch(const std::string& name) {
 
 TEST(LiveCli, ARunServesEveryTopicOfItsStreamToAFoxgloveClient) {
   const fs::path dir = scratch("run");
-  const std::string port = std::to_string(free_port());
+  const int port_number = free_port();
+  const std::string port = std::to_string(port_number);
   // The run paced to the wall clock for 6 s; the client joins as it starts and listens 4 s.
-  testing::CliResult run;
-  std::thread runner([&] {
-    run = run_cli(VERGENCE_EXE,
-                  "run --scenario corridor-round-trip --realtime --duration 6 --no-record --out " +
-                      (dir / "out").string() + " --live 127.0.0.1:" + port,
-                  dir);
-  });
-  const fs::path result = dir / "client.json";
-  const std::string client = "node '" +
-                             (fs::path{VERGENCE_SOURCE_DIR} / "tests/js/live_client.mjs").string() +
-                             "' ws://127.0.0.1:" + port + " 4 '" + result.string() + "' > '" +
-                             (dir / "client.log").string() + "' 2>&1";
-  const int client_status = std::system(client.c_str());
-  runner.join();
-  ASSERT_EQ(client_status, 0) << client << "\n" << testing::slurp(dir / "client.log");
+  const testing::LiveRun live = testing::run_with_live_clients(
+      "run --scenario corridor-round-trip --realtime --duration 6 --no-record --out " +
+          (dir / "out").string() + " --live 127.0.0.1:" + port,
+      {port_number}, 4, dir);
+  const testing::CliResult& run = live.command;
+  ASSERT_EQ(live.client_status[0], 0) << live.client_log[0];
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.err.find("run: live view on ws://127.0.0.1:" + port), std::string::npos) << run.err;
-  std::ifstream in{result};
-  const nlohmann::json r = nlohmann::json::parse(in);
+  const nlohmann::json& r = live.seen[0];
   EXPECT_TRUE(r["error"].is_null()) << r["error"];
   EXPECT_TRUE(r["statuses"].empty()) << r["statuses"];
   // Every topic the run publishes, with its ROS 2 type; each decodes from the advertised schema.
@@ -85,26 +77,14 @@ TEST(LiveCli, AReplayServesTheRecordingWithItsTime) {
       "run --scenario corridor-round-trip --duration 6 --quiet --out " + (dir / "run").string(),
       dir);
   ASSERT_EQ(recorded.exit_code, 0) << recorded.err;
-  const std::string port = std::to_string(free_port());
-  testing::CliResult replay;
-  std::thread runner([&] {
-    replay = run_cli(VERGENCE_EXE,
-                     "replay " + (dir / "run" / "run.mcap").string() +
-                         " --realtime --quiet --no-record --out " + (dir / "replay").string() +
-                         " --live 127.0.0.1:" + port,
-                     dir);
-  });
-  const fs::path result = dir / "client.json";
-  const std::string client = "node '" +
-                             (fs::path{VERGENCE_SOURCE_DIR} / "tests/js/live_client.mjs").string() +
-                             "' ws://127.0.0.1:" + port + " 4 '" + result.string() + "' > '" +
-                             (dir / "client.log").string() + "' 2>&1";
-  const int client_status = std::system(client.c_str());
-  runner.join();
-  ASSERT_EQ(client_status, 0) << testing::slurp(dir / "client.log");
-  ASSERT_EQ(replay.exit_code, 0) << replay.err;
-  std::ifstream in{result};
-  const nlohmann::json r = nlohmann::json::parse(in);
+  const int port = free_port();
+  const testing::LiveRun live = testing::run_with_live_clients(
+      "replay " + (dir / "run" / "run.mcap").string() + " --realtime --quiet --no-record --out " +
+          (dir / "replay").string() + " --live 127.0.0.1:" + std::to_string(port),
+      {port}, 4, dir);
+  ASSERT_EQ(live.client_status[0], 0) << live.client_log[0];
+  ASSERT_EQ(live.command.exit_code, 0) << live.command.err;
+  const nlohmann::json& r = live.seen[0];
   EXPECT_NE(r["serverInfo"]["capabilities"].dump().find("\"time\""), std::string::npos)
       << r["serverInfo"];
   EXPECT_GE(r["times"].get<int>(), 20) << "the time, as the replay goes (4 s at 20 ms steps)";

@@ -15,3 +15,6 @@ if(NOT VERGENCE_FUZZ)
   add_test(NAME live.ros2cdr_synthetic COMMAND node ${PROJECT_SOURCE_DIR}/tests/js/ros2cdr_check.mjs)
   set_tests_properties(live.ros2cdr_synthetic PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+# The server with no file descriptor left (EMFILE): accepts pause, the waiting client is served.
+vergence_add_gtest(live_accept_test SOURCES accept_test.cpp LIBS vergence::live TIMEOUT 60
+  PREFIX live.)

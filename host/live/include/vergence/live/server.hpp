@@ -48,6 +48,7 @@ struct ServerStats {
   std::uint64_t messages_sent = 0;      // message data frames written
   std::uint64_t messages_replaced = 0;  // messages a newer one replaced before it was sent
   std::size_t clients = 0;              // sessions now
+  std::uint64_t accept_errors = 0;      // accepts that failed (no descriptor left: retried)
 };
 
 class ServerError;
