@@ -2,7 +2,8 @@
 // `ws` package), for tests/host/live: connects to URL, subscribes to every channel the server
 // advertises, decodes each message with @foxglove/rosmsg2-serialization from the schema the
 // server advertised, and after SECONDS writes what it saw as JSON to OUT:
-//   {"serverInfo": {...}, "channels": {topic: {schemaName, count, decoded, first, errors}},
+//   {"serverInfo": {...}, "channels": {topic: {schemaName, count, decoded, first, errors,
+//    firstTimestampNs, lastTimestampNs (the stamps of the first and last message)}},
 //    "statuses": [...], "closed": bool, "times": N, "firstTimeNs", "lastTimeNs", "timeWentBack"}
 // It waits up to 30 s for the server to listen (a run started beside it). SECONDS count from
 // the connection; with --until-close the client ends when the server closes the connection (the
@@ -72,7 +73,7 @@ client.on("close", () => {
 client.on("advertise", (channels) => {
   for (const c of channels) {
     const entry = { schemaName: c.schemaName, encoding: c.encoding, count: 0, decoded: 0, errors: [],
-                    first: null, lastTimestampNs: 0 };
+                    first: null, firstTimestampNs: null, lastTimestampNs: 0 };
     result.channels[c.topic] = entry;
     let reader = null;
     try {
@@ -87,6 +88,7 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
   const s = bySubscription.get(subscriptionId);
   if (!s) return;
   s.entry.count += 1;
+  if (s.entry.firstTimestampNs === null) s.entry.firstTimestampNs = Number(timestamp);
   s.entry.lastTimestampNs = Number(timestamp);
   if (!s.reader) return;
   try {

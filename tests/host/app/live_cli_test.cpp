@@ -59,9 +59,16 @@ TEST(LiveCli, ARunServesEveryTopicOfItsStreamToAFoxgloveClient) {
     EXPECT_EQ(c["decoded"], c["count"]);
     EXPECT_TRUE(c["errors"].empty()) << c["errors"];
   }
-  // At their rates: the cameras and the filter step at about 5 Hz for the 4 s it listened.
-  for (const char* topic : {"/camera/left/image_raw", "/slam/step", "/tf"})
-    EXPECT_GE(r["channels"][topic]["count"].get<int>(), 10) << topic;
+  // At their rates: the cameras and the filter step at about 5 Hz of the run's time over the
+  // span of stamps the client saw (a loaded machine paces the run slower than the wall clock,
+  // and then the messages come slower too; none may be missing).
+  for (const char* topic : {"/camera/left/image_raw", "/slam/step", "/tf"}) {
+    const auto& c = r["channels"][topic];
+    const double span_s =
+        (c["lastTimestampNs"].get<double>() - c["firstTimestampNs"].get<double>()) * 1e-9;
+    EXPECT_GE(c["count"].get<int>(), 4) << topic;
+    EXPECT_GE(c["count"].get<double>(), 0.7 * 5.0 * span_s) << topic << " over " << span_s << " s";
+  }
   const auto& image = r["channels"]["/camera/left/image_raw"]["first"];
   EXPECT_EQ(image["data"].size(),
             image["height"].get<std::size_t>() * image["step"].get<std::size_t>());
