@@ -36,7 +36,7 @@ TEST(LiveGridCli, EachVehicleOfACooperativeRunServesItsMapsAndMovingObjects) {
   const fs::path dir = scratch("run");
   const int port = vergence::test::free_port_pair();
   const auto r = run_with_live_clients(
-      "run --scenario two-vehicles-campus --set duration_s=30 --quiet --no-record --out " +
+      "run --scenario two-vehicles-campus --set duration_s=20 --quiet --no-record --out " +
           (dir / "out").string() + " --live 127.0.0.1:" + std::to_string(port),
       {port, port + 1}, 90, dir, /*until_close=*/true);
   ASSERT_EQ(r.command.exit_code, 0) << r.command.err;
