@@ -108,7 +108,7 @@ TEST(Schema, EveryPublishedTypeHasOne) {
                  topics::PortCall, topics::VehicleStep, topics::MergeStep, topics::VehicleSummary,
                  topics::VehicleInput, topics::PeerExchange, topics::FeatureSearch,
                  topics::HeadlinkFrame, topics::HeadStatus>{});
-  EXPECT_EQ(std::variant_size_v<topics::Payload>, 23U) << "a new payload type: list it above";
+  EXPECT_EQ(std::variant_size_v<topics::Payload>, 24U) << "a new payload type: list it above";
   EXPECT_EQ(own_definition(topics::ros2msg_schema<topics::ActiveStep>()),
             "std_msgs/Header header\nvergence_msgs/GroundPose estimate\n"
             "float64[9] pose_covariance\nvergence_msgs/GroundPose truth\nbool has_fixation\n"
